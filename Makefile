@@ -1,0 +1,56 @@
+# dustcampaign: every command a user or CI needs. `make help` lists them.
+SHELL := /bin/bash
+PYTHON ?= python3
+PIP ?= $(PYTHON) -m pip
+APT_PACKAGES := liggghts libliggghts-dev libopenmpi-dev openmpi-bin g++ make
+SETUP_STAMP := .setup.stamp
+STORE ?= store
+PYTEST_ARGS ?=
+
+.PHONY: help setup native test test-fast smoke figures bench paper clean
+
+help:
+	@echo "make smoke    set up, build the engine, run a tiny campaign end to end"
+	@echo "make test     set up, build the engine, run the whole test suite"
+	@echo "make setup    install Debian packages (when missing) and the Python package"
+	@echo "make native   build native/liggghts-dust against libliggghts-dev"
+	@echo "make figures  regenerate every figure and table from the store"
+	@echo "make bench    run the benchmarks (prints ratios)"
+	@echo "make paper    run the paper's full campaign (about 150 core-hours)"
+
+$(SETUP_STAMP): pyproject.toml
+	@missing=""; for p in $(APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  SUDO=""; [ "$$(id -u)" -ne 0 ] && SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
+	fi
+	$(PIP) install -q -e '.[dev,dask]'
+	@touch $@
+
+setup: $(SETUP_STAMP)
+
+native: setup
+	$(MAKE) -C native
+
+test: native
+	$(PYTHON) -m pytest $(PYTEST_ARGS)
+
+test-fast: setup
+	$(PYTHON) -m pytest -m "not engine and not slow" $(PYTEST_ARGS)
+
+smoke: native
+	@echo "make smoke: the campaign runner does not exist yet"; exit 1
+
+figures: setup
+	@echo "make figures: the figure pipeline does not exist yet"; exit 1
+
+bench: native
+	@echo "make bench: no benchmark exists yet"; exit 1
+
+paper: native
+	@echo "make paper: the campaign runner does not exist yet"; exit 1
+
+clean:
+	rm -f $(SETUP_STAMP)
+	$(MAKE) -C native clean

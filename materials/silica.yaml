@@ -1,0 +1,10 @@
+# Silica grains of Umstätter & Urbassek (2021), §2.2. SI units.
+name: silica
+grain_radius: 0.76e-6          # r [m]
+density: 2000.0                # rho [kg/m^3]
+youngs_modulus: 54.0e9         # Y [Pa]
+poisson_ratio: 0.17            # nu
+surface_energy: 0.05           # gamma [J/m^2]
+damping_a_orig: 0.5e-9         # A_orig [s]
+rolling_yield_length: 3.2e-9   # xi_yield [m]
+youngs_modulus_factor: 1.0     # 0.5 reproduces the paper's implementation (half of Y)

@@ -1,0 +1,5 @@
+# Placeholder until the contact model lands.
+all:
+	@true
+clean:
+	@true
