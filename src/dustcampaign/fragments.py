@@ -1,0 +1,145 @@
+"""Fragments of one frame: the contact graph (KD-tree), its connected components (Stoddard 1978),
+N1, N2, X (Eq. 16), N_s (Eq. 17), the size distribution and the outcome class. Arrays in, arrays out;
+it must not read files, loop over frames or know about the engine.
+
+Contact criterion: grains i, j are connected when |x_i - x_j| < (r_i + r_j)(1 + tol). The paper's
+criterion is overlap (distance < 2r); `tol` (default 5e-4, i.e. a slack of 1e-3 r = 0.76 nm for
+silica, about 1.6 delta_0) keeps contacts at the equilibrium overlap delta_0 = 0.48 nm and grains
+touching within round-off, while grains that have separated by more than 1e-3 r are apart.
+`tol = 0` is the strict overlap criterion.
+
+N, "grains per aggregate": for two equal aggregates the paper's N; for unequal ones this module
+uses N = (total number of grains) / 2 throughout, so X and N_s stay in [0, 1] and N1 + N2 <= 2N.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+__all__ = [
+    "DEFAULT_TOL",
+    "contact_pairs",
+    "fragment_labels",
+    "fragment_sizes",
+    "size_distribution",
+    "fragment_summary",
+    "outcome_class",
+]
+
+DEFAULT_TOL = 5e-4
+
+
+def contact_pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float = DEFAULT_TOL) -> np.ndarray:
+    """Pairs (i, j), i < j, of grains closer than (r_i + r_j)(1 + tol), as an (M, 2) int64 array.
+
+    `radius` is one radius for all grains or one per grain. Rows are sorted (lexicographically).
+    """
+    x = np.ascontiguousarray(positions, dtype=np.float64)
+    if x.ndim != 2 or x.shape[1] != 3:
+        raise ValueError(f"positions must be (N, 3), got {x.shape}")
+    if tol < 0:
+        raise ValueError("tol must be >= 0")
+    r = np.asarray(radius, dtype=np.float64)
+    if len(x) < 2:
+        return np.empty((0, 2), dtype=np.int64)
+    tree = cKDTree(x)
+    if r.ndim == 0:
+        pairs = tree.query_pairs(2.0 * float(r) * (1.0 + tol), output_type="ndarray")
+    else:
+        if r.shape != (len(x),):
+            raise ValueError(f"radius must be a scalar or have shape ({len(x)},), got {r.shape}")
+        pairs = tree.query_pairs(2.0 * float(r.max()) * (1.0 + tol), output_type="ndarray")
+        if len(pairs):
+            d = np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)
+            pairs = pairs[d < (r[pairs[:, 0]] + r[pairs[:, 1]]) * (1.0 + tol)]
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    if len(pairs):
+        pairs = np.sort(pairs, axis=1)
+        pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    return pairs
+
+
+def fragment_labels(
+    positions: ArrayLike, radius: float | ArrayLike, tol: float = DEFAULT_TOL, pairs: np.ndarray | None = None
+) -> np.ndarray:
+    """Fragment label of each grain: connected components of the contact graph.
+
+    Labels are canonical: 0 is the largest fragment, then by decreasing size; ties are broken by the
+    smallest grain index in the fragment. Give `pairs` to reuse a contact list.
+    """
+    x = np.asarray(positions, dtype=np.float64)
+    n = len(x)
+    if pairs is None:
+        pairs = contact_pairs(x, radius, tol)
+    if n == 0:
+        return np.empty(0, dtype=np.int64)
+    graph = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
+    _, raw = connected_components(graph, directed=False)
+    return _canonical(raw)
+
+
+def _canonical(raw: np.ndarray) -> np.ndarray:
+    sizes = np.bincount(raw)
+    first = np.full(len(sizes), len(raw), dtype=np.int64)
+    np.minimum.at(first, raw, np.arange(len(raw)))
+    order = np.lexsort((first, -sizes))  # by size desc, then first member
+    new = np.empty_like(order)
+    new[order] = np.arange(len(order))
+    return new[raw].astype(np.int64)
+
+
+def fragment_sizes(labels: ArrayLike, weights: ArrayLike | None = None) -> np.ndarray:
+    """Size of every fragment, largest first (grain counts, or summed `weights` such as masses)."""
+    lab = np.asarray(labels, dtype=np.int64)
+    if lab.size == 0:
+        return np.empty(0)
+    sizes = np.bincount(lab, weights=None if weights is None else np.asarray(weights, dtype=np.float64))
+    return np.sort(sizes[sizes > 0])[::-1]
+
+
+def size_distribution(labels: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Fragment-size distribution: (sizes s ascending, number of fragments with s grains)."""
+    sizes = fragment_sizes(labels).astype(np.int64)
+    s, counts = np.unique(sizes, return_counts=True)
+    return s, counts
+
+
+def fragment_summary(labels: ArrayLike, n_per_aggregate: float | None = None) -> dict:
+    """N1, N2 (two largest fragments, grains), X (Eq. 16), N_s (Eq. 17) and the size distribution.
+
+    `n_per_aggregate` is N; default total/2 (see the module docstring).
+    """
+    lab = np.asarray(labels)
+    sizes = fragment_sizes(lab).astype(np.int64)
+    n = float(n_per_aggregate) if n_per_aggregate is not None else lab.size / 2.0
+    if n <= 0:
+        raise ValueError("n_per_aggregate must be positive")
+    n1 = int(sizes[0]) if len(sizes) > 0 else 0
+    n2 = int(sizes[1]) if len(sizes) > 1 else 0
+    s, counts = size_distribution(lab)
+    return {
+        "N1": n1,
+        "N2": n2,
+        "N": n,
+        "X": (n1 - n2) / (2.0 * n),
+        "Ns": 1.0 - (n1 + n2) / (2.0 * n),
+        "n_fragments": int(len(sizes)),
+        "size_distribution": {"size": s.tolist(), "count": counts.tolist()},
+    }
+
+
+def outcome_class(m1: float, m2: float, aggregate_mass: float) -> str:
+    """'fusion' if the largest fragment holds > 150 % of one aggregate's mass; 'sliding' if the two
+    largest each hold > 75 %; otherwise 'fragmentation'. With equal grains the masses may be grain
+    counts; for unequal aggregates `aggregate_mass` is the mean, total/2."""
+    if aggregate_mass <= 0:
+        raise ValueError("aggregate_mass must be positive")
+    if m1 > 1.5 * aggregate_mass:
+        return "fusion"
+    if m1 > 0.75 * aggregate_mass and m2 > 0.75 * aggregate_mass:
+        return "sliding"
+    return "fragmentation"
