@@ -1,0 +1,224 @@
+"""Turn a sweep into runs in the store: expand, skip what is done, build aggregates, execute, report.
+
+It decides which runs to do and shows progress; the physics of a run lives in `runner.py` and the
+scheduling in `executors.py`. The campaign's state is always read back from the store.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from importlib.metadata import version as package_version
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+from .errors import DustError
+from .executors import run_tasks
+from .runner import TIMING_FILE, RunResult, RunTask, execute_run
+from .store import Store
+from .sweep import RunSpec, expand, load_sweep, sweep_material
+
+# Particle-steps per core-second assumed for cost estimates until the store holds a measured run.
+DEFAULT_THROUGHPUT = 3.0e6
+
+
+@dataclass
+class Plan:
+    sweep_path: Path
+    store: Store
+    specs: list[RunSpec]
+    run_ids: list[str]
+    versions: dict
+    states: dict[str, str] = field(default_factory=dict)
+
+    def todo(self, retry_failed: bool) -> list[tuple[RunSpec, str]]:
+        wanted = {"pending", "failed"} if retry_failed else {"pending"}
+        seen: set[str] = set()
+        out = []
+        for spec, run_id in zip(self.specs, self.run_ids, strict=True):
+            if self.states[run_id] in wanted and run_id not in seen:
+                seen.add(run_id)
+                out.append((spec, run_id))
+        return out
+
+
+def versions() -> dict:
+    from .engine import engine_version
+
+    return {"dustcampaign": package_version("dustcampaign"), "engine": engine_version()}
+
+
+def store_for(sweep_path: Path, store_option: str | None, sweep_store: str | None) -> Store:
+    if store_option:
+        return Store(store_option)
+    if sweep_store:
+        p = Path(sweep_store)
+        return Store(p if p.is_absolute() else sweep_path.parent / p)
+    return Store(sweep_path.parent / "store")
+
+
+def plan_campaign(sweep_path: str | Path, store_option: str | None = None) -> Plan:
+    sweep_path = Path(sweep_path)
+    sweep = load_sweep(sweep_path)
+    material = sweep_material(sweep, sweep_path)
+    specs = expand(sweep, material)
+    vers = versions()
+    store = store_for(sweep_path, store_option, sweep.store)
+    run_ids = [spec.run_id(vers) for spec in specs]
+    plan = Plan(sweep_path, store, specs, run_ids, vers)
+    plan.states = {run_id: store.state(run_id) for run_id in run_ids}
+    return plan
+
+
+# ---------------------------------------------------------------------------
+# cost estimate
+# ---------------------------------------------------------------------------
+def measured_throughput(store: Store) -> float | None:
+    """Particle-steps per engine-second and rank, from the runs already in the store."""
+    total_work, total_time = 0.0, 0.0
+    for run_id in store.done_runs():
+        path = store.run_dir(run_id) / TIMING_FILE
+        if path.is_file():
+            t = json.loads(path.read_text())
+            total_work += t["particle_steps"]
+            total_time += t["engine_time"] * t["mpi_ranks"]
+    return total_work / total_time if total_time > 0 else None
+
+
+def run_cost(spec: RunSpec, throughput: float) -> float:
+    """Core-seconds of one run at the full duration (early stop can only shorten it)."""
+    steps = spec.numerics.duration / spec.numerics.timestep
+    return 2 * spec.n_grains * steps / throughput
+
+
+def dry_run_report(plan: Plan, retry_failed: bool) -> dict:
+    throughput = measured_throughput(plan.store)
+    source = "measured from this store" if throughput else "default estimate, no run measured yet"
+    throughput = throughput or DEFAULT_THROUGHPUT
+    todo = plan.todo(retry_failed)
+    per_size: dict[int, float] = {}
+    for spec, _ in todo:
+        per_size[spec.n_grains] = run_cost(spec, throughput)
+    total = sum(run_cost(spec, throughput) for spec, _ in todo)
+    return {
+        "runs": len(set(plan.run_ids)),
+        "to_run": len(todo),
+        "throughput_particle_steps_per_s": throughput,
+        "throughput_source": source,
+        "core_seconds_per_run": {str(n): c for n, c in sorted(per_size.items())},
+        "total_core_hours": total / 3600.0,
+    }
+
+
+# ---------------------------------------------------------------------------
+# aggregates
+# ---------------------------------------------------------------------------
+def aggregate_keys(specs: list[RunSpec]) -> list[tuple]:
+    return sorted({(s.n_grains, s.filling_factor, s.aggregate_seed, json.dumps(s.material, sort_keys=True))
+                   for s in specs})
+
+
+def prepare_aggregates(specs: list[RunSpec], store: Store, console: Console) -> dict[tuple, Path]:
+    """Build (and relax) each distinct aggregate once; return the cached file of each key."""
+    from .aggregate import aggregate_cache_path, build_spec, get_aggregate, load_aggregate
+    from .materials import Material
+    from .relax import relax_spec
+
+    paths: dict[tuple, Path] = {}
+    for key in aggregate_keys(specs):
+        n, phi, seed, material_json = key
+        material = Material(**json.loads(material_json))
+        with console.status(f"aggregate N={n} phi={phi:g} seed={seed}: building / relaxing"):
+            get_aggregate(n, phi, seed, material, cache_dir=store.aggregates_dir, relax=True)
+        full = {**build_spec(n, phi, seed, material), "relax": relax_spec()}
+        paths[key] = aggregate_cache_path(store.aggregates_dir, full, relaxed=True)
+        load_aggregate(paths[key])  # fails loudly if the cache layout ever disagrees
+    return paths
+
+
+# ---------------------------------------------------------------------------
+# running
+# ---------------------------------------------------------------------------
+def run_campaign(
+    sweep_path: str | Path,
+    store_option: str | None = None,
+    executor: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    mpi_ranks: int = 1,
+    retry_failed: bool = False,
+    verbose: bool = False,
+    console: Console | None = None,
+) -> dict:
+    console = console or Console(stderr=True)
+    plan = plan_campaign(sweep_path, store_option)
+    store = plan.store
+    store.create()
+    store.clean_stale_scratch()
+    store.record_campaign(load_sweep(plan.sweep_path).name, plan.run_ids, plan.sweep_path.read_text())
+    todo = plan.todo(retry_failed)
+    n_total = len(set(plan.run_ids))
+    console.print(f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
+                  f"{store.root}, {len(todo)} to run")
+    if todo:
+        agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
+        tasks = []
+        for spec, run_id in todo:
+            key = (spec.n_grains, spec.filling_factor, spec.aggregate_seed, json.dumps(spec.material, sort_keys=True))
+            tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root), str(agg_paths[key]),
+                                 mpi_ranks, plan.versions))
+        labels = {run_id: spec.label() for spec, run_id in todo}
+        _execute(tasks, labels, executor, workers, scheduler, verbose, console)
+    status = store.status(plan.run_ids)
+    _print_summary(plan, status, console)
+    return status
+
+
+def _execute(tasks, labels, executor, workers, scheduler, verbose, console) -> None:
+    counts = {"done": 0, "failed": 0, "running": 0}
+    columns = [TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("done {task.fields[done]} · failed {task.fields[failed]} · running {task.fields[running]}"),
+               TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn()]
+    with Progress(*columns, console=console, transient=False) as progress:
+        bar = progress.add_task("runs", total=len(tasks), done=0, failed=0, running=0)
+
+        def started(task: RunTask) -> None:
+            counts["running"] += 1
+            progress.update(bar, **counts)
+
+        for task, result in run_tasks(execute_run, tasks, executor, workers, scheduler, on_start=started):
+            result: RunResult
+            counts["running"] = max(0, counts["running"] - 1)
+            counts[result.state] += 1
+            progress.update(bar, advance=1, **counts)
+            if verbose or result.state == "failed":
+                detail = (f"simulated {result.simulated_time * 1e6:.2f} us in {result.wall_time:.1f} s"
+                          if result.state == "done" else f"FAILED: {result.message.splitlines()[0]}")
+                progress.console.print(f"  {labels[task.run_id]} [{task.run_id}]: {detail}")
+
+
+def _print_summary(plan: Plan, status: dict, console: Console) -> None:
+    console.print(f"summary: {status['done']} done, {status['failed']} failed, {status['pending']} pending "
+                  f"of {status['total']} (store: {plan.store.root})")
+    for run_id in dict.fromkeys(plan.run_ids):
+        if plan.store.state(run_id) == "failed":
+            failure = plan.store.failure(run_id)
+            console.print(f"  failed {run_id}: {failure['message'].splitlines()[0]} "
+                          f"(exit code {failure['exit_code']}; log in {plan.store.run_dir(run_id)})")
+
+
+def check_sweep(sweep_path: str | Path) -> None:
+    """Validate only (used by tests and `campaign run --dry-run`)."""
+    sweep_path = Path(sweep_path)
+    if not sweep_path.is_file():
+        raise DustError(f"{sweep_path}: no such sweep file")
+    load_sweep(sweep_path)

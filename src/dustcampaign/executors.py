@@ -1,0 +1,92 @@
+"""Executors: run independent tasks on a local process pool or on a Dask cluster.
+
+They only schedule: a task is a picklable function and argument, and its result comes back
+as it finishes. Nothing here knows about runs, stores or the engine.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any
+
+from .errors import DustError
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+def run_local(
+    func: Callable[[Any], Any],
+    tasks: Iterable[Any],
+    workers: int,
+    on_start: Callable[[Any], None] | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, result) as tasks finish on a pool of `workers` processes.
+
+    At most `workers` tasks are in flight, so `on_start` is called when a task really starts.
+    """
+    pending = list(tasks)
+    pending.reverse()
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        running: dict = {}
+        while pending or running:
+            while pending and len(running) < workers:
+                task = pending.pop()
+                if on_start:
+                    on_start(task)
+                running[pool.submit(func, task)] = task
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in done:
+                task = running.pop(future)
+                yield task, future.result()
+
+
+def run_dask(
+    func: Callable[[Any], Any],
+    tasks: Iterable[Any],
+    scheduler: str,
+    on_start: Callable[[Any], None] | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, result) as tasks finish on the Dask cluster at `scheduler` (tcp://HOST:PORT)."""
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise DustError("the dask executor needs `distributed`: pip install 'dustcampaign[dask]'") from None
+    try:
+        client = Client(scheduler, timeout="20s")
+    except OSError as exc:
+        raise DustError(f"cannot reach the Dask scheduler at {scheduler} ({exc})") from None
+    try:
+        futures = {}
+        for task in tasks:
+            if on_start:
+                on_start(task)
+            # pure=False: a retried run must run again, not be served from Dask's cache
+            futures[client.submit(func, task, pure=False)] = task
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+    finally:
+        client.close()
+
+
+def run_tasks(
+    func: Callable[[Any], Any],
+    tasks: Iterable[Any],
+    executor: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    on_start: Callable[[Any], None] | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    tasks = list(tasks)
+    if not tasks:
+        return iter(())
+    if executor == "local":
+        return run_local(func, tasks, workers or default_workers(), on_start)
+    if executor == "dask":
+        if not scheduler:
+            raise DustError("--executor dask needs --scheduler tcp://HOST:PORT")
+        return run_dask(func, tasks, scheduler, on_start)
+    raise DustError(f"unknown executor {executor!r} (choose local or dask)")

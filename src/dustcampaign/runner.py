@@ -1,0 +1,169 @@
+"""Carry out one collision run: scene, data file, deck, engine, run.h5, in a scratch directory.
+
+The scratch directory becomes STORE/runs/<run-id>/ by one rename when the run has finished or
+failed; this module never decides which runs to do (that is `campaign.py`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import DustError
+from .store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store, write_json_atomic
+from .sweep import RunSpec
+
+DATA_FILE = "scene.data"
+DUMP_FILE = "frames.bin"
+LOG_TAIL_LINES = 30
+TIMING_FILE = "timing.json"
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """Everything a worker needs to carry out one run (picklable)."""
+
+    spec_json: str
+    run_id: str
+    store_root: str
+    aggregate_path: str
+    mpi_ranks: int
+    versions: dict
+
+
+@dataclass(frozen=True)
+class RunResult:
+    run_id: str
+    state: str  # "done" or "failed"
+    simulated_time: float  # [s]
+    wall_time: float  # [s] the whole run, engine included
+    engine_time: float  # [s] the engine alone
+    message: str = ""
+
+
+def deck_parameters(spec: RunSpec, n_atoms: int, box_extent: float) -> dict:
+    """The numbers a collision deck needs, derived from the spec (typed; nothing from the user verbatim)."""
+    material = spec.material_obj()
+    num = spec.numerics
+    dt = num.timestep
+    steps = max(1, round(num.duration / dt))
+    thermo_every = max(1, round(num.thermo_interval / dt))
+    dump_every = max(1, round(num.dump_interval / dt))
+    check_every = max(1, round(num.early_stop.check_interval / dt))
+    r = material.grain_radius
+    return {
+        "material": {k: v for k, v in material.to_dict().items() if k != "name"},
+        "damping_a": spec.damping_a,
+        "friction_mode": num.friction_mode,
+        "sliding": num.channels.sliding,
+        "rolling": num.channels.rolling,
+        "twisting": num.channels.twisting,
+        "timestep": dt,
+        "n_steps": steps,
+        "thermo_every": thermo_every,
+        "dump_every": dump_every,
+        "neighbor_skin": num.neighbor_skin * r,
+        "data_file": Path(DATA_FILE),
+        "dump_file": Path(DUMP_FILE),
+        "n_atoms": n_atoms,
+        "early_stop": num.early_stop.enabled,
+        "check_every": check_every,
+        "n_checks": math.ceil(steps / check_every),
+        "settle_checks": max(1, round(num.early_stop.settle_time / (check_every * dt))),
+        "min_steps": round(num.early_stop.min_time / dt),
+        "kinetic_tolerance": num.early_stop.kinetic_tolerance,
+        "fragment_cutoff": 2.0 * r * (1.0 + 1e-3),
+        "initial_extent": box_extent,
+    }
+
+
+def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path) -> dict:
+    """Write the scene's data file and the deck into `workdir`; return what run.h5 needs to know."""
+    from .aggregate import load_aggregate
+    from .datafile import write_data_file
+    from .decks import render_deck
+    from .scene import collision_setup
+
+    target = load_aggregate(aggregate_path)
+    material = spec.material_obj()
+    radius = material.aggregate_radius(spec.n_grains, spec.filling_factor)
+    scene = collision_setup(
+        target,
+        velocity=spec.velocity,
+        seed=spec.orientation_seed,
+        gap=spec.numerics.gap * material.grain_radius,
+        impact_parameter=spec.impact_parameter * 2.0 * radius,
+    )
+    write_data_file(workdir / DATA_FILE, scene.positions, material.grain_radius, material.density,
+                    velocities=scene.velocities)
+    extent = float(scene.positions.max() - scene.positions.min())
+    deck = render_deck("collision.lmp.j2", deck_parameters(spec, scene.n_grains, extent))
+    (workdir / DECK_FILE).write_text(deck)
+    return {"home": scene.home, "ids": scene.ids, "rotation_quaternion": scene.rotation_quaternion}
+
+
+def log_tail(log_path: Path, n: int = LOG_TAIL_LINES) -> list[str]:
+    if not log_path.is_file():
+        return []
+    return log_path.read_text(errors="replace").splitlines()[-n:]
+
+
+def execute_run(task: RunTask) -> RunResult:
+    """Run one collision; record it as done or failed in the store. Never raises for a run's failure."""
+    store = Store(task.store_root)
+    spec = RunSpec.model_validate_json(task.spec_json)
+    scratch = store.scratch_dir(task.run_id)
+    start = time.monotonic()
+    engine_time = 0.0
+    simulated = 0.0
+    try:
+        write_json_atomic(scratch / SPEC_FILE, {"run_id": task.run_id, "spec": json.loads(task.spec_json),
+                                                "versions": task.versions})
+        scene_info = prepare_run(spec, Path(task.aggregate_path), scratch)
+        from .engine import run_deck
+
+        t0 = time.monotonic()
+        result = run_deck(scratch / DECK_FILE, scratch, mpi_ranks=task.mpi_ranks, log_name=LOG_FILE)
+        engine_time = time.monotonic() - t0
+        if result.returncode != 0:
+            raise EngineFailure(f"engine exited with code {result.returncode}", result.returncode)
+        from .runfile import write_run_h5
+
+        info = write_run_h5(
+            scratch / RUN_FILE,
+            dump_path=scratch / DUMP_FILE,
+            log_path=scratch / LOG_FILE,
+            spec=json.loads(task.spec_json),
+            versions=task.versions,
+            home=scene_info["home"],
+        )
+        n_atoms = info.get("n_atoms_last_frame", spec.n_grains * 2)
+        if n_atoms != 2 * spec.n_grains:
+            raise EngineFailure(f"atoms lost: {n_atoms} of {2 * spec.n_grains} left in the last frame", 0)
+        simulated = float(info.get("simulated_time", 0.0))
+        (scratch / DUMP_FILE).unlink(missing_ok=True)  # its content is in run.h5
+        write_json_atomic(scratch / TIMING_FILE, {
+            "engine_time": engine_time, "mpi_ranks": task.mpi_ranks, "simulated_time": simulated,
+            "particle_steps": 2 * spec.n_grains * simulated / spec.numerics.timestep,
+        })
+        store.commit(scratch, task.run_id)
+        return RunResult(task.run_id, "done", simulated, time.monotonic() - start, engine_time)
+    except Exception as exc:  # a failed run is data, not a crash of the campaign
+        code = exc.exit_code if isinstance(exc, EngineFailure) else None
+        message = str(exc) if isinstance(exc, (DustError, EngineFailure)) else traceback.format_exc(limit=3)
+        failure = {"run_id": task.run_id, "exit_code": code, "message": message,
+                   "log_tail": log_tail(scratch / LOG_FILE)}
+        (scratch / RUN_FILE).unlink(missing_ok=True)
+        write_json_atomic(scratch / FAILURE_FILE, failure)
+        store.commit(scratch, task.run_id)
+        return RunResult(task.run_id, "failed", simulated, time.monotonic() - start, engine_time, message)
+
+
+class EngineFailure(Exception):
+    def __init__(self, message: str, exit_code: int) -> None:
+        super().__init__(message)
+        self.exit_code = exit_code

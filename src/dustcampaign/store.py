@@ -1,0 +1,152 @@
+"""The content-addressed run store: STORE/runs/<run-id>/ with spec, deck, log and run.h5.
+
+A run directory appears under its final name only by an atomic rename, so a crash never
+leaves a half run that looks complete. The campaign's state is read from here, never kept elsewhere.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import socket
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import DustError
+
+RUN_FILE = "run.h5"
+SPEC_FILE = "spec.json"
+FAILURE_FILE = "failure.json"
+DECK_FILE = "collision.lmp"
+LOG_FILE = "log.liggghts"
+TMP_PREFIX = ".tmp-"
+
+
+@dataclass(frozen=True)
+class RunState:
+    run_id: str
+    state: str  # "done", "failed" or "pending"
+
+
+class Store:
+    """A directory of runs and cached aggregates."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+
+    @property
+    def runs_dir(self) -> Path:
+        return self.root / "runs"
+
+    @property
+    def aggregates_dir(self) -> Path:
+        return self.root / "aggregates"
+
+    @property
+    def campaigns_dir(self) -> Path:
+        return self.root / "campaigns"
+
+    def create(self) -> None:
+        for d in (self.runs_dir, self.aggregates_dir, self.campaigns_dir):
+            d.mkdir(parents=True, exist_ok=True)
+
+    def run_dir(self, run_id: str) -> Path:
+        return self.runs_dir / run_id
+
+    # ---- state -------------------------------------------------------------
+    def state(self, run_id: str) -> str:
+        d = self.run_dir(run_id)
+        if (d / RUN_FILE).is_file() and (d / SPEC_FILE).is_file():
+            return "done"
+        if (d / FAILURE_FILE).is_file():
+            return "failed"
+        return "pending"
+
+    def failure(self, run_id: str) -> dict:
+        return json.loads((self.run_dir(run_id) / FAILURE_FILE).read_text())
+
+    def done_runs(self) -> list[str]:
+        if not self.runs_dir.is_dir():
+            return []
+        return sorted(p.name for p in self.runs_dir.iterdir()
+                      if not p.name.startswith(TMP_PREFIX) and self.state(p.name) == "done")
+
+    # ---- atomic run directories ----------------------------------------------
+    def scratch_dir(self, run_id: str) -> Path:
+        """A fresh private working directory for one attempt at a run."""
+        d = self.runs_dir / f"{TMP_PREFIX}{run_id}-{socket.gethostname()}-{os.getpid()}"
+        if d.exists():
+            shutil.rmtree(d)
+        d.mkdir(parents=True)
+        return d
+
+    def commit(self, scratch: Path, run_id: str) -> Path:
+        """Move a finished (or failed) scratch directory to its final name in one rename."""
+        final = self.run_dir(run_id)
+        if final.exists():  # an earlier failure being retried
+            if self.state(run_id) == "done":
+                shutil.rmtree(scratch)
+                return final
+            shutil.rmtree(final)
+        os.replace(scratch, final)
+        return final
+
+    def clean_stale_scratch(self) -> int:
+        """Remove scratch directories of processes on this host that no longer live."""
+        if not self.runs_dir.is_dir():
+            return 0
+        host = socket.gethostname()
+        removed = 0
+        for d in self.runs_dir.glob(f"{TMP_PREFIX}*"):
+            parts = d.name[len(TMP_PREFIX):].rsplit("-", 2)
+            if len(parts) == 3 and parts[1] == host and parts[2].isdigit() and _pid_alive(int(parts[2])):
+                continue
+            shutil.rmtree(d, ignore_errors=True)
+            removed += 1
+        return removed
+
+    # ---- campaigns -----------------------------------------------------------
+    def record_campaign(self, name: str, run_ids: Iterable[str], sweep_text: str) -> None:
+        """Remember which runs a sweep expanded to (the list, not their state)."""
+        self.create()
+        manifest = {"name": name, "run_ids": list(run_ids), "sweep": sweep_text}
+        tmp = self.campaigns_dir / f".{name}.json.tmp"
+        tmp.write_text(json.dumps(manifest, indent=1))
+        os.replace(tmp, self.campaigns_dir / f"{name}.json")
+
+    def campaign_run_ids(self) -> list[str]:
+        ids: list[str] = []
+        if self.campaigns_dir.is_dir():
+            for p in sorted(self.campaigns_dir.glob("*.json")):
+                ids.extend(json.loads(p.read_text())["run_ids"])
+        return list(dict.fromkeys(ids))
+
+    def status(self, run_ids: Iterable[str] | None = None) -> dict[str, int]:
+        """Counts of done / failed / pending runs among `run_ids` (default: every recorded campaign)."""
+        if run_ids is None:
+            if not self.root.is_dir():
+                raise DustError(f"{self.root}: no store here (run `campaign run SWEEP` first)")
+            run_ids = self.campaign_run_ids()
+        counts = {"done": 0, "failed": 0, "pending": 0}
+        for run_id in run_ids:
+            counts[self.state(run_id)] += 1
+        counts["total"] = sum(counts.values())
+        return counts
+
+
+def write_json_atomic(path: Path, data: object) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
+    os.replace(tmp, path)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True

@@ -1,0 +1,260 @@
+"""Read a sweep YAML file, validate it, and expand it into fully resolved run specs.
+
+Validation only: nothing here builds aggregates, renders decks or touches the store.
+Every error names the file, the key and its line, and nothing runs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from .errors import DustError
+from .materials import Material, resolve_material
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+AXIS_NAMES = ("n_grains", "filling_factor", "velocity", "damping_ratio", "repeats", "impact_parameter")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=False, frozen=True)
+
+
+class Channels(_Strict):
+    """Which friction channels the contact model computes (normal force is always on)."""
+
+    sliding: bool = True
+    rolling: bool = True
+    twisting: bool = True
+
+
+class EarlyStop(_Strict):
+    """End a run once fragments are unchanged for `settle_time` and E_kin stopped falling."""
+
+    enabled: bool = False
+    settle_time: PositiveFloat = 2e-6  # [s] fragment count unchanged this long
+    check_interval: PositiveFloat = 0.25e-6  # [s] between checks
+    kinetic_tolerance: PositiveFloat = 0.01  # relative fall of E_kin per settle_time that counts as stopped
+    min_time: NonNegativeFloat = 3e-6  # [s] never stop before this
+
+
+class Numerics(_Strict):
+    timestep: PositiveFloat = 50e-12  # [s]
+    duration: PositiveFloat = 60e-6  # [s] the paper: 1.2e6 steps of 50 ps
+    thermo_interval: PositiveFloat = 10e-9  # [s] between thermo (energy channel) lines
+    dump_interval: PositiveFloat = 0.1e-6  # [s] between binary snapshots
+    friction_mode: Literal["static", "kinetic"] = "static"
+    channels: Channels = Channels()
+    early_stop: EarlyStop = EarlyStop()
+    neighbor_skin: PositiveFloat = 0.3  # in grain radii
+    gap: NonNegativeFloat = 0.2  # initial surface gap between aggregates, in grain radii
+
+    @model_validator(mode="after")
+    def _intervals_fit(self) -> Numerics:
+        for key in ("thermo_interval", "dump_interval"):
+            if getattr(self, key) < self.timestep:
+                raise ValueError(f"{key} ({getattr(self, key)}) is shorter than the timestep ({self.timestep})")
+        if self.duration < self.timestep:
+            raise ValueError("duration is shorter than one timestep")
+        return self
+
+
+def _nonempty(values: list) -> list:
+    if len(values) == 0:
+        raise ValueError("an axis needs at least one value")
+    if len(set(values)) != len(values):
+        raise ValueError("an axis lists a value twice")
+    return values
+
+
+class Axes(_Strict):
+    n_grains: list[Annotated[int, Field(ge=2)]]
+    filling_factor: list[Annotated[float, Field(gt=0, lt=0.74)]] = [0.28]
+    velocity: list[PositiveFloat]
+    damping_ratio: list[NonNegativeFloat] = [1.0]  # A / A_orig
+    repeats: Annotated[int, Field(ge=1)] | list[Annotated[int, Field(ge=0)]] = 1
+    impact_parameter: list[Annotated[float, Field(ge=0, lt=1)]] = [0.0]  # b / (R_1 + R_2)
+
+    _check = field_validator("n_grains", "filling_factor", "velocity", "damping_ratio", "impact_parameter")(
+        classmethod(lambda cls, v: _nonempty(v))
+    )
+
+    @field_validator("repeats")
+    @classmethod
+    def _seeds(cls, v):
+        return list(range(v)) if isinstance(v, int) else _nonempty(v)
+
+
+class Sweep(_Strict):
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.\-]+$")]
+    description: str = ""
+    store: str | None = None
+    material: str = "silica"
+    aggregate_seed: Annotated[int, Field(ge=0)] = 0
+    axes: Axes
+    zip: list[list[Literal[AXIS_NAMES]]] = []  # type: ignore[valid-type]
+    numerics: Numerics = Numerics()
+
+    @model_validator(mode="after")
+    def _zip_groups(self) -> Sweep:
+        seen: set[str] = set()
+        for group in self.zip:
+            if len(group) < 2:
+                raise ValueError("a zip group needs at least two axes")
+            lengths = {name: len(getattr(self.axes, name)) for name in group}
+            if len(set(lengths.values())) != 1:
+                raise ValueError(f"axes zipped together need equal lengths, got {lengths}")
+            if seen & set(group):
+                raise ValueError(f"an axis appears in two zip groups: {sorted(seen & set(group))}")
+            seen |= set(group)
+        return self
+
+
+class RunSpec(BaseModel):
+    """One fully resolved run: everything that determines its result."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    sweep: str
+    material: dict
+    n_grains: int
+    filling_factor: float
+    aggregate_seed: int
+    velocity: float
+    damping_ratio: float
+    orientation_seed: int
+    impact_parameter: float
+    numerics: Numerics
+
+    @property
+    def damping_a(self) -> float:
+        """A = damping_ratio * A_orig [s] (Eq. 6)."""
+        return self.damping_ratio * self.material["damping_a_orig"]
+
+    def material_obj(self) -> Material:
+        return Material(**self.material)
+
+    def identity(self) -> dict:
+        """What determines the result: the spec without the sweep's name."""
+        data = self.model_dump(mode="json")
+        data.pop("sweep")
+        return data
+
+    def run_id(self, versions: dict[str, str]) -> str:
+        """Hash of the resolved spec plus the engine and package versions."""
+        payload = json.dumps({"spec": self.identity(), "versions": versions}, sort_keys=True)
+        return hashlib.sha256(payload.encode()).hexdigest()[:16]
+
+    def label(self) -> str:
+        return (
+            f"N={self.n_grains} v={self.velocity:g} A/Ao={self.damping_ratio:g} "
+            f"seed={self.orientation_seed}" + (f" b={self.impact_parameter:g}" if self.impact_parameter else "")
+        )
+
+
+# ---------------------------------------------------------------------------
+# YAML with line numbers
+# ---------------------------------------------------------------------------
+def _key_lines(node: yaml.Node, path: tuple = ()) -> dict[tuple, int]:
+    """Map each key path (as pydantic reports it) to its 1-based line in the file."""
+    lines: dict[tuple, int] = {}
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key_path = path + (key_node.value,)
+            lines[key_path] = key_node.start_mark.line + 1
+            lines.update(_key_lines(value_node, key_path))
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            lines[path + (i,)] = item.start_mark.line + 1
+            lines.update(_key_lines(item, path + (i,)))
+    return lines
+
+
+def _line_for(loc: tuple, lines: dict[tuple, int]) -> int | None:
+    loc = tuple(p for p in loc if not (isinstance(p, str) and ("[" in p or p in ("int", "list[int]"))))
+    while loc:
+        if loc in lines:
+            return lines[loc]
+        loc = loc[:-1]
+    return None
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Parse and validate a sweep file; raise one DustError naming the file, key and line."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise DustError(f"{path}: cannot read sweep file ({exc.strerror})") from None
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise DustError(f"{path}: not valid YAML ({exc})") from None
+    if not isinstance(data, dict):
+        raise DustError(f"{path}: a sweep file must be a mapping with keys 'name', 'axes', ...")
+    try:
+        return Sweep.model_validate(data)
+    except ValidationError as exc:
+        lines = _key_lines(node) if node is not None else {}
+        messages = []
+        for err in exc.errors():
+            loc = tuple(err["loc"])
+            key = ".".join(str(p) for p in loc if not (isinstance(p, str) and "[" in p)) or "(top level)"
+            line = _line_for(loc, lines)
+            where = f"line {line}" if line else "top level"
+            msg = err["msg"]
+            if err["type"] == "extra_forbidden":
+                msg = "unknown key"
+            messages.append(f"{path}:{where}: key '{key}': {msg}")
+        raise DustError("\n".join(messages)) from None
+
+
+def sweep_material(sweep: Sweep, sweep_path: Path) -> Material:
+    if sweep.material == "silica":
+        return resolve_material(None)
+    candidate = Path(sweep.material)
+    if not candidate.is_absolute():
+        candidate = sweep_path.parent / candidate
+    return resolve_material(candidate)
+
+
+def expand(sweep: Sweep, material: Material) -> list[RunSpec]:
+    """The Cartesian product of the axes, with each zip group varying together."""
+    zipped = {name for group in sweep.zip for name in group}
+    factors: list[list[dict]] = []
+    for group in sweep.zip:
+        columns = [getattr(sweep.axes, name) for name in group]
+        factors.append([dict(zip(group, values, strict=True)) for values in zip(*columns, strict=True)])
+    for name in AXIS_NAMES:
+        if name not in zipped:
+            factors.append([{name: value} for value in getattr(sweep.axes, name)])
+    runs = []
+    for combination in itertools.product(*factors):
+        point: dict = {}
+        for part in combination:
+            point.update(part)
+        runs.append(
+            RunSpec(
+                sweep=sweep.name,
+                material=material.to_dict(),
+                n_grains=point["n_grains"],
+                filling_factor=point["filling_factor"],
+                aggregate_seed=sweep.aggregate_seed,
+                velocity=point["velocity"],
+                damping_ratio=point["damping_ratio"],
+                orientation_seed=point["repeats"],
+                impact_parameter=point["impact_parameter"],
+                numerics=sweep.numerics,
+            )
+        )
+    runs.sort(key=lambda r: (r.n_grains, r.filling_factor, r.velocity, r.damping_ratio, r.impact_parameter,
+                             r.orientation_seed))
+    return runs
