@@ -200,8 +200,12 @@ def build_positions(
     r = material.grain_radius
     big_r = material.aggregate_radius(n_grains, filling_factor)
     d_contact = 2.0 * r - material.equilibrium_overlap
-    if d_contact > 2.0 * big_r:
-        raise DustError(f"aggregate: phi = {filling_factor} cannot be reached with N = {n_grains} grains")
+    if d_contact > big_r:  # grain 0 sits at the centre, so grain 1 would lie outside R
+        raise DustError(
+            f"aggregate: phi = {filling_factor} cannot be reached with N = {n_grains} grains: the "
+            f"construction radius R = r (N/phi)^(1/3) = {big_r / r:.3g} r is below the contact distance "
+            "2r - delta_0; use more grains or a lower filling factor"
+        )
     r_loc = LOCAL_SPHERE * r
     reach = r_loc + r  # grains farther than this from a point do not enter its local sphere
     v_grain = 4.0 / 3.0 * math.pi * r**3

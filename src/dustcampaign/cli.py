@@ -8,6 +8,7 @@ from __future__ import annotations
 import functools
 import json
 import sys
+from pathlib import Path
 
 import click
 
@@ -99,6 +100,163 @@ def materials_cmd(material_path, n_grains, velocity, filling_factor, as_json):
     for key, label, unit, scale in _MATERIAL_ROWS:
         if key in summary:
             click.echo(f"  {label:<45s} {summary[key] * scale:12.5g} {unit}")
+
+
+# ---------------------------------------------------------------------------
+# campaign aggregate build | inspect
+# ---------------------------------------------------------------------------
+@main.group("aggregate")
+def aggregate_group() -> None:
+    """Build and inspect dust aggregates (paper §2.3)."""
+
+
+@aggregate_group.command("build")
+@click.option("--n", "n_grains", type=int, required=True, help="number of grains N (>= 2)")
+@click.option("--phi", "filling_factor", type=float, default=0.28, show_default=True, help="filling factor")
+@click.option("--seed", type=int, default=0, show_default=True, help="random seed of the construction")
+@click.option("--material", "material_path", default=None, help="material YAML file (default: silica)")
+@click.option("--no-relax", is_flag=True, help="skip the relaxation in the engine")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="aggregate file (.h5)")
+@user_errors
+def aggregate_build_cmd(n_grains, filling_factor, seed, material_path, no_relax, output):
+    """Build an aggregate of N grains and write it to an HDF5 file."""
+    from .aggregate import build_aggregate, save_aggregate
+
+    material = resolve_material(material_path)
+    agg = build_aggregate(n_grains, filling_factor, seed, material)
+    if not no_relax:
+        from .relax import relax_aggregate
+
+        agg = relax_aggregate(agg)
+    save_aggregate(agg, output)
+    s = agg.summary()
+    click.echo(f"wrote {output}: {s['n_grains']} grains, {s['n_contacts']} contacts, "
+               f"phi(0.8R) = {s['filling_factor']:.4f}, relaxed = {s['relaxed']}")
+
+
+_AGGREGATE_ROWS = [
+    # key, label, unit, scale
+    ("n_grains", "grains N", "", 1),
+    ("grain_radius_m", "grain radius r", "um", 1e6),
+    ("radius_m", "construction radius R", "um", 1e6),
+    ("target_filling_factor", "filling factor (target)", "", 1),
+    ("filling_factor", "filling factor (measured in 0.8 R)", "", 1),
+    ("n_contacts", "contacts", "", 1),
+    ("contacts_per_grain", "contacts / N", "", 1),
+    ("mean_coordination", "mean coordination", "", 1),
+    ("n_components", "connected components", "", 1),
+    ("max_overlap_m", "max overlap", "nm", 1e9),
+    ("mean_overlap_m", "mean overlap", "nm", 1e9),
+    ("equilibrium_overlap_m", "equilibrium overlap delta_0", "nm", 1e9),
+]
+
+
+@aggregate_group.command("inspect")
+@click.argument("path", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="print a JSON object in SI units")
+@user_errors
+def aggregate_inspect_cmd(path, as_json):
+    """Print an aggregate file's size, filling factor, contacts and connectivity."""
+    from .aggregate import load_aggregate
+
+    s = load_aggregate(path).summary()
+    if as_json:
+        click.echo(json.dumps(s, indent=2))
+        return
+    click.echo(f"aggregate {path} ({s['builder']}, seed {s['seed']}, material {s['material']}, "
+               f"relaxed: {'yes' if s['relaxed'] else 'no'})")
+    for key, label, unit, scale in _AGGREGATE_ROWS:
+        click.echo(f"  {label:<40s} {s[key] * scale:12.6g} {unit}")
+    shells = ", ".join(f"{v:.3f}" for v in s["radial_shell_filling"])
+    click.echo(f"  {'filling in shells 0.2R..0.8R (0.1R)':<40s} {shells}")
+
+
+# ---------------------------------------------------------------------------
+# campaign analyze
+# ---------------------------------------------------------------------------
+@main.command("analyze")
+@click.argument("run_dir", type=click.Path(exists=True))
+@click.option("--time", "at_time", type=float, default=2e-6, show_default=True, help="Table 1 time [s]")
+@click.option("--channel", "channels", multiple=True, metavar="CH=NAME",
+              help="thermo column of a channel (f_n f_s t_r t_s t_t), or E_pot=NAME; repeatable")
+@click.option("--json", "as_json", is_flag=True, help="print a JSON object in SI units")
+@user_errors
+def analyze_cmd(run_dir, at_time, channels, as_json):
+    """Fragments (X, N_s, N1, N2), energy channels and the Table 1 balance of one run."""
+    from .analysis import analyze_run, channel_names_from_options
+
+    path = Path(run_dir)
+    result = analyze_run(path / "run.h5" if path.is_dir() else path, at_time,
+                         names=channel_names_from_options(channels))
+    if as_json:
+        click.echo(json.dumps(result, indent=2))
+        return
+    click.echo(f"{result['run']}: {result['n_frames']} frames, {result['n_atoms']} grains, "
+               f"t_end = {result['final_time'] * 1e6:.4g} us, outcome {result['outcome']}")
+    click.echo(f"  X = {result['final_X']:.4f}  N_s = {result['final_Ns']:.4f}  "
+               f"N1 = {result['N1']}  N2 = {result['N2']}  fragments = {result['n_fragments']}")
+    t1 = result["table1"]
+    click.echo(f"  Table 1 at {t1['time'] * 1e6:.4g} us (pJ):")
+    for key in ("f_n", "f_s", "t_r", "t_s", "t_t", "sum", "E", "E_kin", "E_rot", "E_pot", "E_diss", "E_fin"):
+        value = t1.get(key)
+        click.echo(f"    {key:<7s} {'n/a' if value is None else f'{value * 1e12:12.5g}'}")
+    ce = result["closure_error"]
+    click.echo(f"  closure error {'n/a' if ce is None else f'{ce:.3e}'}")
+    for note in result["notes"]:
+        click.echo(f"  note: {note}")
+
+
+# ---------------------------------------------------------------------------
+# campaign run | status
+# ---------------------------------------------------------------------------
+@main.command("run")
+@click.argument("sweep", type=click.Path(dir_okay=False))
+@click.option("--store", "store_dir", default=None, help="store directory (default: `store:` in the sweep, "
+              "else store/ beside the sweep file)")
+@click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True)
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="local processes (default: cores)")
+@click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (with --executor dask)")
+@click.option("--mpi-ranks", type=click.IntRange(min=1), default=1, show_default=True, help="MPI ranks per run")
+@click.option("--retry-failed", is_flag=True, help="run the failed runs again")
+@click.option("--dry-run", is_flag=True, help="print the runs and their cost; run nothing")
+@click.option("--json", "as_json", is_flag=True, help="with --dry-run: print a JSON object")
+@click.option("-v", "--verbose", is_flag=True, help="print each run's simulated time")
+@user_errors
+def run_cmd(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, dry_run, as_json, verbose):
+    """Expand SWEEP (YAML) into runs and carry out those not yet in the store."""
+    from .campaign import dry_run_report, plan_campaign, run_campaign
+
+    if dry_run:
+        report = dry_run_report(plan_campaign(sweep, store_dir), retry_failed)
+        if as_json:
+            click.echo(json.dumps(report, indent=2))
+            return
+        click.echo(f"{report['runs']} runs ({report['to_run']} not yet in the store)")
+        click.echo(f"engine throughput: {report['throughput_particle_steps_per_s']:.3g} particle-steps/s per core "
+                   f"({report['throughput_source']})")
+        for n, cost in report["core_seconds_per_run"].items():
+            click.echo(f"  N = {n}: {cost / 60:.1f} core-minutes per run")
+        click.echo(f"total: {report['total_core_hours']:.2f} core-hours")
+        return
+    status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose)
+    if status["failed"]:
+        sys.exit(1)
+
+
+@main.command("status")
+@click.option("--store", "store_dir", default="store", show_default=True, help="store directory")
+@click.option("--json", "as_json", is_flag=True, help="print a JSON object")
+@user_errors
+def status_cmd(store_dir, as_json):
+    """Count the done, failed and pending runs of every campaign recorded in the store."""
+    from .store import Store
+
+    status = Store(store_dir).status()
+    if as_json:
+        click.echo(json.dumps(status))
+    else:
+        click.echo(f"{status['done']} done, {status['failed']} failed, {status['pending']} pending "
+                   f"of {status['total']} runs in {store_dir}")
 
 
 if __name__ == "__main__":
