@@ -1,0 +1,344 @@
+"""Write a run's `run.h5` from its dump, log, spec and versions (atomically, deterministically), and
+stream it back frame by frame. It must not analyse physics, run the engine or hold every frame at once.
+
+Layout (format "dustcampaign-run", version 1; SI units)::
+
+    /                  attrs: format, format_version, spec (JSON), versions (JSON), columns (JSON list,
+                       the dump's per-atom columns in order), dt, dump_file, log_file (base names)
+    /atoms/id          (N,)      atom ids of the first frame, ascending: the atom axis of every array
+    /atoms/home        (N,)      home aggregate of each atom (absent if none was given)
+    /atoms/radius|mass|type (N,) when dumped; assumed constant (checked on every frame)
+    /frames/step       (F,)      int64 timestep
+    /frames/time       (F,)      step * dt [s]
+    /frames/box        (F, 3, 2) box lo/hi
+    /frames/ids        (F, N)    id on each row, -1 where that atom is absent from the frame (rows NaN)
+    /frames/positions  (F, N, 3) x y z (or xu yu zu)
+    /frames/velocities (F, N, 3) vx vy vz
+    /frames/omegas     (F, N, 3) omegax omegay omegaz
+    /frames/extra/NAME (F, N)    every other dump column, under its dump name (e.g. f_W_fn)
+    /thermo/NAME       (T,)      the log's thermo columns (see dumps.read_thermo)
+
+Determinism: no HDF5 timestamps (track_times=False), chunks fixed at one frame, no compression, JSON
+with sorted keys; parsing the same inputs twice gives byte-identical files.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .dumps import DumpFrame, dump_columns_from_log, read_dump, read_thermo, timestep_from_log
+from .errors import DustError
+
+__all__ = ["FORMAT", "FORMAT_VERSION", "write_run", "RunFile", "RunFrame", "iter_frames"]
+
+FORMAT = "dustcampaign-run"
+FORMAT_VERSION = 1
+
+_VECTORS = {
+    "positions": (("x", "y", "z"), ("xu", "yu", "zu")),
+    "velocities": (("vx", "vy", "vz"),),
+    "omegas": (("omegax", "omegay", "omegaz"),),
+}
+_CONSTANT = ("radius", "mass", "type")
+
+
+def _json(obj: object) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
+
+
+def _resolve_dt(dt: float | None, thermo: Mapping[str, np.ndarray], log_path: Path | None) -> float:
+    if dt is not None:
+        return float(dt)
+    lower = {k.lower(): k for k in thermo}
+    if "dt" in lower and len(thermo[lower["dt"]]):
+        return float(thermo[lower["dt"]][-1])
+    if "time" in lower and "step" in lower and len(thermo[lower["step"]]) > 1:
+        s, t = thermo[lower["step"]], thermo[lower["time"]]
+        return float((t[-1] - t[0]) / (s[-1] - s[0]))
+    if log_path is not None:
+        value = timestep_from_log(log_path)
+        if value is not None:
+            return value
+    raise DustError(f"cannot tell the timestep of the run: give dt, or echo a numeric 'timestep' command "
+                    f"into the log {log_path}")
+
+
+class _Writer:
+    """Lays out the frame datasets once the first frame is known."""
+
+    def __init__(self, h5: h5py.File, first: DumpFrame, home: np.ndarray | None, dt: float,
+                 dump_path: Path) -> None:
+        self.h5, self.dt, self.dump_path = h5, dt, dump_path
+        cols = first.columns
+        if "id" not in cols:
+            raise DustError(f"{dump_path}: the dump has no 'id' column; run.h5 needs atom ids (columns {list(cols)})")
+        self.ids = first.column("id").astype(np.int64)
+        n = len(self.ids)
+        self.vectors: dict[str, list[int]] = {}
+        used = {"id"}
+        for name, options in _VECTORS.items():
+            for names in options:
+                if all(c in cols for c in names):
+                    self.vectors[name] = [cols.index(c) for c in names]
+                    used.update(names)
+                    break
+        if "positions" not in self.vectors:
+            raise DustError(f"{dump_path}: the dump has no x y z (or xu yu zu) columns (columns {list(cols)})")
+        self.constant = {c: cols.index(c) for c in _CONSTANT if c in cols}
+        used.update(self.constant)
+        self.extra = {c: i for i, c in enumerate(cols) if c not in used}
+        atoms = h5.create_group("atoms")
+        self._ds(atoms, "id", data=self.ids)
+        if home is not None:
+            if home.shape != (n,):
+                raise DustError(f"home-aggregate labels have shape {home.shape}, the dump's first frame has "
+                                f"{n} atoms; give one label per atom in ascending id order")
+            self._ds(atoms, "home", data=home.astype(np.int64))
+        self.const_values = {}
+        for c, i in self.constant.items():
+            vals = first.data[:, i]
+            self.const_values[c] = vals.copy()
+            self._ds(atoms, c, data=vals.astype(np.int64) if c == "type" else vals)
+        g = h5.create_group("frames")
+        self.g = g
+        self._ds(g, "step", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(1024,))
+        self._ds(g, "time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(1024,))
+        self._ds(g, "box", shape=(0, 3, 2), maxshape=(None, 3, 2), dtype=np.float64, chunks=(1024, 3, 2))
+        self._ds(g, "ids", shape=(0, n), maxshape=(None, n), dtype=np.int64, chunks=(1, n))
+        for name in self.vectors:
+            self._ds(g, name, shape=(0, n, 3), maxshape=(None, n, 3), dtype=np.float64, chunks=(1, n, 3))
+        if self.extra:
+            ge = g.create_group("extra")
+            for c in self.extra:
+                self._ds(ge, c, shape=(0, n), maxshape=(None, n), dtype=np.float64, chunks=(1, n))
+        self.count = 0
+
+    @staticmethod
+    def _ds(group: h5py.Group, name: str, **kw) -> h5py.Dataset:
+        return group.create_dataset(name, track_times=False, **kw)
+
+    def add(self, fr: DumpFrame) -> None:
+        n = len(self.ids)
+        ids = fr.column("id").astype(np.int64)
+        rows = np.searchsorted(self.ids, ids)
+        rows_c = np.minimum(rows, n - 1)
+        if np.any(self.ids[rows_c] != ids):
+            bad = ids[self.ids[rows_c] != ids][:5].tolist()
+            raise DustError(f"{self.dump_path}: frame {fr.index} (timestep {fr.timestep}) has atom ids {bad} "
+                            "absent from the first frame; run.h5 supports atoms leaving, not appearing")
+        full = len(ids) == n
+        if full:
+            data = fr.data
+        else:
+            data = np.full((n, fr.data.shape[1]), np.nan)
+            data[rows] = fr.data
+        row_ids = np.full(n, -1, dtype=np.int64)
+        row_ids[rows] = ids
+        for c, i in self.constant.items():
+            ref = self.const_values[c][rows]
+            if not np.array_equal(fr.data[:, i], ref):
+                raise DustError(f"{self.dump_path}: column '{c}' changes in frame {fr.index}; run.h5 assumes "
+                                "constant radius, mass and type")
+        k = self.count
+        g = self.g
+        for name in ("step", "time", "box", "ids", *self.vectors):
+            g[name].resize(k + 1, axis=0)
+        g["step"][k] = fr.timestep
+        g["time"][k] = fr.timestep * self.dt
+        g["box"][k] = fr.box
+        g["ids"][k] = row_ids
+        for name, idx in self.vectors.items():
+            g[name][k] = data[:, idx]
+        for c, i in self.extra.items():
+            ds = g["extra"][c]
+            ds.resize(k + 1, axis=0)
+            ds[k] = data[:, i]
+        self.count += 1
+
+
+def write_run(
+    out_path: str | Path,
+    dump_path: str | Path,
+    log_path: str | Path | None,
+    spec: Mapping,
+    versions: Mapping,
+    home: ArrayLike | None,
+    *,
+    columns: Sequence[str] | None = None,
+    dt: float | None = None,
+) -> Path:
+    """Parse `dump_path` (+ the thermo of `log_path`) into `out_path` (normally RUN_DIR/run.h5).
+
+    `columns`: the dump's per-atom columns; default: from the dump command echoed in the log (binary)
+    or the dump's own header (text). `home`: home aggregate of each atom in ascending id order.
+    `dt`: timestep [s]; default from the thermo (dt or time column) or the log's `timestep` command.
+    The file appears under its name only when complete: it is written to a temporary file in the same
+    directory and renamed; on any error the temporary file is removed and nothing named `out_path`
+    is created. Errors in the inputs raise DustError naming the file (and frame).
+    """
+    out_path = Path(out_path)
+    dump_path = Path(dump_path)
+    log = Path(log_path) if log_path is not None else None
+    thermo = read_thermo(log) if log is not None else {}
+    if columns is None and dump_path.name.endswith(".bin"):
+        if log is None:
+            raise DustError(f"{dump_path}: a binary dump has no column names; give the log or the columns")
+        columns = dump_columns_from_log(log, dump_path)
+    step_dt = _resolve_dt(dt, thermo, log)
+    home_arr = None if home is None else np.asarray(home)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{out_path.name}.", suffix=".tmp", dir=out_path.parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the mode a plain open would
+    try:
+        with h5py.File(tmp, "w") as h5:
+            h5.attrs["format"] = FORMAT
+            h5.attrs["format_version"] = FORMAT_VERSION
+            h5.attrs["spec"] = _json(dict(spec))
+            h5.attrs["versions"] = _json(dict(versions))
+            h5.attrs["dt"] = step_dt
+            h5.attrs["dump_file"] = dump_path.name
+            h5.attrs["log_file"] = log.name if log is not None else ""
+            writer = None
+            for fr in read_dump(dump_path, columns):
+                if writer is None:
+                    h5.attrs["columns"] = _json(list(fr.columns))
+                    writer = _Writer(h5, fr, home_arr, step_dt, dump_path)
+                writer.add(fr)
+            if writer is None:
+                raise DustError(f"{dump_path}: the dump holds no frame")
+            gt = h5.create_group("thermo")
+            for name, values in thermo.items():
+                gt.create_dataset(name, data=values, track_times=False)
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, out_path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return out_path
+
+
+# ---------------------------------------------------------------------------
+# reading
+# ---------------------------------------------------------------------------
+@dataclass
+class RunFrame:
+    """One frame of run.h5; rows follow RunFile.ids (NaN and id -1 where an atom is absent)."""
+
+    index: int
+    step: int
+    time: float
+    ids: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray | None
+    omegas: np.ndarray | None
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def present(self) -> np.ndarray:
+        return self.ids >= 0
+
+
+class RunFile:
+    """Read access to run.h5; use as a context manager. Frames are read one at a time."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        try:
+            self.h5 = h5py.File(self.path, "r")
+        except (OSError, FileNotFoundError) as exc:
+            raise DustError(f"cannot open {self.path}: {exc}; is it a run.h5 written by dustcampaign?") from None
+        if self.h5.attrs.get("format") != FORMAT:
+            self.h5.close()
+            raise DustError(f"{self.path} is not a dustcampaign run file (attribute format != {FORMAT!r})")
+
+    def __enter__(self) -> RunFile:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self.h5.close()
+
+    @property
+    def spec(self) -> dict:
+        return json.loads(self.h5.attrs["spec"])
+
+    @property
+    def versions(self) -> dict:
+        return json.loads(self.h5.attrs["versions"])
+
+    @property
+    def columns(self) -> list[str]:
+        return json.loads(self.h5.attrs["columns"])
+
+    @property
+    def dt(self) -> float:
+        return float(self.h5.attrs["dt"])
+
+    @property
+    def n_frames(self) -> int:
+        return int(self.h5["frames/step"].shape[0])
+
+    @property
+    def ids(self) -> np.ndarray:
+        return self.h5["atoms/id"][()]
+
+    def atoms(self, name: str) -> np.ndarray | None:
+        """A per-atom constant (home, radius, mass, type) or None if the file has none."""
+        key = f"atoms/{name}"
+        return self.h5[key][()] if key in self.h5 else None
+
+    @property
+    def times(self) -> np.ndarray:
+        return self.h5["frames/time"][()]
+
+    @property
+    def steps(self) -> np.ndarray:
+        return self.h5["frames/step"][()]
+
+    @property
+    def extra_names(self) -> list[str]:
+        return sorted(self.h5["frames/extra"]) if "frames/extra" in self.h5 else []
+
+    def thermo(self) -> dict[str, np.ndarray]:
+        return {k: v[()] for k, v in self.h5["thermo"].items()}
+
+    def frame(self, i: int, extra: Sequence[str] | None = None) -> RunFrame:
+        """Frame `i`; `extra` selects extra columns (default all)."""
+        g = self.h5["frames"]
+        names = self.extra_names if extra is None else list(extra)
+        return RunFrame(
+            index=i,
+            step=int(g["step"][i]),
+            time=float(g["time"][i]),
+            ids=g["ids"][i],
+            positions=g["positions"][i],
+            velocities=g["velocities"][i] if "velocities" in g else None,
+            omegas=g["omegas"][i] if "omegas" in g else None,
+            extra={n: g["extra"][n][i] for n in names},
+        )
+
+    def frames(self, extra: Sequence[str] | None = None) -> Iterator[RunFrame]:
+        for i in range(self.n_frames):
+            yield self.frame(i, extra)
+
+
+def iter_frames(path: str | Path, extra: Sequence[str] | None = None) -> Iterator[RunFrame]:
+    """Stream the frames of a run.h5, one in memory at a time."""
+    with RunFile(path) as rf:
+        yield from rf.frames(extra)
