@@ -1,0 +1,110 @@
+"""Sweep files: schema errors with line numbers, expansion, zip groups, run ids, deck safety."""
+
+import textwrap
+
+import pytest
+
+from dustcampaign.decks import render_deck
+from dustcampaign.errors import DustError
+from dustcampaign.materials import SILICA
+from dustcampaign.sweep import expand, load_sweep
+
+BASE = """\
+name: test
+axes:
+  n_grains: [20, 40]
+  velocity: [10.0, 20.0, 30.0]
+  damping_ratio: [0.5, 1.0]
+  repeats: 2
+numerics:
+  timestep: 50e-12
+  duration: 1.0e-6
+"""
+
+
+def write(tmp_path, text):
+    p = tmp_path / "sweep.yaml"
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+def test_cartesian_product(tmp_path):
+    runs = expand(load_sweep(write(tmp_path, BASE)), SILICA)
+    assert len(runs) == 2 * 3 * 2 * 2
+    assert {r.orientation_seed for r in runs} == {0, 1}
+    assert runs[0].numerics.timestep == pytest.approx(50e-12)
+    assert runs[0].damping_a == pytest.approx(0.5 * 0.5e-9)
+
+
+def test_zip_group(tmp_path):
+    text = BASE.replace("  damping_ratio: [0.5, 1.0]\n", "  damping_ratio: [0.5, 0.75, 1.0]\n")
+    text += "zip: [[velocity, damping_ratio]]\n"
+    runs = expand(load_sweep(write(tmp_path, text)), SILICA)
+    assert len(runs) == 2 * 3 * 2
+    assert {(r.velocity, r.damping_ratio) for r in runs} == {(10.0, 0.5), (20.0, 0.75), (30.0, 1.0)}
+
+
+def test_paper_campaign_has_450_runs(repo_root):
+    runs = expand(load_sweep(repo_root / "campaigns" / "paper.yaml"), SILICA)
+    assert len(runs) == 450
+    assert {r.n_grains for r in runs} == {1250, 2500, 3750}
+    assert sorted({r.velocity for r in runs}) == [10, 15, 20, 25, 30]
+    assert sorted({r.damping_ratio for r in runs}) == [0.5, 0.75, 1.0]
+    assert runs[0].numerics.duration / runs[0].numerics.timestep == pytest.approx(1.2e6)
+    assert not runs[0].numerics.early_stop.enabled
+
+
+@pytest.mark.parametrize(
+    "old,new,key,line",
+    [
+        ("  velocity: [10.0, 20.0, 30.0]", "  velocity: [10.0, -20.0, 30.0]", "axes.velocity.1", 4),
+        ("  repeats: 2", "  repeats: 2\n  colour: blue", "axes.colour", 7),
+        ("  n_grains: [20, 40]", "  n_grains: []", "axes.n_grains", 3),
+        ("  timestep: 50e-12", "  timestep: fast", "numerics.timestep", 8),
+        ("  duration: 1.0e-6", "  duration: 1.0e-6\n  friction_mode: sticky", "numerics.friction_mode", 10),
+        ("name: test", "name: 'x; shell rm -rf /'", "name", 1),
+    ],
+)
+def test_schema_errors_name_key_and_line(tmp_path, old, new, key, line):
+    assert old in BASE
+    with pytest.raises(DustError) as info:
+        load_sweep(write(tmp_path, BASE.replace(old, new)))
+    message = str(info.value)
+    assert f"key '{key}'" in message
+    assert f"line {line}" in message
+    assert "sweep.yaml" in message
+
+
+def test_missing_axis(tmp_path):
+    with pytest.raises(DustError, match="axes.velocity"):
+        load_sweep(write(tmp_path, BASE.replace("  velocity: [10.0, 20.0, 30.0]\n", "")))
+
+
+def test_zip_unequal_lengths(tmp_path):
+    with pytest.raises(DustError, match="equal lengths"):
+        load_sweep(write(tmp_path, BASE + "zip: [[velocity, damping_ratio]]\n"))
+
+
+def test_identical_specs_identical_ids(tmp_path):
+    a = expand(load_sweep(write(tmp_path, BASE)), SILICA)
+    b = expand(load_sweep(write(tmp_path, BASE.replace("name: test", "name: other"))), SILICA)
+    versions = {"engine": "x", "dustcampaign": "y"}
+    assert [r.run_id(versions) for r in a] == [r.run_id(versions) for r in b]
+    assert len({r.run_id(versions) for r in a}) == len(a)
+    assert a[0].run_id(versions) != a[0].run_id({"engine": "z", "dustcampaign": "y"})
+
+
+def test_deck_rejects_injection(tmp_path):
+    (tmp_path / "t.j2").write_text("pair_style gran {{ mode }}\n")
+    assert render_deck("t.j2", {"mode": "static"}, tmp_path) == "pair_style gran static\n"
+    for evil in ["static\nshell rm -rf /", "static & shell touch x", "${x}"]:
+        with pytest.raises(DustError, match="mode"):
+            render_deck("t.j2", {"mode": evil}, tmp_path)
+    with pytest.raises(DustError, match="finite"):
+        render_deck("t.j2", {"mode": float("nan")}, tmp_path)
+
+
+def test_deck_undefined_is_an_error(tmp_path):
+    (tmp_path / "t.j2").write_text("timestep {{ dt }}\n")
+    with pytest.raises(DustError, match="dt"):
+        render_deck("t.j2", {}, tmp_path)
