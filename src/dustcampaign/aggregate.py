@@ -464,6 +464,9 @@ def save_aggregate(agg: Aggregate, path: str | Path) -> Path:
             a["build_stats_json"] = _canonical_json(agg.build_stats)
             a["relax_json"] = _canonical_json(agg.relax_info)
             a["build_key"] = spec_hash(agg.build_spec)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file ordinary permissions
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
