@@ -1,0 +1,88 @@
+"""Synthetic inputs for the analysis tests and benchmarks: packed clusters, LIGGGHTS-layout binary
+dumps and logs. Test helpers only; nothing here is used by the package."""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+R = 0.76e-6
+DELTA0 = 0.478e-9
+RHO = 2000.0
+MASS = 4.0 / 3.0 * np.pi * R**3 * RHO
+
+
+def random_cluster(n: int, seed: int = 0, r: float = R, overlap: float = DELTA0) -> np.ndarray:
+    """A random hit-and-stick cluster of n grains: each new grain touches a random earlier one at
+    centre distance 2r - overlap, in a random direction, and overlaps no other (positions (n, 3))."""
+    rng = np.random.default_rng(seed)
+    x = np.zeros((n, 3))
+    d = 2 * r - overlap
+    k = 1
+    while k < n:
+        j = rng.integers(k)
+        u = rng.normal(size=3)
+        u /= np.linalg.norm(u)
+        p = x[j] + d * u
+        dist = np.linalg.norm(x[:k] - p, axis=1)
+        dist[j] = np.inf
+        if dist.min() >= d:
+            x[k] = p
+            k += 1
+    return x - x.mean(axis=0)
+
+
+def two_clusters(n: int, seed: int = 0, gap: float = 0.2e-6) -> tuple[np.ndarray, np.ndarray]:
+    """Two clusters of n grains on the x axis, separated by `gap`; returns (positions, home labels)."""
+    a = random_cluster(n, seed)
+    b = random_cluster(n, seed + 1)
+    shift = (a[:, 0].max() - b[:, 0].min()) + 2 * R + gap
+    b[:, 0] += shift
+    x = np.vstack([a, b])
+    x -= x.mean(axis=0)
+    return x, np.repeat([0, 1], n)
+
+
+def binary_frame(timestep: int, data: np.ndarray, box=None, nchunks: int = 1, tilt=None) -> bytes:
+    """One frame in the LIGGGHTS 3.8 binary `dump custom` layout (see dustcampaign.dumps)."""
+    natoms, size_one = data.shape
+    box = np.array([[-1e-4, 1e-4]] * 3) if box is None else np.asarray(box)
+    out = [struct.pack("=qqi6i6d", timestep, natoms, 1 if tilt is not None else 0, 1, 1, 1, 1, 1, 1,
+                       *box.ravel())]
+    if tilt is not None:
+        out.append(struct.pack("=3d", *tilt))
+    out.append(struct.pack("=ii", size_one, nchunks))
+    for part in np.array_split(np.ascontiguousarray(data, dtype=np.float64), nchunks):
+        out.append(struct.pack("=i", part.size))
+        out.append(part.tobytes())
+    return b"".join(out)
+
+
+def write_binary_dump(path: Path, frames: Iterable[tuple[int, np.ndarray]], nchunks: int = 1) -> Path:
+    with open(path, "wb") as fh:
+        for step, data in frames:
+            fh.write(binary_frame(step, data, nchunks=nchunks))
+    return path
+
+
+def write_log(path: Path, dump_name: str, columns: Sequence[str], thermo: dict[str, np.ndarray],
+              dt: float = 5e-11) -> Path:
+    """A LIGGGHTS-like log echoing the dump command and holding one thermo section."""
+    names = list(thermo)
+    rows = np.column_stack([thermo[k] for k in names])
+    lines = [
+        "LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, synthetic)",
+        f"timestep {dt!r}",
+        f"dump d all custom 100 {dump_name} {' '.join(columns)}",
+        "Setting up run ...",
+        "",
+        "Memory usage per processor = 8.6 Mbytes",
+        "    " + " ".join(f"{n:>14s}" for n in names),
+    ]
+    lines += ["    " + " ".join(f"{v:>14.17g}" for v in row) for row in rows]
+    lines += ["Loop time of 0.1 on 1 procs for 100 steps with 2 atoms", ""]
+    path.write_text("\n".join(lines) + "\n")
+    return path
