@@ -45,7 +45,7 @@ class RunResult:
     message: str = ""
 
 
-def deck_parameters(spec: RunSpec, n_atoms: int, box_extent: float) -> dict:
+def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
     """The numbers a collision deck needs, derived from the spec (typed; nothing from the user verbatim)."""
     material = spec.material_obj()
     num = spec.numerics
@@ -55,18 +55,30 @@ def deck_parameters(spec: RunSpec, n_atoms: int, box_extent: float) -> dict:
     dump_every = max(1, round(num.dump_interval / dt))
     check_every = max(1, round(num.early_stop.check_interval / dt))
     r = material.grain_radius
-    return {
-        "material": {k: v for k, v in material.to_dict().items() if k != "name"},
+    skin = num.neighbor_skin * r
+    contact = {
+        "youngs_modulus": material.youngs_modulus,
+        "youngs_modulus_factor": material.youngs_modulus_factor,
+        "poisson_ratio": material.poisson_ratio,
+        "surface_energy": material.surface_energy,
+        "rolling_yield_length": material.rolling_yield_length,
         "damping_a": spec.damping_a,
-        "friction_mode": num.friction_mode,
+        "friction": num.friction_mode,
         "sliding": num.channels.sliding,
         "rolling": num.channels.rolling,
         "twisting": num.channels.twisting,
+        "spring_damping": None,
+        "kinetic_reg": 2.0,
+        "energy": True,
+    }
+    return {
+        "contact": contact,
         "timestep": dt,
         "n_steps": steps,
         "thermo_every": thermo_every,
         "dump_every": dump_every,
-        "neighbor_skin": num.neighbor_skin * r,
+        "neighbor_skin": skin,
+        "min_bin_size": (2.0 * r + skin) / 2.0,
         "data_file": Path(DATA_FILE),
         "dump_file": Path(DUMP_FILE),
         "n_atoms": n_atoms,
@@ -76,8 +88,7 @@ def deck_parameters(spec: RunSpec, n_atoms: int, box_extent: float) -> dict:
         "settle_checks": max(1, round(num.early_stop.settle_time / (check_every * dt))),
         "min_steps": round(num.early_stop.min_time / dt),
         "kinetic_tolerance": num.early_stop.kinetic_tolerance,
-        "fragment_cutoff": 2.0 * r * (1.0 + 1e-3),
-        "initial_extent": box_extent,
+        "fragment_cutoff": 2.0 * r * (1.0 - 1e-9),  # touching grains; compute cluster/atom allows <= 2r
     }
 
 
@@ -100,10 +111,18 @@ def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path) -> dict:
     )
     write_data_file(workdir / DATA_FILE, scene.positions, material.grain_radius, material.density,
                     velocities=scene.velocities)
-    extent = float(scene.positions.max() - scene.positions.min())
-    deck = render_deck("collision.lmp.j2", deck_parameters(spec, scene.n_grains, extent))
+    deck = render_deck("collision.lmp.j2", deck_parameters(spec, scene.n_grains))
     (workdir / DECK_FILE).write_text(deck)
     return {"home": scene.home, "ids": scene.ids, "rotation_quaternion": scene.rotation_quaternion}
+
+
+def last_frame_summary(run_h5: Path) -> tuple[int, float]:
+    """(atoms present, time [s]) of the last frame in run.h5."""
+    import h5py
+
+    with h5py.File(run_h5, "r") as h5:
+        ids = h5["frames/ids"][-1]
+        return int((ids >= 0).sum()), float(h5["frames/time"][-1])
 
 
 def log_tail(log_path: Path, n: int = LOG_TAIL_LINES) -> list[str]:
@@ -127,24 +146,17 @@ def execute_run(task: RunTask) -> RunResult:
         from .engine import run_deck
 
         t0 = time.monotonic()
-        result = run_deck(scratch / DECK_FILE, scratch, mpi_ranks=task.mpi_ranks, log_name=LOG_FILE)
+        result = run_deck(scratch / DECK_FILE, scratch, ranks=task.mpi_ranks, log_name=LOG_FILE)
         engine_time = time.monotonic() - t0
         if result.returncode != 0:
             raise EngineFailure(f"engine exited with code {result.returncode}", result.returncode)
-        from .runfile import write_run_h5
+        from .runfile import write_run
 
-        info = write_run_h5(
-            scratch / RUN_FILE,
-            dump_path=scratch / DUMP_FILE,
-            log_path=scratch / LOG_FILE,
-            spec=json.loads(task.spec_json),
-            versions=task.versions,
-            home=scene_info["home"],
-        )
-        n_atoms = info.get("n_atoms_last_frame", spec.n_grains * 2)
+        write_run(scratch / RUN_FILE, scratch / DUMP_FILE, scratch / LOG_FILE, spec=json.loads(task.spec_json),
+                  versions=task.versions, home=scene_info["home"])
+        n_atoms, simulated = last_frame_summary(scratch / RUN_FILE)
         if n_atoms != 2 * spec.n_grains:
             raise EngineFailure(f"atoms lost: {n_atoms} of {2 * spec.n_grains} left in the last frame", 0)
-        simulated = float(info.get("simulated_time", 0.0))
         (scratch / DUMP_FILE).unlink(missing_ok=True)  # its content is in run.h5
         write_json_atomic(scratch / TIMING_FILE, {
             "engine_time": engine_time, "mpi_ranks": task.mpi_ranks, "simulated_time": simulated,
