@@ -1,5 +1,35 @@
-# Placeholder until the contact model lands.
-all:
-	@true
+# Build liggghts-dust: the dust contact model (pair_gran_dust.cpp) and a driver, compiled
+# against Debian's libliggghts-dev headers and linked with -lliggghts (no patched LIGGGHTS).
+# `make` rebuilds whenever a source or header here changes; `make clean` removes the build.
+
+CXX ?= mpicxx
+ifeq ($(origin CXX),default)
+CXX := mpicxx
+endif
+LIGGGHTS_INC ?= /usr/include/liggghts
+CXXFLAGS ?= -O3 -march=x86-64-v2 -fno-math-errno
+CXXFLAGS += -std=c++11 -Wall -Wno-unused-parameter -I$(LIGGGHTS_INC) -I.
+LDLIBS := -lliggghts
+
+SOURCES := main.cpp pair_gran_dust.cpp
+HEADERS := pair_gran_dust.h dust_contact.h
+BUILD := build
+OBJECTS := $(SOURCES:%.cpp=$(BUILD)/%.o)
+# the engine version string: a digest of the sources that make up the contact model
+DUST_VERSION := $(shell cat $(SOURCES) $(HEADERS) Makefile | sha256sum | cut -c1-12)
+
+all: liggghts-dust
+
+liggghts-dust: $(OBJECTS)
+	$(CXX) $(CXXFLAGS) -o $@ $(OBJECTS) $(LDLIBS)
+
+$(BUILD)/%.o: %.cpp $(HEADERS) Makefile | $(BUILD)
+	$(CXX) $(CXXFLAGS) -DDUST_VERSION='"$(DUST_VERSION)"' -c $< -o $@
+
+$(BUILD):
+	mkdir -p $(BUILD)
+
 clean:
-	@true
+	rm -rf $(BUILD) liggghts-dust
+
+.PHONY: all clean

@@ -1,0 +1,208 @@
+/* The adhesive granular contact law of Umstaetter & Urbassek (2021), paper Eqs. 1-12.
+
+   Pure arithmetic on plain doubles: no LIGGGHTS type appears here, so every equation of
+   the paper sits in exactly one visible place below. The pair style (pair_gran_dust.cpp)
+   walks the neighbour list, owns the contact history and calls these pieces, one per
+   sub-model (geometry, normal, sliding, rolling, twisting), in the spirit of the LAMMPS
+   GRANULAR package.
+
+   The paper writes every formula for equal radii r. For radii r_i, r_j we use the
+   reduced radius R* = r_i r_j / (r_i + r_j) and write the paper's r as r_c = 2 R*
+   (r_c = r for equal radii), so each formula keeps the paper's form. Lever arms of the
+   sliding force are the grain radii r_i, r_j (paper: r).
+
+   Sign conventions: n points from j to i (Eq. 3); "force" and "torque" mean those acting
+   on grain i; grain j receives the opposite force and, for rolling and twisting, the
+   opposite torque (the sliding torque acts with the same sense on both grains). */
+
+#ifndef DUST_CONTACT_H
+#define DUST_CONTACT_H
+
+#include <cmath>
+
+namespace dust {
+
+inline double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline void cross3(const double *a, const double *b, double *c)
+{
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+enum FrictionMode { STATIC = 0, KINETIC = 1 };
+
+/* Material constants as the contact law uses them (SI). */
+struct Material {
+  double youngs;      // Y_eff = Y * youngs_modulus_factor [Pa]
+  double poisson;     // nu
+  double gamma;       // surface energy [J/m^2]
+  double damping_a;   // A, viscoelastic time of Eq. 6 [s]
+  double xi_yield;    // rolling yield length of Eq. 11 [m]
+  double spring_a;    // viscoelastic time of the static friction springs [s]
+  double M;           // indentation modulus Y_eff / (1 - nu^2) [Pa]
+  double G;           // shear modulus Y_eff / (2 (1 + nu)) [Pa]
+
+  void derive()
+  {
+    M = youngs / (1.0 - poisson * poisson);
+    G = youngs / (2.0 * (1.0 + poisson));
+  }
+};
+
+/* ---- geometry: Eqs. 1-5, 7, 8 -------------------------------------------------- */
+struct Geometry {
+  double r_c;        // the paper's r, 2 R*
+  double delta;      // overlap
+  double a;          // contact radius
+  double n[3];       // unit normal, j -> i
+  double v_rel[3];   // v_i - v_j
+  double v_n;        // normal component of v_c, > 0 when the grains separate
+  double v_t[3];     // tangential contact velocity
+  double w_rel[3];   // omega_i - omega_j
+  double w_twist;    // (omega . n), Eq. 7 as a scalar along n
+  double w_roll[3];  // Eq. 8
+};
+
+inline void contact_geometry(const double *del, double r, double rad_i, double rad_j,
+                             const double *v_i, const double *v_j,
+                             const double *w_i, const double *w_j, Geometry &g)
+{
+  g.r_c = 2.0 * rad_i * rad_j / (rad_i + rad_j);
+  g.delta = rad_i + rad_j - r;                          // Eq. 1: delta = 2r - |x_i - x_j|
+  g.a = std::sqrt(g.delta * g.r_c / 2.0);               // Eq. 2: a = sqrt(delta r / 2)
+  const double rinv = 1.0 / r;
+  for (int k = 0; k < 3; k++) g.n[k] = del[k] * rinv;   // Eq. 3
+  double lever_w[3], lever_x_n[3];
+  for (int k = 0; k < 3; k++) {
+    g.v_rel[k] = v_i[k] - v_j[k];
+    lever_w[k] = rad_i * w_i[k] + rad_j * w_j[k];
+    g.w_rel[k] = w_i[k] - w_j[k];
+  }
+  cross3(lever_w, g.n, lever_x_n);
+  double v_c[3];
+  for (int k = 0; k < 3; k++) v_c[k] = g.v_rel[k] - lever_x_n[k];  // Eq. 4: v_c = v_i - v_j - r (w_i + w_j) x n
+  g.v_n = dot3(v_c, g.n);
+  for (int k = 0; k < 3; k++) g.v_t[k] = v_c[k] - g.v_n * g.n[k];  // Eq. 5 (t = v_t / |v_t|)
+  g.w_twist = dot3(g.w_rel, g.n);                                  // Eq. 7
+  for (int k = 0; k < 3; k++) g.w_roll[k] = g.w_rel[k] - g.w_twist * g.n[k];  // Eq. 8
+}
+
+/* ---- normal force: Eq. 6 and its potential ---------------------------------------
+   F_n = 2 pi gamma r - (2/3) M sqrt(r delta / 2) (delta + A d(delta)/dt), positive = attractive.
+   The paper's v_n enters as the approach rate d(delta)/dt = -v_n, so the damping term always
+   opposes the normal motion (it dissipates). The conservative part derives from
+   U(delta) = (4/15) M sqrt(r/2) delta^(5/2) - 2 pi gamma r delta, U(0) = 0. */
+struct NormalForce {
+  double f_conservative;  // Hertz + adhesion, attractive positive
+  double f_damping;       // viscoelastic part, attractive positive
+  double potential;       // U(delta)
+};
+
+inline void normal_force(const Material &m, const Geometry &g, NormalForce &out)
+{
+  const double adhesion = 2.0 * M_PI * m.gamma * g.r_c;
+  const double stiffness = 2.0 / 3.0 * m.M * g.a;                  // (2/3) M sqrt(r delta / 2)
+  const double ddelta_dt = -g.v_n;
+  out.f_conservative = adhesion - stiffness * g.delta;              // Eq. 6, elastic + adhesive
+  out.f_damping = -stiffness * m.damping_a * ddelta_dt;             // Eq. 6, A term
+  out.potential = 4.0 / 15.0 * m.M * std::sqrt(g.r_c / 2.0) * g.delta * g.delta * std::sqrt(g.delta)
+                  - adhesion * g.delta;
+}
+
+/* ---- yield values: Eqs. 9, 11, 12 -------------------------------------------------- */
+inline double sliding_yield(const Material &m, const Geometry &g)
+{
+  return m.youngs / (4.0 * (1.0 + m.poisson)) * M_PI * g.a * g.a;      // Eq. 9
+}
+inline double rolling_yield(const Material &m, const Geometry &g)
+{
+  return 4.0 * M_PI * m.gamma * g.r_c * m.xi_yield;                  // Eq. 11
+}
+inline double twisting_yield(const Material &m, const Geometry &g)
+{
+  return 2.0 / 3.0 * m.youngs / (1.0 + m.poisson) * g.a * g.a * g.a / M_PI;  // Eq. 12
+}
+
+/* ---- static-mode spring stiffnesses (documented in native/README.md) ---------------
+   sliding:  Mindlin's tangential stiffness of two like spheres, k_s = 8 a G / (2 (2 - nu)).
+   rolling:  kappa_r = yield torque / yield angle, the yield angle being xi_yield / R*
+             (Dominik & Tielens 1995: the rolling displacement is R* times the angle).
+   twisting: the no-slip torsional stiffness of a circular contact between two like
+             bodies (Lubkin 1951), kappa_t = (8/3) G a^3. */
+inline double sliding_stiffness(const Material &m, const Geometry &g)
+{
+  return 8.0 * g.a * m.G / (2.0 * (2.0 - m.poisson));
+}
+inline double rolling_stiffness(const Material &m, const Geometry &g)
+{
+  return rolling_yield(m, g) * (g.r_c / 2.0) / m.xi_yield;
+}
+inline double twisting_stiffness(const Material &m, const Geometry &g)
+{
+  return 8.0 / 3.0 * m.G * g.a * g.a * g.a;
+}
+
+/* Keep a history vector in the tangent plane: drop its normal part, keep its length. */
+inline void rotate_into_plane(double *h, const double *n)
+{
+  const double len2 = dot3(h, h);
+  if (len2 == 0.0) return;
+  const double hn = dot3(h, n);
+  for (int k = 0; k < 3; k++) h[k] -= hn * n[k];
+  const double new2 = dot3(h, h);
+  if (new2 > 0.0) {
+    const double s = std::sqrt(len2 / new2);
+    for (int k = 0; k < 3; k++) h[k] *= s;
+  }
+}
+
+/* A vector resistance (sliding force or rolling torque) in the tangent plane.
+   static:  spring out = -k (s + A_s rate), s += rate dt, |out| capped at the yield value;
+            on yield the spring is reset to s = -out / k (it slips).
+   kinetic: out = -yield * rate / max(|rate|, reg), which is the paper's -yield * unit(rate)
+            whenever |rate| >= reg (Eqs. 9, 11 as written) and viscous below. */
+inline void vector_resistance(FrictionMode mode, double yield, double k, double spring_a, double reg,
+                              const double *rate, const double *n, double dt, bool update,
+                              double *spring, double *out)
+{
+  if (mode == KINETIC) {
+    const double speed = std::sqrt(dot3(rate, rate));
+    const double scale = yield / (speed > reg ? speed : reg);
+    for (int c = 0; c < 3; c++) out[c] = -scale * rate[c];
+    return;
+  }
+  rotate_into_plane(spring, n);
+  if (update)
+    for (int c = 0; c < 3; c++) spring[c] += rate[c] * dt;
+  for (int c = 0; c < 3; c++) out[c] = -k * (spring[c] + spring_a * rate[c]);
+  const double mag = std::sqrt(dot3(out, out));
+  if (mag > yield) {
+    const double s = yield / mag;
+    for (int c = 0; c < 3; c++) {
+      out[c] *= s;
+      if (update) spring[c] = -out[c] / k;
+    }
+  }
+}
+
+/* The scalar version for twisting (a torque along n). */
+inline double scalar_resistance(FrictionMode mode, double yield, double k, double spring_a, double reg,
+                                double rate, double dt, bool update, double *spring)
+{
+  if (mode == KINETIC) {
+    const double speed = std::fabs(rate);
+    return -yield * rate / (speed > reg ? speed : reg);
+  }
+  if (update) *spring += rate * dt;
+  double out = -k * (*spring + spring_a * rate);
+  if (std::fabs(out) > yield) {
+    out = out > 0.0 ? yield : -yield;
+    if (update) *spring = -out / k;
+  }
+  return out;
+}
+
+}  // namespace dust
+
+#endif

@@ -1,0 +1,39 @@
+/* liggghts-dust: the stock LIGGGHTS driver plus pair_style gran model dust.
+
+   Same command line as `liggghts` (-in, -log, -echo, -screen, ..., MPI-capable). Before the
+   deck is read, the dust pair style is registered under the name "gran" in Force::pair_map
+   (this LIGGGHTS's fix contacthistory looks its pair style up by that exact name), so in
+   this binary `pair_style gran` means `pair_style gran model dust ...`.
+   `liggghts-dust --dust-version` prints the engine version string and exits. */
+
+#include <mpi.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "force.h"
+#include "input.h"
+#include "lammps.h"
+#include "pair_gran_dust.h"
+#include "version.h"
+
+#ifndef DUST_VERSION
+#define DUST_VERSION "unknown"
+#endif
+
+using namespace LAMMPS_NS;
+
+int main(int argc, char **argv)
+{
+  if (argc == 2 && strcmp(argv[1], "--dust-version") == 0) {
+    printf("liggghts-dust %s (LAMMPS core %s)\n", DUST_VERSION, LAMMPS_VERSION);
+    return 0;
+  }
+  MPI_Init(&argc, &argv);
+  LAMMPS *lmp = new LAMMPS(argc, argv, MPI_COMM_WORLD);
+  (*lmp->force->pair_map)["gran"] = &PairGranDust::creator;
+  lmp->input->file();
+  delete lmp;
+  MPI_Finalize();
+  return 0;
+}

@@ -1,0 +1,424 @@
+/* pair_style gran model dust: see pair_gran_dust.h and native/README.md. */
+
+#include "pair_gran_dust.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_property_atom.h"
+#include "force.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "update.h"
+
+using namespace LAMMPS_NS;
+
+namespace {
+
+const char *ENERGY_FIX_ID = "dust_energy";
+
+// one definition of each keyword, so that an error can name it
+struct Keyword {
+  const char *name;
+  bool required;
+};
+
+double parse_number(Error *error, const char *key, const char *text)
+{
+  char *end = NULL;
+  const double value = strtod(text, &end);
+  if (end == text || *end != '\0' || !std::isfinite(value)) {
+    std::string msg = std::string("pair_style gran model dust: keyword '") + key +
+                      "' needs a finite number, got '" + text + "'";
+    error->all(FLERR, msg.c_str());
+  }
+  return value;
+}
+
+bool parse_switch(Error *error, const char *key, const char *text)
+{
+  if (strcmp(text, "on") == 0 || strcmp(text, "yes") == 0) return true;
+  if (strcmp(text, "off") == 0 || strcmp(text, "no") == 0) return false;
+  std::string msg = std::string("pair_style gran model dust: keyword '") + key +
+                    "' must be on or off, got '" + text + "'";
+  error->all(FLERR, msg.c_str());
+  return false;
+}
+
+void require(Error *error, bool ok, const char *key, const char *what)
+{
+  if (ok) return;
+  std::string msg = std::string("pair_style gran model dust: keyword '") + key + "' " + what;
+  error->all(FLERR, msg.c_str());
+}
+
+}  // namespace
+
+/* ---------------------------------------------------------------------- */
+
+PairGranDust::PairGranDust(LAMMPS *lmp) : PairGran(lmp), fix_energy_(NULL), settings_done_(false)
+{
+  mode_ = dust::STATIC;
+  sliding_on_ = rolling_on_ = twisting_on_ = energy_on_ = true;
+  kinetic_reg_ = 2.0;
+  std::memset(&mat_, 0, sizeof(mat_));
+}
+
+PairGranDust::~PairGranDust()
+{
+  // the energy accumulators outlive the pair style on purpose: a deck may switch modes
+  // by re-issuing pair_style and keep summing into the same channels
+}
+
+/* ----------------------------------------------------------------------
+   pair_style gran model dust youngs_modulus Y poisson_ratio NU surface_energy G
+              damping_a A rolling_yield_length XI [keyword value ...]
+------------------------------------------------------------------------- */
+
+void PairGranDust::settings(int narg, char **arg)
+{
+  if (settings_done_) error->all(FLERR, "pair_style gran model dust: settings given twice");
+  if (narg < 2 || strcmp(arg[0], "model") != 0 || strcmp(arg[1], "dust") != 0)
+    error->all(FLERR, "this engine's pair_style gran knows only 'model dust' "
+                      "(pair_style gran model dust ...); run built-in models with the stock liggghts");
+
+  static const char *required[] = {"youngs_modulus", "poisson_ratio", "surface_energy",
+                                   "damping_a", "rolling_yield_length"};
+  const int nrequired = 5;
+  bool seen[5] = {false, false, false, false, false};
+  double youngs_factor = 1.0;
+  double spring_a = -1.0;  // default: damping_a
+  double values[5] = {0, 0, 0, 0, 0};
+
+  for (int iarg = 2; iarg < narg; iarg += 2) {
+    const char *key = arg[iarg];
+    if (iarg + 1 >= narg) {
+      std::string msg = std::string("pair_style gran model dust: keyword '") + key + "' needs a value";
+      error->all(FLERR, msg.c_str());
+    }
+    const char *val = arg[iarg + 1];
+    bool known = false;
+    for (int k = 0; k < nrequired; k++)
+      if (strcmp(key, required[k]) == 0) {
+        values[k] = parse_number(error, key, val);
+        seen[k] = known = true;
+      }
+    if (known) continue;
+    if (strcmp(key, "youngs_modulus_factor") == 0) youngs_factor = parse_number(error, key, val);
+    else if (strcmp(key, "spring_damping") == 0) spring_a = parse_number(error, key, val);
+    else if (strcmp(key, "kinetic_reg") == 0) kinetic_reg_ = parse_number(error, key, val);
+    else if (strcmp(key, "sliding") == 0) sliding_on_ = parse_switch(error, key, val);
+    else if (strcmp(key, "rolling") == 0) rolling_on_ = parse_switch(error, key, val);
+    else if (strcmp(key, "twisting") == 0) twisting_on_ = parse_switch(error, key, val);
+    else if (strcmp(key, "energy") == 0) energy_on_ = parse_switch(error, key, val);
+    else if (strcmp(key, "friction") == 0) {
+      if (strcmp(val, "static") == 0) mode_ = dust::STATIC;
+      else if (strcmp(val, "kinetic") == 0) mode_ = dust::KINETIC;
+      else require(error, false, key, "must be static or kinetic");
+    } else {
+      std::string msg = std::string("pair_style gran model dust: unknown keyword '") + key +
+                        "' (known: youngs_modulus poisson_ratio surface_energy damping_a "
+                        "rolling_yield_length youngs_modulus_factor friction sliding rolling twisting "
+                        "spring_damping kinetic_reg energy)";
+      error->all(FLERR, msg.c_str());
+    }
+  }
+  for (int k = 0; k < nrequired; k++)
+    require(error, seen[k], required[k], "is missing (a material coefficient, SI units)");
+
+  mat_.youngs = values[0];
+  mat_.poisson = values[1];
+  mat_.gamma = values[2];
+  mat_.damping_a = values[3];
+  mat_.xi_yield = values[4];
+  require(error, mat_.youngs > 0.0, "youngs_modulus", "must be > 0");
+  require(error, mat_.poisson > -1.0 && mat_.poisson < 0.5, "poisson_ratio", "must lie in (-1, 0.5)");
+  require(error, mat_.gamma >= 0.0, "surface_energy", "must be >= 0");
+  require(error, mat_.damping_a >= 0.0, "damping_a", "must be >= 0");
+  require(error, mat_.xi_yield > 0.0, "rolling_yield_length", "must be > 0");
+  require(error, youngs_factor > 0.0, "youngs_modulus_factor", "must be > 0");
+  require(error, spring_a == -1.0 || spring_a >= 0.0, "spring_damping", "must be >= 0");
+  require(error, kinetic_reg_ > 0.0, "kinetic_reg", "must be > 0");
+  mat_.youngs *= youngs_factor;
+  mat_.spring_a = spring_a < 0.0 ? mat_.damping_a : spring_a;
+  mat_.derive();
+
+  // history: springs and the previous step's channel forces (trapezoidal work, README)
+  add_history_value("slide_x", "1");
+  add_history_value("slide_y", "1");
+  add_history_value("slide_z", "1");
+  add_history_value("roll_x", "1");
+  add_history_value("roll_y", "1");
+  add_history_value("roll_z", "1");
+  add_history_value("twist", "0");
+  add_history_value("fdamp_prev", "0");
+  add_history_value("fslide_prev_x", "1");
+  add_history_value("fslide_prev_y", "1");
+  add_history_value("fslide_prev_z", "1");
+  add_history_value("nxf_prev_x", "0");
+  add_history_value("nxf_prev_y", "0");
+  add_history_value("nxf_prev_z", "0");
+  add_history_value("troll_prev_x", "1");
+  add_history_value("troll_prev_y", "1");
+  add_history_value("troll_prev_z", "1");
+  add_history_value("ttwist_prev", "0");
+
+  if (energy_on_) {
+    Fix *existing = modify->find_fix_id(ENERGY_FIX_ID);
+    if (!existing) {
+      // columns: w_fn w_fs w_tr w_ts w_tt e_pot e_spring
+      const char *fixarg[] = {ENERGY_FIX_ID, "all", "property/atom", ENERGY_FIX_ID, "vector", "yes", "no", "no",
+                              "0", "0", "0", "0", "0", "0", "0"};
+      modify->add_fix(15, const_cast<char **>(fixarg));
+      existing = modify->find_fix_id(ENERGY_FIX_ID);
+    }
+    if (!existing || strcmp(existing->style, "property/atom") != 0)
+      error->all(FLERR, "pair_style gran model dust: fix 'dust_energy' exists but is not a property/atom");
+    fix_energy_ = static_cast<FixPropertyAtom *>(existing);
+    if (fix_energy_->size_peratom_cols != NCOLUMNS)
+      error->all(FLERR, "pair_style gran model dust: fix 'dust_energy' must have 7 columns");
+  }
+  settings_done_ = true;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranDust::init_style()
+{
+  PairGran::init_style();
+  if (force->newton_pair) error->all(FLERR, "pair_style gran model dust needs 'newton off'");
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    error->all(FLERR, "pair_style gran model dust needs atom_style sphere");
+  if (energy_on_) {
+    fix_energy_ = static_cast<FixPropertyAtom *>(modify->find_fix_id(ENERGY_FIX_ID));
+    if (!fix_energy_) error->all(FLERR, "pair_style gran model dust: fix 'dust_energy' was deleted");
+  }
+}
+
+bool PairGranDust::contact_match(const std::string mtype, const std::string model)
+{
+  return mtype == "model" && model == "dust";
+}
+
+int64_t PairGranDust::hashcode()
+{
+  return 0x64757374LL;  // "dust"
+}
+
+void *PairGranDust::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, "computeflag") == 0) return (void *)&computeflag_;
+  return NULL;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranDust::compute_force(int eflag, int vflag, int addflag)
+{
+  if (addflag) error->all(FLERR, "pair_style gran model dust does not support compute pair/gran/local");
+  if (eflag || vflag) ev_setup(eflag, vflag);
+  else evflag = vflag_fdotr = 0;
+  if (!computeflag_) return;
+
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **omega = atom->omega;
+  double **torque = atom->torque;
+  double *radius = atom->radius;
+  double *rmass = atom->rmass;
+  const int nlocal = atom->nlocal;
+
+  const int inum = list->inum;
+  int *ilist = list->ilist;
+  int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  int **first_flag = listgranhistory->firstneigh;
+  double **first_hist = listgranhistory->firstdouble;
+  const int stride = dnum();
+
+  const double dt = update->dt;
+  const bool update_springs = shearupdate_ != 0;  // false while setup() recomputes forces
+  const bool tally = energy_on_ && update_springs;  // work is tallied on real steps only
+  double **energy = (energy_on_ && fix_energy_) ? fix_energy_->array_atom : NULL;
+  if (energy)
+    for (int i = 0; i < nlocal; i++) energy[i][E_POT] = energy[i][E_SPRING] = 0.0;
+
+  const dust::FrictionMode mode = mode_;
+  dust::Geometry g;
+  dust::NormalForce fn;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    int *flags = first_flag[i];
+    double *allhist = first_hist[i];
+    const double radi = radius[i];
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+      const double radsum = radi + radius[j];
+      double *h = &allhist[stride * jj];
+      const bool j_local = j < nlocal;
+
+      if (rsq >= radsum * radsum) {
+        // no contact (delta <= 0, Eq. 1). A contact that broke during this step still owes
+        // the second half of its last trapezoid: its forces fell from F_prev to 0.
+        if (flags[jj]) {
+          if (tally && energy) {
+            double vrel[3], lever_w[3], wrel[3];
+            for (int k = 0; k < 3; k++) {
+              vrel[k] = v[i][k] - v[j][k];
+              lever_w[k] = radi * omega[i][k] + radius[j] * omega[j][k];
+              wrel[k] = omega[i][k] - omega[j][k];
+            }
+            const double r = std::sqrt(rsq);
+            const double n[3] = {del[0] / r, del[1] / r, del[2] / r};
+            double w[5];
+            w[W_FN] = -0.5 * dt * h[H_FD] * dust::dot3(vrel, n);
+            w[W_FS] = 0.5 * dt * dust::dot3(&h[H_FS], vrel);
+            w[W_TR] = 0.5 * dt * dust::dot3(&h[H_TR], wrel);
+            w[W_TS] = -0.5 * dt * dust::dot3(&h[H_NXF], lever_w);
+            w[W_TT] = 0.5 * dt * h[H_TT] * dust::dot3(wrel, n);
+            for (int c = 0; c < 5; c++) {
+              energy[i][c] += 0.5 * w[c];
+              if (j_local) energy[j][c] += 0.5 * w[c];
+            }
+          }
+          flags[jj] = 0;
+          std::memset(h, 0, sizeof(double) * H_COUNT);
+        }
+        continue;
+      }
+      flags[jj] = 1;
+
+      const double r = std::sqrt(rsq);
+      dust::contact_geometry(del, r, radi, radius[j], v[i], v[j], omega[i], omega[j], g);
+
+      // normal force, Eq. 6; on grain i it acts along -n when attractive
+      dust::normal_force(mat_, g, fn);
+      const double fnormal = fn.f_conservative + fn.f_damping;
+      double fi[3], ti[3], tj[3];
+      for (int k = 0; k < 3; k++) {
+        fi[k] = -fnormal * g.n[k];
+        ti[k] = tj[k] = 0.0;
+      }
+      double e_spring = 0.0;
+
+      // sliding, Eqs. 9-10
+      double fs[3] = {0.0, 0.0, 0.0}, nxf[3] = {0.0, 0.0, 0.0};
+      if (sliding_on_) {
+        const double yield = dust::sliding_yield(mat_, g);
+        const double k = dust::sliding_stiffness(mat_, g);
+        double reg = 0.0;
+        if (mode == dust::KINETIC) {
+          // stability bound of the viscous branch: yield dt (1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j)
+          const double inv_mass = 3.5 / rmass[i] + 3.5 / rmass[j];
+          reg = kinetic_reg_ * yield * dt * inv_mass;
+        }
+        dust::vector_resistance(mode, yield, k, mat_.spring_a, reg, g.v_t, g.n, dt, update_springs,
+                                &h[H_SLIDE], fs);
+        dust::cross3(g.n, fs, nxf);
+        for (int k3 = 0; k3 < 3; k3++) {
+          fi[k3] += fs[k3];
+          ti[k3] -= radi * nxf[k3];        // Eq. 10 on i: lever arm -r_i n
+          tj[k3] -= radius[j] * nxf[k3];   // on j: lever arm +r_j n, force -F
+        }
+        if (mode == dust::STATIC) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
+      }
+
+      // rolling, Eq. 11
+      double tr[3] = {0.0, 0.0, 0.0};
+      if (rolling_on_) {
+        const double yield = dust::rolling_yield(mat_, g);
+        const double k = dust::rolling_stiffness(mat_, g);
+        double reg = 0.0;
+        if (mode == dust::KINETIC)
+          reg = kinetic_reg_ * yield * dt * (2.5 / (rmass[i] * radi * radi) + 2.5 / (rmass[j] * radius[j] * radius[j]));
+        dust::vector_resistance(mode, yield, k, mat_.spring_a, reg, g.w_roll, g.n, dt, update_springs,
+                                &h[H_ROLL], tr);
+        for (int k3 = 0; k3 < 3; k3++) {
+          ti[k3] += tr[k3];
+          tj[k3] -= tr[k3];
+        }
+        if (mode == dust::STATIC) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
+      }
+
+      // twisting, Eq. 12
+      double tt = 0.0;
+      if (twisting_on_) {
+        const double yield = dust::twisting_yield(mat_, g);
+        const double k = dust::twisting_stiffness(mat_, g);
+        double reg = 0.0;
+        if (mode == dust::KINETIC)
+          reg = kinetic_reg_ * yield * dt * (2.5 / (rmass[i] * radi * radi) + 2.5 / (rmass[j] * radius[j] * radius[j]));
+        tt = dust::scalar_resistance(mode, yield, k, mat_.spring_a, reg, g.w_twist, dt, update_springs,
+                                     &h[H_TWIST]);
+        for (int k3 = 0; k3 < 3; k3++) {
+          ti[k3] += tt * g.n[k3];
+          tj[k3] -= tt * g.n[k3];
+        }
+        if (mode == dust::STATIC) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
+      }
+
+      for (int k = 0; k < 3; k++) {
+        f[i][k] += fi[k];
+        torque[i][k] += ti[k];
+      }
+      if (j_local) {
+        for (int k = 0; k < 3; k++) {
+          f[j][k] -= fi[k];
+          torque[j][k] += tj[k];
+        }
+      }
+
+      // energy channels: trapezoidal work of each channel over the step, with the
+      // half-step velocities LIGGGHTS holds here; half to each grain (README)
+      if (energy) {
+        if (tally) {
+          double lever_w[3];
+          for (int k = 0; k < 3; k++) lever_w[k] = radi * omega[i][k] + radius[j] * omega[j][k];
+          const double vn_rel = dust::dot3(g.v_rel, g.n);
+          double w[5], avg[3];
+          w[W_FN] = -0.5 * dt * (h[H_FD] + fn.f_damping) * vn_rel;
+          for (int k = 0; k < 3; k++) avg[k] = h[H_FS + k] + fs[k];
+          w[W_FS] = 0.5 * dt * dust::dot3(avg, g.v_rel);
+          for (int k = 0; k < 3; k++) avg[k] = h[H_TR + k] + tr[k];
+          w[W_TR] = 0.5 * dt * dust::dot3(avg, g.w_rel);
+          for (int k = 0; k < 3; k++) avg[k] = h[H_NXF + k] + nxf[k];
+          w[W_TS] = -0.5 * dt * dust::dot3(avg, lever_w);
+          w[W_TT] = 0.5 * dt * (h[H_TT] + tt) * g.w_twist;
+          for (int c = 0; c < 5; c++) {
+            energy[i][c] += 0.5 * w[c];
+            if (j_local) energy[j][c] += 0.5 * w[c];
+          }
+        }
+        energy[i][E_POT] += 0.5 * fn.potential;
+        energy[i][E_SPRING] += 0.5 * e_spring;
+        if (j_local) {
+          energy[j][E_POT] += 0.5 * fn.potential;
+          energy[j][E_SPRING] += 0.5 * e_spring;
+        }
+      }
+      // remember this step's channel forces for the next trapezoid
+      h[H_FD] = fn.f_damping;
+      for (int k = 0; k < 3; k++) {
+        h[H_FS + k] = fs[k];
+        h[H_NXF + k] = nxf[k];
+        h[H_TR + k] = tr[k];
+      }
+      h[H_TT] = tt;
+
+      if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fi[0], fi[1], fi[2], del[0], del[1], del[2]);
+    }
+  }
+}
