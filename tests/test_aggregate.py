@@ -331,3 +331,84 @@ def test_cli_errors_are_one_line(tmp_path):
     assert res.exit_code == 2 and "(0, 0.74)" in res.output
     res = runner.invoke(main, ["aggregate", "inspect", str(tmp_path / "nope.h5")])
     assert res.exit_code == 2 and "no such aggregate file" in res.output
+
+
+# ---------------------------------------------------------------------------
+# relaxation in the engine
+# ---------------------------------------------------------------------------
+def _engine_missing() -> bool:
+    from dustcampaign.engine import engine_path
+
+    try:
+        engine_path()
+    except DustError:
+        return True
+    return False
+
+
+needs_engine = pytest.mark.skipif(_engine_missing(), reason="liggghts-dust not built: make native")
+
+
+@pytest.mark.engine
+@needs_engine
+def test_relax_keeps_a_built_aggregate_at_equilibrium(tmp_path):
+    from dustcampaign.relax import relax_aggregate
+
+    a = build_aggregate(150, 0.28, seed=4)
+    b = relax_aggregate(a, workdir=tmp_path / "relax")
+    assert b.relaxed and not a.relaxed
+    info = b.relax_info
+    assert info["final_kinetic_energy_J"] < info["kinetic_energy_tolerance_J"]
+    assert info["max_displacement_m"] < 1e-3 * SILICA.equilibrium_overlap  # the builder's contacts are at rest
+    assert np.array_equal(find_contacts(b.positions, R_GRAIN)[0], find_contacts(a.positions, R_GRAIN)[0])
+    path = save_aggregate(b, tmp_path / "relaxed.h5")
+    back = load_aggregate(path)
+    assert back.relaxed and back.relax_info["engine"] == info["engine"]
+    assert (tmp_path / "relax" / "relax.lmp").is_file()
+
+
+@pytest.mark.engine
+@needs_engine
+def test_relax_damps_a_perturbed_aggregate_to_delta0(tmp_path):
+    import dataclasses
+
+    from dustcampaign.relax import relax_aggregate
+
+    a = build_aggregate(150, 0.28, seed=4)
+    rng = np.random.default_rng(0)
+    delta0 = SILICA.equilibrium_overlap
+    p = dataclasses.replace(a, positions=a.positions + rng.normal(size=a.positions.shape) * 0.1 * delta0)
+    _, ov = p.contacts()
+    assert np.abs(ov - delta0).max() > 0.2 * delta0
+    b = relax_aggregate(p, workdir=tmp_path)
+    _, ov = b.contacts()
+    assert np.abs(ov - delta0).max() < 1e-3 * delta0
+    assert b.relax_info["final_kinetic_energy_J"] < b.relax_info["kinetic_energy_tolerance_J"]
+
+
+@pytest.mark.engine
+@needs_engine
+def test_get_aggregate_relaxed_is_cached(tmp_path, monkeypatch):
+    from dustcampaign import relax as relax_mod
+
+    a = get_aggregate(100, 0.28, seed=1, cache_dir=tmp_path, relax=True)
+    assert a.relaxed and a.path.name.endswith("-relaxed.h5")
+    assert len(list(tmp_path.glob("*.h5"))) == 2  # the built one and the relaxed one
+
+    def boom(*args, **kwargs):
+        raise AssertionError("relaxed again")
+
+    monkeypatch.setattr(relax_mod, "relax_aggregate", boom)
+    b = get_aggregate(100, 0.28, seed=1, cache_dir=tmp_path, relax=True)
+    assert b.path == a.path and np.array_equal(a.positions, b.positions)
+
+
+@pytest.mark.engine
+@needs_engine
+def test_cli_build_relaxes_by_default(tmp_path):
+    runner = CliRunner()
+    out = tmp_path / "r.h5"
+    res = runner.invoke(main, ["aggregate", "build", "--n", "60", "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(main, ["aggregate", "inspect", str(out), "--json"])
+    assert json.loads(res.output)["relaxed"] is True
