@@ -40,7 +40,9 @@ test-fast: setup
 	$(PYTHON) -m pytest -m "not engine and not slow" $(PYTEST_ARGS)
 
 smoke: native
-	@echo "make smoke: the campaign runner does not exist yet"; exit 1
+	campaign run campaigns/smoke.yaml --store $(STORE)
+	campaign status --store $(STORE) --json
+	campaign table --store $(STORE)
 
 figures: setup
 	@echo "make figures: the figure pipeline does not exist yet"; exit 1

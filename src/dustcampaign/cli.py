@@ -259,5 +259,32 @@ def status_cmd(store_dir, as_json):
                    f"of {status['total']} runs in {store_dir}")
 
 
+@main.command("table")
+@click.option("--store", "store_dir", default="store", show_default=True, help="store directory")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
+              help="CSV file (default: STORE/tables/campaign.csv)")
+@click.option("--json", "as_json", is_flag=True, help="print the rows as JSON instead of a table")
+@user_errors
+def table_cmd(store_dir, output, as_json):
+    """Analyse every finished run in the store into one table (one row per run)."""
+    from pathlib import Path
+
+    from .results import campaign_table, write_table
+    from .store import Store
+
+    store = Store(store_dir)
+    if not store.root.is_dir():
+        raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
+    table = campaign_table(store)
+    path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
+    if as_json:
+        click.echo(table.to_json(orient="records", indent=1))
+        return
+    shown = ["n_grains", "velocity", "damping_ratio", "orientation_seed", "E_over_Esep", "final_X", "final_Ns",
+             "n_fragments", "outcome", "closure_error"]
+    click.echo(table[shown].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    click.echo(f"{len(table)} runs; written to {path}")
+
+
 if __name__ == "__main__":
     main()

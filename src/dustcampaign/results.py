@@ -1,0 +1,81 @@
+"""The campaign table: one row per finished run, its spec next to its analysed outcome.
+
+It reads the store (run.h5 through `analysis.analyze_run`, cached as summary.json beside it) and
+writes CSV; it never runs the engine and never fits (the scaling fit reads this table).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from .analysis import analyze_run
+from .materials import Material
+from .store import RUN_FILE, SPEC_FILE, Store, write_json_atomic
+
+SUMMARY_FILE = "summary.json"
+TABLE_COLUMNS = [
+    "run_id", "n_grains", "filling_factor", "velocity", "damping_ratio", "orientation_seed", "impact_parameter",
+    "collision_energy_J", "separation_energy_J", "E_over_Esep", "final_time_s", "final_X", "final_Ns",
+    "N1", "N2", "n_fragments", "outcome", "E_diss_J", "closure_error",
+]
+
+
+def run_summary(store: Store, run_id: str) -> dict:
+    """analyze_run of one finished run, computed once and kept as summary.json in its directory."""
+    run_dir = store.run_dir(run_id)
+    cached = run_dir / SUMMARY_FILE
+    if cached.is_file():
+        return json.loads(cached.read_text())
+    summary = analyze_run(run_dir / RUN_FILE)
+    write_json_atomic(cached, summary)
+    return summary
+
+
+def table_row(store: Store, run_id: str) -> dict:
+    spec = json.loads((store.run_dir(run_id) / SPEC_FILE).read_text())["spec"]
+    material = Material(**spec["material"])
+    n = spec["n_grains"]
+    summary = run_summary(store, run_id)
+    energy = material.collision_energy(n, spec["velocity"])
+    e_sep = material.separation_energy(n)  # N_c = N (paper §2.3)
+    table1 = summary.get("table1") or {}
+    return {
+        "run_id": run_id,
+        "n_grains": n,
+        "filling_factor": spec["filling_factor"],
+        "velocity": spec["velocity"],
+        "damping_ratio": spec["damping_ratio"],
+        "orientation_seed": spec["orientation_seed"],
+        "impact_parameter": spec["impact_parameter"],
+        "collision_energy_J": energy,
+        "separation_energy_J": e_sep,
+        "E_over_Esep": energy / e_sep,
+        "final_time_s": summary.get("final_time"),
+        "final_X": summary.get("final_X"),
+        "final_Ns": summary.get("final_Ns"),
+        "N1": summary.get("N1"),
+        "N2": summary.get("N2"),
+        "n_fragments": summary.get("n_fragments"),
+        "outcome": summary.get("outcome"),
+        "E_diss_J": table1.get("E_diss"),
+        "closure_error": summary.get("closure_error"),
+    }
+
+
+def campaign_table(store: Store, run_ids: list[str] | None = None) -> pd.DataFrame:
+    """One row per done run among `run_ids` (default: every run of every campaign in the store)."""
+    ids = store.campaign_run_ids() if run_ids is None else run_ids
+    rows = [table_row(store, run_id) for run_id in dict.fromkeys(ids) if store.state(run_id) == "done"]
+    table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
+    return table.sort_values(["n_grains", "velocity", "damping_ratio", "orientation_seed"]).reset_index(drop=True)
+
+
+def write_table(table: pd.DataFrame, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    table.to_csv(tmp, index=False, float_format="%.6g")
+    tmp.replace(path)
+    return path
