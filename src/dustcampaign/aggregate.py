@@ -113,6 +113,7 @@ class _GrowingCloud:
     """Points added one at a time, with radius queries: a cKDTree plus a brute-force buffer."""
 
     def __init__(self, n_max: int, rebuild_every: int = _REBUILD_EVERY) -> None:
+        """Room for n_max points; the tree is rebuilt every `rebuild_every` additions."""
         self.x = np.zeros((n_max, 3))
         self.n = 0
         self.tree: cKDTree | None = None
@@ -179,6 +180,7 @@ class BuildStats:
     fallback_tries: int = 0
 
     def to_dict(self) -> dict:
+        """Plain dict for the file's build_stats_json."""
         return {"saturated_anchors": self.saturated_anchors, "fallback_tries": self.fallback_tries}
 
 
@@ -216,6 +218,7 @@ def build_positions(
     key = np.full(n_grains, np.inf)  # phi_loc of non-saturated grains, inf otherwise
 
     def place(p, idx, dist):
+        """Add a grain at p (neighbours idx at dist within 4r) and update the local filling factors."""
         k = cloud.n
         cloud.add(p)
         ok = idx >= 0
@@ -388,6 +391,7 @@ class Aggregate:
 
 
 def _canonical_json(obj: object) -> str:
+    """Sorted-key, no-whitespace JSON: the same object always gives the same text."""
     return json.dumps(obj, sort_keys=True, separators=(",", ":"))
 
 
@@ -418,6 +422,7 @@ def build_aggregate(
 
 
 def _builder_params(agg: Aggregate) -> dict:
+    """The builder's fixed choices, stored in the file for the record."""
     return {
         "n_candidates": N_CANDIDATES,
         "local_sphere_radius_in_r": LOCAL_SPHERE,

@@ -45,6 +45,7 @@ def _f(x: float) -> str:
 
 
 def _per_grain(value, n: int, name: str) -> np.ndarray:
+    """A scalar or (n,) array as a checked (n,) float array of positive values."""
     arr = np.asarray(value, dtype=float)
     if arr.ndim == 0:
         arr = np.full(n, float(arr))

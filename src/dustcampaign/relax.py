@@ -86,6 +86,7 @@ def _final_state(log_path: Path) -> tuple[int, float]:
 
 
 def _relax_in(agg: Aggregate, workdir: Path, spec: dict, niceness: int) -> Aggregate:
+    """Write data file and deck into workdir, run the engine, read and check the relaxed grains."""
     mat = agg.material
     r = mat.grain_radius
     workdir.mkdir(parents=True, exist_ok=True)
