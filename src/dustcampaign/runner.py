@@ -13,6 +13,7 @@ import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
+from .contact_model import contact_params
 from .errors import DustError
 from .store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store, write_json_atomic
 from .sweep import RunSpec
@@ -56,21 +57,8 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
     check_every = max(1, round(num.early_stop.check_interval / dt))
     r = material.grain_radius
     skin = num.neighbor_skin * r
-    contact = {
-        "youngs_modulus": material.youngs_modulus,
-        "youngs_modulus_factor": material.youngs_modulus_factor,
-        "poisson_ratio": material.poisson_ratio,
-        "surface_energy": material.surface_energy,
-        "rolling_yield_length": material.rolling_yield_length,
-        "damping_a": spec.damping_a,
-        "friction": num.friction_mode,
-        "sliding": num.channels.sliding,
-        "rolling": num.channels.rolling,
-        "twisting": num.channels.twisting,
-        "spring_damping": None,
-        "kinetic_reg": 2.0,
-        "energy": True,
-    }
+    contact = contact_params(material, spec.damping_a, num.friction_mode, sliding=num.channels.sliding,
+                             rolling=num.channels.rolling, twisting=num.channels.twisting)
     return {
         "contact": contact,
         "timestep": dt,
