@@ -286,5 +286,32 @@ def table_cmd(store_dir, output, as_json):
     click.echo(f"{len(table)} runs; written to {path}")
 
 
+# ---------------------------------------------------------------------------
+# campaign contact-check
+# ---------------------------------------------------------------------------
+@main.command("contact-check")
+@click.option("--material", "material_path", default=None, help="material YAML file (default: silica)")
+@click.option("--mode", type=click.Choice(["static", "kinetic"]), default="static", show_default=True,
+              help="friction mode of the contact model")
+@click.option("--workdir", type=click.Path(file_okay=False), default=None,
+              help="keep the scenes' decks and logs here (default: a temporary directory)")
+@click.option("--json", "as_json", is_flag=True, help="print the JSON list of scene results")
+@user_errors
+def contact_check_cmd(material_path, mode, workdir, as_json):
+    """Run the two-grain validation scenes through the engine; exit 0 only if all pass."""
+    from .contact_check import contact_check
+
+    results = contact_check(resolve_material(material_path), mode, workdir=workdir)
+    if as_json:
+        click.echo(json.dumps([res.to_dict() for res in results], indent=2))
+    else:
+        for res in results:
+            flag = "ok  " if res.passed else "FAIL"
+            click.echo(f"{flag} {res.name:<20s} measured {res.measured:12.6g}  expected {res.expected:12.6g}  "
+                       f"error {res.rel_error:9.3g} (tolerance {res.tolerance:g}) {res.note}")
+    if not all(res.passed for res in results):
+        sys.exit(1)
+
+
 if __name__ == "__main__":
     main()
