@@ -64,7 +64,7 @@ void require(Error *error, bool ok, const char *key, const char *what)
 PairGranDust::PairGranDust(LAMMPS *lmp) : PairGran(lmp), fix_energy_(NULL), settings_done_(false)
 {
   mode_ = dust::STATIC;
-  sliding_on_ = rolling_on_ = twisting_on_ = energy_on_ = true;
+  sliding_on_ = rolling_on_ = twisting_on_ = energy_on_ = forces_on_ = true;
   kinetic_reg_ = 2.0;
   std::memset(&mat_, 0, sizeof(mat_));
 }
@@ -116,6 +116,7 @@ void PairGranDust::settings(int narg, char **arg)
     else if (strcmp(key, "rolling") == 0) rolling_on_ = parse_switch(error, key, val);
     else if (strcmp(key, "twisting") == 0) twisting_on_ = parse_switch(error, key, val);
     else if (strcmp(key, "energy") == 0) energy_on_ = parse_switch(error, key, val);
+    else if (strcmp(key, "forces") == 0) forces_on_ = parse_switch(error, key, val);
     else if (strcmp(key, "friction") == 0) {
       if (strcmp(val, "static") == 0) mode_ = dust::STATIC;
       else if (strcmp(val, "kinetic") == 0) mode_ = dust::KINETIC;
@@ -124,7 +125,7 @@ void PairGranDust::settings(int narg, char **arg)
       std::string msg = std::string("pair_style gran model dust: unknown keyword '") + key +
                         "' (known: youngs_modulus poisson_ratio surface_energy damping_a "
                         "rolling_yield_length youngs_modulus_factor friction sliding rolling twisting "
-                        "spring_damping kinetic_reg energy)";
+                        "spring_damping kinetic_reg energy forces)";
       error->all(FLERR, msg.c_str());
     }
   }
@@ -224,7 +225,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   if (addflag) error->all(FLERR, "pair_style gran model dust does not support compute pair/gran/local");
   if (eflag || vflag) ev_setup(eflag, vflag);
   else evflag = vflag_fdotr = 0;
-  if (!computeflag_) return;
+  if (!computeflag_ || !forces_on_) return;  // forces off: the benchmark floor (neighbour lists only)
 
   double **x = atom->x;
   double **v = atom->v;

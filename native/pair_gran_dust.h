@@ -37,7 +37,7 @@ class PairGranDust : public PairGran {
  private:
   dust::Material mat_;
   dust::FrictionMode mode_;
-  bool sliding_on_, rolling_on_, twisting_on_, energy_on_;
+  bool sliding_on_, rolling_on_, twisting_on_, energy_on_, forces_on_;
   double kinetic_reg_;   // regularisation factor of the kinetic mode (README)
 
   // history slots (offsets into each pair's history)
