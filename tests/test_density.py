@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _synthetic import R, two_clusters
 
+from _synthetic import R, two_clusters
 from dustcampaign.density import contact_midpoints, density_map, gaussian_density, plane_grid
 from dustcampaign.fragments import contact_pairs
 

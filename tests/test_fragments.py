@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _synthetic import DELTA0, R, random_cluster, two_clusters
 
+from _synthetic import DELTA0, R, random_cluster, two_clusters
 from dustcampaign.fragments import (
     contact_pairs,
     fragment_labels,

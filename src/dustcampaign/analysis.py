@@ -213,11 +213,11 @@ def analyze_run(
         closure_max = None
         if channel_source is not None:
             c0 = channels_at(t0)
-            e0 = e_kin0 + e_rot0 + float(pot_at(t0)) + sum(float(v) for v in c0.values())
+            e0 = e_kin0 + e_rot0 + float(pot_at(t0)) - sum(float(v) for v in c0.values())  # E_diss = -sum W
             table1 = energy_balance({c: float(v) for c, v in channels_at(t_eval).items()}, e_kin_t, e_rot_t,
                                     float(pot_at(t_eval)), e0, collision_energy=e_kin0 + e_rot0)
             chf = channels_at(times)
-            tot = s["E_kin"] + s["E_rot"] + pot_at(times) + sum(chf.values())
+            tot = s["E_kin"] + s["E_rot"] + pot_at(times) - sum(chf.values())
             closure_series = (tot - e0) / e0
             closure_max = float(np.nanmax(np.abs(closure_series)))
         else:

@@ -147,8 +147,8 @@ def energy_balance(
 
     `channels` maps f_n, f_s, t_r, t_s, t_t to the cumulative work at that time (negative =
     dissipated); `e_kin`, `e_rot`, `e_pot` are the grains' translational, rotational and stored
-    potential energies at that time; `e0` is the total at the start (kinetic + rotational + potential
-    + any channel work already accumulated). `collision_energy` (the paper's E, the kinetic energy at
+    potential energies at that time; `e0` is the total at the start, E_kin + E_rot + E_pot + E_diss
+    there (E_diss(0) = -sum of the channels at the start, normally 0). `collision_energy` (the paper's E, the kinetic energy at
     the start) defaults to e0. Returns the five channels, `sum`, E, E_kin, E_rot, E_pot, E_diss,
     E_fin (= E_kin + E_rot + E_diss, as in the paper) and `closure_error`.
     """

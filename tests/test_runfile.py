@@ -1,0 +1,191 @@
+"""run.h5: layout, atomic writes (no half file), byte-identical re-parse, streaming reader; analyze_run
+and `campaign analyze --json` on a synthetic run whose energy balance closes by construction."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import h5py
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from _synthetic import MASS, R, two_clusters, write_binary_dump, write_log
+from dustcampaign.analysis import analyze_run, channel_names_from_options
+from dustcampaign.cli import main
+from dustcampaign.errors import DustError
+from dustcampaign.runfile import RunFile, iter_frames, write_run
+
+COLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
+        "f_W_fn", "f_W_fs", "f_W_tr", "f_W_ts", "f_W_tt", "f_E_pot"]
+DT = 5e-11
+N = 40
+V0 = 10.0
+
+
+def _scene(tmp_path, n_frames=11, every=4000, with_thermo_channels=True):
+    """Two clusters approaching at V0; their speed decays as exp(-t/tau) and the lost kinetic energy
+    goes 60/40 into f_n and f_s, so the balance closes exactly; 'fragments' after 1 us."""
+    x0, home = two_clusters(N, seed=11)
+    n = len(x0)
+    ids = np.arange(1, n + 1)
+    sign = np.where(home == 0, 1.0, -1.0)
+    tau = 1e-6
+    e0 = 0.5 * MASS * n * (V0 / 2) ** 2
+    frames, th = [], {k: [] for k in ("Step", "KinEng", "W_fn", "W_fs", "W_tr", "W_ts", "W_tt", "E_pot")}
+    rng = np.random.default_rng(0)
+    for k in range(n_frames):
+        step = k * every
+        t = step * DT
+        speed = V0 / 2 * np.exp(-t / tau)
+        v = np.zeros((n, 3))
+        v[:, 0] = sign * speed
+        x = x0.copy()
+        if t > 1e-6:  # scatter one cluster into single grains
+            x[home == 1] += rng.normal(scale=5 * R, size=(int((home == 1).sum()), 3))
+        ke = 0.5 * MASS * n * speed**2
+        lost = e0 - ke
+        per_atom = np.column_stack([np.full(n, -0.6 * lost / n), np.full(n, -0.4 * lost / n),
+                                    np.zeros((n, 4))])
+        data = np.column_stack([ids, np.ones(n), x, v, np.zeros((n, 3)), np.full(n, R), np.full(n, MASS), per_atom])
+        perm = rng.permutation(n)
+        frames.append((step, data[perm]))
+        for key, val in (("Step", step), ("KinEng", ke), ("W_fn", -0.6 * lost), ("W_fs", -0.4 * lost),
+                         ("W_tr", 0.0), ("W_ts", 0.0), ("W_tt", 0.0), ("E_pot", 0.0)):
+            th[key].append(val)
+    if not with_thermo_channels:
+        th = {k: th[k] for k in ("Step", "KinEng")}
+    dump = write_binary_dump(tmp_path / "dump.bin", frames, nchunks=2)
+    log = write_log(tmp_path / "log.liggghts", "dump.bin", COLS, {k: np.array(v) for k, v in th.items()}, DT)
+    return dump, log, home, e0
+
+
+SPEC = {"material": {"grain_radius": R, "density": 2000.0}, "n_grains": N, "velocity": V0}
+VERSIONS = {"liggghts": "3.8.0", "dustcampaign": "0.1.0"}
+
+
+def test_layout_and_stream(tmp_path):
+    dump, log, home, _ = _scene(tmp_path)
+    out = write_run(tmp_path / "run" / "run.h5", dump, log, SPEC, VERSIONS, home)
+    with h5py.File(out) as h5:
+        assert h5["frames/positions"].shape == (11, 2 * N, 3)
+        assert h5["frames/positions"].chunks == (1, 2 * N, 3)
+        assert sorted(h5["frames/extra"]) == sorted(COLS[13:])
+        assert h5.attrs["format"] == "dustcampaign-run"
+    with RunFile(out) as rf:
+        assert rf.spec == SPEC and rf.versions == VERSIONS
+        assert rf.columns == COLS and rf.dt == DT
+        np.testing.assert_array_equal(rf.ids, np.arange(1, 2 * N + 1))
+        np.testing.assert_array_equal(rf.atoms("home"), home)
+        np.testing.assert_allclose(rf.times, np.arange(11) * 4000 * DT)
+        assert rf.thermo()["W_fn"].shape == (11,)
+    frames = iter_frames(out)
+    first = next(frames)
+    assert first.positions.shape == (2 * N, 3) and first.ids.tolist() == list(range(1, 2 * N + 1))
+    assert set(first.extra) == set(COLS[13:])
+    assert sum(1 for _ in frames) == 10
+
+
+def test_second_parse_is_byte_identical(tmp_path):
+    dump, log, home, _ = _scene(tmp_path)
+    a = write_run(tmp_path / "a" / "run.h5", dump, log, SPEC, VERSIONS, home)
+    time.sleep(1.1)  # HDF5 timestamps have one-second resolution
+    b = write_run(tmp_path / "b" / "run.h5", dump, log, SPEC, VERSIONS, home)
+    assert a.read_bytes() == b.read_bytes()
+
+
+@pytest.mark.parametrize("cut", [10, 700])
+def test_truncated_dump_leaves_no_run_file(tmp_path, cut):
+    dump, log, home, _ = _scene(tmp_path)
+    raw = dump.read_bytes()
+    dump.write_bytes(raw[:-cut])
+    run_dir = tmp_path / "run"
+    with pytest.raises(DustError, match=r"dump\.bin.*frame 10"):
+        write_run(run_dir / "run.h5", dump, log, SPEC, VERSIONS, home)
+    assert list(run_dir.iterdir()) == []  # neither run.h5 nor a temporary file
+
+
+def test_bad_home_labels_and_missing_columns(tmp_path):
+    dump, log, home, _ = _scene(tmp_path)
+    with pytest.raises(DustError, match="home-aggregate labels"):
+        write_run(tmp_path / "r" / "run.h5", dump, log, SPEC, VERSIONS, home[:-1])
+    with pytest.raises(DustError, match="19 columns per atom but 3 names"):
+        write_run(tmp_path / "r" / "run.h5", dump, log, SPEC, VERSIONS, home, columns=["id", "x", "y"])
+    assert not (tmp_path / "r" / "run.h5").exists()
+
+
+def test_atoms_leaving_are_nan_rows(tmp_path):
+    x, home = two_clusters(5, seed=1)
+    n = len(x)
+    cols = ["id", "x", "y", "z"]
+    full = np.column_stack([np.arange(1, n + 1), x])
+    dump = write_binary_dump(tmp_path / "d.bin", [(0, full), (10, full[[0, 1, 2, 4, 5, 6, 7, 8, 9]])])
+    out = write_run(tmp_path / "run.h5", dump, None, {}, {}, None, columns=cols, dt=1e-9)
+    with RunFile(out) as rf:
+        fr = rf.frame(1)
+        assert fr.ids[3] == -1 and np.isnan(fr.positions[3]).all()
+        assert fr.present.sum() == n - 1 and rf.atoms("home") is None
+
+
+def test_analyze_run_closes_and_finds_fragments(tmp_path):
+    dump, log, home, e0 = _scene(tmp_path)
+    run = write_run(tmp_path / "run" / "run.h5", dump, log, SPEC, VERSIONS, home)
+    res = analyze_run(run)
+    assert res["channel_source"] == "thermo" and res["potential_source"] == "thermo"
+    t1 = res["table1"]
+    assert t1["time"] == pytest.approx(2e-6)
+    assert t1["E"] == pytest.approx(e0)
+    ke = e0 * np.exp(-2 * 2e-6 / 1e-6)
+    assert t1["E_kin"] == pytest.approx(ke, rel=1e-9)
+    assert t1["f_n"] == pytest.approx(-0.6 * (e0 - ke), rel=1e-9)
+    assert t1["E_diss"] == pytest.approx(e0 - ke, rel=1e-9)
+    assert abs(res["closure_error"]) < 1e-9 and res["closure_error_max"] < 1e-9
+    assert res["N1"] == N and res["final_X"] == pytest.approx(0.5 - res["N2"] / (2 * N))
+    assert res["outcome"] == "fragmentation"
+    # per-atom accumulators give the same table when the thermo has no channels
+    dump2, log2, home2, _ = _scene(tmp_path / "pa" if (tmp_path / "pa").mkdir() is None else tmp_path,
+                                   with_thermo_channels=False)
+    run2 = write_run(tmp_path / "pa" / "run.h5", dump2, log2, SPEC, VERSIONS, home2)
+    res2 = analyze_run(run2)
+    assert res2["channel_source"] == "per_atom"
+    for key in ("f_n", "f_s", "E_kin", "E_diss"):
+        assert res2["table1"][key] == pytest.approx(t1[key], rel=1e-9)
+
+
+def test_analyze_without_channels_reports_none(tmp_path):
+    x, home = two_clusters(5, seed=1)
+    n = len(x)
+    data = np.column_stack([np.arange(1, n + 1), x, np.ones((n, 3))])
+    dump = write_binary_dump(tmp_path / "d.bin", [(0, data), (100, data)])
+    out = write_run(tmp_path / "run.h5", dump, None, SPEC, {}, home, columns=["id", "x", "y", "z", "vx", "vy", "vz"],
+                    dt=1e-9)
+    res = analyze_run(out)
+    assert res["closure_error"] is None and res["table1"]["f_n"] is None
+    assert any("no energy channels" in note for note in res["notes"])
+    json.dumps(res, allow_nan=False)
+
+
+def test_cli_analyze_json(tmp_path):
+    dump, log, home, _ = _scene(tmp_path)
+    write_run(tmp_path / "run" / "run.h5", dump, log, SPEC, VERSIONS, home)
+    result = CliRunner().invoke(main, ["analyze", str(tmp_path / "run"), "--json"])
+    assert result.exit_code == 0, result.output
+    out = json.loads(result.output)
+    for key in ("final_X", "final_Ns", "N1", "N2", "closure_error", "table1"):
+        assert key in out
+    assert set(out["table1"]) >= {"f_n", "f_s", "t_r", "t_s", "t_t", "sum", "E", "E_kin", "E_rot", "E_diss", "E_fin"}
+    bad = CliRunner().invoke(main, ["analyze", str(tmp_path / "run"), "--channel", "nonsense"])
+    assert bad.exit_code != 0 and "CH=NAME" in bad.output
+    human = CliRunner().invoke(main, ["analyze", str(tmp_path / "run")])
+    assert human.exit_code == 0 and "closure error" in human.output
+
+
+def test_cli_analyze_missing_file(tmp_path):
+    result = CliRunner().invoke(main, ["analyze", str(tmp_path)])
+    assert result.exit_code == 2 and "run.h5" in result.output
+
+
+def test_channel_name_options():
+    names = channel_names_from_options(["f_n=Wn", "E_pot=Ep"])
+    assert names.thermo["f_n"] == "Wn" and names.potential_thermo == "Ep" and names.thermo["t_t"] == "W_tt"
