@@ -7,8 +7,9 @@ ifeq ($(origin CXX),default)
 CXX := mpicxx
 endif
 LIGGGHTS_INC ?= /usr/include/liggghts
-CXXFLAGS ?= -O3 -march=x86-64-v2 -fno-math-errno
-CXXFLAGS += -std=c++11 -Wall -Wno-unused-parameter -I$(LIGGGHTS_INC) -I.
+# optimisation flags may be overridden (make CXXFLAGS=...); the engine is built where it runs
+CXXFLAGS ?= -O3 -march=native -fno-math-errno
+DUST_FLAGS := -std=c++11 -Wall -Wno-unused-parameter -I$(LIGGGHTS_INC) -I.
 LDLIBS := -lliggghts
 
 SOURCES := main.cpp pair_gran_dust.cpp
@@ -21,10 +22,10 @@ DUST_VERSION := $(shell cat $(SOURCES) $(HEADERS) Makefile | sha256sum | cut -c1
 all: liggghts-dust
 
 liggghts-dust: $(OBJECTS)
-	$(CXX) $(CXXFLAGS) -o $@ $(OBJECTS) $(LDLIBS)
+	$(CXX) $(CXXFLAGS) $(DUST_FLAGS) -o $@ $(OBJECTS) $(LDLIBS)
 
 $(BUILD)/%.o: %.cpp $(HEADERS) Makefile | $(BUILD)
-	$(CXX) $(CXXFLAGS) -DDUST_VERSION='"$(DUST_VERSION)"' -c $< -o $@
+	$(CXX) $(CXXFLAGS) $(DUST_FLAGS) -DDUST_VERSION='"$(DUST_VERSION)"' -c $< -o $@
 
 $(BUILD):
 	mkdir -p $(BUILD)

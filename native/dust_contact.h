@@ -64,13 +64,14 @@ struct Geometry {
   double w_roll[3];  // Eq. 8
 };
 
-inline void contact_geometry(const double *del, double r, double rad_i, double rad_j,
-                             const double *v_i, const double *v_j,
+/* r_c and sqrt(r_c / 2) depend on the radii only; the caller caches them (monodisperse runs). */
+inline void contact_geometry(const double *del, double r, double rad_i, double rad_j, double r_c,
+                             double sqrt_half_rc, const double *v_i, const double *v_j,
                              const double *w_i, const double *w_j, Geometry &g)
 {
-  g.r_c = 2.0 * rad_i * rad_j / (rad_i + rad_j);
+  g.r_c = r_c;
   g.delta = rad_i + rad_j - r;                          // Eq. 1: delta = 2r - |x_i - x_j|
-  g.a = std::sqrt(g.delta * g.r_c / 2.0);               // Eq. 2: a = sqrt(delta r / 2)
+  g.a = sqrt_half_rc * std::sqrt(g.delta);              // Eq. 2: a = sqrt(delta r / 2)
   const double rinv = 1.0 / r;
   for (int k = 0; k < 3; k++) g.n[k] = del[k] * rinv;   // Eq. 3
   double lever_w[3], lever_x_n[3];
@@ -106,8 +107,7 @@ inline void normal_force(const Material &m, const Geometry &g, NormalForce &out)
   const double ddelta_dt = -g.v_n;
   out.f_conservative = adhesion - stiffness * g.delta;              // Eq. 6, elastic + adhesive
   out.f_damping = -stiffness * m.damping_a * ddelta_dt;             // Eq. 6, A term
-  out.potential = 4.0 / 15.0 * m.M * std::sqrt(g.r_c / 2.0) * g.delta * g.delta * std::sqrt(g.delta)
-                  - adhesion * g.delta;
+  out.potential = 4.0 / 15.0 * m.M * g.a * g.delta * g.delta - adhesion * g.delta;  // sqrt(r/2) delta^(5/2) = a delta^2
 }
 
 /* ---- yield values: Eqs. 9, 11, 12 -------------------------------------------------- */
@@ -146,15 +146,17 @@ inline double twisting_stiffness(const Material &m, const Geometry &g)
 /* Keep a history vector in the tangent plane: drop its normal part, keep its length. */
 inline void rotate_into_plane(double *h, const double *n)
 {
-  const double len2 = dot3(h, h);
-  if (len2 == 0.0) return;
   const double hn = dot3(h, n);
+  if (hn == 0.0) return;
+  const double len2 = dot3(h, h);
   for (int k = 0; k < 3; k++) h[k] -= hn * n[k];
-  const double new2 = dot3(h, h);
-  if (new2 > 0.0) {
-    const double s = std::sqrt(len2 / new2);
-    for (int k = 0; k < 3; k++) h[k] *= s;
-  }
+  const double new2 = len2 - hn * hn;
+  if (new2 <= 0.0) return;
+  // s = sqrt(len2 / new2); the normal part gained in one step is tiny, so a second-order
+  // expansion of sqrt(1 + e) is exact to rounding whenever e < 1e-5 (and exact formula otherwise)
+  const double e = hn * hn / new2;
+  const double s = e < 1e-5 ? 1.0 + e * (0.5 - 0.125 * e) : std::sqrt(1.0 + e);
+  for (int k = 0; k < 3; k++) h[k] *= s;
 }
 
 /* A vector resistance (sliding force or rolling torque) in the tangent plane.
@@ -167,8 +169,8 @@ inline void vector_resistance(FrictionMode mode, double yield, double k, double 
                               double *spring, double *out)
 {
   if (mode == KINETIC) {
-    const double speed = std::sqrt(dot3(rate, rate));
-    const double scale = yield / (speed > reg ? speed : reg);
+    const double speed2 = dot3(rate, rate);
+    const double scale = speed2 > reg * reg ? yield / std::sqrt(speed2) : yield / reg;
     for (int c = 0; c < 3; c++) out[c] = -scale * rate[c];
     return;
   }
@@ -176,9 +178,9 @@ inline void vector_resistance(FrictionMode mode, double yield, double k, double 
   if (update)
     for (int c = 0; c < 3; c++) spring[c] += rate[c] * dt;
   for (int c = 0; c < 3; c++) out[c] = -k * (spring[c] + spring_a * rate[c]);
-  const double mag = std::sqrt(dot3(out, out));
-  if (mag > yield) {
-    const double s = yield / mag;
+  const double mag2 = dot3(out, out);
+  if (mag2 > yield * yield) {
+    const double s = yield / std::sqrt(mag2);
     for (int c = 0; c < 3; c++) {
       out[c] *= s;
       if (update) spring[c] = -out[c] / k;

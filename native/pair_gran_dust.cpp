@@ -252,6 +252,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
     for (int i = 0; i < nlocal; i++) energy[i][E_POT] = energy[i][E_SPRING] = 0.0;
 
   const dust::FrictionMode mode = mode_;
+  double cached_ri = -1.0, cached_rj = -1.0, r_c = 0.0, sqrt_half_rc = 0.0;
   dust::Geometry g;
   dust::NormalForce fn;
 
@@ -303,7 +304,13 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
       flags[jj] = 1;
 
       const double r = std::sqrt(rsq);
-      dust::contact_geometry(del, r, radi, radius[j], v[i], v[j], omega[i], omega[j], g);
+      if (radi != cached_ri || radius[j] != cached_rj) {
+        cached_ri = radi;
+        cached_rj = radius[j];
+        r_c = 2.0 * radi * radius[j] / (radi + radius[j]);  // the paper's r, 2 R*
+        sqrt_half_rc = std::sqrt(0.5 * r_c);
+      }
+      dust::contact_geometry(del, r, radi, radius[j], r_c, sqrt_half_rc, v[i], v[j], omega[i], omega[j], g);
 
       // normal force, Eq. 6; on grain i it acts along -n when attractive
       dust::normal_force(mat_, g, fn);

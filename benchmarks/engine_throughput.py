@@ -1,0 +1,102 @@
+"""Benchmark: particle-steps per second of the dust contact model on one core, against LIGGGHTS.
+
+A head-on collision of two N = 1250 aggregates (phi = 0.28, paper §2.3) at 20 m/s, dt = 50 ps,
+run for `--steps` steps with (1) pair_style gran model dust (static friction, energy channels on),
+(2) the same in kinetic mode, (3) the dust model with energy channels off, (a) LIGGGHTS's built-in
+`gran model hertz tangential history cohesion sjkr rolling_friction cdt` with the stock `liggghts`
+binary, and (b) the floor: the dust style with forces off (neighbour lists and integration only).
+Each variant runs `--repeat` times, best time kept; prints M particle-steps/s and the ratios.
+Target of issue 3: dust / built-in >= 1.5, never below 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import tempfile
+from pathlib import Path
+
+from dustcampaign.aggregate import build_aggregate
+from dustcampaign.contact_model import contact_params
+from dustcampaign.datafile import write_data_file
+from dustcampaign.decks import render_deck
+from dustcampaign.engine import engine_path, run_deck, stock_engine_path
+from dustcampaign.materials import SILICA
+from dustcampaign.scene import collision_setup
+
+BUILTIN = {
+    "youngs_modulus": SILICA.youngs_modulus,
+    "poisson_ratio": SILICA.poisson_ratio,
+    "restitution": 0.5,
+    "friction": 0.5,
+    "rolling_friction": 0.1,
+    "cohesion_energy_density": 1e5,
+}
+LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+PAIR = re.compile(r"Pair\s+time \(%\) = [0-9.eE+-]+ \(([0-9.eE+-]+)\)")
+
+
+def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float) -> tuple[float, float]:
+    """(particle-steps per second, percent of the loop in the pair style) of one run."""
+    contact = None
+    builtin = None
+    binary = engine_path()
+    if variant == "builtin":
+        builtin, binary = BUILTIN, stock_engine_path()
+        contact = contact_params(SILICA)
+    elif variant == "floor":
+        contact = dict(contact_params(SILICA), forces=False)
+    elif variant == "dust-kinetic":
+        contact = contact_params(SILICA, friction="kinetic")
+    elif variant == "dust-noenergy":
+        contact = contact_params(SILICA, energy=False)
+    else:
+        contact = contact_params(SILICA)
+    params = {"data_file": data, "skin": skin, "dt": 50e-12, "steps": steps, "thermo_every": steps,
+              "dump_file": None, "contact": contact, "builtin": builtin}
+    run = run_deck(render_deck("cluster_scene.j2", params), workdir / variant, engine=binary)
+    text = run.log_path.read_text()
+    loops = LOOP.findall(text)
+    if run.returncode != 0 or not loops:
+        raise SystemExit(f"{variant}: engine failed, see {run.log_path}")
+    seconds, _, nsteps, natoms = loops[-1]
+    pair = PAIR.findall(text)
+    return int(nsteps) * int(natoms) / float(seconds), float(pair[-1]) if pair else float("nan")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=4000)
+    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--skin", type=float, default=0.3, help="neighbour skin in grain radii")
+    parser.add_argument("--velocity", type=float, default=20.0)
+    args = parser.parse_args()
+
+    agg = build_aggregate(1250, 0.28, seed=1)
+    scene = collision_setup(agg, args.velocity, seed=2)
+    variants = ("dust", "dust-kinetic", "dust-noenergy", "builtin", "floor")
+    best: dict[str, tuple[float, float]] = {}
+    with tempfile.TemporaryDirectory(prefix="engine-bench-") as tmp:
+        tmp = Path(tmp)
+        data = write_data_file(tmp / "collision.data", scene.positions, SILICA.grain_radius, SILICA.density,
+                               velocities=scene.velocities)
+        for _ in range(args.repeat):
+            for variant in variants:
+                rate, pair = measure(tmp, data, variant, args.steps, args.skin * SILICA.grain_radius)
+                if variant not in best or rate > best[variant][0]:
+                    best[variant] = (rate, pair)
+    print(f"two N=1250 aggregates at {args.velocity:g} m/s, dt 50 ps, {args.steps} steps, "
+          f"skin {args.skin:g} r, one core, best of {args.repeat}")
+    for variant in variants:
+        rate, pair = best[variant]
+        print(f"  {variant:<14s} {rate / 1e6:8.3f} M particle-steps/s   (pair {pair:.3g}% of the loop)")
+    ref = best["builtin"][0]
+    print(f"ratio dust / built-in          {best['dust'][0] / ref:6.2f}   (target >= 1.5, never < 1)")
+    print(f"ratio dust-kinetic / built-in  {best['dust-kinetic'][0] / ref:6.2f}")
+    print(f"ratio dust-noenergy / built-in {best['dust-noenergy'][0] / ref:6.2f}")
+    print(f"ratio floor / built-in         {best['floor'][0] / ref:6.2f}")
+    print(f"ratio dust / floor             {best['dust'][0] / best['floor'][0]:6.2f}")
+
+
+if __name__ == "__main__":
+    main()
