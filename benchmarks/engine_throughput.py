@@ -12,6 +12,7 @@ Target of issue 3: dust / built-in >= 1.5, never below 1.
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import tempfile
 from pathlib import Path
@@ -30,13 +31,15 @@ BUILTIN = {
     "restitution": 0.5,
     "friction": 0.5,
     "rolling_friction": 0.1,
-    "cohesion_energy_density": 1e5,
+    # SJKR force = k * contact area; k chosen so that it balances Hertz at the dust model's delta_0
+    # (k pi a^2 = 2 pi gamma r), so the built-in aggregates stay as connected as the dust ones
+    "cohesion_energy_density": SILICA.adhesive_force / (math.pi * SILICA.contact_radius**2),
 }
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 PAIR = re.compile(r"Pair\s+time \(%\) = [0-9.eE+-]+ \(([0-9.eE+-]+)\)")
 
 
-def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float) -> tuple[float, float]:
+def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float) -> tuple[float, float, float]:
     """(particle-steps per second, percent of the loop in the pair style) of one run."""
     contact = None
     builtin = None
@@ -61,7 +64,15 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float) ->
         raise SystemExit(f"{variant}: engine failed, see {run.log_path}")
     seconds, _, nsteps, natoms = loops[-1]
     pair = PAIR.findall(text)
-    return int(nsteps) * int(natoms) / float(seconds), float(pair[-1]) if pair else float("nan")
+    contacts = _last_thermo_value(text)
+    return int(nsteps) * int(natoms) / float(seconds), float(pair[-1]) if pair else float("nan"), contacts
+
+
+def _last_thermo_value(text: str) -> float:
+    """The last thermo line's last column (c_dust_ncontact): 2 x touching pairs at the end."""
+    rows = [line.split() for line in text.splitlines()]
+    rows = [w for w in rows if len(w) == 4 and w[0].isdigit()]
+    return float(rows[-1][3]) / 2 if rows else float("nan")
 
 
 def main() -> None:
@@ -75,21 +86,22 @@ def main() -> None:
     agg = build_aggregate(1250, 0.28, seed=1)
     scene = collision_setup(agg, args.velocity, seed=2)
     variants = ("dust", "dust-kinetic", "dust-noenergy", "builtin", "floor")
-    best: dict[str, tuple[float, float]] = {}
+    best: dict[str, tuple[float, float, float]] = {}
     with tempfile.TemporaryDirectory(prefix="engine-bench-") as tmp:
         tmp = Path(tmp)
         data = write_data_file(tmp / "collision.data", scene.positions, SILICA.grain_radius, SILICA.density,
                                velocities=scene.velocities)
         for _ in range(args.repeat):
             for variant in variants:
-                rate, pair = measure(tmp, data, variant, args.steps, args.skin * SILICA.grain_radius)
-                if variant not in best or rate > best[variant][0]:
-                    best[variant] = (rate, pair)
+                result = measure(tmp, data, variant, args.steps, args.skin * SILICA.grain_radius)
+                if variant not in best or result[0] > best[variant][0]:
+                    best[variant] = result
     print(f"two N=1250 aggregates at {args.velocity:g} m/s, dt 50 ps, {args.steps} steps, "
           f"skin {args.skin:g} r, one core, best of {args.repeat}")
     for variant in variants:
-        rate, pair = best[variant]
-        print(f"  {variant:<14s} {rate / 1e6:8.3f} M particle-steps/s   (pair {pair:.3g}% of the loop)")
+        rate, pair, contacts = best[variant]
+        print(f"  {variant:<14s} {rate / 1e6:8.3f} M particle-steps/s   (pair {pair:.3g}% of the loop, "
+              f"{contacts:.0f} contacts at the end)")
     ref = best["builtin"][0]
     print(f"ratio dust / built-in          {best['dust'][0] / ref:6.2f}   (target >= 1.5, never < 1)")
     print(f"ratio dust-kinetic / built-in  {best['dust-kinetic'][0] / ref:6.2f}")
