@@ -239,3 +239,25 @@ def test_real_dump_shows_the_collision(engine_run):
     n1 = [fragment_summary(fragment_labels(f.vector(("x", "y", "z")), 0.76e-6))["N1"] for f in frames]
     assert n1[0] == 1 and max(n1) == 2 and n1[-1] == 1  # the pair touches, then bounces off
     assert np.abs(frames[-1].vector(("omegax", "omegay", "omegaz"))).max() > 0  # oblique: spin
+
+
+@pytest.mark.engine
+def test_real_run_into_run_h5_and_energies_match_engine(engine_run, tmp_path):
+    from dustcampaign.analysis import analyze_run
+    from dustcampaign.runfile import RunFile, write_run
+
+    d = engine_run
+    out = write_run(tmp_path / "run.h5", d / "dump.bin", d / "log.liggghts", {"scene": "three grains"},
+                    {"liggghts": "3.8.0"}, np.array([0, 1, 0]))
+    with RunFile(out) as rf:
+        assert rf.n_frames == 101 and rf.dt == 5e-11
+        np.testing.assert_allclose(rf.times, np.arange(101) * 20 * 5e-11)
+    res = analyze_run(out, series=True)
+    th = read_thermo(d / "log.liggghts")
+    # frames every 20 steps, thermo every 100: compare where both exist (thermo prints 8 digits)
+    e_kin = np.array(res["series"]["E_kin"])[::5]
+    e_rot = np.array(res["series"]["E_rot"])[::5]
+    np.testing.assert_allclose(e_kin, th["KinEng"], rtol=1e-7)
+    np.testing.assert_allclose(e_rot, th["rke"], rtol=1e-7, atol=1e-7 * th["KinEng"].max())
+    assert th["rke"].max() > 0  # the solid-sphere inertia is checked against a spinning grain
+    assert res["N1"] == 1 and res["n_fragments"] == 3

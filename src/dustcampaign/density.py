@@ -65,7 +65,8 @@ class DensityMap:
 
     def integral(self) -> float:
         """The in-plane integral (trapezoid), per m: e.g. grains per metre of out-of-plane thickness."""
-        return float(np.trapezoid(np.trapezoid(self.values, self.v, axis=1), self.u))
+        trap = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2 has only trapz
+        return float(trap(trap(self.values, self.v, axis=1), self.u))
 
 
 def plane_grid(

@@ -72,8 +72,10 @@ class DumpFrame:
 
     def vector(self, names: Sequence[str]) -> np.ndarray:
         """Several columns as an (natoms, len(names)) array, e.g. ("x", "y", "z")."""
-        idx = [self.columns.index(n) for n in names]
-        return self.data[:, idx]
+        missing = [n for n in names if n not in self.columns]
+        if missing:
+            raise DustError(f"dump columns {missing} not present; columns are {list(self.columns)}")
+        return self.data[:, [self.columns.index(n) for n in names]]
 
 
 def _sort_by_id(data: np.ndarray, columns: tuple[str, ...], path: Path, frame: int) -> np.ndarray:
