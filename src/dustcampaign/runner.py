@@ -22,6 +22,9 @@ DATA_FILE = "scene.data"
 DUMP_FILE = "frames.bin"
 LOG_TAIL_LINES = 30
 TIMING_FILE = "timing.json"
+# Neighbour bins cost memory and time per rebuild in proportion to their number, however few grains
+# a far-flung fragment leaves in them; past this count the collision deck makes the bins larger.
+MAX_NEIGHBOR_BINS = 4_000_000
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,7 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
         "dump_every": dump_every,
         "neighbor_skin": skin,
         "min_bin_size": (2.0 * r + skin) / 2.0,
+        "max_bins": MAX_NEIGHBOR_BINS,
         "data_file": Path(DATA_FILE),
         "dump_file": Path(DUMP_FILE),
         "n_atoms": n_atoms,

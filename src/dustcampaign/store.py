@@ -100,8 +100,8 @@ class Store:
         host = socket.gethostname()
         removed = 0
         for d in self.runs_dir.glob(f"{TMP_PREFIX}*"):
-            parts = d.name[len(TMP_PREFIX):].rsplit("-", 2)
-            if len(parts) == 3 and parts[1] == host and parts[2].isdigit() and _pid_alive(int(parts[2])):
+            owner, _, pid = d.name[len(TMP_PREFIX):].rpartition("-")  # "<run-id>-<host>-<pid>"
+            if owner.endswith(f"-{host}") and pid.isdigit() and _pid_alive(int(pid)):
                 continue
             shutil.rmtree(d, ignore_errors=True)
             removed += 1
@@ -143,10 +143,15 @@ def write_json_atomic(path: Path, data: object) -> None:
 
 
 def _pid_alive(pid: int) -> bool:
+    """True while process `pid` runs (a zombie, killed but not yet reaped, counts as dead)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True
-    return True
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return True
+    return stat.rpartition(")")[2].split()[0] != "Z"

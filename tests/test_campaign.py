@@ -1,0 +1,147 @@
+"""`campaign run` end to end on tiny aggregates: store, status, resume after SIGKILL, failures, Dask."""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from dustcampaign.store import Store
+
+pytestmark = pytest.mark.engine
+
+SWEEP = """\
+name: {name}
+store: store
+axes:
+  n_grains: [12]
+  velocity: {velocities}
+  damping_ratio: [1.0]
+  repeats: {repeats}
+numerics:
+  timestep: {timestep}
+  duration: 0.4e-6
+  thermo_interval: 10.0e-9
+  dump_interval: 0.1e-6
+"""
+
+
+def write_sweep(tmp_path, name="t", velocities="[5.0]", repeats=2, timestep="50.0e-12"):
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(SWEEP.format(name=name, velocities=velocities, repeats=repeats, timestep=timestep))
+    return path
+
+
+def campaign(*args, check=True, **kwargs):
+    proc = subprocess.run([sys.executable, "-m", "dustcampaign.cli", *map(str, args)], capture_output=True,
+                          text=True, timeout=600, **kwargs)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"campaign {args} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+def status(store_dir):
+    return json.loads(campaign("status", "--store", store_dir, "--json").stdout)
+
+
+def test_run_status_and_rerun_skips_done(tmp_path):
+    sweep = write_sweep(tmp_path, repeats=2)
+    campaign("run", sweep, "--workers", "2")
+    assert status(tmp_path / "store") == {"done": 2, "failed": 0, "pending": 0, "total": 2}
+    store = Store(tmp_path / "store")
+    run_ids = store.done_runs()
+    for run_id in run_ids:
+        d = store.run_dir(run_id)
+        assert {"spec.json", "collision.lmp", "log.liggghts", "run.h5"} <= {p.name for p in d.iterdir()}
+        deck = (d / "collision.lmp").read_text()
+        assert "pair_style      gran model dust" in deck and "shell" not in deck
+    before = {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in run_ids}
+    out = campaign("run", sweep).stderr
+    assert "2 already in" in out and "0 to run" in out
+    assert before == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in run_ids}
+
+
+def test_resume_after_sigkill(tmp_path):
+    sweep = write_sweep(tmp_path, repeats=4)
+    store = Store(tmp_path / "store")
+    proc = subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep), "--workers", "1"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 300
+    while len(store.done_runs()) < 1 and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_before = store.done_runs()
+    assert 1 <= len(done_before) < 4, "the kill should land mid-campaign"
+    stamps = {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in done_before}
+    out = campaign("run", sweep, "--workers", "1").stderr
+    assert f"{len(done_before)} already in" in out
+    assert status(store.root) == {"done": 4, "failed": 0, "pending": 0, "total": 4}
+    assert stamps == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in done_before}
+    assert not list(store.runs_dir.glob(".tmp-*")), "stale scratch directories are cleaned"
+
+
+def test_failing_run_is_recorded_and_others_finish(tmp_path, repo_root):
+    from dustcampaign.engine import engine_path
+
+    # the engine double fails the run at 7 m/s the way LIGGGHTS does (ERROR line, non-zero exit)
+    env = dict(os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(engine_path()),
+               DUSTCAMPAIGN_ENGINE=str(repo_root / "tests" / "fake_failing_engine.sh"))
+    sweep = write_sweep(tmp_path, velocities="[5.0, 7.0, 9.0]", repeats=1)
+    proc = campaign("run", sweep, check=False, env=env)
+    assert proc.returncode == 1
+    assert "2 done, 1 failed" in proc.stderr
+    store = Store(tmp_path / "store")
+    failed = [r for r in store.campaign_run_ids() if store.state(r) == "failed"]
+    assert len(failed) == 1
+    failure = store.failure(failed[0])
+    assert failure["exit_code"] == 3
+    assert any("injected failure" in line for line in failure["log_tail"])
+    assert not (store.run_dir(failed[0]) / "run.h5").exists()
+    assert json.loads((store.run_dir(failed[0]) / "spec.json").read_text())["spec"]["velocity"] == 7.0
+    # --retry-failed tries it again: with the real engine it now succeeds
+    proc = campaign("run", sweep, "--retry-failed")
+    assert "1 to run" in proc.stderr
+    assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "total": 3}
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_dask_executor_against_real_scheduler(tmp_path):
+    pytest.importorskip("distributed")
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", str(port), "--no-dashboard"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(2):
+            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                                           "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path))
+        sweep = write_sweep(tmp_path, name="d", repeats=3)
+        campaign("run", sweep, "--executor", "dask", "--scheduler", address)
+        assert status(tmp_path / "store") == {"done": 3, "failed": 0, "pending": 0, "total": 3}
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+
+
+def test_dry_run_of_paper_campaign(repo_root, tmp_path):
+    out = campaign("run", repo_root / "campaigns" / "paper.yaml", "--dry-run", "--json", "--store",
+                   tmp_path / "store").stdout
+    report = json.loads(out)
+    assert report["runs"] == 450
+    assert report["total_core_hours"] > 10
