@@ -103,7 +103,21 @@ def test_truncated_dump_leaves_no_run_file(tmp_path, cut):
     run_dir = tmp_path / "run"
     with pytest.raises(DustError, match=r"dump\.bin.*frame 10"):
         write_run(run_dir / "run.h5", dump, log, SPEC, VERSIONS, home)
-    assert list(run_dir.iterdir()) == []  # neither run.h5 nor a temporary file
+    assert not run_dir.exists() or list(run_dir.iterdir()) == []  # neither run.h5 nor a temporary file
+
+
+def test_error_while_writing_removes_the_temporary_file(tmp_path):
+    x, home = two_clusters(5, seed=1)
+    n = len(x)
+    good = np.column_stack([np.arange(1, n + 1), x])
+    dup = good.copy()
+    dup[1, 0] = 1  # duplicate atom id in frame 2: found only when the frame is parsed
+    dump = write_binary_dump(tmp_path / "d.bin", [(0, good), (10, good), (20, dup), (30, good)])
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    with pytest.raises(DustError, match=r"d\.bin: frame 2 has duplicate atom ids"):
+        write_run(run_dir / "run.h5", dump, None, {}, {}, home, columns=["id", "x", "y", "z"], dt=1e-9)
+    assert list(run_dir.iterdir()) == []
 
 
 def test_bad_home_labels_and_missing_columns(tmp_path):

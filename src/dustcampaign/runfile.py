@@ -35,7 +35,14 @@ import h5py
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .dumps import DumpFrame, dump_columns_from_log, read_dump, read_thermo, timestep_from_log
+from .dumps import (
+    DumpFrame,
+    dump_columns_from_log,
+    read_dump,
+    read_thermo,
+    scan_binary_dump,
+    timestep_from_log,
+)
 from .errors import DustError
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "write_run", "RunFile", "RunFrame", "iter_frames"]
@@ -76,7 +83,7 @@ class _Writer:
     """Lays out the frame datasets once the first frame is known."""
 
     def __init__(self, h5: h5py.File, first: DumpFrame, home: np.ndarray | None, dt: float,
-                 dump_path: Path) -> None:
+                 dump_path: Path, n_frames: int = 0) -> None:
         self.h5, self.dt, self.dump_path = h5, dt, dump_path
         cols = first.columns
         if "id" not in cols:
@@ -110,16 +117,21 @@ class _Writer:
             self._ds(atoms, c, data=vals.astype(np.int64) if c == "type" else vals)
         g = h5.create_group("frames")
         self.g = g
-        self._ds(g, "step", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(1024,))
-        self._ds(g, "time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(1024,))
-        self._ds(g, "box", shape=(0, 3, 2), maxshape=(None, 3, 2), dtype=np.float64, chunks=(1024, 3, 2))
-        self._ds(g, "ids", shape=(0, n), maxshape=(None, n), dtype=np.int64, chunks=(1, n))
+        f = n_frames  # datasets start at the scanned frame count and grow only if more frames come
+        ds = self.datasets = {}
+        ds["step"] = self._ds(g, "step", shape=(f,), maxshape=(None,), dtype=np.int64, chunks=(1024,))
+        ds["time"] = self._ds(g, "time", shape=(f,), maxshape=(None,), dtype=np.float64, chunks=(1024,))
+        ds["box"] = self._ds(g, "box", shape=(f, 3, 2), maxshape=(None, 3, 2), dtype=np.float64,
+                             chunks=(1024, 3, 2))
+        ds["ids"] = self._ds(g, "ids", shape=(f, n), maxshape=(None, n), dtype=np.int64, chunks=(1, n))
         for name in self.vectors:
-            self._ds(g, name, shape=(0, n, 3), maxshape=(None, n, 3), dtype=np.float64, chunks=(1, n, 3))
+            ds[name] = self._ds(g, name, shape=(f, n, 3), maxshape=(None, n, 3), dtype=np.float64,
+                                chunks=(1, n, 3))
         if self.extra:
             ge = g.create_group("extra")
             for c in self.extra:
-                self._ds(ge, c, shape=(0, n), maxshape=(None, n), dtype=np.float64, chunks=(1, n))
+                ds["extra/" + c] = self._ds(ge, c, shape=(f, n), maxshape=(None, n), dtype=np.float64,
+                                            chunks=(1, n))
         self.count = 0
 
     @staticmethod
@@ -149,20 +161,25 @@ class _Writer:
                 raise DustError(f"{self.dump_path}: column '{c}' changes in frame {fr.index}; run.h5 assumes "
                                 "constant radius, mass and type")
         k = self.count
-        g = self.g
-        for name in ("step", "time", "box", "ids", *self.vectors):
-            g[name].resize(k + 1, axis=0)
-        g["step"][k] = fr.timestep
-        g["time"][k] = fr.timestep * self.dt
-        g["box"][k] = fr.box
-        g["ids"][k] = row_ids
+        ds = self.datasets
+        if k >= ds["step"].shape[0]:
+            for d in ds.values():
+                d.resize(k + 1, axis=0)
+        ds["step"][k] = fr.timestep
+        ds["time"][k] = fr.timestep * self.dt
+        ds["box"][k] = fr.box
+        ds["ids"][k] = row_ids
         for name, idx in self.vectors.items():
-            g[name][k] = data[:, idx]
+            ds[name][k] = data[:, idx]
         for c, i in self.extra.items():
-            ds = g["extra"][c]
-            ds.resize(k + 1, axis=0)
-            ds[k] = data[:, i]
+            ds["extra/" + c][k] = data[:, i]
         self.count += 1
+
+    def finish(self) -> None:
+        """Shrink the datasets if fewer frames came than were scanned (cannot happen for a valid file)."""
+        if self.count != self.datasets["step"].shape[0]:
+            for d in self.datasets.values():
+                d.resize(self.count, axis=0)
 
 
 def write_run(
@@ -194,6 +211,8 @@ def write_run(
             raise DustError(f"{dump_path}: a binary dump has no column names; give the log or the columns")
         columns = dump_columns_from_log(log, dump_path)
     step_dt = _resolve_dt(dt, thermo, log)
+    # a binary dump is checked end to end (headers and sizes) before anything is written
+    n_frames = len(scan_binary_dump(dump_path)) if dump_path.name.endswith(".bin") else 0
     home_arr = None if home is None else np.asarray(home)
     out_path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(prefix=f".{out_path.name}.", suffix=".tmp", dir=out_path.parent)
@@ -215,10 +234,11 @@ def write_run(
             for fr in read_dump(dump_path, columns):
                 if writer is None:
                     h5.attrs["columns"] = _json(list(fr.columns))
-                    writer = _Writer(h5, fr, home_arr, step_dt, dump_path)
+                    writer = _Writer(h5, fr, home_arr, step_dt, dump_path, n_frames)
                 writer.add(fr)
             if writer is None:
                 raise DustError(f"{dump_path}: the dump holds no frame")
+            writer.finish()
             gt = h5.create_group("thermo")
             for name, values in thermo.items():
                 gt.create_dataset(name, data=values, track_times=False)
