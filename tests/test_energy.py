@@ -9,6 +9,7 @@ from dustcampaign.energy import (
     CHANNELS,
     cumulative_work,
     energy_balance,
+    grain_energy,
     relative_translational_energy,
     rotational_energy,
     smoothed_power,
@@ -113,3 +114,11 @@ def test_energy_balance_reproduces_table1_arithmetic():
     # with the stored potential energy included the balance can close exactly
     closed = energy_balance(ch, 78.67 * pj, 3.20 * pj, -1.17 * pj, 459.69 * pj)
     assert abs(closed["closure_error"]) < 1e-12
+
+
+def test_grain_energy_is_relative_plus_rotational():
+    home = np.array([0, 0, 1])
+    v = np.array([[1.0, 0, 0], [3.0, 0, 0], [7.0, 0, 0]])
+    w = np.array([[0, 0, 1e6], [0, 0, 0], [0, 0, 0]])
+    e = grain_energy(v, w, M, R, home)
+    np.testing.assert_allclose(e, [0.5 * M + 0.2 * M * R**2 * 1e12, 0.5 * M, 0.0], atol=1e-30)

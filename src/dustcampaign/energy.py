@@ -22,6 +22,7 @@ __all__ = [
     "translational_energy",
     "relative_translational_energy",
     "rotational_energy",
+    "grain_energy",
     "cumulative_work",
     "smoothed_power",
     "value_at",
@@ -68,6 +69,15 @@ def rotational_energy(omegas: ArrayLike, masses: float | ArrayLike, radii: float
     n = len(w)
     inertia = 0.4 * _masses(masses, n) * _masses(radii, n) ** 2
     return 0.5 * inertia * np.einsum("ij,ij->i", w, w)
+
+
+def grain_energy(
+    velocities: ArrayLike, omegas: ArrayLike, masses: float | ArrayLike, radii: float | ArrayLike,
+    labels: ArrayLike,
+) -> np.ndarray:
+    """E_i of the paper's kinetic-energy density (Sect. 2.3): translational energy relative to the
+    home aggregate's centre of mass plus rotational energy, per grain."""
+    return relative_translational_energy(velocities, masses, labels) + rotational_energy(omegas, masses, radii)
 
 
 def cumulative_work(times: ArrayLike, power: ArrayLike) -> np.ndarray:
