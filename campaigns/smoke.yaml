@@ -4,14 +4,14 @@ description: tiny silica aggregates, two sizes, two velocities, two dampings, tw
 material: silica
 store: ../store
 axes:
-  n_grains: [20, 40]
+  n_grains: [50, 100]
   filling_factor: [0.28]
-  velocity: [5.0, 10.0]
+  velocity: [2.0, 10.0]
   damping_ratio: [0.5, 1.0]
   repeats: 2
 numerics:
   timestep: 50.0e-12
-  duration: 3.0e-6
+  duration: 4.0e-6
   thermo_interval: 10.0e-9
   dump_interval: 0.1e-6
   friction_mode: static
