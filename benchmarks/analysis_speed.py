@@ -132,21 +132,37 @@ def main() -> None:
 
     # --- fragments vs freud ------------------------------------------------------------------------
     x = x0 + 0.05 * R * np.random.default_rng(1).normal(size=x0.shape)
-    ours = best_of(lambda: fragment_labels(x, R), repeat=7)
-    results["fragments_ms"] = ours * 1e3
-    line = f"fragments: {ours * 1e3:.1f} ms/frame (target <= 20)"
+    # interleave ours and freud's runs (the machine is shared) and keep each one's best
     try:
         import freud
-
+    except ImportError:
+        freud = None
+    best = {"ours": np.inf, "freud": np.inf, "freud_1": np.inf}
+    if freud is not None:
         span = 2 * np.abs(x).max() + 10 * R
         box = freud.box.Box.cube(span)
         box.periodic = (False, False, False)
         cl = freud.cluster.Cluster()
-        fr = best_of(lambda: cl.compute((box, x), neighbors={"r_max": 2 * R * (1 + 5e-4)}), repeat=7)
+    for _ in range(15):
+        best["ours"] = min(best["ours"], best_of(lambda: fragment_labels(x, R), repeat=1))
+        if freud is not None:
+            for key, threads in (("freud", 0), ("freud_1", 1)):
+                freud.parallel.set_num_threads(threads)
+                best[key] = min(best[key], best_of(
+                    lambda: cl.compute((box, x), neighbors={"r_max": 2 * R * (1 + 5e-4)}), repeat=1))
+    ours = best["ours"]
+    results["fragments_ms"] = ours * 1e3
+    line = f"fragments: {ours * 1e3:.1f} ms/frame (target <= 20)"
+    if freud is not None:
+        freud.parallel.set_num_threads(0)
+        fr, fr1 = best["freud"], best["freud_1"]
         results["freud_ms"] = fr * 1e3
+        results["freud_1thread_ms"] = fr1 * 1e3
         results["freud_over_ours"] = fr / ours
-        line += f"; freud.cluster {fr * 1e3:.1f} ms; freud/ours = {fr / ours:.2f} (target >= 1)"
-    except ImportError:
+        results["freud_1thread_over_ours"] = fr1 / ours
+        line += (f"; freud.cluster {fr * 1e3:.1f} ms (all cores), {fr1 * 1e3:.1f} ms (1 thread); "
+                 f"freud/ours = {fr / ours:.2f}, {fr1 / ours:.2f} at 1 thread (target >= 1; ours is 1 thread)")
+    else:
         line += "; freud not installed"
     print(line)
 

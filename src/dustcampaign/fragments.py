@@ -34,10 +34,19 @@ DEFAULT_TOL = 5e-4
 
 
 def contact_pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float = DEFAULT_TOL) -> np.ndarray:
-    """Pairs (i, j), i < j, of grains closer than (r_i + r_j)(1 + tol), as an (M, 2) int64 array.
+    """Pairs (i, j), i < j, of grains within (r_i + r_j)(1 + tol), as an (M, 2) int64 array.
 
     `radius` is one radius for all grains or one per grain. Rows are sorted (lexicographically).
     """
+    pairs = _pairs(positions, radius, tol)
+    if len(pairs):
+        pairs = np.sort(pairs, axis=1)
+        pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    return pairs
+
+
+def _pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float) -> np.ndarray:
+    """Contact pairs in KD-tree order (unsorted)."""
     x = np.ascontiguousarray(positions, dtype=np.float64)
     if x.ndim != 2 or x.shape[1] != 3:
         raise ValueError(f"positions must be (N, 3), got {x.shape}")
@@ -46,7 +55,7 @@ def contact_pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float = 
     r = np.asarray(radius, dtype=np.float64)
     if len(x) < 2:
         return np.empty((0, 2), dtype=np.int64)
-    tree = cKDTree(x)
+    tree = cKDTree(x, balanced_tree=False, compact_nodes=False)  # faster to build, as fast to query
     if r.ndim == 0:
         pairs = tree.query_pairs(2.0 * float(r) * (1.0 + tol), output_type="ndarray")
     else:
@@ -56,11 +65,7 @@ def contact_pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float = 
         if len(pairs):
             d = np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)
             pairs = pairs[d < (r[pairs[:, 0]] + r[pairs[:, 1]]) * (1.0 + tol)]
-    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    if len(pairs):
-        pairs = np.sort(pairs, axis=1)
-        pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
-    return pairs
+    return np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
 
 
 def fragment_labels(
@@ -74,7 +79,7 @@ def fragment_labels(
     x = np.asarray(positions, dtype=np.float64)
     n = len(x)
     if pairs is None:
-        pairs = contact_pairs(x, radius, tol)
+        pairs = _pairs(x, radius, tol)
     if n == 0:
         return np.empty(0, dtype=np.int64)
     graph = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
