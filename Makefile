@@ -7,7 +7,7 @@ SETUP_STAMP := .setup.stamp
 STORE ?= store
 PYTEST_ARGS ?=
 
-.PHONY: help setup native test test-fast smoke figures bench paper clean
+.PHONY: help setup native test test-fast smoke figures bench paper reduced clean
 
 help:
 	@echo "make smoke    set up, build the engine, run a tiny campaign end to end"
@@ -16,7 +16,8 @@ help:
 	@echo "make native   build native/liggghts-dust against libliggghts-dev"
 	@echo "make figures  regenerate every figure and table from the store"
 	@echo "make bench    run the benchmarks (prints ratios)"
-	@echo "make paper    run the paper's full campaign (about 150 core-hours)"
+	@echo "make reduced  run the reduced campaign (N = 400/800/1200, about 2 hours on 2 cores)"
+	@echo "make paper    run the paper's full campaign (450 runs; see campaign run --dry-run)"
 
 $(SETUP_STAMP): pyproject.toml
 	@missing=""; for p in $(APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -48,10 +49,16 @@ figures: setup
 	@echo "make figures: the figure pipeline does not exist yet"; exit 1
 
 bench: native
-	@echo "make bench: no benchmark exists yet"; exit 1
+	$(PYTHON) benchmarks/engine_throughput.py
+	$(PYTHON) benchmarks/aggregate_build.py
+	$(PYTHON) benchmarks/campaign_scaling.py --n 200 --duration 4e-6
+	$(PYTHON) benchmarks/analysis_speed.py
 
 paper: native
-	@echo "make paper: the campaign runner does not exist yet"; exit 1
+	campaign run campaigns/paper.yaml --store $(STORE)
+
+reduced: native
+	campaign run campaigns/reduced.yaml --store $(STORE)
 
 clean:
 	rm -f $(SETUP_STAMP)

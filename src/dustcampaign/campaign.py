@@ -27,8 +27,9 @@ from .runner import TIMING_FILE, RunResult, RunTask, execute_run
 from .store import Store
 from .sweep import RunSpec, expand, load_sweep, sweep_material
 
-# Particle-steps per core-second assumed for cost estimates until the store holds a measured run.
-DEFAULT_THROUGHPUT = 3.0e6
+# Particle-steps per core-second assumed for cost estimates until the store holds a measured run:
+# the dust model on two 1250-grain aggregates, as benchmarks/engine_throughput.py measures it here.
+DEFAULT_THROUGHPUT = 8.0e6
 
 
 @dataclass

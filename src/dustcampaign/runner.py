@@ -151,7 +151,8 @@ def execute_run(task: RunTask) -> RunResult:
             raise EngineFailure(f"atoms lost: {n_atoms} of {2 * spec.n_grains} left in the last frame", 0)
         (scratch / DUMP_FILE).unlink(missing_ok=True)  # its content is in run.h5
         write_json_atomic(scratch / TIMING_FILE, {
-            "engine_time": engine_time, "mpi_ranks": task.mpi_ranks, "simulated_time": simulated,
+            "engine_time": engine_time, "wall_time": time.monotonic() - start, "mpi_ranks": task.mpi_ranks,
+            "simulated_time": simulated,
             "particle_steps": 2 * spec.n_grains * simulated / spec.numerics.timestep,
         })
         store.commit(scratch, task.run_id)
