@@ -30,7 +30,8 @@ from dustcampaign.dumps import read_binary_dump  # noqa: E402
 from dustcampaign.fragments import contact_pairs, fragment_labels  # noqa: E402
 
 COLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
-        "f_W_fn", "f_W_fs", "f_W_tr", "f_W_ts", "f_W_tt", "f_E_pot"]
+        "f_dust_energy[1]", "f_dust_energy[2]", "f_dust_energy[3]", "f_dust_energy[4]", "f_dust_energy[5]",
+        "f_dust_energy[6]"]
 DT = 5e-11
 EVERY = 400  # 20 ns between frames
 
@@ -183,7 +184,7 @@ def main() -> None:
     print(f"memory run: wrote {args.frames} frames, {size / 1e6:.0f} MB of dump in {time.perf_counter() - t:.0f} s")
     steps = np.arange(args.frames) * EVERY
     thermo = {"Step": steps.astype(float), "KinEng": np.zeros(args.frames)}
-    for c in ("W_fn", "W_fs", "W_tr", "W_ts", "W_tt", "E_pot"):
+    for c in ("w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_pot"):
         thermo[c] = np.zeros(args.frames)
     log = write_log(work / "log.liggghts", "dump.bin", COLS, thermo, DT)
     np.save(work / "home.npy", home)

@@ -133,7 +133,7 @@ Loop time of 0.000424276 on 1 procs for 200 steps with 3 atoms
 
 Memory usage per processor = 8.59801 Mbytes
     Step    Atoms         KinEng
-     200        3  9.1938918e-14
+     200        3  9.0e-14
      400        3  8.0e-14
 Loop time of 0.000424276 on 1 procs for 200 steps with 3 atoms
 """
@@ -145,8 +145,9 @@ def test_thermo_and_log_commands(tmp_path):
     th = read_thermo(log)
     assert list(th) == ["Step", "Atoms", "KinEng", "rke", "chan[1]", "chan[2]"]
     np.testing.assert_array_equal(th["Step"], [0, 200, 400])
-    np.testing.assert_array_equal(th["chan[2]"][:2], [2, 4])
-    assert np.isnan(th["rke"][2])
+    assert th["KinEng"][1] == 9.0e-14  # of a repeated step, the newer run's row is kept
+    assert th["chan[2]"][0] == 2 and np.isnan(th["chan[2]"][1])  # step 200 comes from the second run
+    assert np.isnan(th["rke"][2]) and np.isnan(th["rke"][1])
     assert dump_columns_from_log(log, "dump.bin") == COLS
     assert timestep_from_log(log) == 5e-11
     with pytest.raises(DustError, match="other.bin"):

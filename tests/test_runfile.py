@@ -18,7 +18,8 @@ from dustcampaign.errors import DustError
 from dustcampaign.runfile import RunFile, iter_frames, write_run
 
 COLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
-        "f_W_fn", "f_W_fs", "f_W_tr", "f_W_ts", "f_W_tt", "f_E_pot"]
+        "f_dust_energy[1]", "f_dust_energy[2]", "f_dust_energy[3]", "f_dust_energy[4]", "f_dust_energy[5]",
+        "f_dust_energy[6]"]
 DT = 5e-11
 N = 40
 V0 = 10.0
@@ -33,7 +34,7 @@ def _scene(tmp_path, n_frames=11, every=4000, with_thermo_channels=True):
     sign = np.where(home == 0, 1.0, -1.0)
     tau = 1e-6
     e0 = 0.5 * MASS * n * (V0 / 2) ** 2
-    frames, th = [], {k: [] for k in ("Step", "KinEng", "W_fn", "W_fs", "W_tr", "W_ts", "W_tt", "E_pot")}
+    frames, th = [], {k: [] for k in ("Step", "KinEng", "w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_pot")}
     rng = np.random.default_rng(0)
     for k in range(n_frames):
         step = k * every
@@ -51,8 +52,8 @@ def _scene(tmp_path, n_frames=11, every=4000, with_thermo_channels=True):
         data = np.column_stack([ids, np.ones(n), x, v, np.zeros((n, 3)), np.full(n, R), np.full(n, MASS), per_atom])
         perm = rng.permutation(n)
         frames.append((step, data[perm]))
-        for key, val in (("Step", step), ("KinEng", ke), ("W_fn", -0.6 * lost), ("W_fs", -0.4 * lost),
-                         ("W_tr", 0.0), ("W_ts", 0.0), ("W_tt", 0.0), ("E_pot", 0.0)):
+        for key, val in (("Step", step), ("KinEng", ke), ("w_fn", -0.6 * lost), ("w_fs", -0.4 * lost),
+                         ("w_tr", 0.0), ("w_ts", 0.0), ("w_tt", 0.0), ("e_pot", 0.0)):
             th[key].append(val)
     if not with_thermo_channels:
         th = {k: th[k] for k in ("Step", "KinEng")}
@@ -79,7 +80,7 @@ def test_layout_and_stream(tmp_path):
         np.testing.assert_array_equal(rf.ids, np.arange(1, 2 * N + 1))
         np.testing.assert_array_equal(rf.atoms("home"), home)
         np.testing.assert_allclose(rf.times, np.arange(11) * 4000 * DT)
-        assert rf.thermo()["W_fn"].shape == (11,)
+        assert rf.thermo()["w_fn"].shape == (11,)
     frames = iter_frames(out)
     first = next(frames)
     assert first.positions.shape == (2 * N, 3) and first.ids.tolist() == list(range(1, 2 * N + 1))
@@ -202,4 +203,4 @@ def test_cli_analyze_missing_file(tmp_path):
 
 def test_channel_name_options():
     names = channel_names_from_options(["f_n=Wn", "E_pot=Ep"])
-    assert names.thermo["f_n"] == "Wn" and names.potential_thermo == "Ep" and names.thermo["t_t"] == "W_tt"
+    assert names.thermo["f_n"] == "Wn" and names.potential_thermo == "Ep" and names.thermo["t_t"] == "w_tt"

@@ -2,10 +2,11 @@
 Table 1 balance with its closure error. Reads one run.h5, streaming frames; it must not parse dumps,
 run the engine or write anything.
 
-Energy-channel names are not fixed by the contact model yet; `ChannelNames` holds them. Defaults:
-thermo columns W_fn W_fs W_tr W_ts W_tt (cumulative work, J) and E_pot (stored elastic + adhesive
-energy, J), as LIGGGHTS prints `c_W_fn` etc. (bare ID, at most 8 characters); failing those, per-atom
-dump columns f_W_fn ... f_W_tt and f_E_pot summed over atoms.
+Where the channels are is configurable (`ChannelNames`); the defaults follow native/README.md and
+liggghts_templates/contact_model.j2: thermo columns w_fn w_fs w_tr w_ts w_tt (cumulative work done, J)
+and e_pot (stored elastic + adhesive energy, J), which LIGGGHTS prints for `v_w_fn` etc. (it drops
+the v_ prefix); failing those, the per-atom dump columns f_dust_energy[1..5] and f_dust_energy[6]
+summed over atoms.
 """
 
 from __future__ import annotations
@@ -31,11 +32,11 @@ __all__ = ["ChannelNames", "DEFAULT_CHANNEL_NAMES", "channel_names_from_options"
 
 
 def _default_thermo() -> dict[str, str]:
-    return {c: "W_" + c.replace("_", "") for c in CHANNELS}
+    return {c: "w_" + c.replace("_", "") for c in CHANNELS}
 
 
 def _default_per_atom() -> dict[str, str]:
-    return {c: "f_W_" + c.replace("_", "") for c in CHANNELS}
+    return {c: f"f_dust_energy[{k}]" for k, c in enumerate(CHANNELS, start=1)}
 
 
 @dataclass(frozen=True)
@@ -43,9 +44,9 @@ class ChannelNames:
     """Where analysis finds the channel work and the potential energy (thermo first, then per-atom)."""
 
     thermo: Mapping[str, str] = field(default_factory=_default_thermo)
-    potential_thermo: str = "E_pot"
+    potential_thermo: str = "e_pot"
     per_atom: Mapping[str, str] = field(default_factory=_default_per_atom)
-    potential_per_atom: str = "f_E_pot"
+    potential_per_atom: str = "f_dust_energy[6]"
 
     def as_dict(self) -> dict:
         return {"thermo": dict(self.thermo), "potential_thermo": self.potential_thermo,

@@ -360,7 +360,7 @@ def read_thermo(log_path: str | Path) -> dict[str, np.ndarray]:
 
     A section is the header line after "Memory usage per processor" up to "Loop time of"; lines in
     between that are not numeric rows of the right width (warnings) are skipped. When a run starts at
-    the step where the previous one ended, the repeated row is dropped. Columns missing from some
+    the step where the previous one ended, the earlier of the two rows is dropped. Columns missing from some
     sections are NaN there. Only the default one-line thermo format is understood.
     """
     log_path = Path(log_path)
@@ -402,7 +402,13 @@ def read_thermo(log_path: str | Path) -> dict[str, np.ndarray]:
         arr = np.loadtxt(rows, dtype=np.float64, ndmin=2) if rows else np.empty((0, len(header)))
         block = {n: arr[:, header.index(n)] if n in header else np.full(len(arr), np.nan) for n in names}
         if step_key is not None and len(arr) and last_step is not None and block[step_key][0] == last_step:
-            block = {n: v[1:] for n, v in block.items()}
+            # a run starting where the last ended repeats that step: keep the newer row (LIGGGHTS's
+            # first `run` can print channel sums of 0 at step 0; the next run's line is right)
+            for prev in reversed(blocks):
+                if len(prev[step_key]):
+                    for n in names:
+                        prev[n] = prev[n][:-1]
+                    break
         if step_key is not None and len(block[step_key]):
             last_step = block[step_key][-1]
         blocks.append(block)
