@@ -10,9 +10,8 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
-import yaml
-
 from .errors import DustError
+from .yamlfile import read_yaml
 
 # K = (12/5) (3/2)^(2/3) pi^(5/3) = 21.19, the prefactor of Eq. 14.
 E_BREAK_PREFACTOR = 12.0 / 5.0 * 1.5 ** (2.0 / 3.0) * math.pi ** (5.0 / 3.0)
@@ -238,14 +237,7 @@ def material_from_dict(data: object, source: str = "material") -> Material:
 def load_material(path: str | Path) -> Material:
     """Read a material YAML file (keys as in Material, SI units)."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise DustError(f"{path}: cannot read material file ({exc.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise DustError(f"{path}: not valid YAML ({exc})") from None
+    _, data = read_yaml(path, "material")
     return material_from_dict(data, str(path))
 
 

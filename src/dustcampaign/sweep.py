@@ -17,6 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .errors import DustError
 from .materials import Material, resolve_material
+from .yamlfile import read_yaml
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
@@ -189,15 +190,8 @@ def _line_for(loc: tuple, lines: dict[tuple, int]) -> int | None:
 def load_sweep(path: str | Path) -> Sweep:
     """Parse and validate a sweep file; raise one DustError naming the file, key and line."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise DustError(f"{path}: cannot read sweep file ({exc.strerror})") from None
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise DustError(f"{path}: not valid YAML ({exc})") from None
+    text, data = read_yaml(path, "sweep")
+    node = yaml.compose(text, Loader=yaml.SafeLoader)  # the same text parsed again, now with line marks
     if not isinstance(data, dict):
         raise DustError(f"{path}: a sweep file must be a mapping with keys 'name', 'axes', ...")
     try:
