@@ -10,6 +10,7 @@ import time
 
 import pytest
 
+from dustcampaign.materials import SILICA
 from dustcampaign.store import Store
 
 pytestmark = pytest.mark.engine
@@ -59,6 +60,17 @@ def test_run_status_and_rerun_skips_done(tmp_path):
         assert {"spec.json", "collision.lmp", "log.liggghts", "run.h5"} <= {p.name for p in d.iterdir()}
         deck = (d / "collision.lmp").read_text()
         assert "pair_style      gran model dust" in deck and "shell" not in deck
+    for run_id in run_ids:
+        summary = json.loads(campaign("analyze", store.run_dir(run_id), "--json").stdout)
+        spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
+        # the collision energy at t = 0 is Eq. 13 (aggregates at rest, then +-v/2)
+        expected = SILICA.collision_energy(spec["n_grains"], spec["velocity"])
+        assert summary["table1"]["E"] == pytest.approx(expected, rel=1e-3)
+        assert abs(summary["closure_error"]) <= 1e-3
+        assert 0 <= summary["final_Ns"] <= 1 and 0 <= summary["final_X"] <= 0.5
+        assert summary["N1"] >= summary["N2"] >= 1
+    table = campaign("table", "--store", store.root).stdout
+    assert "2 runs; written to" in table
     before = {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in run_ids}
     out = campaign("run", sweep).stderr
     assert "2 already in" in out and "0 to run" in out
