@@ -113,6 +113,7 @@ def test_failing_run_is_recorded_and_others_finish(tmp_path, repo_root):
     failure = store.failure(failed[0])
     assert failure["exit_code"] == 3
     assert any("injected failure" in line for line in failure["log_tail"])
+    assert "injected failure" in failure["message"] and "injected failure" in proc.stderr
     assert not (store.run_dir(failed[0]) / "run.h5").exists()
     assert json.loads((store.run_dir(failed[0]) / "spec.json").read_text())["spec"]["velocity"] == 7.0
     # --retry-failed tries it again: with the real engine it now succeeds

@@ -21,7 +21,6 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from .errors import DustError
 from .executors import run_tasks
 from .runner import TIMING_FILE, RunResult, RunTask, execute_run
 from .store import Store
@@ -216,10 +215,3 @@ def _print_summary(plan: Plan, status: dict, console: Console) -> None:
             console.print(f"  failed {run_id}: {failure['message'].splitlines()[0]} "
                           f"(exit code {failure['exit_code']}; log in {plan.store.run_dir(run_id)})")
 
-
-def check_sweep(sweep_path: str | Path) -> None:
-    """Validate only (used by tests and `campaign run --dry-run`)."""
-    sweep_path = Path(sweep_path)
-    if not sweep_path.is_file():
-        raise DustError(f"{sweep_path}: no such sweep file")
-    load_sweep(sweep_path)

@@ -84,8 +84,8 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
     }
 
 
-def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path) -> dict:
-    """Write the scene's data file and the deck into `workdir`; return what run.h5 needs to know."""
+def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path):
+    """Write the scene's data file and the deck into `workdir`; return each grain's home aggregate."""
     from .aggregate import load_aggregate
     from .datafile import write_data_file
     from .decks import render_deck
@@ -105,7 +105,7 @@ def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path) -> dict:
                     velocities=scene.velocities)
     deck = render_deck("collision.lmp.j2", deck_parameters(spec, scene.n_grains))
     (workdir / DECK_FILE).write_text(deck)
-    return {"home": scene.home, "ids": scene.ids, "rotation_quaternion": scene.rotation_quaternion}
+    return scene.home
 
 
 def last_frame_summary(run_h5: Path) -> tuple[int, float]:
@@ -134,21 +134,22 @@ def execute_run(task: RunTask) -> RunResult:
     try:
         write_json_atomic(scratch / SPEC_FILE, {"run_id": task.run_id, "spec": json.loads(task.spec_json),
                                                 "versions": task.versions})
-        scene_info = prepare_run(spec, Path(task.aggregate_path), scratch)
-        from .engine import run_deck
+        home = prepare_run(spec, Path(task.aggregate_path), scratch)
+        from .engine import first_error, run_deck
 
         t0 = time.monotonic()
         result = run_deck(scratch / DECK_FILE, scratch, ranks=task.mpi_ranks, log_name=LOG_FILE)
         engine_time = time.monotonic() - t0
         if result.returncode != 0:
-            raise EngineFailure(f"engine exited with code {result.returncode}", result.returncode)
+            detail = first_error(result.log_path) or first_error(result.screen_path) or "no ERROR line in the log"
+            raise EngineFailure(f"engine exited with code {result.returncode}: {detail}", result.returncode)
         from .runfile import write_run
 
         write_run(scratch / RUN_FILE, scratch / DUMP_FILE, scratch / LOG_FILE, spec=json.loads(task.spec_json),
-                  versions=task.versions, home=scene_info["home"])
+                  versions=task.versions, home=home)
         n_atoms, simulated = last_frame_summary(scratch / RUN_FILE)
         if n_atoms != 2 * spec.n_grains:
-            raise EngineFailure(f"atoms lost: {n_atoms} of {2 * spec.n_grains} left in the last frame", 0)
+            raise EngineFailure(f"atoms lost: {n_atoms} of {2 * spec.n_grains} left in the last frame", None)
         (scratch / DUMP_FILE).unlink(missing_ok=True)  # its content is in run.h5
         write_json_atomic(scratch / TIMING_FILE, {
             "engine_time": engine_time, "wall_time": time.monotonic() - start, "mpi_ranks": task.mpi_ranks,
@@ -169,6 +170,8 @@ def execute_run(task: RunTask) -> RunResult:
 
 
 class EngineFailure(Exception):
-    def __init__(self, message: str, exit_code: int) -> None:
+    """The engine stopped with an error, or its output shows a broken run."""
+
+    def __init__(self, message: str, exit_code: int | None) -> None:
         super().__init__(message)
         self.exit_code = exit_code
