@@ -77,6 +77,23 @@ def test_run_status_and_rerun_skips_done(tmp_path):
     assert before == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in run_ids}
 
 
+def test_run_on_two_mpi_ranks_matches_one(tmp_path):
+    """--mpi-ranks 2 splits each run over two ranks; the physics must not notice."""
+    import h5py
+    import numpy as np
+
+    finals = []
+    for ranks in (1, 2):
+        root = tmp_path / f"r{ranks}"
+        root.mkdir()
+        campaign("run", write_sweep(root, repeats=1), "--mpi-ranks", ranks)
+        (run_id,) = Store(root / "store").done_runs()
+        with h5py.File(root / "store" / "runs" / run_id / "run.h5", "r") as h5:
+            finals.append(h5["frames/positions"][-1])
+    scale = np.abs(finals[0]).max()
+    assert np.abs(finals[0] - finals[1]).max() <= 1e-8 * scale
+
+
 def test_resume_after_sigkill(tmp_path):
     sweep = write_sweep(tmp_path, repeats=4)
     store = Store(tmp_path / "store")
