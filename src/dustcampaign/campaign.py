@@ -21,6 +21,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
+from .errors import DustError
 from .executors import run_tasks
 from .runner import TIMING_FILE, RunResult, RunTask, execute_run
 from .store import Store
@@ -66,16 +67,26 @@ def store_for(sweep_path: Path, store_option: str | None, sweep_store: str | Non
     return Store(sweep_path.parent / "store")
 
 
-def plan_campaign(sweep_path: str | Path, store_option: str | None = None) -> Plan:
+def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_engine: bool = True) -> Plan:
+    """Expand the sweep and read each run's state from the store.
+
+    Run ids include the engine version; with `need_engine=False` (a dry run on a machine without the
+    built engine) every run counts as pending and `versions["engine"]` says why.
+    """
     sweep_path = Path(sweep_path)
     sweep = load_sweep(sweep_path)
     material = sweep_material(sweep, sweep_path)
     specs = expand(sweep, material)
-    vers = versions()
+    try:
+        vers = versions()
+    except DustError:
+        if need_engine:
+            raise
+        vers = {"dustcampaign": package_version("dustcampaign"), "engine": None}
     store = store_for(sweep_path, store_option, sweep.store)
     run_ids = [spec.run_id(vers) for spec in specs]
     plan = Plan(sweep_path, store, specs, run_ids, vers)
-    plan.states = {run_id: store.state(run_id) for run_id in run_ids}
+    plan.states = {run_id: store.state(run_id) if vers["engine"] else "pending" for run_id in run_ids}
     return plan
 
 
@@ -116,6 +127,7 @@ def dry_run_report(plan: Plan, retry_failed: bool) -> dict:
         "throughput_source": source,
         "core_seconds_per_run": {str(n): c for n, c in sorted(per_size.items())},
         "total_core_hours": total / 3600.0,
+        "engine_built": plan.versions["engine"] is not None,
     }
 
 

@@ -227,11 +227,14 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_fai
     from .campaign import dry_run_report, plan_campaign, run_campaign
 
     if dry_run:
-        report = dry_run_report(plan_campaign(sweep, store_dir), retry_failed)
+        report = dry_run_report(plan_campaign(sweep, store_dir, need_engine=False), retry_failed)
         if as_json:
             click.echo(json.dumps(report, indent=2))
             return
-        click.echo(f"{report['runs']} runs ({report['to_run']} not yet in the store)")
+        if report["engine_built"]:
+            click.echo(f"{report['runs']} runs ({report['to_run']} not yet in the store)")
+        else:
+            click.echo(f"{report['runs']} runs (engine not built, so the store was not consulted: `make native`)")
         click.echo(f"engine throughput: {report['throughput_particle_steps_per_s']:.3g} particle-steps/s per core "
                    f"({report['throughput_source']})")
         for n, cost in report["core_seconds_per_run"].items():

@@ -18,6 +18,7 @@ from .store import RUN_FILE, SPEC_FILE, Store, write_json_atomic
 SUMMARY_FILE = "summary.json"
 TABLE_COLUMNS = [
     "run_id", "n_grains", "filling_factor", "velocity", "damping_ratio", "orientation_seed", "impact_parameter",
+    "timestep", "friction_mode", "early_stop",
     "collision_energy_J", "separation_energy_J", "E_over_Esep", "final_time_s", "final_X", "final_Ns",
     "N1", "N2", "n_fragments", "outcome", "E_diss_J", "closure_error",
 ]
@@ -50,6 +51,9 @@ def table_row(store: Store, run_id: str) -> dict:
         "damping_ratio": spec["damping_ratio"],
         "orientation_seed": spec["orientation_seed"],
         "impact_parameter": spec["impact_parameter"],
+        "timestep": spec["numerics"]["timestep"],
+        "friction_mode": spec["numerics"]["friction_mode"],
+        "early_stop": spec["numerics"]["early_stop"]["enabled"],
         "collision_energy_J": energy,
         "separation_energy_J": e_sep,
         "E_over_Esep": energy / e_sep,
@@ -70,7 +74,8 @@ def campaign_table(store: Store, run_ids: list[str] | None = None) -> pd.DataFra
     ids = store.campaign_run_ids() if run_ids is None else run_ids
     rows = [table_row(store, run_id) for run_id in dict.fromkeys(ids) if store.state(run_id) == "done"]
     table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
-    return table.sort_values(["n_grains", "velocity", "damping_ratio", "orientation_seed"]).reset_index(drop=True)
+    order = ["n_grains", "velocity", "damping_ratio", "impact_parameter", "orientation_seed", "timestep"]
+    return table.sort_values(order).reset_index(drop=True)
 
 
 def write_table(table: pd.DataFrame, path: Path) -> Path:

@@ -1,0 +1,52 @@
+"""Hard cases for the integrator: the paper's fastest, least damped collision, head-on and grazing.
+
+At 30 m/s with A = 0.5 A_orig grains meet at the highest speeds of the study; a grazing collision
+(b = 0.5 (R_1 + R_2)) adds shear and spin. Energy must still close to 1e-3 at every frame.
+"""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from dustcampaign.store import Store
+
+pytestmark = pytest.mark.engine
+
+SWEEP = """\
+name: hard
+store: store
+axes:
+  n_grains: [100]
+  velocity: [30.0]
+  damping_ratio: [0.5]
+  repeats: 1
+  impact_parameter: [0.0, 0.5]
+numerics:
+  timestep: 50.0e-12
+  duration: 1.5e-6
+  thermo_interval: 10.0e-9
+  dump_interval: 0.1e-6
+  friction_mode: {mode}
+"""
+
+
+@pytest.mark.parametrize("mode", ["static", "kinetic"])
+def test_fastest_collision_closes_energy(tmp_path, mode):
+    sweep = tmp_path / "hard.yaml"
+    sweep.write_text(SWEEP.format(mode=mode))
+    subprocess.run([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep)], check=True,
+                   capture_output=True, timeout=300)
+    store = Store(tmp_path / "store")
+    runs = store.done_runs()
+    assert len(runs) == 2
+    for run_id in runs:
+        out = subprocess.run([sys.executable, "-m", "dustcampaign.cli", "analyze", str(store.run_dir(run_id)),
+                              "--json"], check=True, capture_output=True, text=True, timeout=120).stdout
+        summary = json.loads(out)
+        assert summary["n_atoms"] == 200
+        assert abs(summary["closure_error"]) <= 1e-3
+        assert abs(summary["closure_error_max"]) <= 1e-3
+        # the study's strongest collision shatters these small aggregates (paper Fig. 6: N_s -> 1)
+        assert summary["final_Ns"] > 0.8
