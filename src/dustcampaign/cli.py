@@ -207,6 +207,25 @@ def analyze_cmd(run_dir, at_time, channels, as_json):
 
 
 # ---------------------------------------------------------------------------
+# campaign plot
+# ---------------------------------------------------------------------------
+@main.command("plot")
+@click.argument("run_dir", type=click.Path())
+@click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="directory for the PNGs (default: RUN_DIR/figures)")
+@click.option("--times", default=None, metavar="T1,T2,...",
+              help="density-map times after the first frame [s] (default: those of 0,1e-6,2e-6,3e-6 in the run)")
+@user_errors
+def plot_cmd(run_dir, out_dir, times):
+    """Write fragments.png, energy.png and density.png of one run (paper Figs. 3-5, 9, 10)."""
+    from .plots import parse_times, plot_run
+
+    result = plot_run(run_dir, out_dir, parse_times(times) if times is not None else None)
+    for path in result["files"].values():
+        click.echo(f"wrote {path}")
+
+
+# ---------------------------------------------------------------------------
 # campaign run | status
 # ---------------------------------------------------------------------------
 @main.command("run")
