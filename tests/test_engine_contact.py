@@ -5,6 +5,7 @@ Engine tests are marked `engine` (they need `make native`); the missing-binary t
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -15,7 +16,14 @@ from click.testing import CliRunner
 
 from dustcampaign import engine
 from dustcampaign.cli import main
-from dustcampaign.contact_check import SCENES, contact_check, hertz_contact_time
+from dustcampaign.contact_check import (
+    DAMPED_SPEED_FACTOR,
+    SCENES,
+    contact_check,
+    damped_restitution_reference,
+    hertz_contact_time,
+    sticking_velocity,
+)
 from dustcampaign.contact_model import contact_params
 from dustcampaign.datafile import write_data_file
 from dustcampaign.decks import render_deck
@@ -24,6 +32,7 @@ from dustcampaign.materials import SILICA, load_material
 
 DATA = Path(__file__).parent / "data"
 SMALL = DATA / "small_grain.yaml"
+ICE = Path(__file__).parents[1] / "materials" / "ice.yaml"
 
 
 def _engine_built() -> bool:
@@ -65,6 +74,29 @@ def test_hertz_contact_time_scaling():
     assert 3e-9 < t1 < 7e-9
 
 
+def test_damped_restitution_reference_limits():
+    # no damping: Eq. 6 is conservative (U(0) = 0 on both sides), so e = 1 however strong the adhesion
+    for material in (SILICA, load_material(SMALL)):
+        e, _ = damped_restitution_reference(material, 3.0, damping_a=0.0)
+        assert e == pytest.approx(1.0, abs=1e-9)
+    # no damping and (almost) no adhesion: the Hertz contact time
+    weak = dataclasses.replace(SILICA, surface_energy=1e-9)
+    e, t_c = damped_restitution_reference(weak, 1.0, damping_a=0.0)
+    assert e == pytest.approx(1.0, abs=1e-9)
+    assert t_c == pytest.approx(hertz_contact_time(weak, 1.0), rel=1e-6)
+
+
+@pytest.mark.parametrize("path", [SMALL, ICE], ids=["small_grain", "ice"])
+def test_damped_scene_speed_bounces_where_1_m_s_sticks(path):
+    # why the damped scene runs at a multiple of v_stick: at 1 m/s these pairs stick
+    material = load_material(path)
+    assert damped_restitution_reference(material, 1.0) == (0.0, math.inf)
+    v_stick = sticking_velocity(material)
+    assert v_stick == pytest.approx(math.sqrt(4 * material.e_break / material.grain_mass), rel=1e-12)
+    e, t_c = damped_restitution_reference(material, DAMPED_SPEED_FACTOR * v_stick)
+    assert 0.2 < e < 0.9 and math.isfinite(t_c)
+
+
 # ---------------------------------------------------------------------------
 # engine: contact-check
 # ---------------------------------------------------------------------------
@@ -74,7 +106,8 @@ def _by_name(results) -> dict:
 
 @pytest.mark.engine
 @needs_engine
-@pytest.mark.parametrize("material", [SILICA, load_material(SMALL)], ids=["silica", "small_grain"])
+@pytest.mark.parametrize("material", [SILICA, load_material(SMALL), load_material(ICE)],
+                         ids=["silica", "small_grain", "ice"])
 def test_contact_check_static(material, tmp_path):
     results = _by_name(contact_check(material, "static", workdir=tmp_path))
     assert set(results) == set(SCENES)
@@ -89,7 +122,12 @@ def test_contact_check_static(material, tmp_path):
     assert results["sliding_yield"].measured == pytest.approx(results["sliding_yield"].expected, rel=1e-2)
     assert results["hertz_contact_time"].measured == pytest.approx(hertz_contact_time(material, 1.0), rel=2e-2)
     assert abs(results["elastic_restitution"].measured - 1) <= 1e-3
-    assert results["damped_restitution"].measured < 1
+    # damped head-on impact at 5 v_stick: it bounces, and the engine's e is the solve_ivp one of Eq. 6
+    e_ref, _ = damped_restitution_reference(material, DAMPED_SPEED_FACTOR * sticking_velocity(material))
+    assert results["damped_restitution"].expected == pytest.approx(e_ref, rel=1e-12)
+    assert 0 < results["damped_restitution"].measured < 1
+    assert results["damped_restitution"].measured == pytest.approx(e_ref, rel=1e-2)
+    # the perturbed dimer is damped: kinetic energy at the end of 1e5 steps, in E_break
     assert results["resting_dimer"].measured < 1e-6
     assert results["energy_closure"].measured <= 1e-3
 
@@ -108,6 +146,11 @@ def test_contact_check_cli_kinetic_json(tmp_path):
     small = load_material(SMALL)
     assert yields["rolling_yield"]["measured"] == pytest.approx(small.rolling_torque, rel=1e-2)
     assert yields["twisting_yield"]["measured"] == pytest.approx(small.twisting_torque, rel=1e-2)
+    e_ref, _ = damped_restitution_reference(small, DAMPED_SPEED_FACTOR * sticking_velocity(small))
+    assert 0 < yields["damped_restitution"]["measured"] < 1
+    assert yields["damped_restitution"]["measured"] == pytest.approx(e_ref, rel=1e-2)
+    assert yields["damped_restitution"]["passed"] and yields["resting_dimer"]["passed"]
+    assert 0 <= yields["resting_dimer"]["measured"] < 1e-6  # regularised kinetic friction does not chatter here
 
 
 # ---------------------------------------------------------------------------

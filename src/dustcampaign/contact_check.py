@@ -1,7 +1,7 @@
 """Two- and three-grain validation scenes of the dust contact model, run through the real engine.
 
-Each scene renders liggghts_templates/grain_scene.j2, runs it with engine.run_deck and compares
-one measured number against the analytic value from materials.py; nothing here edits a deck by hand.
+Each scene renders liggghts_templates/grain_scene.j2, runs it with engine.run_deck and compares one
+measured number against materials.py or an independent Python reference; nothing here edits a deck by hand.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.integrate import solve_ivp
 from scipy.special import beta
 
 from .contact_model import WORK_CHANNELS, contact_params
@@ -93,6 +94,52 @@ def hertz_contact_time(material: Material, velocity: float) -> float:
     r_star = material.grain_radius / 2.0
     delta_max = (15.0 * m_red * velocity**2 / (16.0 * e_star * math.sqrt(r_star))) ** 0.4
     return 2.0 * delta_max / velocity * 0.4 * beta(0.4, 0.5)
+
+
+# Impact speed of the damped head-on scene, in units of the sticking velocity v_stick (see below).
+DAMPED_SPEED_FACTOR = 5.0
+
+
+def sticking_velocity(material: Material) -> float:
+    """v_stick = sqrt(2 E_break / mu), mu = m/2: the relative speed whose kinetic energy equals E_break,
+    below which a bound, dissipation-free pair (at delta_0) cannot separate [m/s]."""
+    return math.sqrt(2.0 * material.e_break / (material.grain_mass / 2.0))
+
+
+def damped_restitution_reference(material: Material, velocity: float,
+                                 damping_a: float | None = None) -> tuple[float, float]:
+    """Restitution coefficient and contact duration of a head-on two-grain impact at relative speed v,
+    from the 1-D two-body equation of Eq. 6 (adhesion + Hertz + damping) integrated by solve_ivp.
+
+    With delta the overlap and F_n attractive positive, the reduced mass mu = m/2 obeys
+        mu d2delta/dt2 = +F_n = 2 pi gamma r - (2/3) M sqrt(r delta / 2) (delta + A ddelta/dt),
+    (an attractive force pulls the grains together and so increases the overlap), from delta = 0,
+    ddelta/dt = v, until delta returns to 0 (event). e = -ddelta/dt(end) / v; (0, inf) if it never does.
+    """
+    m = material
+    a_damp = m.damping_a_orig if damping_a is None else float(damping_a)
+    mu = m.grain_mass / 2.0
+    half_r = m.grain_radius / 2.0
+    stiff = 2.0 / 3.0 * m.indentation_modulus
+    f_adh = m.adhesive_force
+
+    def rhs(_t: float, y: np.ndarray) -> list[float]:
+        delta, rate = y
+        a = math.sqrt(half_r * max(delta, 0.0))
+        return [rate, (f_adh - stiff * a * (delta + a_damp * rate)) / mu]
+
+    def leaves(_t: float, y: np.ndarray) -> float:
+        return y[0]
+
+    leaves.terminal = True  # type: ignore[attr-defined]
+    leaves.direction = -1  # type: ignore[attr-defined]
+    t_c = hertz_contact_time(m, velocity)
+    delta_scale = velocity * t_c
+    sol = solve_ivp(rhs, (0.0, 100.0 * t_c), [0.0, velocity], method="DOP853", rtol=1e-12,
+                    atol=[1e-12 * delta_scale, 1e-12 * velocity], events=leaves)
+    if sol.t_events[0].size == 0:
+        return 0.0, math.inf
+    return float(-sol.y_events[0][0][1] / velocity), float(sol.t_events[0][0])
 
 
 def campaign_timestep(material: Material) -> float:
@@ -199,13 +246,16 @@ def equilibrium_overlap(run: _Runner, mode: str) -> SceneResult:
     return _result("equilibrium_overlap", _overlap(th, 1, 2, r)[-1], d0, 5e-3)
 
 
-def _head_on(run: _Runner, name: str, contact: dict, speed: float = 1.0) -> tuple[dict, float]:
+def _head_on(run: _Runner, name: str, contact: dict, speed: float = 1.0,
+             duration: float | None = None) -> tuple[dict, float]:
+    """Head-on pair at relative speed `speed`, dt = t_c/2000 (Hertz t_c), run 1.5 contact durations
+    past touching (`duration`, default the Hertz time)."""
     m = run.material
     r = m.grain_radius
     t_c = hertz_contact_time(m, speed)
     dt = t_c / 2000
     gap = 0.25 * speed * t_c
-    steps = int((gap / speed + 1.5 * t_c) / dt)
+    steps = int((gap / speed + 1.5 * max(t_c, duration or 0.0)) / dt)
     grains = [_grain((-(2 * r + gap) / 2, 0, 0), (speed / 2, 0, 0)), _grain(((2 * r + gap) / 2, 0, 0), (-speed / 2, 0, 0))]
     return run.run(name, contact, grains, dt, steps), dt
 
@@ -237,19 +287,27 @@ def elastic_scenes(run: _Runner, mode: str) -> list[SceneResult]:
 
 
 def damped_restitution(run: _Runner, mode: str) -> SceneResult:
-    """A = A_orig, the material's gamma, friction on, head-on at 1 m/s: e < 1 and w_fn never grows."""
+    """A = A_orig, the material's gamma, friction on, head-on at DAMPED_SPEED_FACTOR x v_stick, fast
+    enough that the pair bounces (at 1 m/s small_grain and ice stick). Measured: the engine's e;
+    expected: the solve_ivp integration of Eq. 6 (damped_restitution_reference), within 1 %; also
+    0 < e < 1 and the f_n channel (damping work) never gains energy."""
     m = run.material
     c = contact_params(m, friction=mode)
-    th, _ = _head_on(run, "damped_restitution", c)
+    speed = DAMPED_SPEED_FACTOR * sticking_velocity(m)
+    e_ref, t_contact = damped_restitution_reference(m, speed)
+    if not math.isfinite(t_contact):
+        raise DustError(f"scene damped_restitution: the reference pair sticks at {speed:.3g} m/s")
+    th, _ = _head_on(run, "damped_restitution", c, speed, duration=t_contact)
     v_rel = th["vx2"] - th["vx1"]
-    e = max(0.0, -v_rel[-1] / v_rel[0])
+    e = -v_rel[-1] / v_rel[0]
     w_fn = th["w_fn"]
     gain = float(np.max(np.diff(w_fn), initial=0.0))
     scale = max(abs(float(w_fn[-1])), 1e-300)
     monotone = gain <= 1e-9 * scale
-    note = f"f_n channel: total work {w_fn[-1]:.6g} J, largest single-sample gain {gain:.3g} J"
-    return _result("damped_restitution", e, 1.0, 0.0, passed=bool(e < 1.0 and monotone and w_fn[-1] < 0),
-                   note=note)
+    note = (f"v = {DAMPED_SPEED_FACTOR:g} v_stick = {speed:.4g} m/s; e engine {e:.6g}, solve_ivp {e_ref:.6g}; "
+            f"f_n channel: total work {w_fn[-1]:.6g} J, largest single-sample gain {gain:.3g} J")
+    ok = abs(e - e_ref) <= 1e-2 * e_ref and 0.0 < e < 1.0 and monotone and w_fn[-1] < 0
+    return _result("damped_restitution", e, e_ref, 1e-2, passed=bool(ok), note=note)
 
 
 def _tangential(th: dict, k: int, other: int, prefix: str = "f") -> np.ndarray:
@@ -307,31 +365,81 @@ def twisting_yield(run: _Runner, mode: str) -> SceneResult:
     return _result("twisting_yield", tau, m.twisting_torque, 1e-2)
 
 
-def resting_dimer(run: _Runner, mode: str) -> SceneResult:
-    """A pair on an oblique axis relaxes from 0.9 delta_0 (damping A_orig, every friction on), then is
-    left alone for 1e5 steps of the campaign timestep. Measured: the largest kinetic energy of that
-    window in units of E_break; it must stay below 1e-6 (static mode) and must not grow (second half
-    of the window no higher than the first)."""
-    m = run.material
+# Initial perturbation of the resting dimer: overlap factor, and the kinetic energy given to the
+# sliding mode and to each of the rolling and twisting modes, in units of E_break.
+DIMER_OVERLAP_FACTOR = 1.02
+DIMER_SLIDING_ENERGY = 1e-4
+DIMER_SPIN_ENERGY = 3e-7
+
+
+def _perturbed_dimer(m: Material) -> list[dict]:
+    """Two grains on the oblique axis a = (1, 2, 3)/sqrt(14) at 1.02 delta_0 and zero total momentum:
+    * sliding: relative velocity u t1 (t1 normal to a) and the common spin w_s = -(m r u / 2I) (a x t1),
+      so that v_t != 0 loads the sliding spring;
+    * rolling: opposite spins +-w_r t2 (t2 = a x t1), omega_rel normal to a, no sliding;
+    * twisting: opposite spins +-w_t a.
+    u, w_r, w_t give the sliding mode DIMER_SLIDING_ENERGY and each spin mode DIMER_SPIN_ENERGY E_break.
+
+    The common spin is what makes the state carry nothing of the motions no contact force resists
+    (v_c = 0, omega_rel = 0: the pair orbiting with spin Omega (r - delta/2)/r, or spinning about a):
+    with the lever arm r of Eq. 10 their momenta, e.g. m r u/2 + 2 I w_s, are exactly conserved, so
+    the choice w_s = -m h u/(2I), zero angular momentum, would leave ~(delta/2r)^2 of the sliding
+    energy orbiting forever. Here the undamped remainder is zero."""
     r, d0 = m.grain_radius, m.equilibrium_overlap
+    mass = m.grain_mass
+    inertia = 0.4 * mass * r * r
+    axis = np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0)
+    t1 = np.cross(axis, [0.0, 0.0, 1.0])
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(axis, t1)
+    h = (2 * r - DIMER_OVERLAP_FACTOR * d0) / 2
+    e_b = m.e_break
+    # KE of the sliding state: 2 (1/2) m (u/2)^2 + 2 (1/2) I w_s^2 = (m u^2 / 4) (1 + m r^2 / I)
+    u = math.sqrt(4 * DIMER_SLIDING_ENERGY * e_b / (mass * (1 + mass * r * r / inertia)))
+    w_s = -mass * r * u / (2 * inertia)
+    w_r = math.sqrt(DIMER_SPIN_ENERGY * e_b / inertia)  # KE 2 (1/2) I w_r^2
+    w_t = math.sqrt(DIMER_SPIN_ENERGY * e_b / inertia)
+    spin_common = w_s * t2
+    spin_diff = w_r * t2 + w_t * axis
+    return [_grain(-h * axis, -0.5 * u * t1, spin_common + spin_diff),
+            _grain(h * axis, 0.5 * u * t1, spin_common - spin_diff)]
+
+
+def resting_dimer(run: _Runner, mode: str) -> SceneResult:
+    """A bound pair starts perturbed (_perturbed_dimer: 1.02 delta_0, sliding, rolling and twisting
+    springs loaded; damping A_orig, every friction on) and is left alone for 1e5 steps of the campaign
+    timestep. Measured: the kinetic energy (translation + rotation) at the end, in units of E_break.
+
+    After the first 10 % of the window the pair's mechanical energy E_kin + E_rot + e_pot + e_spring
+    must never grow by more than roundoff (1e-13 E_break, some 500 ulp of |e_pot| ~ E_break), in both
+    modes: every force but the conservative part of Eq. 6 and the springs only dissipates. Static mode
+    must also end below 1e-6 E_break; in kinetic mode the final value is reported only. The kinetic
+    energy alone is not monotone in static mode: the rolling and twisting springs ring (silica: periods
+    0.30 and 0.33 us, Q ~ 100 with spring_damping = A, so they keep 34 % and 41 % of their energy over
+    the 5 us window, which is why their initial energy is only DIMER_SPIN_ENERGY) and trade kinetic for
+    spring energy twice a period."""
+    m = run.material
     c = contact_params(m, friction=mode)
     dt = campaign_timestep(m)
-    relax = max(_relax_steps(m, dt, 40), 1000)
-    window, every = 100_000, 500
-    relax = (relax // every + 1) * every
-    axis = np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0)
-    half = (2 * r - 0.9 * d0) / 2
-    grains = [_grain(-half * axis), _grain(half * axis)]
-    th = run.run("resting_dimer", c, grains, dt, relax + window, thermo_every=every)
-    ke = (th["e_kin"] + th["e_rot"])[th["step"] >= relax] / m.e_break
-    first, second = ke[: ke.size // 2], ke[ke.size // 2:]
-    never_grows = bool(second.max() <= max(first.max(), 1e-30))
-    peak = float(ke.max())
-    note = f"kinetic energy at the end of the window {ke[-1]:.3g} E_break; never grows: {never_grows}"
-    passed = never_grows and (peak <= 1e-6 if mode == "static" else True)
-    if mode != "static":
-        note += " (the 1e-6 bound applies to static mode; reported only)"
-    return _result("resting_dimer", peak, 0.0, 1e-6, passed=passed, note=note, absolute=True)
+    window, every = 100_000, 250
+    th = run.run("resting_dimer", c, _perturbed_dimer(m), dt, window, thermo_every=every)
+    e_b = m.e_break
+    ke = (th["e_kin"] + th["e_rot"]) / e_b
+    e_mech = (th["e_kin"] + th["e_rot"] + th["e_pot"] + th["e_spring"]) / e_b
+    late = th["step"] >= th["step"][0] + window // 10
+    growth = float(np.max(np.diff(e_mech[late]), initial=0.0))
+    ke_growth = float(np.max(np.diff(ke[late]), initial=0.0))
+    never_grows = growth <= 1e-13
+    final = float(ke[-1])
+    note = (f"kinetic energy at the start {ke[0]:.3g}, at the end {final:.3g} E_break; after the first 10 %: "
+            f"largest rise of E_kin+E_rot+e_pot+e_spring {growth:.3g} E_break (roundoff bound 1e-13), "
+            f"of E_kin+E_rot alone {ke_growth:.3g} E_break")
+    if mode == "static":
+        passed = never_grows and final <= 1e-6
+    else:
+        passed = never_grows
+        note += " (friction kinetic: the 1e-6 bound applies to static mode; final value reported only)"
+    return _result("resting_dimer", final, 0.0, 1e-6, passed=passed, note=note, absolute=True)
 
 
 def _closure_run(run: _Runner, mode: str, dt: float, name: str) -> tuple[float, dict]:
