@@ -13,8 +13,16 @@ import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
+import h5py
+
+from .aggregate import load_aggregate
 from .contact_model import contact_params
+from .datafile import write_data_file
+from .decks import render_deck
+from .engine import first_error, run_deck
 from .errors import DustError
+from .runfile import write_run
+from .scene import collision_setup
 from .store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store, write_json_atomic
 from .sweep import RunSpec
 
@@ -86,11 +94,6 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
 
 def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path):
     """Write the scene's data file and the deck into `workdir`; return each grain's home aggregate."""
-    from .aggregate import load_aggregate
-    from .datafile import write_data_file
-    from .decks import render_deck
-    from .scene import collision_setup
-
     target = load_aggregate(aggregate_path)
     material = spec.material_obj()
     radius = material.aggregate_radius(spec.n_grains, spec.filling_factor)
@@ -110,8 +113,6 @@ def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path):
 
 def last_frame_summary(run_h5: Path) -> tuple[int, float]:
     """(atoms present, time [s]) of the last frame in run.h5."""
-    import h5py
-
     with h5py.File(run_h5, "r") as h5:
         ids = h5["frames/ids"][-1]
         return int((ids >= 0).sum()), float(h5["frames/time"][-1])
@@ -135,16 +136,12 @@ def execute_run(task: RunTask) -> RunResult:
         write_json_atomic(scratch / SPEC_FILE, {"run_id": task.run_id, "spec": json.loads(task.spec_json),
                                                 "versions": task.versions})
         home = prepare_run(spec, Path(task.aggregate_path), scratch)
-        from .engine import first_error, run_deck
-
         t0 = time.monotonic()
         result = run_deck(scratch / DECK_FILE, scratch, ranks=task.mpi_ranks, log_name=LOG_FILE)
         engine_time = time.monotonic() - t0
         if result.returncode != 0:
             detail = first_error(result.log_path) or first_error(result.screen_path) or "no ERROR line in the log"
             raise EngineFailure(f"engine exited with code {result.returncode}: {detail}", result.returncode)
-        from .runfile import write_run
-
         write_run(scratch / RUN_FILE, scratch / DUMP_FILE, scratch / LOG_FILE, spec=json.loads(task.spec_json),
                   versions=task.versions, home=home)
         n_atoms, simulated = last_frame_summary(scratch / RUN_FILE)
