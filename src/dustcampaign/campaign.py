@@ -182,6 +182,8 @@ def run_campaign(
     console.print(f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
                   f"{store.root}, {len(todo)} to run")
     if todo:
+        # longest runs first: the last run to start is then a short one, so workers finish together
+        todo.sort(key=lambda item: run_cost(item[0], DEFAULT_THROUGHPUT), reverse=True)
         agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
         tasks = []
         for spec, run_id in todo:
