@@ -32,7 +32,9 @@ inline void cross3(const double *a, const double *b, double *c)
 
 enum FrictionMode { STATIC = 0, KINETIC = 1 };
 
-/* Material constants as the contact law uses them (SI). */
+/* Material constants as the contact law uses them (SI), and the material-only prefactors of
+   the per-contact formulas below, evaluated once per run by derive(). Each per-contact function
+   writes its paper equation out in full and names the prefactor it takes from here. */
 struct Material {
   double youngs;      // Y_eff = Y * youngs_modulus_factor [Pa]
   double poisson;     // nu
@@ -42,12 +44,39 @@ struct Material {
   double spring_a;    // viscoelastic time of the static friction springs [s]
   double M;           // indentation modulus Y_eff / (1 - nu^2) [Pa]
   double G;           // shear modulus Y_eff / (2 (1 + nu)) [Pa]
+  // prefactors (derive()):
+  double adhesion_per_r;        // 2 pi gamma                 Eq. 6  (adhesion 2 pi gamma r)
+  double normal_per_a;          // (2/3) M                    Eq. 6  (stiffness (2/3) M a)
+  double potential_per_a;       // (4/15) M                   U(delta) = (4/15) M a delta^2 - ...
+  double sliding_yield_per_a2;  // Y pi / (4 (1 + nu))        Eq. 9
+  double rolling_yield_per_r;   // 4 pi gamma                 Eq. 11 (times r xi_yield)
+  double twisting_yield_per_a3; // (2/3) Y / ((1 + nu) pi)    Eq. 12
+  double sliding_k_per_a;       // 8 G / (2 (2 - nu))         Mindlin k_s = 8 a G / (2 (2 - nu))
+  double twisting_k_per_a3;     // (8/3) G                    Lubkin kappa_t = (8/3) G a^3
 
   void derive()
   {
     M = youngs / (1.0 - poisson * poisson);
     G = youngs / (2.0 * (1.0 + poisson));
+    adhesion_per_r = 2.0 * M_PI * gamma;
+    normal_per_a = 2.0 / 3.0 * M;
+    potential_per_a = 4.0 / 15.0 * M;
+    sliding_yield_per_a2 = youngs / (4.0 * (1.0 + poisson)) * M_PI;
+    rolling_yield_per_r = 4.0 * M_PI * gamma;
+    twisting_yield_per_a3 = 2.0 / 3.0 * youngs / (1.0 + poisson) / M_PI;
+    sliding_k_per_a = 8.0 * G / (2.0 * (2.0 - poisson));
+    twisting_k_per_a3 = 8.0 / 3.0 * G;
   }
+};
+
+/* What depends on the two radii only (radius_pair() below; the pair style caches it, so a
+   monodisperse run evaluates it once). */
+struct RadiusPair {
+  double r_c;            // the paper's r, 2 R* = 2 r_i r_j / (r_i + r_j)
+  double sqrt_half_rc;   // sqrt(r_c / 2), Eq. 2
+  double adhesion;       // 2 pi gamma r, Eq. 6
+  double rolling_yield;  // Eq. 11
+  double rolling_k;      // rolling spring stiffness (below)
 };
 
 /* ---- geometry: Eqs. 1-5, 7, 8 -------------------------------------------------- */
@@ -59,28 +88,29 @@ struct Geometry {
   double v_rel[3];   // v_i - v_j
   double v_n;        // normal component of v_c, > 0 when the grains separate
   double v_t[3];     // tangential contact velocity
+  double lever_w[3]; // r_i omega_i + r_j omega_j (Eq. 4)
   double w_rel[3];   // omega_i - omega_j
   double w_twist;    // (omega . n), Eq. 7 as a scalar along n
   double w_roll[3];  // Eq. 8
 };
 
-/* r_c and sqrt(r_c / 2) depend on the radii only; the caller caches them (monodisperse runs). */
-inline void contact_geometry(const double *del, double r, double rad_i, double rad_j, double r_c,
-                             double sqrt_half_rc, const double *v_i, const double *v_j,
-                             const double *w_i, const double *w_j, Geometry &g)
+/* r_c and sqrt(r_c / 2) depend on the radii only: they come from the cached RadiusPair. */
+inline void contact_geometry(const double *del, double r, double rad_i, double rad_j, const RadiusPair &p,
+                             const double *v_i, const double *v_j, const double *w_i, const double *w_j,
+                             Geometry &g)
 {
-  g.r_c = r_c;
+  g.r_c = p.r_c;
   g.delta = rad_i + rad_j - r;                          // Eq. 1: delta = 2r - |x_i - x_j|
-  g.a = sqrt_half_rc * std::sqrt(g.delta);              // Eq. 2: a = sqrt(delta r / 2)
+  g.a = p.sqrt_half_rc * std::sqrt(g.delta);            // Eq. 2: a = sqrt(delta r / 2)
   const double rinv = 1.0 / r;
   for (int k = 0; k < 3; k++) g.n[k] = del[k] * rinv;   // Eq. 3
-  double lever_w[3], lever_x_n[3];
+  double lever_x_n[3];
   for (int k = 0; k < 3; k++) {
     g.v_rel[k] = v_i[k] - v_j[k];
-    lever_w[k] = rad_i * w_i[k] + rad_j * w_j[k];
+    g.lever_w[k] = rad_i * w_i[k] + rad_j * w_j[k];
     g.w_rel[k] = w_i[k] - w_j[k];
   }
-  cross3(lever_w, g.n, lever_x_n);
+  cross3(g.lever_w, g.n, lever_x_n);
   double v_c[3];
   for (int k = 0; k < 3; k++) v_c[k] = g.v_rel[k] - lever_x_n[k];  // Eq. 4: v_c = v_i - v_j - r (w_i + w_j) x n
   g.v_n = dot3(v_c, g.n);
@@ -100,28 +130,28 @@ struct NormalForce {
   double potential;       // U(delta)
 };
 
-inline void normal_force(const Material &m, const Geometry &g, NormalForce &out)
+inline void normal_force(const Material &m, const RadiusPair &p, const Geometry &g, NormalForce &out)
 {
-  const double adhesion = 2.0 * M_PI * m.gamma * g.r_c;
-  const double stiffness = 2.0 / 3.0 * m.M * g.a;                  // (2/3) M sqrt(r delta / 2)
+  const double adhesion = p.adhesion;                               // 2 pi gamma r
+  const double stiffness = m.normal_per_a * g.a;                    // (2/3) M sqrt(r delta / 2)
   const double ddelta_dt = -g.v_n;
   out.f_conservative = adhesion - stiffness * g.delta;              // Eq. 6, elastic + adhesive
   out.f_damping = -stiffness * m.damping_a * ddelta_dt;             // Eq. 6, A term
-  out.potential = 4.0 / 15.0 * m.M * g.a * g.delta * g.delta - adhesion * g.delta;  // sqrt(r/2) delta^(5/2) = a delta^2
+  out.potential = m.potential_per_a * g.a * g.delta * g.delta - adhesion * g.delta;  // (4/15) M sqrt(r/2) delta^(5/2) = (4/15) M a delta^2
 }
 
 /* ---- yield values: Eqs. 9, 11, 12 -------------------------------------------------- */
 inline double sliding_yield(const Material &m, const Geometry &g)
 {
-  return m.youngs / (4.0 * (1.0 + m.poisson)) * M_PI * g.a * g.a;      // Eq. 9
+  return m.sliding_yield_per_a2 * g.a * g.a;               // Eq. 9: F_y = Y / (4 (1 + nu)) pi a^2
 }
-inline double rolling_yield(const Material &m, const Geometry &g)
+inline double rolling_yield(const Material &m, double r_c)
 {
-  return 4.0 * M_PI * m.gamma * g.r_c * m.xi_yield;                  // Eq. 11
+  return m.rolling_yield_per_r * r_c * m.xi_yield;         // Eq. 11: tau_y = 4 pi gamma r xi_yield
 }
 inline double twisting_yield(const Material &m, const Geometry &g)
 {
-  return 2.0 / 3.0 * m.youngs / (1.0 + m.poisson) * g.a * g.a * g.a / M_PI;  // Eq. 12
+  return m.twisting_yield_per_a3 * g.a * g.a * g.a;       // Eq. 12: tau_y = (2/3) Y / (1 + nu) a^3 / pi
 }
 
 /* ---- static-mode spring stiffnesses (documented in native/README.md) ---------------
@@ -132,15 +162,24 @@ inline double twisting_yield(const Material &m, const Geometry &g)
              bodies (Lubkin 1951), kappa_t = (8/3) G a^3. */
 inline double sliding_stiffness(const Material &m, const Geometry &g)
 {
-  return 8.0 * g.a * m.G / (2.0 * (2.0 - m.poisson));
+  return m.sliding_k_per_a * g.a;                          // k_s = 8 a G / (2 (2 - nu))
 }
-inline double rolling_stiffness(const Material &m, const Geometry &g)
+inline double rolling_stiffness(const Material &m, double r_c)
 {
-  return rolling_yield(m, g) * (g.r_c / 2.0) / m.xi_yield;
+  return rolling_yield(m, r_c) * (r_c / 2.0) / m.xi_yield;
 }
 inline double twisting_stiffness(const Material &m, const Geometry &g)
 {
-  return 8.0 / 3.0 * m.G * g.a * g.a * g.a;
+  return m.twisting_k_per_a3 * g.a * g.a * g.a;
+}
+
+inline void radius_pair(const Material &m, double rad_i, double rad_j, RadiusPair &p)
+{
+  p.r_c = 2.0 * rad_i * rad_j / (rad_i + rad_j);
+  p.sqrt_half_rc = std::sqrt(0.5 * p.r_c);
+  p.adhesion = m.adhesion_per_r * p.r_c;
+  p.rolling_yield = rolling_yield(m, p.r_c);
+  p.rolling_k = rolling_stiffness(m, p.r_c);
 }
 
 /* Keep a history vector in the tangent plane: drop its normal part, keep its length. */

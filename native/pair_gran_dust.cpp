@@ -251,10 +251,17 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   if (energy)
     for (int i = 0; i < nlocal; i++) energy[i][E_POT] = energy[i][E_SPRING] = 0.0;
 
+  // the run's constants as locals: no store through f, torque or the history can change them,
+  // so the compiler keeps them in registers
+  const dust::Material m = mat_;
   const dust::FrictionMode mode = mode_;
-  double cached_ri = -1.0, cached_rj = -1.0, r_c = 0.0, sqrt_half_rc = 0.0;
-  dust::Geometry g;
-  dust::NormalForce fn;
+  const bool kinetic = mode == dust::KINETIC;
+  const bool sliding_on = sliding_on_, rolling_on = rolling_on_, twisting_on = twisting_on_;
+  const double kinetic_reg = kinetic_reg_;
+
+  double cached_ri = -1.0, cached_rj = -1.0;
+  dust::RadiusPair rp = {0.0, 0.0, 0.0, 0.0, 0.0};  // of (cached_ri, cached_rj)
+  double cached_mj = -1.0, cached_rj_kin = -1.0, inv_mass_j = 0.0, inv_inertia_j = 0.0;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -263,12 +270,28 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
     int *flags = first_flag[i];
     double *allhist = first_hist[i];
     const double radi = radius[i];
+    const double xi[3] = {x[i][0], x[i][1], x[i][2]};
+    const double vi[3] = {v[i][0], v[i][1], v[i][2]};
+    const double wi[3] = {omega[i][0], omega[i][1], omega[i][2]};
+    // grain i's force, torque and energy sums, written back after its neighbours (j != i)
+    double fsum[3] = {f[i][0], f[i][1], f[i][2]};
+    double tsum[3] = {torque[i][0], torque[i][1], torque[i][2]};
+    double esum[NCOLUMNS] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    if (energy)
+      for (int c = 0; c < NCOLUMNS; c++) esum[c] = energy[i][c];
+    // kinetic mode: grain i's terms of the regularisation, 3.5/m (sliding) and 1/I = 2.5/(m r^2)
+    double inv_mass_i = 0.0, inv_inertia_i = 0.0;
+    if (kinetic) {
+      inv_mass_i = 3.5 / rmass[i];
+      inv_inertia_i = 2.5 / (rmass[i] * radi * radi);
+    }
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+      const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
       const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      const double radsum = radi + radius[j];
+      const double radj = radius[j];
+      const double radsum = radi + radj;
       double *h = &allhist[stride * jj];
       const bool j_local = j < nlocal;
 
@@ -279,9 +302,9 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
           if (tally && energy) {
             double vrel[3], lever_w[3], wrel[3];
             for (int k = 0; k < 3; k++) {
-              vrel[k] = v[i][k] - v[j][k];
-              lever_w[k] = radi * omega[i][k] + radius[j] * omega[j][k];
-              wrel[k] = omega[i][k] - omega[j][k];
+              vrel[k] = vi[k] - v[j][k];
+              lever_w[k] = radi * wi[k] + radj * omega[j][k];
+              wrel[k] = wi[k] - omega[j][k];
             }
             const double r = std::sqrt(rsq);
             const double n[3] = {del[0] / r, del[1] / r, del[2] / r};
@@ -292,7 +315,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
             w[W_TS] = -0.5 * dt * dust::dot3(&h[H_NXF], lever_w);
             w[W_TT] = 0.5 * dt * h[H_TT] * dust::dot3(wrel, n);
             for (int c = 0; c < 5; c++) {
-              energy[i][c] += 0.5 * w[c];
+              esum[c] += 0.5 * w[c];
               if (j_local) energy[j][c] += 0.5 * w[c];
             }
           }
@@ -304,16 +327,23 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
       flags[jj] = 1;
 
       const double r = std::sqrt(rsq);
-      if (radi != cached_ri || radius[j] != cached_rj) {
+      if (radi != cached_ri || radj != cached_rj) {
         cached_ri = radi;
-        cached_rj = radius[j];
-        r_c = 2.0 * radi * radius[j] / (radi + radius[j]);  // the paper's r, 2 R*
-        sqrt_half_rc = std::sqrt(0.5 * r_c);
+        cached_rj = radj;
+        dust::radius_pair(m, radi, radj, rp);
       }
-      dust::contact_geometry(del, r, radi, radius[j], r_c, sqrt_half_rc, v[i], v[j], omega[i], omega[j], g);
+      dust::Geometry g;
+      dust::contact_geometry(del, r, radi, radj, rp, vi, v[j], wi, omega[j], g);
+      if (kinetic && (rmass[j] != cached_mj || radj != cached_rj_kin)) {
+        cached_mj = rmass[j];
+        cached_rj_kin = radj;
+        inv_mass_j = 3.5 / rmass[j];
+        inv_inertia_j = 2.5 / (rmass[j] * radj * radj);
+      }
 
       // normal force, Eq. 6; on grain i it acts along -n when attractive
-      dust::normal_force(mat_, g, fn);
+      dust::NormalForce fn;
+      dust::normal_force(m, rp, g, fn);
       const double fnormal = fn.f_conservative + fn.f_damping;
       double fi[3], ti[3], tj[3];
       for (int k = 0; k < 3; k++) {
@@ -324,63 +354,61 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
 
       // sliding, Eqs. 9-10
       double fs[3] = {0.0, 0.0, 0.0}, nxf[3] = {0.0, 0.0, 0.0};
-      if (sliding_on_) {
-        const double yield = dust::sliding_yield(mat_, g);
-        const double k = dust::sliding_stiffness(mat_, g);
+      if (sliding_on) {
+        const double yield = dust::sliding_yield(m, g);
+        const double k = dust::sliding_stiffness(m, g);
         double reg = 0.0;
-        if (mode == dust::KINETIC) {
+        if (kinetic) {
           // stability bound of the viscous branch: yield dt (1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j)
-          const double inv_mass = 3.5 / rmass[i] + 3.5 / rmass[j];
-          reg = kinetic_reg_ * yield * dt * inv_mass;
+          const double inv_mass = inv_mass_i + inv_mass_j;
+          reg = kinetic_reg * yield * dt * inv_mass;
         }
-        dust::vector_resistance(mode, yield, k, mat_.spring_a, reg, g.v_t, g.n, dt, update_springs,
+        dust::vector_resistance(mode, yield, k, m.spring_a, reg, g.v_t, g.n, dt, update_springs,
                                 &h[H_SLIDE], fs);
         dust::cross3(g.n, fs, nxf);
         for (int k3 = 0; k3 < 3; k3++) {
           fi[k3] += fs[k3];
-          ti[k3] -= radi * nxf[k3];        // Eq. 10 on i: lever arm -r_i n
-          tj[k3] -= radius[j] * nxf[k3];   // on j: lever arm +r_j n, force -F
+          ti[k3] -= radi * nxf[k3];   // Eq. 10 on i: lever arm -r_i n
+          tj[k3] -= radj * nxf[k3];   // on j: lever arm +r_j n, force -F
         }
-        if (mode == dust::STATIC) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
+        if (energy && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
       }
 
-      // rolling, Eq. 11
+      // rolling, Eq. 11 (yield and stiffness depend on the radii only)
       double tr[3] = {0.0, 0.0, 0.0};
-      if (rolling_on_) {
-        const double yield = dust::rolling_yield(mat_, g);
-        const double k = dust::rolling_stiffness(mat_, g);
+      if (rolling_on) {
+        const double yield = rp.rolling_yield;
+        const double k = rp.rolling_k;
         double reg = 0.0;
-        if (mode == dust::KINETIC)
-          reg = kinetic_reg_ * yield * dt * (2.5 / (rmass[i] * radi * radi) + 2.5 / (rmass[j] * radius[j] * radius[j]));
-        dust::vector_resistance(mode, yield, k, mat_.spring_a, reg, g.w_roll, g.n, dt, update_springs,
+        if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
+        dust::vector_resistance(mode, yield, k, m.spring_a, reg, g.w_roll, g.n, dt, update_springs,
                                 &h[H_ROLL], tr);
         for (int k3 = 0; k3 < 3; k3++) {
           ti[k3] += tr[k3];
           tj[k3] -= tr[k3];
         }
-        if (mode == dust::STATIC) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
+        if (energy && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
       }
 
       // twisting, Eq. 12
       double tt = 0.0;
-      if (twisting_on_) {
-        const double yield = dust::twisting_yield(mat_, g);
-        const double k = dust::twisting_stiffness(mat_, g);
+      if (twisting_on) {
+        const double yield = dust::twisting_yield(m, g);
+        const double k = dust::twisting_stiffness(m, g);
         double reg = 0.0;
-        if (mode == dust::KINETIC)
-          reg = kinetic_reg_ * yield * dt * (2.5 / (rmass[i] * radi * radi) + 2.5 / (rmass[j] * radius[j] * radius[j]));
-        tt = dust::scalar_resistance(mode, yield, k, mat_.spring_a, reg, g.w_twist, dt, update_springs,
+        if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
+        tt = dust::scalar_resistance(mode, yield, k, m.spring_a, reg, g.w_twist, dt, update_springs,
                                      &h[H_TWIST]);
         for (int k3 = 0; k3 < 3; k3++) {
           ti[k3] += tt * g.n[k3];
           tj[k3] -= tt * g.n[k3];
         }
-        if (mode == dust::STATIC) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
+        if (energy && !kinetic) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
       }
 
       for (int k = 0; k < 3; k++) {
-        f[i][k] += fi[k];
-        torque[i][k] += ti[k];
+        fsum[k] += fi[k];
+        tsum[k] += ti[k];
       }
       if (j_local) {
         for (int k = 0; k < 3; k++) {
@@ -393,8 +421,6 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
       // half-step velocities LIGGGHTS holds here; half to each grain (README)
       if (energy) {
         if (tally) {
-          double lever_w[3];
-          for (int k = 0; k < 3; k++) lever_w[k] = radi * omega[i][k] + radius[j] * omega[j][k];
           const double vn_rel = dust::dot3(g.v_rel, g.n);
           double w[5], avg[3];
           w[W_FN] = -0.5 * dt * (h[H_FD] + fn.f_damping) * vn_rel;
@@ -403,15 +429,15 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
           for (int k = 0; k < 3; k++) avg[k] = h[H_TR + k] + tr[k];
           w[W_TR] = 0.5 * dt * dust::dot3(avg, g.w_rel);
           for (int k = 0; k < 3; k++) avg[k] = h[H_NXF + k] + nxf[k];
-          w[W_TS] = -0.5 * dt * dust::dot3(avg, lever_w);
+          w[W_TS] = -0.5 * dt * dust::dot3(avg, g.lever_w);
           w[W_TT] = 0.5 * dt * (h[H_TT] + tt) * g.w_twist;
           for (int c = 0; c < 5; c++) {
-            energy[i][c] += 0.5 * w[c];
+            esum[c] += 0.5 * w[c];
             if (j_local) energy[j][c] += 0.5 * w[c];
           }
         }
-        energy[i][E_POT] += 0.5 * fn.potential;
-        energy[i][E_SPRING] += 0.5 * e_spring;
+        esum[E_POT] += 0.5 * fn.potential;
+        esum[E_SPRING] += 0.5 * e_spring;
         if (j_local) {
           energy[j][E_POT] += 0.5 * fn.potential;
           energy[j][E_SPRING] += 0.5 * e_spring;
@@ -428,5 +454,12 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
 
       if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fi[0], fi[1], fi[2], del[0], del[1], del[2]);
     }
+
+    for (int k = 0; k < 3; k++) {
+      f[i][k] = fsum[k];
+      torque[i][k] = tsum[k];
+    }
+    if (energy)
+      for (int c = 0; c < NCOLUMNS; c++) energy[i][c] = esum[c];
   }
 }
