@@ -162,7 +162,7 @@ def main() -> None:
         results["freud_over_ours"] = fr / ours
         results["freud_1thread_over_ours"] = fr1 / ours
         line += (f"; freud.cluster {fr * 1e3:.1f} ms (all cores), {fr1 * 1e3:.1f} ms (1 thread); "
-                 f"freud/ours = {fr / ours:.2f}, {fr1 / ours:.2f} at 1 thread (target >= 1; ours is 1 thread)")
+                 f"freud/ours = {fr / ours:.2f}, {fr1 / ours:.2f} at 1 thread (target >= 1; ours uses 2 threads above 2000 grains)")
     else:
         line += "; freud not installed"
     print(line)

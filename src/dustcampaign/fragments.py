@@ -14,6 +14,8 @@ uses N = (total number of grains) / 2 throughout, so X and N_s stay in [0, 1] an
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.sparse import coo_matrix
@@ -31,6 +33,8 @@ __all__ = [
 ]
 
 DEFAULT_TOL = 5e-4
+_SPLIT_MIN_GRAINS = 2000  # below this one KD-tree on one thread is faster than two
+_POOL = ThreadPoolExecutor(max_workers=2)
 
 
 def contact_pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float = DEFAULT_TOL) -> np.ndarray:
@@ -55,17 +59,37 @@ def _pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float) -> np.nd
     r = np.asarray(radius, dtype=np.float64)
     if len(x) < 2:
         return np.empty((0, 2), dtype=np.int64)
-    tree = cKDTree(x, balanced_tree=False, compact_nodes=False)  # faster to build, as fast to query
     if r.ndim == 0:
-        pairs = tree.query_pairs(2.0 * float(r) * (1.0 + tol), output_type="ndarray")
+        pairs = _pairs_within(x, 2.0 * float(r) * (1.0 + tol))
     else:
         if r.shape != (len(x),):
             raise ValueError(f"radius must be a scalar or have shape ({len(x)},), got {r.shape}")
-        pairs = tree.query_pairs(2.0 * float(r.max()) * (1.0 + tol), output_type="ndarray")
+        pairs = _pairs_within(x, 2.0 * float(r.max()) * (1.0 + tol))
         if len(pairs):
             d = np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)
             pairs = pairs[d < (r[pairs[:, 0]] + r[pairs[:, 1]]) * (1.0 + tol)]
     return np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+
+
+def _tree_pairs(x: np.ndarray, cutoff: float) -> np.ndarray:
+    tree = cKDTree(x, balanced_tree=False, compact_nodes=False)  # faster to build, as fast to query
+    return tree.query_pairs(cutoff, output_type="ndarray")
+
+
+def _pairs_within(x: np.ndarray, cutoff: float) -> np.ndarray:
+    """All pairs closer than `cutoff`. Large frames are cut at the median x into two halves searched
+    on two threads (the KD-tree releases the GIL), plus the pairs across the cut, found among the
+    grains within `cutoff` of it; every pair is found exactly once."""
+    if len(x) < _SPLIT_MIN_GRAINS:
+        return _tree_pairs(x, cutoff)
+    xs = x[:, 0]
+    mid = float(np.median(xs))
+    left, right = np.flatnonzero(xs < mid), np.flatnonzero(xs >= mid)
+    halves = [_POOL.submit(lambda idx=idx: idx[_tree_pairs(x[idx], cutoff)]) for idx in (left, right)]
+    near_left, near_right = left[xs[left] > mid - cutoff], right[xs[right] < mid + cutoff]
+    across = cKDTree(x[near_left]).sparse_distance_matrix(cKDTree(x[near_right]), cutoff, output_type="ndarray")
+    cross = np.stack([near_left[across["i"]], near_right[across["j"]]], axis=1)
+    return np.concatenate([halves[0].result(), halves[1].result(), cross.astype(np.int64)])
 
 
 def fragment_labels(
