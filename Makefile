@@ -51,7 +51,7 @@ figures: setup
 bench: native
 	$(PYTHON) benchmarks/engine_throughput.py
 	$(PYTHON) benchmarks/aggregate_build.py
-	$(PYTHON) benchmarks/campaign_scaling.py --n 200 --duration 4e-6
+	$(PYTHON) benchmarks/campaign_scaling.py
 	$(PYTHON) benchmarks/analysis_speed.py
 
 paper: native

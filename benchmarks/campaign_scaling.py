@@ -49,8 +49,8 @@ def timed_campaign(root: Path, workers: int, n: int, duration: float) -> tuple[f
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=100, help="grains per aggregate")
-    parser.add_argument("--duration", type=float, default=2e-6, help="simulated time per run [s]")
+    parser.add_argument("--n", type=int, default=200, help="grains per aggregate (the larger smoke size)")
+    parser.add_argument("--duration", type=float, default=4e-6, help="simulated time per run [s] (the smoke duration)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)

@@ -4,7 +4,7 @@ description: tiny silica aggregates, two sizes, two velocities, two dampings, tw
 material: silica
 store: ../store
 axes:
-  n_grains: [50, 100]
+  n_grains: [100, 200]
   filling_factor: [0.28]
   velocity: [2.0, 10.0]
   damping_ratio: [0.5, 1.0]

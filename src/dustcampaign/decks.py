@@ -6,6 +6,7 @@ file can never become a LIGGGHTS command (LIGGGHTS has `shell`). No engine runs 
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from collections.abc import Mapping
@@ -52,7 +53,9 @@ def _check_value(key: str, value: object) -> None:
     raise DustError(f"deck parameter '{key}' has type {type(value).__name__}, which a deck cannot hold")
 
 
+@functools.lru_cache(maxsize=4)
 def _environment(template_dir: Path) -> jinja2.Environment:
+    """One Jinja environment per template folder: it caches the compiled templates."""
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(template_dir)),
         undefined=jinja2.StrictUndefined,
