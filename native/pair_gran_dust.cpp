@@ -227,6 +227,24 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   else evflag = vflag_fdotr = 0;
   if (!computeflag_ || !forces_on_) return;  // forces off: the benchmark floor (neighbour lists only)
 
+  // the contact loop, compiled once per (friction mode, energy channels on, springs updated):
+  // the flags are fixed for a whole call, so each variant carries only its own branches
+  typedef void (PairGranDust::*Loop)();
+  static const Loop loops[2][2][2] = {
+      {{&PairGranDust::compute_impl<dust::STATIC, 0, 0>, &PairGranDust::compute_impl<dust::STATIC, 0, 1>},
+       {&PairGranDust::compute_impl<dust::STATIC, 1, 0>, &PairGranDust::compute_impl<dust::STATIC, 1, 1>}},
+      {{&PairGranDust::compute_impl<dust::KINETIC, 0, 0>, &PairGranDust::compute_impl<dust::KINETIC, 0, 1>},
+       {&PairGranDust::compute_impl<dust::KINETIC, 1, 0>, &PairGranDust::compute_impl<dust::KINETIC, 1, 1>}}};
+  const int energy = energy_on_ && fix_energy_ ? 1 : 0;
+  const int update = shearupdate_ != 0 ? 1 : 0;  // 0 while setup() recomputes forces
+  (this->*loops[mode_ == dust::KINETIC ? 1 : 0][energy][update])();
+}
+
+/* MODE: dust::STATIC or dust::KINETIC; ENERGY: the dust_energy channels are kept;
+   UPDATE: a real step (springs advance and work is tallied), not setup()'s recomputation. */
+template <int MODE, int ENERGY, int UPDATE>
+void PairGranDust::compute_impl()
+{
   double **x = atom->x;
   double **v = atom->v;
   double **f = atom->f;
@@ -245,17 +263,19 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   const int stride = dnum();
 
   const double dt = update->dt;
-  const bool update_springs = shearupdate_ != 0;  // false while setup() recomputes forces
-  const bool tally = energy_on_ && update_springs;  // work is tallied on real steps only
-  double **energy = (energy_on_ && fix_energy_) ? fix_energy_->array_atom : NULL;
-  if (energy)
+  const bool update_springs = UPDATE;
+  const bool tally = ENERGY && UPDATE;  // work is tallied on real steps only
+  // each grain gets half of a pair's work, 1/2 (1/2 dt (F_prev + F_now) . v): the factor 1/4 dt
+  const double quarter_dt = 0.25 * dt;
+  double **energy = ENERGY ? fix_energy_->array_atom : NULL;
+  if (ENERGY)
     for (int i = 0; i < nlocal; i++) energy[i][E_POT] = energy[i][E_SPRING] = 0.0;
 
   // the run's constants as locals: no store through f, torque or the history can change them,
   // so the compiler keeps them in registers
   const dust::Material m = mat_;
-  const dust::FrictionMode mode = mode_;
-  const bool kinetic = mode == dust::KINETIC;
+  const dust::FrictionMode mode = dust::FrictionMode(MODE);
+  const bool kinetic = MODE == dust::KINETIC;
   const bool sliding_on = sliding_on_, rolling_on = rolling_on_, twisting_on = twisting_on_;
   const double kinetic_reg = kinetic_reg_;
 
@@ -277,7 +297,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
     double fsum[3] = {f[i][0], f[i][1], f[i][2]};
     double tsum[3] = {torque[i][0], torque[i][1], torque[i][2]};
     double esum[NCOLUMNS] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    if (energy)
+    if (ENERGY)
       for (int c = 0; c < NCOLUMNS; c++) esum[c] = energy[i][c];
     // kinetic mode: grain i's terms of the regularisation, 3.5/m (sliding) and 1/I = 2.5/(m r^2)
     double inv_mass_i = 0.0, inv_inertia_i = 0.0;
@@ -299,7 +319,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
         // no contact (delta <= 0, Eq. 1). A contact that broke during this step still owes
         // the second half of its last trapezoid: its forces fell from F_prev to 0.
         if (flags[jj]) {
-          if (tally && energy) {
+          if (tally) {
             double vrel[3], lever_w[3], wrel[3];
             for (int k = 0; k < 3; k++) {
               vrel[k] = vi[k] - v[j][k];
@@ -308,15 +328,15 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
             }
             const double r = std::sqrt(rsq);
             const double n[3] = {del[0] / r, del[1] / r, del[2] / r};
-            double w[5];
-            w[W_FN] = -0.5 * dt * h[H_FD] * dust::dot3(vrel, n);
-            w[W_FS] = 0.5 * dt * dust::dot3(&h[H_FS], vrel);
-            w[W_TR] = 0.5 * dt * dust::dot3(&h[H_TR], wrel);
-            w[W_TS] = -0.5 * dt * dust::dot3(&h[H_NXF], lever_w);
-            w[W_TT] = 0.5 * dt * h[H_TT] * dust::dot3(wrel, n);
+            double w_half[5];  // each grain's half of 1/2 dt (F_prev + 0) . v
+            w_half[W_FN] = -quarter_dt * h[H_FD] * dust::dot3(vrel, n);
+            w_half[W_FS] = quarter_dt * dust::dot3(&h[H_FS], vrel);
+            w_half[W_TR] = quarter_dt * dust::dot3(&h[H_TR], wrel);
+            w_half[W_TS] = -quarter_dt * dust::dot3(&h[H_NXF], lever_w);
+            w_half[W_TT] = quarter_dt * h[H_TT] * dust::dot3(wrel, n);
             for (int c = 0; c < 5; c++) {
-              esum[c] += 0.5 * w[c];
-              if (j_local) energy[j][c] += 0.5 * w[c];
+              esum[c] += w_half[c];
+              if (j_local) energy[j][c] += w_half[c];
             }
           }
           flags[jj] = 0;
@@ -371,7 +391,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
           ti[k3] -= radi * nxf[k3];   // Eq. 10 on i: lever arm -r_i n
           tj[k3] -= radj * nxf[k3];   // on j: lever arm +r_j n, force -F
         }
-        if (energy && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
+        if (ENERGY && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
       }
 
       // rolling, Eq. 11 (yield and stiffness depend on the radii only)
@@ -387,7 +407,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
           ti[k3] += tr[k3];
           tj[k3] -= tr[k3];
         }
-        if (energy && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
+        if (ENERGY && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
       }
 
       // twisting, Eq. 12
@@ -403,7 +423,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
           ti[k3] += tt * g.n[k3];
           tj[k3] -= tt * g.n[k3];
         }
-        if (energy && !kinetic) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
+        if (ENERGY && !kinetic) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
       }
 
       for (int k = 0; k < 3; k++) {
@@ -419,21 +439,21 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
 
       // energy channels: trapezoidal work of each channel over the step, with the
       // half-step velocities LIGGGHTS holds here; half to each grain (README)
-      if (energy) {
+      if (ENERGY) {
         if (tally) {
           const double vn_rel = dust::dot3(g.v_rel, g.n);
-          double w[5], avg[3];
-          w[W_FN] = -0.5 * dt * (h[H_FD] + fn.f_damping) * vn_rel;
+          double w_half[5], avg[3];  // each grain's half of W = 1/2 dt (F_prev + F_now) . v
+          w_half[W_FN] = -quarter_dt * (h[H_FD] + fn.f_damping) * vn_rel;
           for (int k = 0; k < 3; k++) avg[k] = h[H_FS + k] + fs[k];
-          w[W_FS] = 0.5 * dt * dust::dot3(avg, g.v_rel);
+          w_half[W_FS] = quarter_dt * dust::dot3(avg, g.v_rel);
           for (int k = 0; k < 3; k++) avg[k] = h[H_TR + k] + tr[k];
-          w[W_TR] = 0.5 * dt * dust::dot3(avg, g.w_rel);
+          w_half[W_TR] = quarter_dt * dust::dot3(avg, g.w_rel);
           for (int k = 0; k < 3; k++) avg[k] = h[H_NXF + k] + nxf[k];
-          w[W_TS] = -0.5 * dt * dust::dot3(avg, g.lever_w);
-          w[W_TT] = 0.5 * dt * (h[H_TT] + tt) * g.w_twist;
+          w_half[W_TS] = -quarter_dt * dust::dot3(avg, g.lever_w);
+          w_half[W_TT] = quarter_dt * (h[H_TT] + tt) * g.w_twist;
           for (int c = 0; c < 5; c++) {
-            esum[c] += 0.5 * w[c];
-            if (j_local) energy[j][c] += 0.5 * w[c];
+            esum[c] += w_half[c];
+            if (j_local) energy[j][c] += w_half[c];
           }
         }
         esum[E_POT] += 0.5 * fn.potential;
@@ -459,7 +479,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
       f[i][k] = fsum[k];
       torque[i][k] = tsum[k];
     }
-    if (energy)
+    if (ENERGY)
       for (int c = 0; c < NCOLUMNS; c++) energy[i][c] = esum[c];
   }
 }

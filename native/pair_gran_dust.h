@@ -35,6 +35,9 @@ class PairGranDust : public PairGran {
   void compute_force(int eflag, int vflag, int addflag);
 
  private:
+  template <int MODE, int ENERGY, int UPDATE>
+  void compute_impl();  // the contact loop (compute_force dispatches)
+
   dust::Material mat_;
   dust::FrictionMode mode_;
   bool sliding_on_, rolling_on_, twisting_on_, energy_on_, forces_on_;
