@@ -94,16 +94,16 @@ struct Geometry {
   double w_roll[3];  // Eq. 8
 };
 
-/* r_c and sqrt(r_c / 2) depend on the radii only: they come from the cached RadiusPair. */
-inline void contact_geometry(const double *del, double r, double rad_i, double rad_j, const RadiusPair &p,
+/* r = |x_i - x_j| and rinv = 1 / r come from the caller; r_c and sqrt(r_c / 2) depend on the radii
+   only: they come from the cached RadiusPair. */
+inline void contact_geometry(const double *del, double r, double rinv, double rad_i, double rad_j, const RadiusPair &p,
                              const double *v_i, const double *v_j, const double *w_i, const double *w_j,
                              Geometry &g)
 {
   g.r_c = p.r_c;
   g.delta = rad_i + rad_j - r;                          // Eq. 1: delta = 2r - |x_i - x_j|
   g.a = p.sqrt_half_rc * std::sqrt(g.delta);            // Eq. 2: a = sqrt(delta r / 2)
-  const double rinv = 1.0 / r;
-  for (int k = 0; k < 3; k++) g.n[k] = del[k] * rinv;   // Eq. 3
+  for (int k = 0; k < 3; k++) g.n[k] = del[k] * rinv;   // Eq. 3, rinv = 1 / r
   double lever_x_n[3];
   for (int k = 0; k < 3; k++) {
     g.v_rel[k] = v_i[k] - v_j[k];

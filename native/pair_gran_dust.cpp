@@ -283,7 +283,34 @@ void PairGranDust::compute_impl()
   dust::RadiusPair rp = {0.0, 0.0, 0.0, 0.0, 0.0};  // of (cached_ri, cached_rj)
   double cached_mj = -1.0, cached_rj_kin = -1.0, inv_mass_j = 0.0, inv_inertia_j = 0.0;
 
-  for (int ii = 0; ii < inum; ii++) {
+  // pass 1: the distance r = |x_i - x_j| and 1/r of every touching pair (Eqs. 1, 3). They head
+  // the longest chain of dependent operations of a contact (a square root, then a division);
+  // here the pairs are independent, so the CPU overlaps these across pairs
+  int npairs = 0;
+  for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
+  if (int(distance_.size()) < 2 * npairs) distance_.resize(2 * npairs);
+  double *dist = distance_.data();  // (r, 1/r) per neighbour, in list order
+  for (int ii = 0, p = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    const double radi = radius[i];
+    const double xi[3] = {x[i][0], x[i][1], x[i][2]};
+    for (int jj = 0; jj < jnum; jj++, p++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
+      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+      const double radsum = radi + radius[j];
+      if (rsq < radsum * radsum) {
+        const double r = std::sqrt(rsq);
+        dist[2 * p] = r;
+        dist[2 * p + 1] = 1.0 / r;
+      }
+    }
+  }
+
+  // pass 2: the contact law
+  for (int ii = 0, p = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
@@ -306,7 +333,7 @@ void PairGranDust::compute_impl()
       inv_inertia_i = 2.5 / (rmass[i] * radi * radi);
     }
 
-    for (int jj = 0; jj < jnum; jj++) {
+    for (int jj = 0; jj < jnum; jj++, p++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
       const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
@@ -346,14 +373,14 @@ void PairGranDust::compute_impl()
       }
       flags[jj] = 1;
 
-      const double r = std::sqrt(rsq);
+      const double r = dist[2 * p], rinv = dist[2 * p + 1];  // pass 1
       if (radi != cached_ri || radj != cached_rj) {
         cached_ri = radi;
         cached_rj = radj;
         dust::radius_pair(m, radi, radj, rp);
       }
       dust::Geometry g;
-      dust::contact_geometry(del, r, radi, radj, rp, vi, v[j], wi, omega[j], g);
+      dust::contact_geometry(del, r, rinv, radi, radj, rp, vi, v[j], wi, omega[j], g);
       if (kinetic && (rmass[j] != cached_mj || radj != cached_rj_kin)) {
         cached_mj = rmass[j];
         cached_rj_kin = radj;

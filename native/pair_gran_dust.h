@@ -9,6 +9,8 @@
 #ifndef PAIR_GRAN_DUST_H
 #define PAIR_GRAN_DUST_H
 
+#include <vector>
+
 #include "pair_gran.h"
 #include "dust_contact.h"
 
@@ -56,6 +58,7 @@ class PairGranDust : public PairGran {
     H_COUNT = 18
   };
 
+  std::vector<double> distance_;  // contact loop scratch: (r, 1/r) per neighbour
   class FixPropertyAtom *fix_energy_;
   bool settings_done_;
 };
