@@ -281,232 +281,219 @@ void PairGranDust::compute_impl()
 
   double cached_ri = -1.0, cached_rj = -1.0;
   dust::RadiusPair rp = {0.0, 0.0, 0.0, 0.0, 0.0};  // of (cached_ri, cached_rj)
+  // kinetic mode: each grain's terms of the regularisation, 3.5/m (sliding) and 1/I = 2.5/(m r^2)
+  double cached_mi = -1.0, cached_ri_kin = -1.0, inv_mass_i = 0.0, inv_inertia_i = 0.0;
   double cached_mj = -1.0, cached_rj_kin = -1.0, inv_mass_j = 0.0, inv_inertia_j = 0.0;
 
-  // pass 1: the distance r = |x_i - x_j| and 1/r of every touching pair (Eqs. 1, 3). They head
-  // the longest chain of dependent operations of a contact (a square root, then a division);
-  // here the pairs are independent, so the CPU overlaps these across pairs
+  // pass 1: the pairs that need work this step, in neighbour-list order -- touching (delta > 0,
+  // Eq. 1), or separated with a contact history still to close -- with r = |x_i - x_j| and 1/r.
+  // The square root and the division head the longest chain of dependent operations of a
+  // contact; here the pairs are independent, so the CPU overlaps them. The list is kept without
+  // branches (each slot is written, the count advances only for a pair that needs work), and
+  // pass 2 is one flat loop: no short per-grain loops whose ends the CPU mispredicts.
   int npairs = 0;
   for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
-  if (int(distance_.size()) < 2 * npairs) distance_.resize(2 * npairs);
-  double *dist = distance_.data();  // (r, 1/r) per neighbour, in list order
-  for (int ii = 0, p = 0; ii < inum; ii++) {
+  if (int(work_.size()) < npairs) work_.resize(npairs);
+  WorkPair *work = work_.data();
+  int nwork = 0;
+  for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int *jlist = firstneigh[i];
+    const int *flags = first_flag[i];
     const int jnum = numneigh[i];
     const double radi = radius[i];
     const double xi[3] = {x[i][0], x[i][1], x[i][2]};
-    for (int jj = 0; jj < jnum; jj++, p++) {
+    for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
       const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
       const double radsum = radi + radius[j];
-      if (rsq < radsum * radsum) {
-        const double r = std::sqrt(rsq);
-        dist[2 * p] = r;
-        dist[2 * p + 1] = 1.0 / r;
-      }
+      const bool touching = rsq < radsum * radsum;
+      WorkPair &w = work[nwork];
+      w.i = i;
+      w.j = j;
+      w.jj = jj;
+      w.touching = touching;
+      w.r = std::sqrt(rsq);
+      w.rinv = 1.0 / w.r;
+      nwork += touching || flags[jj];
     }
   }
 
-  // pass 2: the contact law
-  for (int ii = 0, p = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    int *flags = first_flag[i];
-    double *allhist = first_hist[i];
-    const double radi = radius[i];
-    const double xi[3] = {x[i][0], x[i][1], x[i][2]};
-    const double vi[3] = {v[i][0], v[i][1], v[i][2]};
-    const double wi[3] = {omega[i][0], omega[i][1], omega[i][2]};
-    // grain i's force, torque and energy sums, written back after its neighbours (j != i)
-    double fsum[3] = {f[i][0], f[i][1], f[i][2]};
-    double tsum[3] = {torque[i][0], torque[i][1], torque[i][2]};
-    double esum[NCOLUMNS] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    if (ENERGY)
-      for (int c = 0; c < NCOLUMNS; c++) esum[c] = energy[i][c];
-    // kinetic mode: grain i's terms of the regularisation, 3.5/m (sliding) and 1/I = 2.5/(m r^2)
-    double inv_mass_i = 0.0, inv_inertia_i = 0.0;
-    if (kinetic) {
+  // pass 2: the contact law, pair by pair (grain i's sums go straight into f[i], torque[i],
+  // energy[i]: no pair of i touches them as j, so the sums are the same)
+  for (int p = 0; p < nwork; p++) {
+    const WorkPair &w = work[p];
+    const int i = w.i, j = w.j;
+    int *flag = &first_flag[i][w.jj];
+    double *h = &first_hist[i][stride * w.jj];
+    const double radi = radius[i], radj = radius[j];
+    const double *xi = x[i], *vi = v[i], *wi = omega[i];
+    const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
+    double *ei = ENERGY ? energy[i] : NULL;
+    const bool j_local = j < nlocal;
+
+    if (!w.touching) {
+      // no contact (delta <= 0, Eq. 1). A contact that broke during this step still owes
+      // the second half of its last trapezoid: its forces fell from F_prev to 0.
+      if (tally) {
+        double vrel[3], lever_w[3], wrel[3];
+        for (int k = 0; k < 3; k++) {
+          vrel[k] = vi[k] - v[j][k];
+          lever_w[k] = radi * wi[k] + radj * omega[j][k];
+          wrel[k] = wi[k] - omega[j][k];
+        }
+        const double r = w.r;
+        const double n[3] = {del[0] / r, del[1] / r, del[2] / r};
+        double w_half[5];  // each grain's half of 1/2 dt (F_prev + 0) . v
+        w_half[W_FN] = -quarter_dt * h[H_FD] * dust::dot3(vrel, n);
+        w_half[W_FS] = quarter_dt * dust::dot3(&h[H_FS], vrel);
+        w_half[W_TR] = quarter_dt * dust::dot3(&h[H_TR], wrel);
+        w_half[W_TS] = -quarter_dt * dust::dot3(&h[H_NXF], lever_w);
+        w_half[W_TT] = quarter_dt * h[H_TT] * dust::dot3(wrel, n);
+        for (int c = 0; c < 5; c++) {
+          ei[c] += w_half[c];
+          if (j_local) energy[j][c] += w_half[c];
+        }
+      }
+      *flag = 0;
+      std::memset(h, 0, sizeof(double) * H_COUNT);
+      continue;
+    }
+    *flag = 1;
+
+    const double r = w.r, rinv = w.rinv;  // pass 1
+    if (radi != cached_ri || radj != cached_rj) {
+      cached_ri = radi;
+      cached_rj = radj;
+      dust::radius_pair(m, radi, radj, rp);
+    }
+    dust::Geometry g;
+    dust::contact_geometry(del, r, rinv, radi, radj, rp, vi, v[j], wi, omega[j], g);
+    if (kinetic && (rmass[i] != cached_mi || radi != cached_ri_kin)) {
+      cached_mi = rmass[i];
+      cached_ri_kin = radi;
       inv_mass_i = 3.5 / rmass[i];
       inv_inertia_i = 2.5 / (rmass[i] * radi * radi);
     }
+    if (kinetic && (rmass[j] != cached_mj || radj != cached_rj_kin)) {
+      cached_mj = rmass[j];
+      cached_rj_kin = radj;
+      inv_mass_j = 3.5 / rmass[j];
+      inv_inertia_j = 2.5 / (rmass[j] * radj * radj);
+    }
 
-    for (int jj = 0; jj < jnum; jj++, p++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
-      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      const double radj = radius[j];
-      const double radsum = radi + radj;
-      double *h = &allhist[stride * jj];
-      const bool j_local = j < nlocal;
+    // normal force, Eq. 6; on grain i it acts along -n when attractive
+    dust::NormalForce fn;
+    dust::normal_force(m, rp, g, fn);
+    const double fnormal = fn.f_conservative + fn.f_damping;
+    double fi[3], ti[3], tj[3];
+    for (int k = 0; k < 3; k++) {
+      fi[k] = -fnormal * g.n[k];
+      ti[k] = tj[k] = 0.0;
+    }
+    double e_spring = 0.0;
 
-      if (rsq >= radsum * radsum) {
-        // no contact (delta <= 0, Eq. 1). A contact that broke during this step still owes
-        // the second half of its last trapezoid: its forces fell from F_prev to 0.
-        if (flags[jj]) {
-          if (tally) {
-            double vrel[3], lever_w[3], wrel[3];
-            for (int k = 0; k < 3; k++) {
-              vrel[k] = vi[k] - v[j][k];
-              lever_w[k] = radi * wi[k] + radj * omega[j][k];
-              wrel[k] = wi[k] - omega[j][k];
-            }
-            const double r = std::sqrt(rsq);
-            const double n[3] = {del[0] / r, del[1] / r, del[2] / r};
-            double w_half[5];  // each grain's half of 1/2 dt (F_prev + 0) . v
-            w_half[W_FN] = -quarter_dt * h[H_FD] * dust::dot3(vrel, n);
-            w_half[W_FS] = quarter_dt * dust::dot3(&h[H_FS], vrel);
-            w_half[W_TR] = quarter_dt * dust::dot3(&h[H_TR], wrel);
-            w_half[W_TS] = -quarter_dt * dust::dot3(&h[H_NXF], lever_w);
-            w_half[W_TT] = quarter_dt * h[H_TT] * dust::dot3(wrel, n);
-            for (int c = 0; c < 5; c++) {
-              esum[c] += w_half[c];
-              if (j_local) energy[j][c] += w_half[c];
-            }
-          }
-          flags[jj] = 0;
-          std::memset(h, 0, sizeof(double) * H_COUNT);
-        }
-        continue;
+    // sliding, Eqs. 9-10
+    double fs[3] = {0.0, 0.0, 0.0}, nxf[3] = {0.0, 0.0, 0.0};
+    if (sliding_on) {
+      const double yield = dust::sliding_yield(m, g);
+      const double k = dust::sliding_stiffness(m, g);
+      double reg = 0.0;
+      if (kinetic) {
+        // stability bound of the viscous branch: yield dt (1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j)
+        const double inv_mass = inv_mass_i + inv_mass_j;
+        reg = kinetic_reg * yield * dt * inv_mass;
       }
-      flags[jj] = 1;
+      dust::vector_resistance(mode, yield, k, m.spring_a, reg, g.v_t, g.n, dt, update_springs,
+                              &h[H_SLIDE], fs);
+      dust::cross3(g.n, fs, nxf);
+      for (int k3 = 0; k3 < 3; k3++) {
+        fi[k3] += fs[k3];
+        ti[k3] -= radi * nxf[k3];   // Eq. 10 on i: lever arm -r_i n
+        tj[k3] -= radj * nxf[k3];   // on j: lever arm +r_j n, force -F
+      }
+      if (ENERGY && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
+    }
 
-      const double r = dist[2 * p], rinv = dist[2 * p + 1];  // pass 1
-      if (radi != cached_ri || radj != cached_rj) {
-        cached_ri = radi;
-        cached_rj = radj;
-        dust::radius_pair(m, radi, radj, rp);
+    // rolling, Eq. 11 (yield and stiffness depend on the radii only)
+    double tr[3] = {0.0, 0.0, 0.0};
+    if (rolling_on) {
+      const double yield = rp.rolling_yield;
+      const double k = rp.rolling_k;
+      double reg = 0.0;
+      if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
+      dust::vector_resistance(mode, yield, k, m.spring_a, reg, g.w_roll, g.n, dt, update_springs,
+                              &h[H_ROLL], tr);
+      for (int k3 = 0; k3 < 3; k3++) {
+        ti[k3] += tr[k3];
+        tj[k3] -= tr[k3];
       }
-      dust::Geometry g;
-      dust::contact_geometry(del, r, rinv, radi, radj, rp, vi, v[j], wi, omega[j], g);
-      if (kinetic && (rmass[j] != cached_mj || radj != cached_rj_kin)) {
-        cached_mj = rmass[j];
-        cached_rj_kin = radj;
-        inv_mass_j = 3.5 / rmass[j];
-        inv_inertia_j = 2.5 / (rmass[j] * radj * radj);
-      }
+      if (ENERGY && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
+    }
 
-      // normal force, Eq. 6; on grain i it acts along -n when attractive
-      dust::NormalForce fn;
-      dust::normal_force(m, rp, g, fn);
-      const double fnormal = fn.f_conservative + fn.f_damping;
-      double fi[3], ti[3], tj[3];
-      for (int k = 0; k < 3; k++) {
-        fi[k] = -fnormal * g.n[k];
-        ti[k] = tj[k] = 0.0;
+    // twisting, Eq. 12
+    double tt = 0.0;
+    if (twisting_on) {
+      const double yield = dust::twisting_yield(m, g);
+      const double k = dust::twisting_stiffness(m, g);
+      double reg = 0.0;
+      if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
+      tt = dust::scalar_resistance(mode, yield, k, m.spring_a, reg, g.w_twist, dt, update_springs,
+                                   &h[H_TWIST]);
+      for (int k3 = 0; k3 < 3; k3++) {
+        ti[k3] += tt * g.n[k3];
+        tj[k3] -= tt * g.n[k3];
       }
-      double e_spring = 0.0;
-
-      // sliding, Eqs. 9-10
-      double fs[3] = {0.0, 0.0, 0.0}, nxf[3] = {0.0, 0.0, 0.0};
-      if (sliding_on) {
-        const double yield = dust::sliding_yield(m, g);
-        const double k = dust::sliding_stiffness(m, g);
-        double reg = 0.0;
-        if (kinetic) {
-          // stability bound of the viscous branch: yield dt (1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j)
-          const double inv_mass = inv_mass_i + inv_mass_j;
-          reg = kinetic_reg * yield * dt * inv_mass;
-        }
-        dust::vector_resistance(mode, yield, k, m.spring_a, reg, g.v_t, g.n, dt, update_springs,
-                                &h[H_SLIDE], fs);
-        dust::cross3(g.n, fs, nxf);
-        for (int k3 = 0; k3 < 3; k3++) {
-          fi[k3] += fs[k3];
-          ti[k3] -= radi * nxf[k3];   // Eq. 10 on i: lever arm -r_i n
-          tj[k3] -= radj * nxf[k3];   // on j: lever arm +r_j n, force -F
-        }
-        if (ENERGY && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
-      }
-
-      // rolling, Eq. 11 (yield and stiffness depend on the radii only)
-      double tr[3] = {0.0, 0.0, 0.0};
-      if (rolling_on) {
-        const double yield = rp.rolling_yield;
-        const double k = rp.rolling_k;
-        double reg = 0.0;
-        if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
-        dust::vector_resistance(mode, yield, k, m.spring_a, reg, g.w_roll, g.n, dt, update_springs,
-                                &h[H_ROLL], tr);
-        for (int k3 = 0; k3 < 3; k3++) {
-          ti[k3] += tr[k3];
-          tj[k3] -= tr[k3];
-        }
-        if (ENERGY && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
-      }
-
-      // twisting, Eq. 12
-      double tt = 0.0;
-      if (twisting_on) {
-        const double yield = dust::twisting_yield(m, g);
-        const double k = dust::twisting_stiffness(m, g);
-        double reg = 0.0;
-        if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
-        tt = dust::scalar_resistance(mode, yield, k, m.spring_a, reg, g.w_twist, dt, update_springs,
-                                     &h[H_TWIST]);
-        for (int k3 = 0; k3 < 3; k3++) {
-          ti[k3] += tt * g.n[k3];
-          tj[k3] -= tt * g.n[k3];
-        }
-        if (ENERGY && !kinetic) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
-      }
-
-      for (int k = 0; k < 3; k++) {
-        fsum[k] += fi[k];
-        tsum[k] += ti[k];
-      }
-      if (j_local) {
-        for (int k = 0; k < 3; k++) {
-          f[j][k] -= fi[k];
-          torque[j][k] += tj[k];
-        }
-      }
-
-      // energy channels: trapezoidal work of each channel over the step, with the
-      // half-step velocities LIGGGHTS holds here; half to each grain (README)
-      if (ENERGY) {
-        if (tally) {
-          const double vn_rel = dust::dot3(g.v_rel, g.n);
-          double w_half[5], avg[3];  // each grain's half of W = 1/2 dt (F_prev + F_now) . v
-          w_half[W_FN] = -quarter_dt * (h[H_FD] + fn.f_damping) * vn_rel;
-          for (int k = 0; k < 3; k++) avg[k] = h[H_FS + k] + fs[k];
-          w_half[W_FS] = quarter_dt * dust::dot3(avg, g.v_rel);
-          for (int k = 0; k < 3; k++) avg[k] = h[H_TR + k] + tr[k];
-          w_half[W_TR] = quarter_dt * dust::dot3(avg, g.w_rel);
-          for (int k = 0; k < 3; k++) avg[k] = h[H_NXF + k] + nxf[k];
-          w_half[W_TS] = -quarter_dt * dust::dot3(avg, g.lever_w);
-          w_half[W_TT] = quarter_dt * (h[H_TT] + tt) * g.w_twist;
-          for (int c = 0; c < 5; c++) {
-            esum[c] += w_half[c];
-            if (j_local) energy[j][c] += w_half[c];
-          }
-        }
-        esum[E_POT] += 0.5 * fn.potential;
-        esum[E_SPRING] += 0.5 * e_spring;
-        if (j_local) {
-          energy[j][E_POT] += 0.5 * fn.potential;
-          energy[j][E_SPRING] += 0.5 * e_spring;
-        }
-      }
-      // remember this step's channel forces for the next trapezoid
-      h[H_FD] = fn.f_damping;
-      for (int k = 0; k < 3; k++) {
-        h[H_FS + k] = fs[k];
-        h[H_NXF + k] = nxf[k];
-        h[H_TR + k] = tr[k];
-      }
-      h[H_TT] = tt;
-
-      if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fi[0], fi[1], fi[2], del[0], del[1], del[2]);
+      if (ENERGY && !kinetic) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
     }
 
     for (int k = 0; k < 3; k++) {
-      f[i][k] = fsum[k];
-      torque[i][k] = tsum[k];
+      f[i][k] += fi[k];
+      torque[i][k] += ti[k];
     }
-    if (ENERGY)
-      for (int c = 0; c < NCOLUMNS; c++) energy[i][c] = esum[c];
+    if (j_local) {
+      for (int k = 0; k < 3; k++) {
+        f[j][k] -= fi[k];
+        torque[j][k] += tj[k];
+      }
+    }
+
+    // energy channels: trapezoidal work of each channel over the step, with the
+    // half-step velocities LIGGGHTS holds here; half to each grain (README)
+    if (ENERGY) {
+      if (tally) {
+        const double vn_rel = dust::dot3(g.v_rel, g.n);
+        double w_half[5], avg[3];  // each grain's half of W = 1/2 dt (F_prev + F_now) . v
+        w_half[W_FN] = -quarter_dt * (h[H_FD] + fn.f_damping) * vn_rel;
+        for (int k = 0; k < 3; k++) avg[k] = h[H_FS + k] + fs[k];
+        w_half[W_FS] = quarter_dt * dust::dot3(avg, g.v_rel);
+        for (int k = 0; k < 3; k++) avg[k] = h[H_TR + k] + tr[k];
+        w_half[W_TR] = quarter_dt * dust::dot3(avg, g.w_rel);
+        for (int k = 0; k < 3; k++) avg[k] = h[H_NXF + k] + nxf[k];
+        w_half[W_TS] = -quarter_dt * dust::dot3(avg, g.lever_w);
+        w_half[W_TT] = quarter_dt * (h[H_TT] + tt) * g.w_twist;
+        for (int c = 0; c < 5; c++) {
+          ei[c] += w_half[c];
+          if (j_local) energy[j][c] += w_half[c];
+        }
+      }
+      ei[E_POT] += 0.5 * fn.potential;
+      ei[E_SPRING] += 0.5 * e_spring;
+      if (j_local) {
+        energy[j][E_POT] += 0.5 * fn.potential;
+        energy[j][E_SPRING] += 0.5 * e_spring;
+      }
+    }
+    // remember this step's channel forces for the next trapezoid
+    h[H_FD] = fn.f_damping;
+    for (int k = 0; k < 3; k++) {
+      h[H_FS + k] = fs[k];
+      h[H_NXF + k] = nxf[k];
+      h[H_TR + k] = tr[k];
+    }
+    h[H_TT] = tt;
+
+    if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fi[0], fi[1], fi[2], del[0], del[1], del[2]);
   }
 }

@@ -58,7 +58,13 @@ class PairGranDust : public PairGran {
     H_COUNT = 18
   };
 
-  std::vector<double> distance_;  // contact loop scratch: (r, 1/r) per neighbour
+  // contact loop scratch (compute_impl's pass 1): a pair that needs work this step
+  struct WorkPair {
+    int i, j, jj;   // grain i, neighbour j, j's index in i's neighbour list (and history)
+    bool touching;  // delta > 0 (Eq. 1); else a contact that broke this step
+    double r, rinv; // |x_i - x_j| and its reciprocal
+  };
+  std::vector<WorkPair> work_;
   class FixPropertyAtom *fix_energy_;
   bool settings_done_;
 };
