@@ -182,20 +182,24 @@ inline void radius_pair(const Material &m, double rad_i, double rad_j, RadiusPai
   p.rolling_k = rolling_stiffness(m, p.r_c);
 }
 
-/* Keep a history vector in the tangent plane: drop its normal part, keep its length. */
+/* Keep a history vector in the tangent plane: drop its normal part, keep its length.
+   The length-preserving factor is s = |h| / |h - (h.n) n| = 1 / sqrt(1 - eps), eps = (h.n)^2 / |h|^2.
+   1 / |h|^2 depends on the stored history only, not on this step's normal n, so its division runs
+   off the contact's chain of dependent operations (n -> h.n -> s -> spring -> force). The normal part
+   gained in one step is tiny, so s is the expansion 1 + eps/2 + 3 eps^2/8 whenever eps < 1e-5 (the
+   first term left out, 5 eps^3/16 < 3.2e-16, is below rounding) and the exact formula otherwise. */
 inline void rotate_into_plane(double *h, const double *n)
 {
-  const double hn = dot3(h, n);
-  if (hn == 0.0) return;
   const double len2 = dot3(h, h);
-  for (int k = 0; k < 3; k++) h[k] -= hn * n[k];
-  const double new2 = len2 - hn * hn;
-  if (new2 <= 0.0) return;
-  // s = sqrt(len2 / new2); the normal part gained in one step is tiny, so a second-order
-  // expansion of sqrt(1 + e) is exact to rounding whenever e < 1e-5 (and exact formula otherwise)
-  const double e = hn * hn / new2;
-  const double s = e < 1e-5 ? 1.0 + e * (0.5 - 0.125 * e) : std::sqrt(1.0 + e);
-  for (int k = 0; k < 3; k++) h[k] *= s;
+  const double inv_len2 = len2 > 0.0 ? 1.0 / len2 : 0.0;  // h = 0 (a new contact): s = 1, h stays 0
+  const double hn = dot3(h, n);
+  const double eps = hn * hn * inv_len2;
+  double s = 1.0 + eps * (0.5 + 0.375 * eps);
+  if (!(eps < 1e-5)) {
+    const double new2 = len2 - hn * hn;
+    s = new2 > 0.0 ? std::sqrt(len2 / new2) : 1.0;  // h along n: nothing left to rescale
+  }
+  for (int k = 0; k < 3; k++) h[k] = (h[k] - hn * n[k]) * s;
 }
 
 /* A vector resistance (sliding force or rolling torque) in the tangent plane.
