@@ -462,28 +462,26 @@ void PairGranDust::compute_impl()
     // energy channels: trapezoidal work of each channel over the step, with the
     // half-step velocities LIGGGHTS holds here; half to each grain (README)
     if (ENERGY) {
+      double e_add[NCOLUMNS];  // this pair's share of each of grain i's and grain j's columns
       if (tally) {
         const double vn_rel = dust::dot3(g.v_rel, g.n);
-        double w_half[5], avg[3];  // each grain's half of W = 1/2 dt (F_prev + F_now) . v
-        w_half[W_FN] = -quarter_dt * (h[H_FD] + fn.f_damping) * vn_rel;
+        double avg[3];  // each grain's half of W = 1/2 dt (F_prev + F_now) . v
+        e_add[W_FN] = -quarter_dt * (h[H_FD] + fn.f_damping) * vn_rel;
         for (int k = 0; k < 3; k++) avg[k] = h[H_FS + k] + fs[k];
-        w_half[W_FS] = quarter_dt * dust::dot3(avg, g.v_rel);
+        e_add[W_FS] = quarter_dt * dust::dot3(avg, g.v_rel);
         for (int k = 0; k < 3; k++) avg[k] = h[H_TR + k] + tr[k];
-        w_half[W_TR] = quarter_dt * dust::dot3(avg, g.w_rel);
+        e_add[W_TR] = quarter_dt * dust::dot3(avg, g.w_rel);
         for (int k = 0; k < 3; k++) avg[k] = h[H_NXF + k] + nxf[k];
-        w_half[W_TS] = -quarter_dt * dust::dot3(avg, g.lever_w);
-        w_half[W_TT] = quarter_dt * (h[H_TT] + tt) * g.w_twist;
-        for (int c = 0; c < 5; c++) {
-          ei[c] += w_half[c];
-          if (j_local) energy[j][c] += w_half[c];
-        }
+        e_add[W_TS] = -quarter_dt * dust::dot3(avg, g.lever_w);
+        e_add[W_TT] = quarter_dt * (h[H_TT] + tt) * g.w_twist;
       }
-      ei[E_POT] += 0.5 * fn.potential;
-      ei[E_SPRING] += 0.5 * e_spring;
-      if (j_local) {
-        energy[j][E_POT] += 0.5 * fn.potential;
-        energy[j][E_SPRING] += 0.5 * e_spring;
-      }
+      e_add[E_POT] = 0.5 * fn.potential;
+      e_add[E_SPRING] = 0.5 * e_spring;
+      // one loop per grain over a local array: the compiler adds the columns as vectors
+      const int c0 = tally ? 0 : int(E_POT);  // work is tallied on real steps only
+      for (int c = c0; c < NCOLUMNS; c++) ei[c] += e_add[c];
+      if (j_local)
+        for (int c = c0; c < NCOLUMNS; c++) energy[j][c] += e_add[c];
     }
     // remember this step's channel forces for the next trapezoid
     h[H_FD] = fn.f_damping;
