@@ -14,6 +14,7 @@
 #include "force.h"
 #include "modify.h"
 #include "neigh_list.h"
+#include "output.h"
 #include "update.h"
 
 using namespace LAMMPS_NS;
@@ -230,17 +231,45 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   // the contact loop, compiled once per (friction mode, energy channels on, springs updated):
   // the flags are fixed for a whole call, so each variant carries only its own branches
   typedef void (PairGranDust::*Loop)();
-  static const Loop loops[2][2][2] = {
+  static const Loop loops[2][3][2] = {
       {{&PairGranDust::compute_impl<dust::STATIC, 0, 0>, &PairGranDust::compute_impl<dust::STATIC, 0, 1>},
-       {&PairGranDust::compute_impl<dust::STATIC, 1, 0>, &PairGranDust::compute_impl<dust::STATIC, 1, 1>}},
+       {&PairGranDust::compute_impl<dust::STATIC, 1, 0>, &PairGranDust::compute_impl<dust::STATIC, 1, 1>},
+       {&PairGranDust::compute_impl<dust::STATIC, 2, 0>, &PairGranDust::compute_impl<dust::STATIC, 2, 1>}},
       {{&PairGranDust::compute_impl<dust::KINETIC, 0, 0>, &PairGranDust::compute_impl<dust::KINETIC, 0, 1>},
-       {&PairGranDust::compute_impl<dust::KINETIC, 1, 0>, &PairGranDust::compute_impl<dust::KINETIC, 1, 1>}}};
-  const int energy = energy_on_ && fix_energy_ ? 1 : 0;
+       {&PairGranDust::compute_impl<dust::KINETIC, 1, 0>, &PairGranDust::compute_impl<dust::KINETIC, 1, 1>},
+       {&PairGranDust::compute_impl<dust::KINETIC, 2, 0>, &PairGranDust::compute_impl<dust::KINETIC, 2, 1>}}};
   const int update = shearupdate_ != 0 ? 1 : 0;  // 0 while setup() recomputes forces
+  // energy: 0 off; 1 the work columns only; 2 also E_POT and E_SPRING, the energy stored now
+  // (not cumulative), evaluated only when something can read them (state_columns_needed())
+  int energy = 0;
+  if (energy_on_ && fix_energy_) energy = update && !state_columns_needed() ? 1 : 2;
   (this->*loops[mode_ == dust::KINETIC ? 1 : 0][energy][update])();
 }
 
-/* MODE: dust::STATIC or dust::KINETIC; ENERGY: the dust_energy channels are kept;
+/* Whether this step's E_POT and E_SPRING columns can be read by anything: on output steps
+   (thermo, any dump, restart: output->next is the next of them, and the force computation of a
+   step comes before its output), at the last step of a run (the input script may evaluate
+   variables after it), and on every step if the deck has a fix outside a short list of fixes known
+   not to read per-atom data between output steps (fix ave/time, print, halt, ... might). */
+bool PairGranDust::state_columns_needed()
+{
+  const bigint step = update->ntimestep;
+  if (step == output->next || step == update->laststep) return true;
+  static const char *quiet[] = {"nve/sphere", "nve/noforce", "nve", "viscous", "property/global",
+                                "property/atom", "contacthistory", "gravity"};
+  for (int k = 0; k < modify->nfix; k++) {
+    const char *style = modify->fix[k]->style;
+    bool known = false;
+    for (unsigned q = 0; q < sizeof(quiet) / sizeof(quiet[0]); q++)
+      if (strcmp(style, quiet[q]) == 0 || (strcmp(quiet[q], "contacthistory") == 0 && strncmp(style, quiet[q], 14) == 0))
+        known = true;
+    if (!known) return true;
+  }
+  return false;
+}
+
+/* MODE: dust::STATIC or dust::KINETIC; ENERGY: the dust_energy channels are kept (1: the work
+   columns; 2: also E_POT and E_SPRING);
    UPDATE: a real step (springs advance and work is tallied), not setup()'s recomputation. */
 template <int MODE, int ENERGY, int UPDATE>
 void PairGranDust::compute_impl()
@@ -268,7 +297,11 @@ void PairGranDust::compute_impl()
   // each grain gets half of a pair's work, 1/2 (1/2 dt (F_prev + F_now) . v): the factor 1/4 dt
   const double quarter_dt = 0.25 * dt;
   double **energy = ENERGY ? fix_energy_->array_atom : NULL;
-  if (ENERGY)
+  // E_POT and E_SPRING are the energy stored *now* (not cumulative like the work columns), so
+  // they are evaluated only on steps where something can read them (ENERGY == 2, see
+  // compute_force); on other steps they keep stale values that nothing reads.
+  const bool state = ENERGY == 2;
+  if (state)
     for (int i = 0; i < nlocal; i++) energy[i][E_POT] = energy[i][E_SPRING] = 0.0;
 
   // the run's constants as locals: no store through f, torque or the history can change them,
@@ -413,7 +446,7 @@ void PairGranDust::compute_impl()
         ti[k3] -= radi * nxf[k3];   // Eq. 10 on i: lever arm -r_i n
         tj[k3] -= radj * nxf[k3];   // on j: lever arm +r_j n, force -F
       }
-      if (ENERGY && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
+      if (ENERGY && !kinetic && state) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
     }
 
     // rolling, Eq. 11 (yield and stiffness depend on the radii only)
@@ -429,7 +462,7 @@ void PairGranDust::compute_impl()
         ti[k3] += tr[k3];
         tj[k3] -= tr[k3];
       }
-      if (ENERGY && !kinetic) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
+      if (ENERGY && !kinetic && state) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
     }
 
     // twisting, Eq. 12
@@ -445,7 +478,7 @@ void PairGranDust::compute_impl()
         ti[k3] += tt * g.n[k3];
         tj[k3] -= tt * g.n[k3];
       }
-      if (ENERGY && !kinetic) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
+      if (ENERGY && !kinetic && state) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
     }
 
     for (int k = 0; k < 3; k++) {
@@ -478,10 +511,11 @@ void PairGranDust::compute_impl()
       e_add[E_POT] = 0.5 * fn.potential;
       e_add[E_SPRING] = 0.5 * e_spring;
       // one loop per grain over a local array: the compiler adds the columns as vectors
-      const int c0 = tally ? 0 : int(E_POT);  // work is tallied on real steps only
-      for (int c = c0; c < NCOLUMNS; c++) ei[c] += e_add[c];
+      const int c0 = tally ? 0 : int(E_POT);        // work is tallied on real steps only
+      const int c1 = state ? int(NCOLUMNS) : int(E_POT);  // the stored energies only when read
+      for (int c = c0; c < c1; c++) ei[c] += e_add[c];
       if (j_local)
-        for (int c = c0; c < NCOLUMNS; c++) energy[j][c] += e_add[c];
+        for (int c = c0; c < c1; c++) energy[j][c] += e_add[c];
     }
     // remember this step's channel forces for the next trapezoid
     h[H_FD] = fn.f_damping;

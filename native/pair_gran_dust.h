@@ -39,6 +39,7 @@ class PairGranDust : public PairGran {
  private:
   template <int MODE, int ENERGY, int UPDATE>
   void compute_impl();  // the contact loop (compute_force dispatches)
+  bool state_columns_needed();  // E_POT, E_SPRING read on this step (compute_impl)
 
   dust::Material mat_;
   dust::FrictionMode mode_;
