@@ -4,8 +4,9 @@ freud, a 200 x 200 density map, and peak memory of parsing and analysing a many-
     nice python benchmarks/analysis_speed.py [--frames 1000] [--n 3750] [--workdir DIR]
 
 Targets (issue 6): parsing >= 100 MB/s; fragments <= 20 ms/frame and not slower than freud;
-density map <= 1 s; peak memory of a 1000-frame analysis < 1 GB. Synthetic hit-and-stick clusters
-(tests/_synthetic.py) stand in for relaxed aggregates; the dumps use the LIGGGHTS 3.8 binary layout.
+density map <= 1 s; peak memory of a 1000-frame analysis < 1 GB. The fragment timing uses two of the
+paper's aggregates (the builder, N = 3750, phi = 0.28) placed for a collision; for parsing and memory,
+synthetic hit-and-stick clusters (tests/_synthetic.py) stand in; dumps use the LIGGGHTS 3.8 binary layout.
 """
 
 from __future__ import annotations
@@ -25,9 +26,11 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests"))
 
 from _synthetic import MASS, R, binary_frame, two_clusters, write_log  # noqa: E402
+from dustcampaign.aggregate import build_aggregate  # noqa: E402
 from dustcampaign.density import contact_midpoints, density_map  # noqa: E402
 from dustcampaign.dumps import read_binary_dump  # noqa: E402
 from dustcampaign.fragments import contact_pairs, fragment_labels  # noqa: E402
+from dustcampaign.scene import collision_setup  # noqa: E402
 
 COLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
         "f_dust_energy[1]", "f_dust_energy[2]", "f_dust_energy[3]", "f_dust_energy[4]", "f_dust_energy[5]",
@@ -132,7 +135,9 @@ def main() -> None:
           f"(target >= 100; ratio {results['parse_MB_per_s'] / 100:.2f})")
 
     # --- fragments vs freud ------------------------------------------------------------------------
-    x = x0 + 0.05 * R * np.random.default_rng(1).normal(size=x0.shape)
+    # the frame of the study: two of the paper's aggregates (N = 3750, phi = 0.28) set up to collide
+    scene = collision_setup(build_aggregate(3750, 0.28, seed=0), velocity=20.0, seed=1)
+    x = scene.positions + 0.05 * R * np.random.default_rng(1).normal(size=scene.positions.shape)
     # interleave ours and freud's runs (the machine is shared) and keep each one's best
     try:
         import freud
@@ -144,13 +149,15 @@ def main() -> None:
         box = freud.box.Box.cube(span)
         box.periodic = (False, False, False)
         cl = freud.cluster.Cluster()
-    for _ in range(15):
-        best["ours"] = min(best["ours"], best_of(lambda: fragment_labels(x, R), repeat=1))
+    # blocks of 10 calls, not single calls: freud's TBB worker threads keep spinning for a while
+    # after a call returns, and would take the cores from a two-thread call that follows at once
+    for _ in range(4):
+        best["ours"] = min(best["ours"], best_of(lambda: fragment_labels(x, R), repeat=10))
         if freud is not None:
             for key, threads in (("freud", 0), ("freud_1", 1)):
                 freud.parallel.set_num_threads(threads)
                 best[key] = min(best[key], best_of(
-                    lambda: cl.compute((box, x), neighbors={"r_max": 2 * R * (1 + 5e-4)}), repeat=1))
+                    lambda: cl.compute((box, x), neighbors={"r_max": 2 * R * (1 + 5e-4)}), repeat=10))
     ours = best["ours"]
     results["fragments_ms"] = ours * 1e3
     line = f"fragments: {ours * 1e3:.1f} ms/frame (target <= 20)"
