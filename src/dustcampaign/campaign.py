@@ -134,26 +134,26 @@ def dry_run_report(plan: Plan, retry_failed: bool) -> dict:
 # ---------------------------------------------------------------------------
 # aggregates
 # ---------------------------------------------------------------------------
+def aggregate_key(spec: RunSpec) -> tuple:
+    """What determines a run's aggregate: (N, phi, aggregate seed, material as JSON)."""
+    return spec.n_grains, spec.filling_factor, spec.aggregate_seed, json.dumps(spec.material, sort_keys=True)
+
+
 def aggregate_keys(specs: list[RunSpec]) -> list[tuple]:
-    return sorted({(s.n_grains, s.filling_factor, s.aggregate_seed, json.dumps(s.material, sort_keys=True))
-                   for s in specs})
+    return sorted({aggregate_key(s) for s in specs})
 
 
 def prepare_aggregates(specs: list[RunSpec], store: Store, console: Console) -> dict[tuple, Path]:
     """Build (and relax) each distinct aggregate once; return the cached file of each key."""
-    from .aggregate import aggregate_cache_path, build_spec, get_aggregate, load_aggregate
+    from .aggregate import get_aggregate
     from .materials import Material
-    from .relax import relax_spec
 
     paths: dict[tuple, Path] = {}
     for key in aggregate_keys(specs):
         n, phi, seed, material_json = key
         material = Material(**json.loads(material_json))
         with console.status(f"aggregate N={n} phi={phi:g} seed={seed}: building / relaxing"):
-            get_aggregate(n, phi, seed, material, cache_dir=store.aggregates_dir, relax=True)
-        full = {**build_spec(n, phi, seed, material), "relax": relax_spec()}
-        paths[key] = aggregate_cache_path(store.aggregates_dir, full, relaxed=True)
-        load_aggregate(paths[key])  # fails loudly if the cache layout ever disagrees
+            paths[key] = get_aggregate(n, phi, seed, material, cache_dir=store.aggregates_dir, relax=True).path
     return paths
 
 
@@ -187,8 +187,7 @@ def run_campaign(
         agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
         tasks = []
         for spec, run_id in todo:
-            key = (spec.n_grains, spec.filling_factor, spec.aggregate_seed, json.dumps(spec.material, sort_keys=True))
-            tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root), str(agg_paths[key]),
+            tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root), str(agg_paths[aggregate_key(spec)]),
                                  mpi_ranks, plan.versions))
         labels = {run_id: spec.label() for spec, run_id in todo}
         _execute(tasks, labels, executor, workers, scheduler, verbose, console)
