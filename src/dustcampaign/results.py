@@ -7,6 +7,7 @@ writes CSV; it never runs the engine and never fits (the scaling fit reads this 
 from __future__ import annotations
 
 import json
+from importlib.metadata import version as package_version
 from pathlib import Path
 
 import pandas as pd
@@ -25,13 +26,17 @@ TABLE_COLUMNS = [
 
 
 def run_summary(store: Store, run_id: str) -> dict:
-    """analyze_run of one finished run, computed once and kept as summary.json in its directory."""
+    """analyze_run of one finished run, kept as summary.json in its directory and computed again
+    whenever the package version that made it differs from this one."""
     run_dir = store.run_dir(run_id)
     cached = run_dir / SUMMARY_FILE
+    version = package_version("dustcampaign")
     if cached.is_file():
-        return json.loads(cached.read_text())
+        kept = json.loads(cached.read_text())
+        if kept.get("analysis_version") == version:
+            return kept["summary"]
     summary = analyze_run(run_dir / RUN_FILE)
-    write_json_atomic(cached, summary)
+    write_json_atomic(cached, {"analysis_version": version, "summary": summary})
     return summary
 
 
