@@ -26,6 +26,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests"))
 
 from _synthetic import MASS, R, binary_frame, two_clusters, write_log  # noqa: E402
+from dustcampaign import fragments  # noqa: E402
 from dustcampaign.aggregate import build_aggregate  # noqa: E402
 from dustcampaign.density import contact_midpoints, density_map  # noqa: E402
 from dustcampaign.dumps import read_binary_dump  # noqa: E402
@@ -160,7 +161,13 @@ def main() -> None:
                     lambda: cl.compute((box, x), neighbors={"r_max": 2 * R * (1 + 5e-4)}), repeat=10))
     ours = best["ours"]
     results["fragments_ms"] = ours * 1e3
-    line = f"fragments: {ours * 1e3:.1f} ms/frame (target <= 20)"
+    if fragments.BACKEND == "native":  # the fallback a process uses when native/ is not built
+        native, fragments._NATIVE = fragments._NATIVE, None
+        results["fragments_kdtree_ms"] = best_of(lambda: fragment_labels(x, R), repeat=10) * 1e3
+        fragments._NATIVE = native
+        print(f"fragments (kdtree fallback): {results['fragments_kdtree_ms']:.2f} ms/frame, "
+              f"{results['fragments_kdtree_ms'] / results['fragments_ms']:.2f}x the native time")
+    line = f"fragments ({fragments.BACKEND}): {ours * 1e3:.2f} ms/frame (target <= 20)"
     if freud is not None:
         freud.parallel.set_num_threads(0)
         fr, fr1 = best["freud"], best["freud_1"]
@@ -169,7 +176,7 @@ def main() -> None:
         results["freud_over_ours"] = fr / ours
         results["freud_1thread_over_ours"] = fr1 / ours
         line += (f"; freud.cluster {fr * 1e3:.1f} ms (all cores), {fr1 * 1e3:.1f} ms (1 thread); "
-                 f"freud/ours = {fr / ours:.2f}, {fr1 / ours:.2f} at 1 thread (target >= 1; ours uses 2 threads above 2000 grains)")
+                 f"freud/ours = {fr / ours:.2f}, {fr1 / ours:.2f} at 1 thread (target >= 1; ours on one thread)")
     else:
         line += "; freud not installed"
     print(line)

@@ -1,5 +1,6 @@
 # Build liggghts-dust: the dust contact model (pair_gran_dust.cpp) and a driver, compiled
-# against Debian's libliggghts-dev headers and linked with -lliggghts (no patched LIGGGHTS).
+# against Debian's libliggghts-dev headers and linked with -lliggghts (no patched LIGGGHTS);
+# and libdustgraph.so, the contact graph that dustcampaign.fragments loads (plain C ABI).
 # `make` rebuilds whenever a source or header here changes; `make clean` removes the build.
 
 CXX ?= mpicxx
@@ -19,7 +20,10 @@ OBJECTS := $(SOURCES:%.cpp=$(BUILD)/%.o)
 # the engine version string: a digest of the sources that make up the contact model
 DUST_VERSION := $(shell cat $(SOURCES) $(HEADERS) Makefile | sha256sum | cut -c1-12)
 
-all: liggghts-dust
+all: liggghts-dust libdustgraph.so
+
+libdustgraph.so: contact_graph.cpp Makefile
+	$(CXX) $(CXXFLAGS) -std=c++11 -Wall -fPIC -shared -o $@ contact_graph.cpp
 
 liggghts-dust: $(OBJECTS)
 	$(CXX) $(CXXFLAGS) $(DUST_FLAGS) -o $@ $(OBJECTS) $(LDLIBS)
@@ -31,6 +35,6 @@ $(BUILD):
 	mkdir -p $(BUILD)
 
 clean:
-	rm -rf $(BUILD) liggghts-dust
+	rm -rf $(BUILD) liggghts-dust libdustgraph.so
 
 .PHONY: all clean

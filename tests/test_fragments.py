@@ -1,4 +1,6 @@
-"""Fragments: KD-tree + connected components against a brute-force Stoddard (1978) and freud."""
+"""Fragments: the contact graph and its connected components against a brute-force Stoddard (1978)
+and freud. Every test runs on both implementations: the native cell list (native/libdustgraph.so,
+built by `make native`) and the scipy KD-tree used when it is not built."""
 
 from __future__ import annotations
 
@@ -6,6 +8,7 @@ import numpy as np
 import pytest
 
 from _synthetic import DELTA0, R, random_cluster, two_clusters
+from dustcampaign import fragments
 from dustcampaign.fragments import (
     contact_pairs,
     fragment_labels,
@@ -14,6 +17,20 @@ from dustcampaign.fragments import (
     outcome_class,
     size_distribution,
 )
+
+NATIVE = fragments._NATIVE
+
+
+@pytest.fixture(autouse=True, params=["native", "kdtree"])
+def backend(request, monkeypatch):
+    """Run the test on the native library, then on the KD-tree fallback."""
+    if request.param == "native":
+        if NATIVE is None:
+            pytest.skip("native/libdustgraph.so not built (make native)")
+        monkeypatch.setattr(fragments, "_NATIVE", NATIVE)
+    else:
+        monkeypatch.setattr(fragments, "_NATIVE", None)
+    return request.param
 
 
 def stoddard_bruteforce(x: np.ndarray, cut: np.ndarray | float) -> np.ndarray:
@@ -145,3 +162,39 @@ def test_empty_and_single():
     assert fragment_labels(np.empty((0, 3)), R).size == 0
     assert fragment_labels(np.zeros((1, 3)), R).tolist() == [0]
     assert contact_pairs(random_cluster(30), R).shape[1] == 2
+
+
+def test_backends_find_the_same_pairs_on_a_large_frame():
+    """Two 1500-grain clusters, then partly spread out, then 1e4 r apart (a box of ~1e7 cells for 3000
+    grains: the sparse, hashed cell path): the native cell list and the KD-tree give the same pairs."""
+    x, home = two_clusters(1500, seed=4)
+    rng = np.random.default_rng(0)
+    far = x + np.where(home[:, None] == 1, 1e4 * R, 0.0)
+    for frame in (x, x * (1 + 0.02 * rng.random((len(x), 1))), far):
+        native = contact_pairs(frame, R)
+        fragments._NATIVE = None
+        try:
+            tree = contact_pairs(frame, R)
+        finally:
+            fragments._NATIVE = NATIVE
+        assert native.tolist() == tree.tolist()
+        assert len(native) > 0
+
+
+def test_far_flung_grains_and_dense_blobs():
+    """A frame spanning more cells than the 21-bit cell coordinates hold (a grain metres away), and a
+    blob with more pairs than the first buffer (4 per grain): both give the brute-force pairs."""
+    rng = np.random.default_rng(2)
+    x = rng.uniform(-4 * R, 4 * R, size=(300, 3))
+    x[0] = [5.0, 0.0, 0.0]  # 5 m away: 1.6e6 cut-offs
+    ref = stoddard_bruteforce(x, 2 * R * (1 + TOL))
+    assert partition(fragment_labels(x, R)) == partition(ref)
+    blob = rng.uniform(0, R, size=(100, 3))  # every grain touches every other: 4950 pairs
+    assert len(contact_pairs(blob, R)) == 100 * 99 // 2
+
+
+def test_non_finite_positions_are_refused():
+    x = random_cluster(20)
+    x[3, 1] = np.nan
+    with pytest.raises(ValueError):
+        fragment_labels(x, R)

@@ -1,6 +1,10 @@
-"""Fragments of one frame: the contact graph (KD-tree), its connected components (Stoddard 1978),
-N1, N2, X (Eq. 16), N_s (Eq. 17), the size distribution and the outcome class. Arrays in, arrays out;
+"""Fragments of one frame: the contact graph, its connected components (Stoddard 1978), N1, N2,
+X (Eq. 16), N_s (Eq. 17), the size distribution and the outcome class. Arrays in, arrays out;
 it must not read files, loop over frames or know about the engine.
+
+The graph comes from native/libdustgraph.so (a cell list and union-find in C++, built by
+`make native`, about 1 ms for two 3750-grain aggregates) or, when that is not built, from scipy's
+KD-tree and csgraph (about 3.5 ms); both give the same pairs and labels (tests/test_fragments.py).
 
 Contact criterion: grains i, j are connected when |x_i - x_j| < (r_i + r_j)(1 + tol). The paper's
 criterion is overlap (distance < 2r); `tol` (default 5e-4, i.e. a slack of 1e-3 r = 0.76 nm for
@@ -14,13 +18,15 @@ uses N = (total number of grains) / 2 throughout, so X and N_s stay in [0, 1] an
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
+import ctypes
 
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
+
+from .paths import NATIVE_DIR
 
 __all__ = [
     "DEFAULT_TOL",
@@ -33,8 +39,6 @@ __all__ = [
 ]
 
 DEFAULT_TOL = 5e-4
-_SPLIT_MIN_GRAINS = 2000  # below this one KD-tree on one thread is faster than two
-_POOL = ThreadPoolExecutor(max_workers=2)
 
 
 def contact_pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float = DEFAULT_TOL) -> np.ndarray:
@@ -50,7 +54,7 @@ def contact_pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float = 
 
 
 def _pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float) -> np.ndarray:
-    """Contact pairs in KD-tree order (unsorted)."""
+    """Contact pairs, unsorted."""
     x = np.ascontiguousarray(positions, dtype=np.float64)
     if x.ndim != 2 or x.shape[1] != 3:
         raise ValueError(f"positions must be (N, 3), got {x.shape}")
@@ -71,25 +75,49 @@ def _pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float) -> np.nd
     return np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
 
 
-def _tree_pairs(x: np.ndarray, cutoff: float) -> np.ndarray:
-    tree = cKDTree(x, balanced_tree=False, compact_nodes=False)  # faster to build, as fast to query
-    return tree.query_pairs(cutoff, output_type="ndarray")
+def _load_native() -> ctypes.CDLL | None:
+    """native/libdustgraph.so (built by `make native`), or None when it has not been built."""
+    path = NATIVE_DIR / "libdustgraph.so"
+    if not path.is_file():
+        return None
+    lib = ctypes.CDLL(str(path))
+    ptr = ctypes.c_void_p
+    lib.dust_contact_pairs.argtypes = [ctypes.c_int64, ptr, ctypes.c_double, ctypes.c_int64, ptr]
+    lib.dust_contact_pairs.restype = ctypes.c_int64
+    lib.dust_components.argtypes = [ctypes.c_int64, ctypes.c_int64, ptr, ptr]
+    lib.dust_components.restype = ctypes.c_int64
+    return lib
+
+
+_NATIVE = _load_native()
+BACKEND = "native" if _NATIVE is not None else "kdtree"  # which implementation this process uses
 
 
 def _pairs_within(x: np.ndarray, cutoff: float) -> np.ndarray:
-    """All pairs closer than `cutoff`. Large frames are cut at the median x into two halves searched
-    on two threads (the KD-tree releases the GIL), plus the pairs across the cut, found among the
-    grains within `cutoff` of it; every pair is found exactly once."""
-    if len(x) < _SPLIT_MIN_GRAINS:
-        return _tree_pairs(x, cutoff)
-    xs = x[:, 0]
-    mid = float(np.median(xs))
-    left, right = np.flatnonzero(xs < mid), np.flatnonzero(xs >= mid)
-    halves = [_POOL.submit(lambda idx=idx: idx[_tree_pairs(x[idx], cutoff)]) for idx in (left, right)]
-    near_left, near_right = left[xs[left] > mid - cutoff], right[xs[right] < mid + cutoff]
-    across = cKDTree(x[near_left]).sparse_distance_matrix(cKDTree(x[near_right]), cutoff, output_type="ndarray")
-    cross = np.stack([near_left[across["i"]], near_right[across["j"]]], axis=1)
-    return np.concatenate([halves[0].result(), halves[1].result(), cross.astype(np.int64)])
+    """All pairs closer than `cutoff`: the native cell list when built, else scipy's KD-tree."""
+    if _NATIVE is not None:
+        capacity = 4 * len(x)
+        while True:
+            out = np.empty((capacity, 2), dtype=np.int64)
+            found = _NATIVE.dust_contact_pairs(len(x), x.ctypes.data, cutoff, capacity, out.ctypes.data)
+            if found <= capacity:
+                break
+            capacity = found
+        if found >= 0:
+            return out[:found]
+        # -1: the frame spans more than 2^21 cut-offs (grains flung across metres); the tree copes
+    return cKDTree(x, balanced_tree=False, compact_nodes=False).query_pairs(cutoff, output_type="ndarray")
+
+
+def _components(n: int, pairs: np.ndarray) -> np.ndarray:
+    """Connected components (raw labels) of the graph on n grains with edges `pairs`."""
+    if _NATIVE is not None:
+        edges = np.ascontiguousarray(pairs, dtype=np.int64)
+        labels = np.empty(n, dtype=np.int64)
+        _NATIVE.dust_components(n, len(edges), edges.ctypes.data, labels.ctypes.data)
+        return labels
+    graph = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
+    return connected_components(graph, directed=False)[1]
 
 
 def fragment_labels(
@@ -106,9 +134,7 @@ def fragment_labels(
         pairs = _pairs(x, radius, tol)
     if n == 0:
         return np.empty(0, dtype=np.int64)
-    graph = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
-    _, raw = connected_components(graph, directed=False)
-    return _canonical(raw)
+    return _canonical(_components(n, pairs))
 
 
 def _canonical(raw: np.ndarray) -> np.ndarray:
