@@ -46,7 +46,7 @@ smoke: native
 	campaign table --store $(STORE)
 
 figures: setup
-	@echo "make figures: the figure pipeline does not exist yet"; exit 1
+	campaign figures --store $(STORE) --output figures
 
 bench: native
 	$(PYTHON) benchmarks/engine_throughput.py

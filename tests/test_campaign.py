@@ -60,8 +60,10 @@ def test_run_status_and_rerun_skips_done(tmp_path):
         assert {"spec.json", "collision.lmp", "log.liggghts", "run.h5"} <= {p.name for p in d.iterdir()}
         deck = (d / "collision.lmp").read_text()
         assert "pair_style      gran model dust" in deck and "shell" not in deck
+    e_diss = []
     for run_id in run_ids:
         summary = json.loads(campaign("analyze", store.run_dir(run_id), "--json").stdout)
+        e_diss.append(summary["table1"]["E_diss"])
         spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
         # the collision energy at t = 0 is Eq. 13 (aggregates at rest, then +-v/2)
         expected = SILICA.collision_energy(spec["n_grains"], spec["velocity"])
@@ -71,6 +73,17 @@ def test_run_status_and_rerun_skips_done(tmp_path):
         assert summary["N1"] >= summary["N2"] >= 1
     table = campaign("table", "--store", store.root).stdout
     assert "2 runs; written to" in table
+    # figures of a campaign with one curve: Figs. 6-7 and Table 1, the fit reported as not determined
+    figures = campaign("figures", "--store", store.root, "--output", tmp_path / "fig", "--samples", 5).stdout
+    assert "t: 2 runs" in figures
+    out = tmp_path / "fig" / "t"
+    assert {"campaign.csv", "fig6_vs_E_over_Esep.png", "fig7_vs_scaled_alpha.png", "table1_energy_balance.csv",
+            "table1_energy_balance.md", "scaling_fit.md"} <= {p.name for p in out.iterdir()}
+    assert "not determined" in (out / "scaling_fit.md").read_text()
+    balance = (out / "table1_energy_balance.csv").read_text().splitlines()
+    header, row = balance[0].split(","), balance[1].split(",")
+    assert float(row[header.index("E_diss_pJ")]) == pytest.approx(1e12 * sum(e_diss) / 2, rel=1e-5)
+    assert int(row[header.index("runs")]) == 2
     before = {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in run_ids}
     out = campaign("run", sweep).stderr
     assert "2 already in" in out and "0 to run" in out

@@ -308,6 +308,42 @@ def table_cmd(store_dir, output, as_json):
     click.echo(f"{len(table)} runs; written to {path}")
 
 
+@main.command("figures")
+@click.option("--store", "store_dir", default="store", show_default=True, help="store directory")
+@click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), default="figures", show_default=True,
+              help="directory; each campaign gets OUT/<campaign>/")
+@click.option("--campaign", "names", multiple=True, help="campaign name (repeatable; default: every one in the store)")
+@click.option("--samples", type=click.IntRange(min=0), default=200, show_default=True,
+              help="bootstrap resamples for the uncertainties of alpha and beta")
+@user_errors
+def figures_cmd(store_dir, out_dir, names, samples):
+    """Regenerate every figure and table of each campaign from the store: Figs. 6-8, S(alpha),
+    Table 1 and the scaling fit."""
+    from pathlib import Path
+
+    from .figures import campaign_figures
+    from .results import campaign_table
+    from .store import Store
+
+    store = Store(store_dir)
+    if not store.root.is_dir():
+        raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
+    names = list(names) or store.campaign_names()
+    if not names:
+        raise DustError(f"{store_dir}: no campaign recorded in this store (run `campaign run SWEEP` first)")
+    for name in names:
+        table = campaign_table(store, store.campaign_run_ids(name))
+        if table.empty:
+            click.echo(f"{name}: no finished runs yet; skipped")
+            continue
+        files = campaign_figures(table, Path(out_dir) / name, name, samples=samples)
+        click.echo(f"{name}: {len(table)} runs -> {Path(out_dir) / name}/ ({len(files)} files)")
+        fit_md = files.get("fit_md")
+        if fit_md is not None:
+            for line in fit_md.read_text().splitlines()[2:]:
+                click.echo(f"  {line}")
+
+
 # ---------------------------------------------------------------------------
 # campaign contact-check
 # ---------------------------------------------------------------------------

@@ -21,8 +21,14 @@ TABLE_COLUMNS = [
     "run_id", "n_grains", "filling_factor", "velocity", "damping_ratio", "orientation_seed", "impact_parameter",
     "timestep", "friction_mode", "early_stop",
     "collision_energy_J", "separation_energy_J", "E_over_Esep", "final_time_s", "final_X", "final_Ns",
-    "N1", "N2", "n_fragments", "outcome", "E_diss_J", "closure_error",
+    "N1", "N2", "n_fragments", "outcome", "closure_error",
+    # Table 1 of the paper, at table1_time_s (default 2 us): work per channel (negative: dissipated),
+    # kinetic, rotational and stored potential energy, dissipated and final energy [J]
+    "table1_time_s", "W_f_n_J", "W_f_s_J", "W_t_r_J", "W_t_s_J", "W_t_t_J",
+    "E_kin_J", "E_rot_J", "E_pot_J", "E_diss_J", "E_fin_J",
 ]
+TABLE1_COLUMNS = {"W_f_n_J": "f_n", "W_f_s_J": "f_s", "W_t_r_J": "t_r", "W_t_s_J": "t_s", "W_t_t_J": "t_t",
+                  "E_kin_J": "E_kin", "E_rot_J": "E_rot", "E_pot_J": "E_pot", "E_diss_J": "E_diss", "E_fin_J": "E_fin"}
 
 
 def run_summary(store: Store, run_id: str) -> dict:
@@ -69,8 +75,9 @@ def table_row(store: Store, run_id: str) -> dict:
         "N2": summary.get("N2"),
         "n_fragments": summary.get("n_fragments"),
         "outcome": summary.get("outcome"),
-        "E_diss_J": table1.get("E_diss"),
         "closure_error": summary.get("closure_error"),
+        "table1_time_s": table1.get("time"),
+        **{column: table1.get(key) for column, key in TABLE1_COLUMNS.items()},
     }
 
 

@@ -116,11 +116,21 @@ class Store:
         tmp.write_text(json.dumps(manifest, indent=1))
         os.replace(tmp, self.campaigns_dir / f"{name}.json")
 
-    def campaign_run_ids(self) -> list[str]:
+    def campaign_names(self) -> list[str]:
+        """Names of the campaigns recorded in this store, sorted."""
+        if not self.campaigns_dir.is_dir():
+            return []
+        return sorted(p.stem for p in self.campaigns_dir.glob("*.json"))
+
+    def campaign_run_ids(self, name: str | None = None) -> list[str]:
+        """The runs campaign `name` expanded to (default: of every recorded campaign), without repeats."""
+        names = self.campaign_names() if name is None else [name]
+        if name is not None and name not in self.campaign_names():
+            known = ", ".join(self.campaign_names()) or "none"
+            raise DustError(f"{self.root}: no campaign {name!r} in this store (recorded: {known})")
         ids: list[str] = []
-        if self.campaigns_dir.is_dir():
-            for p in sorted(self.campaigns_dir.glob("*.json")):
-                ids.extend(json.loads(p.read_text())["run_ids"])
+        for campaign in names:
+            ids.extend(json.loads((self.campaigns_dir / f"{campaign}.json").read_text())["run_ids"])
         return list(dict.fromkeys(ids))
 
     def status(self, run_ids: Iterable[str] | None = None) -> dict[str, int]:

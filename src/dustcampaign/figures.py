@@ -1,0 +1,172 @@
+"""A campaign's figures and tables from its table: Figs. 6-8 (X and N_s against E/E_sep and the scaled
+energies), the collapse quality S(alpha) and S(beta), Table 1 (energy balance) and the fitted exponents.
+It draws and writes what results and scaling compute; it must not run the engine or analyse runs itself.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .errors import DustError
+from .results import TABLE1_COLUMNS, write_table
+from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling
+
+__all__ = ["campaign_figures", "energy_balance_table"]
+
+_DPI = 120
+_MARKERS = "osD^v<>pP*X"
+_QUANTITIES = (("final_X", "X (Eq. 16)"), ("final_Ns", "$N_s$ (Eq. 17)"))
+_PJ = 1e12
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    FigureCanvasAgg(fig)
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=_DPI)
+    tmp.replace(path)
+    return path
+
+
+def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
+    """Set means with their standard errors, one marker per N and one colour per A."""
+    sizes = sorted(points["n_grains"].unique())
+    dampings = sorted(points["damping_ratio"].unique())
+    palette = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
+    colors = {a: palette[k % len(palette)] for k, a in enumerate(dampings)}
+    for i, n in enumerate(sizes):
+        for a in dampings:
+            curve = points[(points.n_grains == n) & (points.damping_ratio == a)].sort_values("E_over_Esep")
+            if curve.empty:
+                continue
+            s = curve["E_over_Esep"].to_numpy() / (2.0 * n) ** alpha / a**beta
+            ax.errorbar(s, curve["mean"], yerr=curve["sigma"], fmt=_MARKERS[i % len(_MARKERS)] + "-", ms=4, lw=0.8,
+                        capsize=2, color=colors[a], label=f"N = {n}, A = {a:g} $A_{{orig}}$")
+    ax.set_xscale("log")
+
+
+def _axis_label(alpha: float, beta: float) -> str:
+    if alpha == 0 and beta == 0:
+        return "$E / E_{sep}$"
+    text = f"$E / [E_{{sep}} (2N)^{{{alpha:.3g}}}"
+    if beta != 0:
+        text += f" (A/A_{{orig}})^{{{beta:.3g}}}"
+    return text + "]$"
+
+
+def _panels(table: pd.DataFrame, columns: list[tuple[float, float, str]], title: str, path: Path) -> Path:
+    """Rows X and N_s, one column per (alpha, beta, heading)."""
+    fig = Figure(figsize=(5.2 * len(columns), 7.2), layout="constrained")
+    axes = fig.subplots(2, len(columns), squeeze=False)
+    for row, (quantity, label) in enumerate(_QUANTITIES):
+        points = curve_points(table, quantity)
+        for col, (alpha, beta, heading) in enumerate(columns):
+            ax = axes[row][col]
+            _scatter_sets(ax, points, alpha, beta)
+            ax.set_xlabel(_axis_label(alpha, beta))
+            ax.set_ylabel(label)
+            if row == 0:
+                ax.set_title(heading, fontsize=10)
+    axes[0][0].legend(fontsize=7, ncol=2)
+    fig.suptitle(title, fontsize=11)
+    return _save(fig, path)
+
+
+def _quality_plot(fits: dict[str, ExponentFit], paper: dict[str, float], path: Path) -> Path:
+    fig = Figure(figsize=(5.0 * len(fits), 3.8), layout="constrained")
+    axes = fig.subplots(1, len(fits), squeeze=False)[0]
+    for ax, (key, fit) in zip(axes, fits.items(), strict=True):
+        finite = np.isfinite(fit.scan_quality)
+        ax.semilogy(fit.scan_x[finite], fit.scan_quality[finite], "k-", lw=1)
+        ax.axvline(fit.value, color="tab:red", label=f"fit {fit.value:.3f} ± {fit.stderr:.3f}")
+        if np.isfinite(fit.stderr):
+            ax.axvspan(fit.value - fit.stderr, fit.value + fit.stderr, color="tab:red", alpha=0.2)
+        ax.axvline(paper[fit.name], color="tab:blue", ls="--", label=f"paper {paper[fit.name]:.3g}")
+        ax.set_xlabel(f"$\\{fit.name}$")
+        ax.set_ylabel("collapse quality S")
+        ax.set_title(key.replace("_", " "), fontsize=10)
+        ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def energy_balance_table(table: pd.DataFrame) -> pd.DataFrame:
+    """Table 1 per set (N, v, A): the mean over orientations of the energies [pJ], with E and the
+    relative closure error."""
+    columns = ["collision_energy_J", *TABLE1_COLUMNS, "closure_error"]
+    sets = table.groupby(["n_grains", "velocity", "damping_ratio"], sort=True)
+    out = sets[columns].mean()
+    out.insert(0, "runs", sets.size())
+    for column in ["collision_energy_J", *TABLE1_COLUMNS]:
+        out[column] = out[column] * _PJ
+    out = out.rename(columns={c: c.replace("_J", "_pJ") for c in out.columns})
+    out.insert(1, "time_us", sets["table1_time_s"].first() * 1e6)
+    return out.reset_index()
+
+
+def _markdown(frame: pd.DataFrame, digits: int = 4) -> str:
+    head = "| " + " | ".join(frame.columns) + " |"
+    rule = "|" + "---|" * len(frame.columns)
+    rows = ["| " + " | ".join(f"{v:.{digits}g}" if isinstance(v, float) else str(v) for v in row) + " |"
+            for row in frame.itertuples(index=False)]
+    return "\n".join([head, rule, *rows]) + "\n"
+
+
+def _fit_summary(fits: dict, runs: int, samples: int) -> tuple[dict, str]:
+    data = {"runs": runs, "bootstrap_samples": samples, "paper": {"alpha": PAPER_ALPHA, "beta": PAPER_BETA}}
+    lines = [f"# Scaling fit ({runs} runs, {samples} bootstrap resamples of the orientations)", ""]
+    for key, fit in fits.items():
+        data[key] = fit.as_dict()
+        lines.append(f"- {key.replace('_', ' ')}: {fit.value:.3f} ± {fit.stderr:.3f} (16-84 %: "
+                     f"{fit.interval[0]:.3f} to {fit.interval[1]:.3f}); collapse quality S = {fit.quality:.3g}, "
+                     f"{fit.n_curves} curves, overlap {100 * fit.overlap_fraction:.0f} % of possible")
+    lines.append(f"- paper: alpha = {PAPER_ALPHA:.3f} (0.6-0.7), beta = {PAPER_BETA}")
+    return data, "\n".join(lines) + "\n"
+
+
+def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int = 200) -> dict[str, Path]:
+    """Every figure and table of one campaign's table into out_dir; returns name -> path."""
+    if table.empty:
+        raise DustError(f"campaign {name!r}: no finished runs in the store yet (run `campaign run` first)")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files: dict[str, Path] = {"table": write_table(table, out_dir / "campaign.csv")}
+
+    balance = energy_balance_table(table)
+    files["table1_csv"] = write_table(balance, out_dir / "table1_energy_balance.csv")
+    files["table1_md"] = out_dir / "table1_energy_balance.md"
+    files["table1_md"].write_text(f"# Table 1: energy balance per set, mean over orientations [pJ]\n\n{_markdown(balance)}")
+
+    files["fig6"] = _panels(table, [(0.0, 0.0, "against $E/E_{sep}$")], f"{name}: Fig. 6",
+                            out_dir / "fig6_vs_E_over_Esep.png")
+    try:
+        fits = fit_scaling(table, samples=samples)
+    except DustError as exc:
+        fits = {}
+        (out_dir / "scaling_fit.md").write_text(f"# Scaling fit\n\nnot determined: {exc}\n")
+        files["fit_md"] = out_dir / "scaling_fit.md"
+    fits = {k: v for k, v in fits.items() if isinstance(v, ExponentFit)}
+    alpha = fits["alpha"].value if "alpha" in fits else None
+    fig7 = [(PAPER_ALPHA, 0.0, "paper: $\\alpha$ = 2/3")]
+    if alpha is not None:
+        fig7.append((alpha, 0.0, f"fitted: $\\alpha$ = {alpha:.3f} ± {fits['alpha'].stderr:.3f}"))
+    files["fig7"] = _panels(table, fig7, f"{name}: Fig. 7", out_dir / "fig7_vs_scaled_alpha.png")
+    if table["damping_ratio"].nunique() > 1:
+        fig8 = [(PAPER_ALPHA, PAPER_BETA, "paper: $\\alpha$ = 2/3, $\\beta$ = 0.8")]
+        if "beta" in fits:
+            beta = fits["beta"]
+            fig8.append((alpha, beta.value, f"fitted: $\\alpha$ = {alpha:.3f}, $\\beta$ = {beta.value:.2f} ± "
+                                             f"{beta.stderr:.2f}"))
+        files["fig8"] = _panels(table, fig8, f"{name}: Fig. 8", out_dir / "fig8_vs_scaled_alpha_beta.png")
+    if fits:
+        files["quality"] = _quality_plot(fits, {"alpha": PAPER_ALPHA, "beta": PAPER_BETA},
+                                         out_dir / "collapse_quality.png")
+        data, text = _fit_summary(fits, len(table), samples)
+        files["fit_json"] = out_dir / "scaling_fit.json"
+        files["fit_json"].write_text(json.dumps(data, indent=1))
+        files["fit_md"] = out_dir / "scaling_fit.md"
+        files["fit_md"].write_text(text)
+    return files

@@ -1,0 +1,67 @@
+"""`figures.campaign_figures` on a synthetic campaign table: every file written, the fit it reports
+equal to scaling.fit_scaling on the same table, and Table 1 the per-set means."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from dustcampaign.figures import campaign_figures, energy_balance_table
+from dustcampaign.results import TABLE1_COLUMNS, TABLE_COLUMNS
+from dustcampaign.scaling import fit_scaling
+from test_scaling import synthetic_table
+
+
+def full_table(seed: int = 0) -> pd.DataFrame:
+    """The synthetic N_s table of test_scaling with every campaign-table column filled in."""
+    table = synthetic_table(2 / 3, 0.8, repeats=3, seed=seed)
+    rng = np.random.default_rng(seed)
+    table["final_X"] = 0.5 - table["final_Ns"]
+    table["collision_energy_J"] = 3.4e-15 * table["n_grains"] * table["velocity"] ** 2
+    for column in TABLE1_COLUMNS:
+        table[column] = -rng.random(len(table)) * 1e-12
+    table["closure_error"] = rng.normal(size=len(table)) * 1e-4
+    table["table1_time_s"] = 2e-6
+    for column in TABLE_COLUMNS:
+        if column not in table:
+            table[column] = 0
+    return table[TABLE_COLUMNS]
+
+
+def test_every_file_and_the_reported_fit(tmp_path):
+    table = full_table()
+    files = campaign_figures(table, tmp_path / "c", "synthetic", samples=10)
+    for key in ("table", "table1_csv", "table1_md", "fig6", "fig7", "fig8", "quality", "fit_json", "fit_md"):
+        assert files[key].is_file() and files[key].stat().st_size > 300, key
+    assert files["fig6"].read_bytes()[:4] == b"\x89PNG"
+    reported = json.loads(files["fit_json"].read_text())
+    expected = fit_scaling(table, samples=10)
+    for key in ("alpha", "beta", "beta_at_paper_alpha"):
+        assert reported[key]["value"] == pytest.approx(expected[key].value, rel=1e-12)
+        assert reported[key]["stderr"] == pytest.approx(expected[key].stderr, rel=1e-12)
+    assert reported["alpha"]["value"] == pytest.approx(2 / 3, abs=0.03)
+    assert reported["runs"] == len(table)
+    assert "alpha:" in files["fit_md"].read_text()
+
+
+def test_table1_is_the_per_set_mean_in_picojoules():
+    table = full_table(seed=1)
+    balance = energy_balance_table(table)
+    assert len(balance) == table.groupby(["n_grains", "velocity", "damping_ratio"]).ngroups
+    one = balance.iloc[7]
+    runs = table[(table.n_grains == one.n_grains) & (table.velocity == one.velocity)
+                 & (table.damping_ratio == one.damping_ratio)]
+    assert one["runs"] == len(runs) == 3
+    assert one["W_f_s_pJ"] == pytest.approx(runs["W_f_s_J"].mean() * 1e12, rel=1e-12)
+    assert one["closure_error"] == pytest.approx(runs["closure_error"].mean(), rel=1e-12)
+    assert one["time_us"] == pytest.approx(2.0)
+
+
+def test_an_empty_campaign_is_a_clear_error(tmp_path):
+    from dustcampaign.errors import DustError
+
+    with pytest.raises(DustError, match="no finished runs"):
+        campaign_figures(pd.DataFrame(columns=TABLE_COLUMNS), tmp_path, "empty")
