@@ -44,6 +44,7 @@ smoke: native
 	campaign run campaigns/smoke.yaml --store $(STORE)
 	campaign status --store $(STORE) --json
 	campaign table --store $(STORE)
+	campaign figures --store $(STORE) --campaign smoke --output figures --samples 20
 
 figures: setup
 	campaign figures --store $(STORE) --output figures

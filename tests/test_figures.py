@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dustcampaign.figures import campaign_figures, energy_balance_table
+from dustcampaign.figures import _set_mean_series, campaign_figures, energy_balance_table
 from dustcampaign.results import TABLE1_COLUMNS, TABLE_COLUMNS
 from dustcampaign.scaling import fit_scaling
 from test_scaling import synthetic_table
@@ -33,8 +33,13 @@ def full_table(seed: int = 0) -> pd.DataFrame:
 
 def test_every_file_and_the_reported_fit(tmp_path):
     table = full_table()
-    files = campaign_figures(table, tmp_path / "c", "synthetic", samples=10)
-    for key in ("table", "table1_csv", "table1_md", "fig6", "fig7", "fig8", "quality", "fit_json", "fit_md"):
+    table["run_id"] = [f"r{i}" for i in range(len(table))]
+    t = np.linspace(0, 4e-6, 9)
+    series = {r: {"time": t.tolist(), "Ns": (ns * t / t[-1]).tolist(), "E_kin": (e * np.exp(-t / 1e-6)).tolist()}
+              for r, ns, e in zip(table["run_id"], table["final_Ns"], table["collision_energy_J"], strict=True)}
+    files = campaign_figures(table, tmp_path / "c", "synthetic", samples=10, series=series)
+    for key in ("table", "table1_csv", "table1_md", "fig6", "fig7", "fig8", "fig9", "fig11", "quality", "fit_json",
+                "fit_md"):
         assert files[key].is_file() and files[key].stat().st_size > 300, key
     assert files["fig6"].read_bytes()[:4] == b"\x89PNG"
     reported = json.loads(files["fit_json"].read_text())
@@ -65,3 +70,12 @@ def test_an_empty_campaign_is_a_clear_error(tmp_path):
 
     with pytest.raises(DustError, match="no finished runs"):
         campaign_figures(pd.DataFrame(columns=TABLE_COLUMNS), tmp_path, "empty")
+
+
+def test_set_mean_series_holds_an_early_stopped_runs_last_value():
+    runs = pd.DataFrame({"run_id": ["a", "b"]})
+    series = {"a": {"time": [0.0, 1.0, 2.0, 3.0], "E_kin": [4.0, 2.0, 1.0, 1.0]},
+              "b": {"time": [0.0, 1.0], "E_kin": [4.0, 3.0]}}  # b stopped early at t = 1
+    t, mean = _set_mean_series(runs, series, "E_kin", np.array([4.0, 2.0]))
+    assert t.tolist() == [0.0, 1.0, 2.0, 3.0]
+    assert mean.tolist() == pytest.approx([(1.0 + 2.0) / 2, (0.5 + 1.5) / 2, (0.25 + 1.5) / 2, (0.25 + 1.5) / 2])

@@ -322,7 +322,7 @@ def figures_cmd(store_dir, out_dir, names, samples):
     from pathlib import Path
 
     from .figures import campaign_figures
-    from .results import campaign_table
+    from .results import campaign_table, run_series
     from .store import Store
 
     store = Store(store_dir)
@@ -336,7 +336,8 @@ def figures_cmd(store_dir, out_dir, names, samples):
         if table.empty:
             click.echo(f"{name}: no finished runs yet; skipped")
             continue
-        files = campaign_figures(table, Path(out_dir) / name, name, samples=samples)
+        files = campaign_figures(table, Path(out_dir) / name, name, samples=samples,
+                                 series=run_series(store, list(table["run_id"])))
         click.echo(f"{name}: {len(table)} runs -> {Path(out_dir) / name}/ ({len(files)} files)")
         fit_md = files.get("fit_md")
         if fit_md is not None:

@@ -8,29 +8,20 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 import pandas as pd
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from .errors import DustError
+from .plots import new_figure, save_figure
 from .results import TABLE1_COLUMNS, write_table
 from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling
 
 __all__ = ["campaign_figures", "energy_balance_table"]
 
-_DPI = 120
 _MARKERS = "osD^v<>pP*X"
 _QUANTITIES = (("final_X", "X (Eq. 16)"), ("final_Ns", "$N_s$ (Eq. 17)"))
 _PJ = 1e12
-
-
-def _save(fig: Figure, path: Path) -> Path:
-    FigureCanvasAgg(fig)
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=_DPI)
-    tmp.replace(path)
-    return path
 
 
 def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
@@ -61,7 +52,7 @@ def _axis_label(alpha: float, beta: float) -> str:
 
 def _panels(table: pd.DataFrame, columns: list[tuple[float, float, str]], title: str, path: Path) -> Path:
     """Rows X and N_s, one column per (alpha, beta, heading)."""
-    fig = Figure(figsize=(5.2 * len(columns), 7.2), layout="constrained")
+    fig = new_figure(5.2 * len(columns), 7.2)
     axes = fig.subplots(2, len(columns), squeeze=False)
     for row, (quantity, label) in enumerate(_QUANTITIES):
         points = curve_points(table, quantity)
@@ -74,11 +65,11 @@ def _panels(table: pd.DataFrame, columns: list[tuple[float, float, str]], title:
                 ax.set_title(heading, fontsize=10)
     axes[0][0].legend(fontsize=7, ncol=2)
     fig.suptitle(title, fontsize=11)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _quality_plot(fits: dict[str, ExponentFit], paper: dict[str, float], path: Path) -> Path:
-    fig = Figure(figsize=(5.0 * len(fits), 3.8), layout="constrained")
+    fig = new_figure(5.0 * len(fits), 3.8)
     axes = fig.subplots(1, len(fits), squeeze=False)[0]
     for ax, (key, fit) in zip(axes, fits.items(), strict=True):
         finite = np.isfinite(fit.scan_quality)
@@ -91,7 +82,48 @@ def _quality_plot(fits: dict[str, ExponentFit], paper: dict[str, float], path: P
         ax.set_ylabel("collapse quality S")
         ax.set_title(key.replace("_", " "), fontsize=10)
         ax.legend(fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
+
+
+def _set_mean_series(runs: pd.DataFrame, series: dict, key: str, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean over a set's runs of series[key] / scale on the longest run's frame times; a run that
+    stopped early (its fragments and kinetic energy had settled) keeps its last value."""
+    traces = [(np.asarray(series[r]["time"]), np.asarray(series[r][key], dtype=float) / e)
+              for r, e in zip(runs["run_id"], scale, strict=True) if r in series]
+    times = max((t for t, _ in traces), key=len)
+    return times, np.mean([np.interp(times, t, y) for t, y in traces], axis=0)
+
+
+def _time_series_plot(table: pd.DataFrame, series: dict, key: str, ylabel: str, relative: bool, title: str,
+                      path: Path) -> Path:
+    """One panel per N; a line per (v, A), the mean over orientations (Figs. 9 and 11)."""
+    sizes = sorted(table["n_grains"].unique())
+    velocities = sorted(table["velocity"].unique())
+    dampings = sorted(table["damping_ratio"].unique())
+    cols = min(len(sizes), 4)
+    rows = -(-len(sizes) // cols)
+    fig = new_figure(4.2 * cols, 3.4 * rows)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
+    cmap = matplotlib.colormaps["viridis"]
+    styles = ["-", "--", ":", "-."]
+    for ax, n in zip(axes, sizes, strict=False):
+        for i, v in enumerate(velocities):
+            for j, a in enumerate(dampings):
+                runs = table[(table.n_grains == n) & (table.velocity == v) & (table.damping_ratio == a)]
+                if runs.empty or not any(r in series for r in runs["run_id"]):
+                    continue
+                scale = runs["collision_energy_J"].to_numpy() if relative else np.ones(len(runs))
+                t, y = _set_mean_series(runs, series, key, scale)
+                ax.plot(t * 1e6, y, styles[j % len(styles)], color=cmap(i / max(len(velocities) - 1, 1)), lw=1,
+                        label=f"{v:g} m/s, A = {a:g}")
+        ax.set_title(f"N = {n}", fontsize=10)
+        ax.set_xlabel("t [µs]")
+        ax.set_ylabel(ylabel)
+    for ax in axes[len(sizes):]:
+        ax.set_visible(False)
+    axes[0].legend(fontsize=6, ncol=2)
+    fig.suptitle(title, fontsize=11)
+    return save_figure(fig, path)
 
 
 def energy_balance_table(table: pd.DataFrame) -> pd.DataFrame:
@@ -128,8 +160,10 @@ def _fit_summary(fits: dict, runs: int, samples: int) -> tuple[dict, str]:
     return data, "\n".join(lines) + "\n"
 
 
-def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int = 200) -> dict[str, Path]:
-    """Every figure and table of one campaign's table into out_dir; returns name -> path."""
+def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int = 200,
+                     series: dict[str, dict] | None = None) -> dict[str, Path]:
+    """Every figure and table of one campaign's table into out_dir; returns name -> path. With the
+    runs' time series (results.run_series), also N_s(t) and E_kin(t)/E (Figs. 9 and 11)."""
     if table.empty:
         raise DustError(f"campaign {name!r}: no finished runs in the store yet (run `campaign run` first)")
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -140,6 +174,11 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
     files["table1_md"] = out_dir / "table1_energy_balance.md"
     files["table1_md"].write_text(f"# Table 1: energy balance per set, mean over orientations [pJ]\n\n{_markdown(balance)}")
 
+    if series:
+        files["fig9"] = _time_series_plot(table, series, "Ns", "$N_s$", False, f"{name}: Fig. 9, mean over orientations",
+                                          out_dir / "fig9_Ns_vs_time.png")
+        files["fig11"] = _time_series_plot(table, series, "E_kin", "$E_{kin} / E$", True,
+                                           f"{name}: Fig. 11, mean over orientations", out_dir / "fig11_Ekin_vs_time.png")
     files["fig6"] = _panels(table, [(0.0, 0.0, "against $E/E_{sep}$")], f"{name}: Fig. 6",
                             out_dir / "fig6_vs_E_over_Esep.png")
     try:

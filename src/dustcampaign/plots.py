@@ -25,7 +25,7 @@ from .errors import DustError
 from .fragments import DEFAULT_TOL, contact_pairs
 from .runfile import RunFile
 
-__all__ = ["DEFAULT_TIMES", "FIGURES", "parse_times", "resolve_run_file", "plot_run"]
+__all__ = ["DEFAULT_TIMES", "FIGURES", "parse_times", "resolve_run_file", "plot_run", "new_figure", "save_figure"]
 
 DEFAULT_TIMES = (0.0, 1e-6, 2e-6, 3e-6)  # the times of the paper's Figs. 3-5 (a-d) [s]
 FIGURES = ("fragments", "energy", "density")
@@ -89,13 +89,13 @@ def _run_label(run_h5: Path, spec: dict, n_per_aggregate: float) -> str:
     return ", ".join(parts)
 
 
-def _new_figure(width: float, height: float) -> Figure:
+def new_figure(width: float, height: float) -> Figure:
     fig = Figure(figsize=(width, height), dpi=_DPI, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
 
-def _save(fig: Figure, path: Path) -> Path:
+def save_figure(fig: Figure, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
     fig.savefig(tmp, format="png", dpi=_DPI)
@@ -122,7 +122,7 @@ def _frame_indices(times: np.ndarray, wanted: Sequence[float] | None) -> list[in
 # ---------------------------------------------------------------------------
 def _plot_fragments(series: dict, title: str, path: Path) -> Path:
     t = np.asarray(series["time"], dtype=float) * _US
-    fig = _new_figure(7.0, 6.0)
+    fig = new_figure(7.0, 6.0)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     ax1.plot(t, series["Ns"], "-o", ms=3, color="tab:red", label="$N_s = 1 - (N_1 + N_2)/2N$ (Eq. 17)")
     ax1.plot(t, series["X"], "-s", ms=3, color="tab:blue", label="$X = (N_1 - N_2)/2N$ (Eq. 16)")
@@ -142,7 +142,7 @@ def _plot_fragments(series: dict, title: str, path: Path) -> Path:
     ax2.set_title("(b) fragments (connected clusters, single grains included)", loc="left", fontsize="medium")
     ax2.grid(alpha=0.3, which="both")
     fig.suptitle(f"Fragmentation over time\n{title}")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 # ---------------------------------------------------------------------------
@@ -171,7 +171,7 @@ def _plot_energy(rf: RunFile, names: ChannelNames, series: dict, t0: float, titl
     have_channels = t is not None and len(t) >= 2 and all(names.thermo[c] in th for c in CHANNELS)
     notes: list[str] = []
     facts: dict = {}
-    fig = _new_figure(10.5, 8.0)
+    fig = new_figure(10.5, 8.0)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     if t is not None and _THERMO_KIN in th:
         tk, e_kin = t, th[_THERMO_KIN]
@@ -230,7 +230,7 @@ def _plot_energy(rf: RunFile, names: ChannelNames, series: dict, t0: float, titl
         ax2.text(0.01, 0.02, "\n".join(f"note: {n}" for n in notes), transform=ax2.transAxes,
                  fontsize="x-small", va="bottom", ha="left")
     fig.suptitle(f"Energy balance and dissipation\n{title}")
-    return _save(fig, path), facts
+    return save_figure(fig, path), facts
 
 
 # ---------------------------------------------------------------------------
@@ -290,7 +290,7 @@ def _plot_density(rf: RunFile, indices: list[int], r: np.ndarray, m: np.ndarray,
     ncol = len(indices)
     aspect = half[1] / half[0]
     col_w = 3.0
-    fig = _new_figure(col_w * ncol + 1.6, (col_w * aspect + 0.45) * len(_ROWS) + 0.8)
+    fig = new_figure(col_w * ncol + 1.6, (col_w * aspect + 0.45) * len(_ROWS) + 0.8)
     axes = np.atleast_2d(fig.subplots(len(_ROWS), ncol, sharex=True, sharey=True, squeeze=False))
     ext_um = [e * _UM for e in extent]
     for row, (key, label, scale, cmap) in enumerate(_ROWS):
@@ -316,7 +316,7 @@ def _plot_density(rf: RunFile, indices: list[int], r: np.ndarray, m: np.ndarray,
             cb = fig.colorbar(im, ax=list(axes[row, :]), shrink=0.95, pad=0.01)
             cb.set_label(label, fontsize="small")
     fig.suptitle(f"Densities (Eq. 18, σ = 2r) on the plane z = z$_c$ through the collision axis x\n{title}")
-    return _save(fig, path), facts
+    return save_figure(fig, path), facts
 
 
 # ---------------------------------------------------------------------------

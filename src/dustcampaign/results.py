@@ -32,16 +32,17 @@ TABLE1_COLUMNS = {"W_f_n_J": "f_n", "W_f_s_J": "f_s", "W_t_r_J": "t_r", "W_t_s_J
 
 
 def run_summary(store: Store, run_id: str) -> dict:
-    """analyze_run of one finished run, kept as summary.json in its directory and computed again
-    whenever the package version that made it differs from this one."""
+    """analyze_run of one finished run, with its time series (frame times, N_s, X, E_kin, ...), kept
+    as summary.json in its directory and computed again whenever the package version that made it
+    differs from this one."""
     run_dir = store.run_dir(run_id)
     cached = run_dir / SUMMARY_FILE
     version = package_version("dustcampaign")
     if cached.is_file():
         kept = json.loads(cached.read_text())
-        if kept.get("analysis_version") == version:
+        if kept.get("analysis_version") == version and "series" in kept["summary"]:
             return kept["summary"]
-    summary = analyze_run(run_dir / RUN_FILE)
+    summary = analyze_run(run_dir / RUN_FILE, series=True)
     write_json_atomic(cached, {"analysis_version": version, "summary": summary})
     return summary
 
@@ -88,6 +89,11 @@ def campaign_table(store: Store, run_ids: list[str] | None = None) -> pd.DataFra
     table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
     order = ["n_grains", "velocity", "damping_ratio", "impact_parameter", "orientation_seed", "timestep"]
     return table.sort_values(order).reset_index(drop=True)
+
+
+def run_series(store: Store, run_ids: list[str]) -> dict[str, dict[str, list]]:
+    """The time series of each finished run among run_ids (from the cached summaries)."""
+    return {run_id: run_summary(store, run_id)["series"] for run_id in run_ids if store.state(run_id) == "done"}
 
 
 def write_table(table: pd.DataFrame, path: Path) -> Path:
