@@ -7,14 +7,15 @@ SETUP_STAMP := .setup.stamp
 STORE ?= store
 PYTEST_ARGS ?=
 
-.PHONY: help setup native test test-fast smoke figures bench paper reduced clean
+.PHONY: help setup native test test-fast smoke figures bench paper reduced scaling clean
 
 help:
 	@echo "make smoke    set up, build the engine, run a tiny campaign end to end"
 	@echo "make test     set up, build the engine, run the whole test suite"
 	@echo "make setup    install Debian packages (when missing) and the Python package"
 	@echo "make native   build native/liggghts-dust against libliggghts-dev"
-	@echo "make figures  regenerate every figure and table from the store"
+	@echo "make figures  regenerate every figure and table of every campaign in the store (figures/)"
+	@echo "make scaling  run campaigns/scaling.yaml (160 small runs, under an hour on 2 cores), then make figures"
 	@echo "make bench    run the benchmarks (prints ratios)"
 	@echo "make reduced  run the reduced campaign (N = 400/800/1200, about 2 hours on 2 cores)"
 	@echo "make paper    run the paper's full campaign (450 runs; see campaign run --dry-run)"
@@ -54,9 +55,14 @@ bench: native
 	$(PYTHON) benchmarks/aggregate_build.py
 	$(PYTHON) benchmarks/campaign_scaling.py
 	$(PYTHON) benchmarks/analysis_speed.py
+	$(PYTHON) benchmarks/speed_vs_error.py
 
 paper: native
 	campaign run campaigns/paper.yaml --store $(STORE)
+
+scaling: native
+	campaign run campaigns/scaling.yaml --store $(STORE)
+	$(MAKE) figures
 
 reduced: native
 	campaign run campaigns/reduced.yaml --store $(STORE)

@@ -1,12 +1,14 @@
 """Speed against error of the numerical shortcuts, measured side by side on the same collisions.
 
-    nice python benchmarks/speed_vs_error.py [--n 150] [--velocity 14] [--damping 0.5] [--repeats 6]
+    nice python benchmarks/speed_vs_error.py [--n 300] [--velocity 7] [--damping 1] [--repeats 8]
                                              [--duration 10e-6] [--store DIR]
 
 One set of collisions (two aggregates of N grains, the same orientations throughout) is run with the
 reference numerics (dt = 25 ps, static friction, all channels, fixed duration) and with one shortcut
 at a time: the paper's dt = 50 ps, dt = 100 and 150 ps (0.13 and 0.19 Rayleigh times), the early stop,
-kinetic (regularised) friction, and sliding friction only (no rolling or twisting resistance). For each
+kinetic (regularised) friction, sliding friction only (no rolling or twisting resistance), and the
+campaigns' own choice (dt = 50 ps with the early stop). The default collision is mid-way into
+fragmentation (N_s about 0.3 in campaigns/scaling.yaml), where N_s is most sensitive. For each
 it prints the engine time against the reference's and the errors it costs:
 
 - closure: the largest |energy closure error| of its runs (integrator accuracy);
@@ -60,6 +62,7 @@ VARIANTS = {
     "early stop (dt 25 ps)": {"early": "true"},
     "kinetic friction": {"friction": "kinetic"},
     "sliding only": {"rolling": "false"},
+    "dt 50 ps + early stop": {"timestep": 50e-12, "early": "true"},
 }
 
 
@@ -75,10 +78,10 @@ def run_variant(root: Path, store: Path, key: int, changes: dict, args) -> tuple
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--n", type=int, default=150, help="grains per aggregate")
-    ap.add_argument("--velocity", type=float, default=14.0, help="relative velocity [m/s]")
-    ap.add_argument("--damping", type=float, default=0.5, help="A / A_orig")
-    ap.add_argument("--repeats", type=int, default=6, help="orientations")
+    ap.add_argument("--n", type=int, default=300, help="grains per aggregate")
+    ap.add_argument("--velocity", type=float, default=7.0, help="relative velocity [m/s]")
+    ap.add_argument("--damping", type=float, default=1.0, help="A / A_orig")
+    ap.add_argument("--repeats", type=int, default=8, help="orientations")
     ap.add_argument("--duration", type=float, default=10e-6, help="simulated time without early stop [s]")
     ap.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     ap.add_argument("--store", default=None, help="store directory to keep and reuse (default: temporary)")

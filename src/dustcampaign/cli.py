@@ -327,7 +327,8 @@ def figures_cmd(store_dir, out_dir, names, samples):
 
     store = Store(store_dir)
     if not store.root.is_dir():
-        raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
+        raise DustError(f"{store_dir}: no store here; run a campaign first (`make smoke`, or "
+                        "`campaign run campaigns/scaling.yaml` for a scaling study)")
     names = list(names) or store.campaign_names()
     if not names:
         raise DustError(f"{store_dir}: no campaign recorded in this store (run `campaign run SWEEP` first)")
