@@ -4,8 +4,8 @@
                                              [--duration 10e-6] [--store DIR]
 
 One set of collisions (two aggregates of N grains, the same orientations throughout) is run with the
-reference numerics (dt = 25 ps, static friction, all channels, fixed duration) and with one shortcut
-at a time: the paper's dt = 50 ps, dt = 100 and 150 ps (0.13 and 0.19 Rayleigh times), the early stop,
+reference numerics (dt = 25 ps, static friction, all channels, fixed duration), with dt = 12.5 ps
+(to see whether the reference itself has converged) and with one shortcut at a time: the paper's dt = 50 ps, dt = 100 and 150 ps (0.13 and 0.19 Rayleigh times), the early stop,
 kinetic (regularised) friction, sliding friction only (no rolling or twisting resistance), and the
 campaigns' own choice (dt = 50 ps with the early stop). The default collision is mid-way into
 fragmentation (N_s about 0.3 in campaigns/scaling.yaml), where N_s is most sensitive. For each
@@ -56,6 +56,7 @@ numerics:
 REFERENCE = {"timestep": 25e-12, "friction": "static", "rolling": "true", "early": "false"}
 VARIANTS = {
     "reference (dt 25 ps)": {},
+    "dt 12.5 ps (is the reference converged?)": {"timestep": 12.5e-12},
     "dt 50 ps (paper)": {"timestep": 50e-12},
     "dt 100 ps": {"timestep": 100e-12},
     "dt 150 ps": {"timestep": 150e-12},
@@ -109,12 +110,12 @@ def main() -> None:
     ref_engine = rows[0]["engine_s"]
     ref_ns = ref["final_Ns"].to_numpy()
     print()
-    print(f"{'variant':24s} {'dt/T_R':>6s} {'speed-up':>8s} {'closure':>9s} {'E_diss(2us) err':>16s} "
+    print(f"{'variant':40s} {'dt/T_R':>6s} {'speed-up':>8s} {'closure':>9s} {'E_diss(2us) err':>16s} "
           f"{'N_s':>6s} {'dN_s':>7s} {'z':>5s} {'t_end us':>8s}")
     for row in rows:
         t = row["table"]
         if row["failed"] or len(t) != len(ref):
-            print(f"{row['label']:24s} {row['dt'] / rayleigh:6.2f}   {row['failed']} of {args.repeats} runs failed")
+            print(f"{row['label']:40s} {row['dt'] / rayleigh:6.2f}   {row['failed']} of {args.repeats} runs failed")
             continue
         closure = float(np.abs(t["closure_error"]).max())
         rel = np.abs(t["E_diss_J"].to_numpy() / ref["E_diss_J"].to_numpy() - 1.0)
@@ -123,7 +124,7 @@ def main() -> None:
         d_mean = float(diff.mean())
         d_err = float(diff.std(ddof=1) / np.sqrt(len(diff))) if len(diff) > 1 else float("nan")
         z = d_mean / d_err if d_err > 0 else 0.0
-        print(f"{row['label']:24s} {row['dt'] / rayleigh:6.2f} {ref_engine / row['engine_s']:7.2f}x "
+        print(f"{row['label']:40s} {row['dt'] / rayleigh:6.2f} {ref_engine / row['engine_s']:7.2f}x "
               f"{closure:9.1e} {rel.mean():7.1e} (max {rel.max():6.1e}) {ns.mean():6.3f} {d_mean:+7.3f} "
               f"{z:+5.1f} {t['final_time_s'].mean() * 1e6:8.2f}")
     print("\nspeed-up: engine time of the reference / of the variant (same runs, this machine, one process)")

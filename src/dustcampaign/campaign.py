@@ -190,13 +190,13 @@ def run_campaign(
             tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root), str(agg_paths[aggregate_key(spec)]),
                                  mpi_ranks, plan.versions))
         labels = {run_id: spec.label() for spec, run_id in todo}
-        _execute(tasks, labels, executor, workers, scheduler, verbose, console)
+        _execute(tasks, labels, store, executor, workers, scheduler, verbose, console)
     status = store.status(plan.run_ids)
     _print_summary(plan, status, console)
     return status
 
 
-def _execute(tasks, labels, executor, workers, scheduler, verbose, console) -> None:
+def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console) -> None:
     counts = {"done": 0, "failed": 0, "running": 0}
     columns = [TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
                TextColumn("done {task.fields[done]} · failed {task.fields[failed]} · running {task.fields[running]}"),
@@ -208,8 +208,15 @@ def _execute(tasks, labels, executor, workers, scheduler, verbose, console) -> N
             counts["running"] += 1
             progress.update(bar, **counts)
 
-        for task, result in run_tasks(execute_run, tasks, executor, workers, scheduler, on_start=started):
+        def look_at_store() -> None:  # Dask: a run is running while its scratch directory exists
+            counts["running"] = store.running(unfinished)
+            progress.update(bar, **counts)
+
+        unfinished = {task.run_id for task in tasks}
+        for task, result in run_tasks(execute_run, tasks, executor, workers, scheduler, on_start=started,
+                                      on_wait=look_at_store):
             result: RunResult
+            unfinished.discard(task.run_id)
             counts["running"] = max(0, counts["running"] - 1)
             counts[result.state] += 1
             progress.update(bar, advance=1, **counts)

@@ -7,6 +7,7 @@ as it finishes. Nothing here knows about runs, stores or the engine.
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
@@ -48,9 +49,15 @@ def run_dask(
     func: Callable[[Any], Any],
     tasks: Iterable[Any],
     scheduler: str,
-    on_start: Callable[[Any], None] | None = None,
+    on_submit: Callable[[Any], None] | None = None,
+    on_wait: Callable[[], None] | None = None,
+    poll_seconds: float = 1.0,
 ) -> Iterator[tuple[Any, Any]]:
-    """Yield (task, result) as tasks finish on the Dask cluster at `scheduler` (tcp://HOST:PORT)."""
+    """Yield (task, result) as tasks finish on the Dask cluster at `scheduler` (tcp://HOST:PORT).
+
+    Dask does not tell the client when a task starts, so `on_submit` is called at submission and
+    `on_wait` every `poll_seconds` while nothing has finished (to look at the work some other way).
+    """
     try:
         from distributed import Client, as_completed
     except ImportError:
@@ -62,11 +69,18 @@ def run_dask(
     try:
         futures = {}
         for task in tasks:
-            if on_start:
-                on_start(task)
+            if on_submit:
+                on_submit(task)
             # pure=False: a retried run must run again, not be served from Dask's cache
             futures[client.submit(func, task, pure=False)] = task
-        for future in as_completed(futures):
+        finished = as_completed(futures)
+        while not finished.is_empty():
+            if not finished.has_ready():
+                if on_wait:
+                    on_wait()
+                time.sleep(poll_seconds)
+                continue
+            future = next(finished)
             yield futures[future], future.result()
     finally:
         client.close()
@@ -79,7 +93,10 @@ def run_tasks(
     workers: int | None = None,
     scheduler: str | None = None,
     on_start: Callable[[Any], None] | None = None,
+    on_wait: Callable[[], None] | None = None,
 ) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, result) as tasks finish. Locally `on_start` is called as a task starts; on Dask,
+    where starts are not reported, `on_wait` is called about once a second instead."""
     tasks = list(tasks)
     if not tasks:
         return iter(())
@@ -88,5 +105,5 @@ def run_tasks(
     if executor == "dask":
         if not scheduler:
             raise DustError("--executor dask needs --scheduler tcp://HOST:PORT")
-        return run_dask(func, tasks, scheduler, on_start)
+        return run_dask(func, tasks, scheduler, on_wait=on_wait)
     raise DustError(f"unknown executor {executor!r} (choose local or dask)")

@@ -93,6 +93,15 @@ class Store:
         os.replace(scratch, final)
         return final
 
+    def running(self, run_ids: Iterable[str]) -> int:
+        """How many of run_ids have a scratch directory now: runs some worker is executing (on any
+        host that shares this store; a crashed worker's leftovers count until cleaned)."""
+        if not self.runs_dir.is_dir():
+            return 0
+        wanted = set(run_ids)
+        active = {p.name[len(TMP_PREFIX):].split("-", 1)[0] for p in self.runs_dir.glob(f"{TMP_PREFIX}*")}
+        return len(wanted & active)
+
     def clean_stale_scratch(self) -> int:
         """Remove scratch directories of processes on this host that no longer live."""
         if not self.runs_dir.is_dir():
