@@ -9,7 +9,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dustcampaign.figures import _set_mean_series, campaign_figures, energy_balance_table
+from dustcampaign.figures import (
+    PAPER_TABLE1,
+    _set_mean_series,
+    campaign_figures,
+    energy_balance_table,
+    paper_table1_comparison,
+)
 from dustcampaign.results import TABLE1_COLUMNS, TABLE_COLUMNS
 from dustcampaign.scaling import fit_scaling
 from test_scaling import synthetic_table
@@ -79,3 +85,15 @@ def test_set_mean_series_holds_an_early_stopped_runs_last_value():
     t, mean = _set_mean_series(runs, series, "E_kin", np.array([4.0, 2.0]))
     assert t.tolist() == [0.0, 1.0, 2.0, 3.0]
     assert mean.tolist() == pytest.approx([(1.0 + 2.0) / 2, (0.5 + 1.5) / 2, (0.25 + 1.5) / 2, (0.25 + 1.5) / 2])
+
+
+def test_table1_against_the_paper_only_for_the_papers_set():
+    balance = pd.DataFrame({"n_grains": [1250, 1250, 600], "velocity": [20.0, 10.0, 20.0],
+                            "damping_ratio": [1.0, 1.0, 1.0], "runs": [10, 10, 10],
+                            **{q: [2 * v, 1.0, 1.0] for q, v in PAPER_TABLE1[1.0].items()}})
+    versus = paper_table1_comparison(balance)
+    assert len(versus) == len(PAPER_TABLE1[1.0])  # only (1250, 20 m/s, A_orig); no A = 0.5 set
+    assert np.allclose(versus["ours_over_paper"], 2.0)
+    row = versus[versus.quantity == "E_diss_pJ"].iloc[0]
+    assert row["paper_pJ"] == 378.99 and row["ours_pJ"] == pytest.approx(757.98)
+    assert paper_table1_comparison(balance.iloc[1:]).empty

@@ -17,11 +17,19 @@ from .plots import new_figure, save_figure
 from .results import TABLE1_COLUMNS, write_table
 from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling
 
-__all__ = ["campaign_figures", "energy_balance_table"]
+__all__ = ["campaign_figures", "energy_balance_table", "paper_table1_comparison"]
 
 _MARKERS = "osD^v<>pP*X"
 _QUANTITIES = (("final_X", "X (Eq. 16)"), ("final_Ns", "$N_s$ (Eq. 17)"))
 _PJ = 1e12
+# Table 1 of the paper [pJ]: N = 1250, v = 20 m/s, at 2 us, per A / A_orig (mean of its collisions)
+PAPER_TABLE1_SET = {"n_grains": 1250, "velocity": 20.0}
+PAPER_TABLE1 = {
+    1.0: {"W_f_n_pJ": -192.83, "W_f_s_pJ": -190.28, "W_t_r_pJ": -4.03, "W_t_s_pJ": 28.63, "W_t_t_pJ": -20.48,
+          "collision_energy_pJ": 459.69, "E_kin_pJ": 78.67, "E_rot_pJ": 3.20, "E_diss_pJ": 378.99, "E_fin_pJ": 460.86},
+    0.5: {"W_f_n_pJ": -147.11, "W_f_s_pJ": -215.04, "W_t_r_pJ": -2.22, "W_t_s_pJ": 25.60, "W_t_t_pJ": -18.64,
+          "collision_energy_pJ": 459.69, "E_kin_pJ": 98.76, "E_rot_pJ": 4.04, "E_diss_pJ": 357.40, "E_fin_pJ": 460.20},
+}
 
 
 def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
@@ -140,6 +148,23 @@ def energy_balance_table(table: pd.DataFrame) -> pd.DataFrame:
     return out.reset_index()
 
 
+def paper_table1_comparison(balance: pd.DataFrame) -> pd.DataFrame:
+    """Our Table 1 next to the paper's for the sets the paper reports (N = 1250, v = 20 m/s): one row
+    per (A, quantity) with ours, the paper's, and ours / paper. Empty if the campaign has no such set."""
+    rows = []
+    for a, paper in PAPER_TABLE1.items():
+        match = balance[(balance.n_grains == PAPER_TABLE1_SET["n_grains"])
+                        & np.isclose(balance.velocity, PAPER_TABLE1_SET["velocity"])
+                        & np.isclose(balance.damping_ratio, a)]
+        if match.empty:
+            continue
+        ours = match.iloc[0]
+        for quantity, value in paper.items():
+            rows.append({"damping_ratio": a, "runs": int(ours["runs"]), "quantity": quantity, "ours_pJ": ours[quantity],
+                         "paper_pJ": value, "ours_over_paper": ours[quantity] / value})
+    return pd.DataFrame(rows, columns=["damping_ratio", "runs", "quantity", "ours_pJ", "paper_pJ", "ours_over_paper"])
+
+
 def _markdown(frame: pd.DataFrame, digits: int = 4) -> str:
     head = "| " + " | ".join(frame.columns) + " |"
     rule = "|" + "---|" * len(frame.columns)
@@ -173,6 +198,11 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
     files["table1_csv"] = write_table(balance, out_dir / "table1_energy_balance.csv")
     files["table1_md"] = out_dir / "table1_energy_balance.md"
     files["table1_md"].write_text(f"# Table 1: energy balance per set, mean over orientations [pJ]\n\n{_markdown(balance)}")
+    versus = paper_table1_comparison(balance)
+    if not versus.empty:
+        files["table1_paper"] = out_dir / "table1_vs_paper.md"
+        files["table1_paper"].write_text("# Table 1 against the paper (N = 1250, v = 20 m/s, 2 us) [pJ]\n\n"
+                                         f"{_markdown(versus)}")
 
     if series:
         files["fig9"] = _time_series_plot(table, series, "Ns", "$N_s$", False, f"{name}: Fig. 9, mean over orientations",
