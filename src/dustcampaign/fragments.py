@@ -3,8 +3,9 @@ X (Eq. 16), N_s (Eq. 17), the size distribution and the outcome class. Arrays in
 it must not read files, loop over frames or know about the engine.
 
 The graph comes from native/libdustgraph.so (a cell list and union-find in C++, built by
-`make native`, about 1 ms for two 3750-grain aggregates) or, when that is not built, from scipy's
-KD-tree and csgraph (about 3.5 ms); both give the same pairs and labels (tests/test_fragments.py).
+`make native`) or, when that is not built, from scipy's KD-tree and csgraph, several times slower
+(benchmarks/analysis_speed.py times both against freud); both give the same pairs and labels
+(tests/test_fragments.py runs every test on each).
 
 Contact criterion: grains i, j are connected when |x_i - x_j| < (r_i + r_j)(1 + tol). The paper's
 criterion is overlap (distance < 2r); `tol` (default 5e-4, i.e. a slack of 1e-3 r = 0.76 nm for
