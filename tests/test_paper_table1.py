@@ -1,0 +1,54 @@
+"""The paper's Table 1 collision (N = 1250, v = 20 m/s, 2 us), one orientation per damping: the energy
+dissipated by 2 us and the kinetic energy left then, against the paper's means over its collisions.
+
+Over ten orientations (campaigns/table1.yaml) E_diss(2 us) scatters by 0.2 %, so one orientation
+stands for the mean. The split between the channels is not pinned: ours puts 14-21 % more into the
+normal force and 13 % less into sliding than the paper (figures/table1/table1_vs_paper.md).
+"""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from dustcampaign.figures import PAPER_TABLE1
+from dustcampaign.store import Store
+
+pytestmark = pytest.mark.engine
+
+SWEEP = """\
+name: table1
+store: store
+axes:
+  n_grains: [1250]
+  velocity: [20.0]
+  damping_ratio: [0.5, 1.0]
+  repeats: 1
+numerics:
+  timestep: 50.0e-12
+  duration: 2.05e-6
+  thermo_interval: 10.0e-9
+  dump_interval: 0.05e-6
+"""
+
+
+def test_dissipated_and_kinetic_energy_at_2_us_match_table1(tmp_path):
+    sweep = tmp_path / "table1.yaml"
+    sweep.write_text(SWEEP)
+    subprocess.run([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep)], check=True,
+                   capture_output=True, timeout=900)
+    store = Store(tmp_path / "store")
+    runs = store.done_runs()
+    assert len(runs) == 2
+    for run_id in runs:
+        spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
+        paper = PAPER_TABLE1[spec["damping_ratio"]]
+        out = subprocess.run([sys.executable, "-m", "dustcampaign.cli", "analyze", str(store.run_dir(run_id)),
+                              "--json"], check=True, capture_output=True, text=True, timeout=300).stdout
+        table1 = json.loads(out)["table1"]
+        assert table1["time"] == pytest.approx(2e-6, rel=1e-6)
+        assert table1["E"] * 1e12 == pytest.approx(paper["collision_energy_pJ"], rel=1e-3)
+        assert table1["E_diss"] * 1e12 == pytest.approx(paper["E_diss_pJ"], rel=0.02)
+        assert table1["E_kin"] * 1e12 == pytest.approx(paper["E_kin_pJ"], rel=0.10)
+        assert table1["E_fin"] * 1e12 == pytest.approx(paper["E_fin_pJ"], rel=0.01)
