@@ -17,7 +17,7 @@ help:
 	@echo "make figures  regenerate every figure and table of every campaign in the store (figures/)"
 	@echo "make scaling  run campaigns/scaling.yaml (160 small runs, under an hour on 2 cores), then make figures"
 	@echo "make bench    run the benchmarks (prints ratios)"
-	@echo "make reduced  run the reduced campaign (N = 400/800/1200, about 2 hours on 2 cores)"
+	@echo "make reduced  run the reduced campaign (N = 400/800/1200, under an hour on 2 cores), then make figures"
 	@echo "make paper    run the paper's full campaign (450 runs; see campaign run --dry-run)"
 
 $(SETUP_STAMP): pyproject.toml
@@ -66,6 +66,7 @@ scaling: native
 
 reduced: native
 	campaign run campaigns/reduced.yaml --store $(STORE)
+	$(MAKE) figures
 
 clean:
 	rm -f $(SETUP_STAMP)

@@ -1,6 +1,6 @@
 # The paper's design at a third of its sizes (N = 400 : 800 : 1200, the same 1 : 2 : 3 ratio), all five
 # velocities, all three dampings, 3 orientations: 135 runs. With the early stop below it finishes in
-# about 2 hours on 2 cores (`campaign run campaigns/reduced.yaml --dry-run` prints the estimate).
+# under an hour on 2 cores (`campaign run campaigns/reduced.yaml --dry-run` prints the estimate).
 name: reduced
 description: Umstaetter & Urbassek 2021 design at N = 400, 800, 1200; early stop
 material: silica

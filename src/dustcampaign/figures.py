@@ -6,11 +6,13 @@ It draws and writes what results and scaling compute; it must not run the engine
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import matplotlib
 import numpy as np
 import pandas as pd
+from matplotlib.ticker import FuncFormatter
 
 from .errors import DustError
 from .plots import new_figure, save_figure
@@ -47,6 +49,16 @@ def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
             ax.errorbar(s, curve["mean"], yerr=curve["sigma"], fmt=_MARKERS[i % len(_MARKERS)] + "-", ms=4, lw=0.8,
                         capsize=2, color=colors[a], label=f"N = {n}, A = {a:g} $A_{{orig}}$")
     ax.set_xscale("log")
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label))
+
+
+def _minor_label(value: float, _pos) -> str:
+    """Minor ticks of a log axis labelled at 2 and 5 times a power of ten only."""
+    if value <= 0:
+        return ""
+    mantissa = round(value / 10 ** math.floor(math.log10(value)), 6)
+    return f"{value:g}" if mantissa in (2.0, 5.0) else ""
 
 
 def _axis_label(alpha: float, beta: float) -> str:
