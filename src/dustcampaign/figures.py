@@ -17,7 +17,7 @@ from matplotlib.ticker import FuncFormatter
 from .errors import DustError
 from .plots import new_figure, save_figure
 from .results import TABLE1_COLUMNS, write_table
-from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling
+from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling, scaling_variable
 
 __all__ = ["campaign_figures", "energy_balance_table", "paper_table1_comparison"]
 
@@ -45,8 +45,7 @@ def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
             curve = points[(points.n_grains == n) & (points.damping_ratio == a)].sort_values("E_over_Esep")
             if curve.empty:
                 continue
-            s = curve["E_over_Esep"].to_numpy() / (2.0 * n) ** alpha / a**beta
-            ax.errorbar(s, curve["mean"], yerr=curve["sigma"], fmt=_MARKERS[i % len(_MARKERS)] + "-", ms=4, lw=0.8,
+            ax.errorbar(scaling_variable(curve, alpha, beta), curve["mean"], yerr=curve["sigma"], fmt=_MARKERS[i % len(_MARKERS)] + "-", ms=4, lw=0.8,
                         capsize=2, color=colors[a], label=f"N = {n}, A = {a:g} $A_{{orig}}$")
     ax.set_xscale("log")
     ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))

@@ -48,6 +48,8 @@ PAPER_BETA = 0.8  # Fig. 8
 SET_KEYS = ["n_grains", "velocity", "damping_ratio"]  # one point of a curve: the orientations averaged
 MIN_OVERLAP_FRACTION = 0.3  # of the overlap the curves could have (pairwise, the shorter range)
 OVERLAP_SAMPLES = 33  # points per overlap at which two curves are compared
+ALPHA_BOUNDS, ALPHA_STEP = (0.0, 1.5), 0.02  # scanned range and grid step of alpha
+BETA_BOUNDS, BETA_STEP = (-1.0, 3.0), 0.04
 
 
 def scaling_variable(table: pd.DataFrame, alpha: float = 0.0, beta: float = 0.0) -> np.ndarray:
@@ -203,21 +205,22 @@ def _exponent_fit(table, quantity, name, stratify, fixed_of, bounds, step, sampl
     return ExponentFit(name, value, stderr, interval, s, overlap_fraction, n_curves, boot_arr, grid, values)
 
 
-def fit_alpha(table: pd.DataFrame, quantity: str = "final_Ns", bounds: tuple[float, float] = (0.0, 1.5),
-              step: float = 0.02, samples: int = 200, seed: int = 0) -> ExponentFit:
+def fit_alpha(table: pd.DataFrame, quantity: str = "final_Ns", bounds: tuple[float, float] = ALPHA_BOUNDS,
+              step: float = ALPHA_STEP, samples: int = 200, seed: int = 0) -> ExponentFit:
     """alpha that collapses the curves of different N at each damping A (Fig. 7), beta = 0."""
     return _exponent_fit(table, quantity, "alpha", True, lambda t: {"beta": 0.0}, bounds, step, samples, seed)
 
 
 def fit_beta(table: pd.DataFrame, alpha: float | None = None, quantity: str = "final_Ns",
-             bounds: tuple[float, float] = (-1.0, 3.0), step: float = 0.04, samples: int = 200,
+             bounds: tuple[float, float] = BETA_BOUNDS, step: float = BETA_STEP, samples: int = 200,
              seed: int = 0) -> ExponentFit:
     """beta that collapses all (N, A) curves at a given alpha (Fig. 8). With alpha None, alpha is
     fitted first on each table (and each bootstrap sample), so the uncertainty of beta includes
     that of alpha."""
     if alpha is None:
         def fixed_of(t):
-            return {"alpha": _fit_one(curve_points(t, quantity), "alpha", True, {"beta": 0.0}, (0.0, 1.5), 0.02)[0]}
+            points = curve_points(t, quantity)
+            return {"alpha": _fit_one(points, "alpha", True, {"beta": 0.0}, ALPHA_BOUNDS, ALPHA_STEP)[0]}
     else:
         def fixed_of(t):
             return {"alpha": alpha}
