@@ -49,14 +49,13 @@ def run_dask(
     func: Callable[[Any], Any],
     tasks: Iterable[Any],
     scheduler: str,
-    on_submit: Callable[[Any], None] | None = None,
     on_wait: Callable[[], None] | None = None,
     poll_seconds: float = 1.0,
 ) -> Iterator[tuple[Any, Any]]:
     """Yield (task, result) as tasks finish on the Dask cluster at `scheduler` (tcp://HOST:PORT).
 
-    Dask does not tell the client when a task starts, so `on_submit` is called at submission and
-    `on_wait` every `poll_seconds` while nothing has finished (to look at the work some other way).
+    Dask does not tell the client when a task starts, so `on_wait` is called every `poll_seconds`
+    while nothing has finished, for the caller to look at the work some other way.
     """
     try:
         from distributed import Client, as_completed
@@ -69,8 +68,6 @@ def run_dask(
     try:
         futures = {}
         for task in tasks:
-            if on_submit:
-                on_submit(task)
             # pure=False: a retried run must run again, not be served from Dask's cache
             futures[client.submit(func, task, pure=False)] = task
         finished = as_completed(futures)
