@@ -106,7 +106,8 @@ def _pairs_within(x: np.ndarray, cutoff: float) -> np.ndarray:
             capacity = found
         if found >= 0:
             return out[:found]
-        # -1: the frame spans more than 2^21 cut-offs (grains flung across metres); the tree copes
+        # -1: a non-finite coordinate (the tree raises ValueError) or a frame spanning more than
+        # 2^21 cut-offs (grains flung across metres, which the tree copes with)
     return cKDTree(x, balanced_tree=False, compact_nodes=False).query_pairs(cutoff, output_type="ndarray")
 
 
