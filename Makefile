@@ -56,6 +56,7 @@ bench: native
 	$(PYTHON) benchmarks/campaign_scaling.py
 	$(PYTHON) benchmarks/analysis_speed.py
 	$(PYTHON) benchmarks/speed_vs_error.py
+	$(PYTHON) benchmarks/sticking_threshold.py
 
 paper: native
 	campaign run campaigns/paper.yaml --store $(STORE)
