@@ -27,6 +27,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from .errors import DustError
 from .paths import NATIVE_DIR
 
 __all__ = [
@@ -81,7 +82,11 @@ def _load_native() -> ctypes.CDLL | None:
     path = NATIVE_DIR / "libdustgraph.so"
     if not path.is_file():
         return None
-    lib = ctypes.CDLL(str(path))
+    try:
+        lib = ctypes.CDLL(str(path))
+        lib.dust_contact_pairs, lib.dust_components  # noqa: B018 (both symbols must be there)
+    except (OSError, AttributeError) as exc:
+        raise DustError(f"{path} cannot be used ({exc}): rebuild it with `make native`") from None
     ptr = ctypes.c_void_p
     lib.dust_contact_pairs.argtypes = [ctypes.c_int64, ptr, ctypes.c_double, ctypes.c_int64, ptr]
     lib.dust_contact_pairs.restype = ctypes.c_int64
