@@ -7,13 +7,11 @@ normal force and 13 % less into sliding than the paper (figures/table1/table1_vs
 """
 
 import json
-import subprocess
-import sys
 
 import pytest
 
+from conftest import run_sweep
 from dustcampaign.figures import PAPER_TABLE1
-from dustcampaign.store import Store
 
 pytestmark = pytest.mark.engine
 
@@ -34,19 +32,12 @@ numerics:
 
 
 def test_dissipated_and_kinetic_energy_at_2_us_match_table1(tmp_path):
-    sweep = tmp_path / "table1.yaml"
-    sweep.write_text(SWEEP)
-    subprocess.run([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep)], check=True,
-                   capture_output=True, timeout=900)
-    store = Store(tmp_path / "store")
-    runs = store.done_runs()
+    runs = run_sweep(tmp_path, SWEEP, "table1")
     assert len(runs) == 2
-    for run_id in runs:
-        spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
+    for run_dir, summary in runs:
+        spec = json.loads((run_dir / "spec.json").read_text())["spec"]
         paper = PAPER_TABLE1[spec["damping_ratio"]]
-        out = subprocess.run([sys.executable, "-m", "dustcampaign.cli", "analyze", str(store.run_dir(run_id)),
-                              "--json"], check=True, capture_output=True, text=True, timeout=300).stdout
-        table1 = json.loads(out)["table1"]
+        table1 = summary["table1"]
         assert table1["time"] == pytest.approx(2e-6, rel=1e-6)
         assert table1["E"] * 1e12 == pytest.approx(paper["collision_energy_pJ"], rel=1e-3)
         assert table1["E_diss"] * 1e12 == pytest.approx(paper["E_diss_pJ"], rel=0.02)

@@ -4,13 +4,9 @@ At 30 m/s with A = 0.5 A_orig grains meet at the highest speeds of the study; a 
 (b = 0.5 (R_1 + R_2)) adds shear and spin. Energy must still close to 1e-3 at every frame.
 """
 
-import json
-import subprocess
-import sys
-
 import pytest
 
-from dustcampaign.store import Store
+from conftest import run_sweep
 
 pytestmark = pytest.mark.engine
 
@@ -34,17 +30,9 @@ numerics:
 
 @pytest.mark.parametrize("mode", ["static", "kinetic"])
 def test_fastest_collision_closes_energy(tmp_path, mode):
-    sweep = tmp_path / "hard.yaml"
-    sweep.write_text(SWEEP.format(mode=mode))
-    subprocess.run([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep)], check=True,
-                   capture_output=True, timeout=300)
-    store = Store(tmp_path / "store")
-    runs = store.done_runs()
+    runs = run_sweep(tmp_path, SWEEP.format(mode=mode), "hard", timeout=300)
     assert len(runs) == 2
-    for run_id in runs:
-        out = subprocess.run([sys.executable, "-m", "dustcampaign.cli", "analyze", str(store.run_dir(run_id)),
-                              "--json"], check=True, capture_output=True, text=True, timeout=120).stdout
-        summary = json.loads(out)
+    for _, summary in runs:
         assert summary["n_atoms"] == 200
         assert abs(summary["closure_error"]) <= 1e-3
         assert abs(summary["closure_error_max"]) <= 1e-3
