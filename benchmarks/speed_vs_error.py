@@ -15,7 +15,9 @@ it prints the engine time against the reference's and the errors it costs:
 - E_diss(2 us): relative difference of the dissipated energy at 2 us from the reference run with the
   same orientation (mean and max over orientations; deterministic before the collision turns chaotic);
 - N_s: difference of the mean final N_s from the reference's, and that difference over the standard
-  error of the difference (|z| below ~2 is within the orientation-to-orientation scatter).
+  error of the difference, z. The collisions are chaotic: any change of round-off (here a larger
+  neighbour skin, which reorders the force sums but not the physics) gives every orientation a
+  different outcome, so the skin variant's |dN_s| is the floor against which the others are read.
 
 Every variant is a campaign of its own in one store, so rerunning reuses finished runs (pass --store).
 """
@@ -48,14 +50,16 @@ numerics:
   thermo_interval: 10.0e-9
   dump_interval: 0.25e-6
   friction_mode: {friction}
+  neighbor_skin: {skin}
   channels: {{sliding: true, rolling: {rolling}, twisting: {rolling}}}
   early_stop: {{enabled: {early}, settle_time: 2.0e-6, check_interval: 0.25e-6, kinetic_tolerance: 0.01,
                min_time: 4.0e-6}}
 """
 
-REFERENCE = {"timestep": 25e-12, "friction": "static", "rolling": "true", "early": "false"}
+REFERENCE = {"timestep": 25e-12, "friction": "static", "rolling": "true", "early": "false", "skin": 0.3}
 VARIANTS = {
     "reference (dt 25 ps)": {},
+    "skin 0.6 r (same physics: chaos floor)": {"skin": 0.6},
     "dt 12.5 ps (is the reference converged?)": {"timestep": 12.5e-12},
     "dt 50 ps (paper)": {"timestep": 50e-12},
     "dt 100 ps": {"timestep": 100e-12},
