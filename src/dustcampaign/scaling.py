@@ -165,8 +165,9 @@ def _minimise(objective, bounds: tuple[float, float], step: float) -> tuple[floa
     return float(best), grid, values
 
 
-def _fit_one(points: pd.DataFrame, name: str, stratify: bool, fixed: dict, bounds, step) -> tuple[float, float, int, int,
-                                                                                                    np.ndarray, np.ndarray]:
+def _fit_one(points: pd.DataFrame, name: str, stratify: bool, fixed: dict, bounds: tuple[float, float],
+             step: float) -> tuple[float, float, float, int, np.ndarray, np.ndarray]:
+    """(exponent, S there, overlap fraction there, number of curves, scan grid, S on the grid)."""
     curves = _Curves.from_points(points, stratify)
     if len(curves.y) < 2:
         raise DustError(f"scaling fit of {name}: needs at least two curves (sizes N, or dampings A for beta); "
