@@ -228,7 +228,6 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
         fits = {}
         (out_dir / "scaling_fit.md").write_text(f"# Scaling fit\n\nnot determined: {exc}\n")
         files["fit_md"] = out_dir / "scaling_fit.md"
-    fits = {k: v for k, v in fits.items() if isinstance(v, ExponentFit)}
     alpha = fits["alpha"].value if "alpha" in fits else None
     fig7 = [(PAPER_ALPHA, 0.0, "paper: $\\alpha$ = 2/3")]
     if alpha is not None:

@@ -228,11 +228,12 @@ def fit_beta(table: pd.DataFrame, alpha: float | None = None, quantity: str = "f
     return _exponent_fit(table, quantity, "beta", False, fixed_of, bounds, step, samples, seed)
 
 
-def fit_scaling(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 200, seed: int = 0) -> dict:
+def fit_scaling(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 200,
+                seed: int = 0) -> dict[str, ExponentFit]:
     """alpha (collapse of N at each A), then beta at the fitted alpha and at the paper's 2/3; beta
     only when the table has more than one damping."""
     alpha = fit_alpha(table, quantity, samples=samples, seed=seed)
-    result = {"quantity": quantity, "alpha": alpha}
+    result = {"alpha": alpha}
     if table["damping_ratio"].nunique() > 1:
         result["beta"] = fit_beta(table, None, quantity, samples=samples, seed=seed)
         result["beta_at_paper_alpha"] = fit_beta(table, PAPER_ALPHA, quantity, samples=samples, seed=seed)
