@@ -202,48 +202,54 @@ inline void rotate_into_plane(double *h, const double *n)
   for (int k = 0; k < 3; k++) h[k] = (h[k] - hn * n[k]) * s;
 }
 
+/* What a spring holds after it slips: TOTAL_RESET sets it to -out / k, so the capped force
+   (damping included) is stored as elastic displacement; ELASTIC_RESET stores only the elastic
+   part, -(out + c rate) / k (as LAMMPS GRANULAR's tangential models do). */
+enum SpringReset { TOTAL_RESET = 0, ELASTIC_RESET = 1 };
+
 /* A vector resistance (sliding force or rolling torque) in the tangent plane.
-   static:  spring out = -k (s + A_s rate), s += rate dt, |out| capped at the yield value;
-            on yield the spring is reset to s = -out / k (it slips).
+   static:  spring out = -k s - c rate, s += rate dt, |out| capped at the yield value;
+            on yield the spring is reset (it slips) as `reset` says.
    kinetic: out = -yield * rate / max(|rate|, reg), which is the paper's -yield * unit(rate)
             whenever |rate| >= reg (Eqs. 9, 11 as written) and viscous below. */
-inline void vector_resistance(FrictionMode mode, double yield, double k, double spring_a, double reg,
-                              const double *rate, const double *n, double dt, bool update,
+inline void vector_resistance(FrictionMode mode, double yield, double k, double c, SpringReset reset,
+                              double reg, const double *rate, const double *n, double dt, bool update,
                               double *spring, double *out)
 {
   if (mode == KINETIC) {
     const double speed2 = dot3(rate, rate);
     const double scale = speed2 > reg * reg ? yield / std::sqrt(speed2) : yield / reg;
-    for (int c = 0; c < 3; c++) out[c] = -scale * rate[c];
+    for (int c3 = 0; c3 < 3; c3++) out[c3] = -scale * rate[c3];
     return;
   }
   rotate_into_plane(spring, n);
   if (update)
-    for (int c = 0; c < 3; c++) spring[c] += rate[c] * dt;
-  for (int c = 0; c < 3; c++) out[c] = -k * (spring[c] + spring_a * rate[c]);
+    for (int c3 = 0; c3 < 3; c3++) spring[c3] += rate[c3] * dt;
+  for (int c3 = 0; c3 < 3; c3++) out[c3] = -k * spring[c3] - c * rate[c3];
   const double mag2 = dot3(out, out);
   if (mag2 > yield * yield) {
     const double s = yield / std::sqrt(mag2);
-    for (int c = 0; c < 3; c++) {
-      out[c] *= s;
-      if (update) spring[c] = -out[c] / k;
+    const double keep_damping = reset == ELASTIC_RESET ? c : 0.0;
+    for (int c3 = 0; c3 < 3; c3++) {
+      out[c3] *= s;
+      if (update) spring[c3] = -(out[c3] + keep_damping * rate[c3]) / k;
     }
   }
 }
 
 /* The scalar version for twisting (a torque along n). */
-inline double scalar_resistance(FrictionMode mode, double yield, double k, double spring_a, double reg,
-                                double rate, double dt, bool update, double *spring)
+inline double scalar_resistance(FrictionMode mode, double yield, double k, double c, SpringReset reset,
+                                double reg, double rate, double dt, bool update, double *spring)
 {
   if (mode == KINETIC) {
     const double speed = std::fabs(rate);
     return -yield * rate / (speed > reg ? speed : reg);
   }
   if (update) *spring += rate * dt;
-  double out = -k * (*spring + spring_a * rate);
+  double out = -k * *spring - c * rate;
   if (std::fabs(out) > yield) {
     out = out > 0.0 ? yield : -yield;
-    if (update) *spring = -out / k;
+    if (update) *spring = -(out + (reset == ELASTIC_RESET ? c * rate : 0.0)) / k;
   }
   return out;
 }

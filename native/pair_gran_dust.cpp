@@ -67,6 +67,7 @@ PairGranDust::PairGranDust(LAMMPS *lmp) : PairGran(lmp), fix_energy_(NULL), sett
   mode_ = dust::STATIC;
   sliding_on_ = rolling_on_ = twisting_on_ = energy_on_ = forces_on_ = true;
   kinetic_reg_ = 2.0;
+  spring_reset_ = dust::TOTAL_RESET;
   std::memset(&mat_, 0, sizeof(mat_));
 }
 
@@ -93,6 +94,7 @@ void PairGranDust::settings(int narg, char **arg)
   const int nrequired = 5;
   bool seen[5] = {false, false, false, false, false};
   double youngs_factor = 1.0;
+  double tangential_factor = 1.0;  // extra factor on Y in the yield values of Eqs. 9 and 12
   double spring_a = -1.0;  // default: damping_a
   double values[5] = {0, 0, 0, 0, 0};
 
@@ -113,6 +115,12 @@ void PairGranDust::settings(int narg, char **arg)
     if (strcmp(key, "youngs_modulus_factor") == 0) youngs_factor = parse_number(error, key, val);
     else if (strcmp(key, "spring_damping") == 0) spring_a = parse_number(error, key, val);
     else if (strcmp(key, "kinetic_reg") == 0) kinetic_reg_ = parse_number(error, key, val);
+    else if (strcmp(key, "tangential_youngs_factor") == 0) tangential_factor = parse_number(error, key, val);
+    else if (strcmp(key, "spring_reset") == 0) {
+      if (strcmp(val, "total") == 0) spring_reset_ = dust::TOTAL_RESET;
+      else if (strcmp(val, "elastic") == 0) spring_reset_ = dust::ELASTIC_RESET;
+      else require(error, false, key, "must be total or elastic");
+    }
     else if (strcmp(key, "sliding") == 0) sliding_on_ = parse_switch(error, key, val);
     else if (strcmp(key, "rolling") == 0) rolling_on_ = parse_switch(error, key, val);
     else if (strcmp(key, "twisting") == 0) twisting_on_ = parse_switch(error, key, val);
@@ -126,7 +134,8 @@ void PairGranDust::settings(int narg, char **arg)
       std::string msg = std::string("pair_style gran model dust: unknown keyword '") + key +
                         "' (known: youngs_modulus poisson_ratio surface_energy damping_a "
                         "rolling_yield_length youngs_modulus_factor friction sliding rolling twisting "
-                        "spring_damping kinetic_reg energy forces)";
+                        "spring_damping spring_reset tangential_youngs_factor "
+                        "kinetic_reg energy forces)";
       error->all(FLERR, msg.c_str());
     }
   }
@@ -146,9 +155,12 @@ void PairGranDust::settings(int narg, char **arg)
   require(error, youngs_factor > 0.0, "youngs_modulus_factor", "must be > 0");
   require(error, spring_a == -1.0 || spring_a >= 0.0, "spring_damping", "must be >= 0");
   require(error, kinetic_reg_ > 0.0, "kinetic_reg", "must be > 0");
+  require(error, tangential_factor > 0.0, "tangential_youngs_factor", "must be > 0");
   mat_.youngs *= youngs_factor;
   mat_.spring_a = spring_a < 0.0 ? mat_.damping_a : spring_a;
   mat_.derive();
+  mat_.sliding_yield_per_a2 *= tangential_factor;   // Eq. 9
+  mat_.twisting_yield_per_a3 *= tangential_factor;  // Eq. 12
 
   // history: springs and the previous step's channel forces (trapezoidal work, README)
   add_history_value("slide_x", "1");
@@ -311,6 +323,7 @@ void PairGranDust::compute_impl()
   const bool kinetic = MODE == dust::KINETIC;
   const bool sliding_on = sliding_on_, rolling_on = rolling_on_, twisting_on = twisting_on_;
   const double kinetic_reg = kinetic_reg_;
+  const dust::SpringReset spring_reset = spring_reset_;
 
   double cached_ri = -1.0, cached_rj = -1.0;
   dust::RadiusPair rp = {0.0, 0.0, 0.0, 0.0, 0.0};  // of (cached_ri, cached_rj)
@@ -432,13 +445,14 @@ void PairGranDust::compute_impl()
     if (sliding_on) {
       const double yield = dust::sliding_yield(m, g);
       const double k = dust::sliding_stiffness(m, g);
+      const double c = k * m.spring_a;  // the spring's own damping (static mode)
       double reg = 0.0;
       if (kinetic) {
         // stability bound of the viscous branch: yield dt (1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j)
         const double inv_mass = inv_mass_i + inv_mass_j;
         reg = kinetic_reg * yield * dt * inv_mass;
       }
-      dust::vector_resistance(mode, yield, k, m.spring_a, reg, g.v_t, g.n, dt, update_springs,
+      dust::vector_resistance(mode, yield, k, c, spring_reset, reg, g.v_t, g.n, dt, update_springs,
                               &h[H_SLIDE], fs);
       dust::cross3(g.n, fs, nxf);
       for (int k3 = 0; k3 < 3; k3++) {
@@ -454,9 +468,10 @@ void PairGranDust::compute_impl()
     if (rolling_on) {
       const double yield = rp.rolling_yield;
       const double k = rp.rolling_k;
+      const double c = k * m.spring_a;
       double reg = 0.0;
       if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
-      dust::vector_resistance(mode, yield, k, m.spring_a, reg, g.w_roll, g.n, dt, update_springs,
+      dust::vector_resistance(mode, yield, k, c, spring_reset, reg, g.w_roll, g.n, dt, update_springs,
                               &h[H_ROLL], tr);
       for (int k3 = 0; k3 < 3; k3++) {
         ti[k3] += tr[k3];
@@ -470,9 +485,10 @@ void PairGranDust::compute_impl()
     if (twisting_on) {
       const double yield = dust::twisting_yield(m, g);
       const double k = dust::twisting_stiffness(m, g);
+      const double c = k * m.spring_a;
       double reg = 0.0;
       if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
-      tt = dust::scalar_resistance(mode, yield, k, m.spring_a, reg, g.w_twist, dt, update_springs,
+      tt = dust::scalar_resistance(mode, yield, k, c, spring_reset, reg, g.w_twist, dt, update_springs,
                                    &h[H_TWIST]);
       for (int k3 = 0; k3 < 3; k3++) {
         ti[k3] += tt * g.n[k3];

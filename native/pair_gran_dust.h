@@ -45,6 +45,7 @@ class PairGranDust : public PairGran {
   dust::FrictionMode mode_;
   bool sliding_on_, rolling_on_, twisting_on_, energy_on_, forces_on_;
   double kinetic_reg_;   // regularisation factor of the kinetic mode (README)
+  dust::SpringReset spring_reset_;      // what a slipping spring keeps
 
   // history slots (offsets into each pair's history)
   enum Slot {

@@ -12,6 +12,7 @@ from .errors import DustError
 from .materials import Material
 
 FRICTION_MODES = ("static", "kinetic")
+SPRING_RESETS = ("total", "elastic")  # what a slipping static spring keeps (native/README.md)
 # Columns of the per-atom fix dust_energy, 1-based as a deck writes f_dust_energy[k].
 ENERGY_COLUMNS = ("w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_pot", "e_spring")
 # The work channels (paper Eqs. 20-21, Table 1 order); negative = dissipated.
@@ -31,6 +32,8 @@ def contact_params(
     surface_energy: float | None = None,
     spring_damping: float | None = None,
     kinetic_reg: float = 2.0,
+    spring_reset: str = "total",
+    tangential_youngs_factor: float = 1.0,
     energy: bool = True,
 ) -> dict:
     """The `contact` mapping for cm.pair(); damping_a defaults to the material's A_orig.
@@ -44,6 +47,10 @@ def contact_params(
     for key, value in (("damping_a", damping), ("surface_energy", gamma), ("kinetic_reg", kinetic_reg)):
         if not math.isfinite(value) or value < 0:
             raise DustError(f"contact parameter '{key}' must be a finite number >= 0, got {value!r}")
+    if spring_reset not in SPRING_RESETS:
+        raise DustError(f"spring reset {spring_reset!r} is not one of {list(SPRING_RESETS)}")
+    if not math.isfinite(tangential_youngs_factor) or tangential_youngs_factor <= 0:
+        raise DustError(f"contact parameter 'tangential_youngs_factor' must be > 0, got {tangential_youngs_factor!r}")
     if spring_damping is not None and (not math.isfinite(spring_damping) or spring_damping < 0):
         raise DustError(f"contact parameter 'spring_damping' must be >= 0, got {spring_damping!r}")
     return {
@@ -59,5 +66,7 @@ def contact_params(
         "twisting": bool(twisting),
         "spring_damping": None if spring_damping is None else float(spring_damping),
         "kinetic_reg": float(kinetic_reg),
+        "spring_reset": spring_reset,
+        "tangential_youngs_factor": float(tangential_youngs_factor),
         "energy": bool(energy),
     }

@@ -19,7 +19,7 @@ from .paths import TEMPLATE_DIR
 
 # Words a deck may contain that come from user input: enum values and file names we make.
 _SAFE_WORD = re.compile(r"^[A-Za-z0-9_.\-/]+$")
-ALLOWED_WORDS = frozenset({"static", "kinetic", "on", "off", "yes", "no"})
+ALLOWED_WORDS = frozenset({"static", "kinetic", "on", "off", "yes", "no", "total", "elastic"})
 
 
 def _check_value(key: str, value: object) -> None:

@@ -69,7 +69,10 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
     r = material.grain_radius
     skin = num.neighbor_skin * r
     contact = contact_params(material, spec.damping_a, num.friction_mode, sliding=num.channels.sliding,
-                             rolling=num.channels.rolling, twisting=num.channels.twisting)
+                             rolling=num.channels.rolling, twisting=num.channels.twisting,
+                             spring_damping=num.spring_damping * spec.damping_a,
+                             spring_reset=num.spring_reset, kinetic_reg=num.kinetic_reg,
+                             tangential_youngs_factor=num.tangential_youngs_factor)
     return {
         "contact": contact,
         "timestep": dt,

@@ -56,6 +56,11 @@ class Numerics(_Strict):
     early_stop: EarlyStop = EarlyStop()
     neighbor_skin: PositiveFloat = 0.3  # in grain radii
     gap: NonNegativeFloat = 0.2  # initial surface gap between aggregates, in grain radii
+    # readings of the paper's model that it leaves open (README "Model"); static friction only:
+    spring_damping: NonNegativeFloat = 1.0  # the static springs' own viscoelastic time, in units of A
+    spring_reset: Literal["total", "elastic"] = "total"  # what a slipping spring keeps
+    tangential_youngs_factor: PositiveFloat = 1.0  # extra factor on Y in the yield values of Eqs. 9, 12
+    kinetic_reg: PositiveFloat = 2.0  # kinetic friction only: regularisation speed / its stability bound
 
     @model_validator(mode="after")
     def _intervals_fit(self) -> Numerics:
