@@ -190,14 +190,13 @@ def _line_for(loc: tuple, lines: dict[tuple, int]) -> int | None:
 def load_sweep(path: str | Path) -> Sweep:
     """Parse and validate a sweep file; raise one DustError naming the file, key and line."""
     path = Path(path)
-    text, data = read_yaml(path, "sweep")
-    node = yaml.compose(text, Loader=yaml.SafeLoader)  # the same text parsed again, now with line marks
+    node, data = read_yaml(path, "sweep")
     if not isinstance(data, dict):
         raise DustError(f"{path}: a sweep file must be a mapping with keys 'name', 'axes', ...")
     try:
         return Sweep.model_validate(data)
     except ValidationError as exc:
-        lines = _key_lines(node) if node is not None else {}
+        lines = _key_lines(node)
         messages = []
         for err in exc.errors():
             loc = tuple(err["loc"])
