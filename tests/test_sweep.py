@@ -108,3 +108,60 @@ def test_deck_undefined_is_an_error(tmp_path):
     (tmp_path / "t.j2").write_text("timestep {{ dt }}\n")
     with pytest.raises(DustError, match="dt"):
         render_deck("t.j2", {}, tmp_path)
+
+
+def test_repeats_defaults_to_one_orientation(tmp_path):
+    runs = expand(load_sweep(write(tmp_path, BASE.replace("  repeats: 2\n", ""))), SILICA)
+    assert len(runs) == 2 * 3 * 2
+    assert {r.orientation_seed for r in runs} == {0}
+
+
+@pytest.mark.parametrize(
+    "old,new,key",
+    [
+        ("  n_grains: [20, 40]", '  n_grains: ["20", 40]', "axes.n_grains.0"),
+        ("  velocity: [10.0, 20.0, 30.0]", "  velocity: [true, 20.0, 30.0]", "axes.velocity.0"),
+        ("  timestep: 50e-12", '  timestep: "50e-12"', "numerics.timestep"),
+        ("  repeats: 2", '  repeats: "2"', "axes.repeats"),
+        ("  repeats: 2", "  repeats: 2.0", "axes.repeats"),
+        ("  duration: 1.0e-6", "  duration: 1.0e-6\n  channels: {sliding: 1}", "numerics.channels.sliding"),
+    ],
+)
+def test_strings_and_booleans_are_not_numbers(tmp_path, old, new, key):
+    with pytest.raises(DustError, match=f"key '{key}'"):
+        load_sweep(write(tmp_path, BASE.replace(old, new)))
+
+
+def test_integers_are_numbers_where_floats_are_wanted(tmp_path):
+    sweep = load_sweep(write(tmp_path, BASE.replace("[10.0, 20.0, 30.0]", "[10, 20, 30]")))
+    assert sweep.axes.velocity == [10.0, 20.0, 30.0]
+
+
+@pytest.mark.parametrize("name", ["..", ".", "../elsewhere", "a/b", ".hidden", "'-rf'", "'" + "x" * 101 + "'"])
+def test_path_like_names_are_refused(tmp_path, name):
+    with pytest.raises(DustError, match="key 'name': .* is not a campaign name"):
+        load_sweep(write(tmp_path, BASE.replace("name: test", f"name: {name}")))
+
+
+@pytest.mark.parametrize(
+    "old,new,key,limit",
+    [
+        ("  n_grains: [20, 40]", "  n_grains: [20, 1000000000]", "axes.n_grains.1", "500000"),
+        ("  repeats: 2", "  repeats: 1000000000", "axes.repeats", "10000"),
+        ("  repeats: 2", "  repeats: [" + ", ".join(map(str, range(10001))) + "]", "axes.repeats", "10000"),
+        ("  repeats: 2", "  repeats: 10000", "axes", "120000 runs, more than 100000"),
+    ],
+    ids=["n_grains", "repeats", "seeds", "runs"],
+)
+def test_sizes_have_an_upper_bound(tmp_path, old, new, key, limit):
+    with pytest.raises(DustError, match=f"key '{key}': .*{limit}"):
+        load_sweep(write(tmp_path, BASE.replace(old, new)))
+
+
+def test_every_problem_on_one_line(tmp_path):
+    text = BASE.replace("[10.0, 20.0, 30.0]", "[-1.0, 20.0, 30.0]").replace("repeats: 2", "repeats: 0")
+    with pytest.raises(DustError) as info:
+        load_sweep(write(tmp_path, text))
+    message = str(info.value)
+    assert "\n" not in message
+    assert "key 'axes.velocity.0'" in message and "key 'axes.repeats'" in message

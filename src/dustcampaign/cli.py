@@ -13,6 +13,7 @@ from pathlib import Path
 import click
 
 from .errors import DustError
+from .limits import MAX_GRAINS
 from .materials import resolve_material
 
 
@@ -111,7 +112,8 @@ def aggregate_group() -> None:
 
 
 @aggregate_group.command("build")
-@click.option("--n", "n_grains", type=int, required=True, help="number of grains N (>= 2)")
+@click.option("--n", "n_grains", type=click.IntRange(max=MAX_GRAINS), required=True,
+              help="number of grains N (>= 2)")
 @click.option("--phi", "filling_factor", type=float, default=0.28, show_default=True, help="filling factor")
 @click.option("--seed", type=int, default=0, show_default=True, help="random seed of the construction")
 @click.option("--material", "material_path", default=None, help="material YAML file (default: silica)")

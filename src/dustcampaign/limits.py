@@ -13,3 +13,18 @@ MAX_YAML_BYTES = 1024 * 1024
 # Nodes of a YAML document counted with every alias expanded: a real sweep has a few hundred; an
 # alias bomb ("billion laughs") has billions, which the line-number mapper and pydantic would walk.
 MAX_YAML_NODES = 100_000
+
+# Grains per aggregate, from memory: 2 GB per run (one core's share of a typical cluster node).
+# Measured on short collisions at N = 1000, 4000 and 16 000: the engine's peak grows by 1.5 kB per
+# atom (positions, neighbour lists, contact history), 3 kB per grain of N as the two aggregates hold
+# 2N atoms; writing and analysing run.h5 in the worker, after the engine has ended, by at most 1.6 kB
+# per atom; both above ~250 MB of fixed cost (MPI, LIGGGHTS, numpy, h5py). 250 MB + 3.2 kB N <= 2 GB
+# gives N <= 550 000; the bound leaves a margin below that.
+MAX_GRAINS = 500_000
+
+# Orientations per point of a sweep (repeats: N expands to seeds 0 .. N-1): the paper uses 10.
+MAX_REPEATS = 10_000
+
+# Runs one sweep expands to: the paper's study is 450. Expanding, hashing and listing a million
+# specs takes minutes and gigabytes before anything runs; no campaign on one store needs that many.
+MAX_RUNS = 100_000

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import socket
 from collections.abc import Iterable
@@ -22,6 +23,16 @@ FAILURE_FILE = "failure.json"
 DECK_FILE = "collision.lmp"
 LOG_FILE = "log.liggghts"
 TMP_PREFIX = ".tmp-"
+# a campaign's name is a file name in the store and a directory of `campaign figures`: no path, not hidden
+CAMPAIGN_NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,99}"
+
+
+def campaign_name_problem(name: str) -> str | None:
+    """Why `name` cannot name a campaign (it names a file in the store and a directory of figures)."""
+    if re.fullmatch(CAMPAIGN_NAME_PATTERN, name):
+        return None
+    return (f"{name!r} is not a campaign name: use letters, digits and '_', '-' or '.' (not first), "
+            "at most 100 characters")
 
 
 @dataclass(frozen=True)
@@ -126,10 +137,10 @@ class Store:
         os.replace(tmp, self.campaigns_dir / f"{name}.json")
 
     def campaign_names(self) -> list[str]:
-        """Names of the campaigns recorded in this store, sorted."""
+        """Names of the campaigns recorded in this store, sorted (files that cannot be one are ignored)."""
         if not self.campaigns_dir.is_dir():
             return []
-        return sorted(p.stem for p in self.campaigns_dir.glob("*.json"))
+        return sorted(p.stem for p in self.campaigns_dir.glob("*.json") if not campaign_name_problem(p.stem))
 
     def campaign_run_ids(self, name: str | None = None) -> list[str]:
         """The runs campaign `name` expanded to (default: of every recorded campaign), without repeats."""

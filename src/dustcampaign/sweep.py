@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -16,7 +17,9 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import DustError
+from .limits import MAX_GRAINS, MAX_REPEATS, MAX_RUNS
 from .materials import Material, resolve_material
+from .store import campaign_name_problem
 from .yamlfile import read_yaml
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -25,7 +28,8 @@ AXIS_NAMES = ("n_grains", "filling_factor", "velocity", "damping_ratio", "repeat
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=False, frozen=True)
+    # strict: a quoted "50" is not a number and `true` not 1 (YAML's own numbers and booleans pass)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
 
 class Channels(_Strict):
@@ -76,11 +80,12 @@ def _nonempty(values: list) -> list:
 
 
 class Axes(_Strict):
-    n_grains: list[Annotated[int, Field(ge=2)]]
+    n_grains: list[Annotated[int, Field(ge=2, le=MAX_GRAINS)]]
     filling_factor: list[Annotated[float, Field(gt=0, lt=0.74)]] = [0.28]
     velocity: list[PositiveFloat]
     damping_ratio: list[NonNegativeFloat] = [1.0]  # A / A_orig
-    repeats: Annotated[int, Field(ge=1)] | list[Annotated[int, Field(ge=0)]] = 1
+    repeats: Annotated[Annotated[int, Field(ge=1, le=MAX_REPEATS)] | list[Annotated[int, Field(ge=0)]],
+                       Field(validate_default=True)] = 1
     impact_parameter: list[Annotated[float, Field(ge=0, lt=1)]] = [0.0]  # b / (R_1 + R_2)
 
     _check = field_validator("n_grains", "filling_factor", "velocity", "damping_ratio", "impact_parameter")(
@@ -90,11 +95,15 @@ class Axes(_Strict):
     @field_validator("repeats")
     @classmethod
     def _seeds(cls, v):
-        return list(range(v)) if isinstance(v, int) else _nonempty(v)
+        if isinstance(v, int):
+            return list(range(v))
+        if len(v) > MAX_REPEATS:
+            raise ValueError(f"more than {MAX_REPEATS} seeds")
+        return _nonempty(v)
 
 
 class Sweep(_Strict):
-    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.\-]+$")]
+    name: str
     description: str = ""
     store: str | None = None
     material: str = "silica"
@@ -102,6 +111,14 @@ class Sweep(_Strict):
     axes: Axes
     zip: list[list[Literal[AXIS_NAMES]]] = []  # type: ignore[valid-type]
     numerics: Numerics = Numerics()
+
+    @field_validator("name")
+    @classmethod
+    def _file_name(cls, v: str) -> str:
+        problem = campaign_name_problem(v)
+        if problem:
+            raise ValueError(problem)
+        return v
 
     @model_validator(mode="after")
     def _zip_groups(self) -> Sweep:
@@ -116,6 +133,13 @@ class Sweep(_Strict):
                 raise ValueError(f"an axis appears in two zip groups: {sorted(seen & set(group))}")
             seen |= set(group)
         return self
+
+
+def run_count(sweep: Sweep) -> int:
+    """How many runs `expand` makes of the sweep (its zip groups vary together)."""
+    zipped = {name for group in sweep.zip for name in group}
+    count = math.prod(len(getattr(sweep.axes, group[0])) for group in sweep.zip)
+    return count * math.prod(len(getattr(sweep.axes, name)) for name in AXIS_NAMES if name not in zipped)
 
 
 class RunSpec(BaseModel):
@@ -178,8 +202,13 @@ def _key_lines(node: yaml.Node, path: tuple = ()) -> dict[tuple, int]:
     return lines
 
 
+def _is_union_tag(part: object) -> bool:
+    """pydantic names the member of a union it tried ('int', 'constrained-int', 'list[int]') in the
+    error's location; that is not a key of the file."""
+    return isinstance(part, str) and ("[" in part or part in ("int", "constrained-int"))
+
+
 def _line_for(loc: tuple, lines: dict[tuple, int]) -> int | None:
-    loc = tuple(p for p in loc if not (isinstance(p, str) and ("[" in p or p in ("int", "list[int]"))))
     while loc:
         if loc in lines:
             return lines[loc]
@@ -188,26 +217,30 @@ def _line_for(loc: tuple, lines: dict[tuple, int]) -> int | None:
 
 
 def load_sweep(path: str | Path) -> Sweep:
-    """Parse and validate a sweep file; raise one DustError naming the file, key and line."""
+    """Parse and validate a sweep file; raise one DustError naming the file, key and line of each problem."""
     path = Path(path)
     node, data = read_yaml(path, "sweep")
     if not isinstance(data, dict):
         raise DustError(f"{path}: a sweep file must be a mapping with keys 'name', 'axes', ...")
     try:
-        return Sweep.model_validate(data)
+        sweep = Sweep.model_validate(data)
     except ValidationError as exc:
         lines = _key_lines(node)
         messages = []
         for err in exc.errors():
-            loc = tuple(err["loc"])
-            key = ".".join(str(p) for p in loc if not (isinstance(p, str) and "[" in p)) or "(top level)"
+            loc = tuple(p for p in err["loc"] if not _is_union_tag(p))
+            key = ".".join(str(p) for p in loc) or "(top level)"
             line = _line_for(loc, lines)
             where = f"line {line}" if line else "top level"
-            msg = err["msg"]
+            msg = str(err["ctx"]["error"]) if err["type"] == "value_error" else err["msg"]
             if err["type"] == "extra_forbidden":
                 msg = "unknown key"
             messages.append(f"{path}:{where}: key '{key}': {msg}")
-        raise DustError("\n".join(messages)) from None
+        raise DustError("; ".join(dict.fromkeys(messages))) from None
+    if run_count(sweep) > MAX_RUNS:
+        raise DustError(f"{path}:line {_key_lines(node)[('axes',)]}: key 'axes': the axes expand to "
+                        f"{run_count(sweep)} runs, more than {MAX_RUNS}; split the sweep")
+    return sweep
 
 
 def sweep_material(sweep: Sweep, sweep_path: Path) -> Material:
