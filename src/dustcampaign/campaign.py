@@ -26,6 +26,7 @@ from .executors import run_tasks
 from .runner import TIMING_FILE, RunResult, RunTask, execute_run
 from .store import Store
 from .sweep import RunSpec, expand, load_sweep, sweep_material
+from .timestep_limits import check_timestep
 
 # Particle-steps per core-second assumed for cost estimates until the store holds a measured run:
 # the dust model on two 1250-grain aggregates, as benchmarks/engine_throughput.py measures it here.
@@ -76,6 +77,7 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
     sweep_path = Path(sweep_path)
     sweep = load_sweep(sweep_path)
     material = sweep_material(sweep, sweep_path)
+    check_timestep(material, sweep.numerics.timestep, sweep.axes.velocity, sweep.numerics.neighbor_skin, sweep_path)
     specs = expand(sweep, material)
     try:
         vers = versions()

@@ -1,0 +1,58 @@
+"""An impossible timestep or velocity is refused before anything runs, with the limit it breaks:
+the Rayleigh time, the Hertz contact time at the fastest impact, and the neighbour skin."""
+
+from __future__ import annotations
+
+import pytest
+
+from dustcampaign.campaign import plan_campaign
+from dustcampaign.errors import DustError
+from dustcampaign.materials import SILICA
+from dustcampaign.timestep_limits import MAX_TIME_FRACTION, hertz_time, timestep_problem
+
+SKIN = 0.3 * SILICA.grain_radius
+SWEEP = """\
+name: fast
+axes:
+  n_grains: [12]
+  velocity: [{velocity}]
+numerics:
+  timestep: {timestep}
+"""
+
+
+def test_hertz_time_of_silica_grains():
+    """2.87 (m*^2 / (r* Y*^2 v))^(1/5): 2.37 ns at 30 m/s, falling as v^(-1/5)."""
+    assert hertz_time(SILICA, 30.0) == pytest.approx(2.3696e-9, rel=1e-4)
+    assert hertz_time(SILICA, 30.0 * 32) == pytest.approx(hertz_time(SILICA, 30.0) / 2, rel=1e-12)
+
+
+@pytest.mark.parametrize("timestep, velocity", [(50e-12, 30.0), (25e-12, 30.0), (150e-12, 30.0), (50e-12, 2.0)])
+def test_the_studys_settings_pass(timestep, velocity):
+    """The paper's 50 ps at its fastest 30 m/s, and every timestep benchmarks/speed_vs_error.py tries."""
+    assert timestep_problem(SILICA, timestep, velocity, SKIN) is None
+
+
+def test_a_timestep_beyond_the_rayleigh_limit_is_refused():
+    timestep = 1.01 * MAX_TIME_FRACTION * SILICA.rayleigh_time
+    problem = timestep_problem(SILICA, timestep, 10.0, SKIN)
+    assert problem.startswith("key 'numerics.timestep'") and "Rayleigh time" in problem
+    assert f"<= {MAX_TIME_FRACTION * SILICA.rayleigh_time:.3g} s" in problem
+
+
+def test_a_billion_metres_per_second_is_refused_by_the_hertz_limit():
+    problem = timestep_problem(SILICA, 50e-12, 1e9, SKIN)
+    assert "Hertz contact time at 1e+09 m/s" in problem and "67%" in problem
+
+
+def test_a_velocity_that_jumps_the_skin_in_one_step_is_refused():
+    problem = timestep_problem(SILICA, 50e-12, 1e4, SKIN)
+    assert problem.startswith("key 'axes.velocity'") and "neighbour skin" in problem
+
+
+def test_campaign_run_refuses_before_anything_runs(tmp_path):
+    sweep = tmp_path / "fast.yaml"
+    sweep.write_text(SWEEP.format(velocity="1.0e9", timestep="50.0e-12"))
+    with pytest.raises(DustError, match=r"fast.yaml: key 'numerics.timestep': .* Hertz"):
+        plan_campaign(sweep, need_engine=False)
+    assert not (tmp_path / "store").exists()
