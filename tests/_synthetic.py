@@ -86,3 +86,16 @@ def write_log(path: Path, dump_name: str, columns: Sequence[str], thermo: dict[s
     lines += ["Loop time of 0.1 on 1 procs for 100 steps with 2 atoms", ""]
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+VERSIONS = {"engine": "synthetic", "dustcampaign": "test"}
+
+
+def run_spec(n_grains: int = 20, velocity: float = 10.0, seed: int = 0):
+    """A RunSpec of silica at the default numerics."""
+    from dustcampaign.materials import SILICA
+    from dustcampaign.sweep import Numerics, RunSpec
+
+    return RunSpec(sweep="synthetic", material=SILICA.to_dict(), n_grains=n_grains, filling_factor=0.28,
+                   aggregate_seed=0, velocity=velocity, damping_ratio=1.0, orientation_seed=seed,
+                   impact_parameter=0.0, numerics=Numerics())

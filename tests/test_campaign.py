@@ -152,6 +152,25 @@ def test_failing_run_is_recorded_and_others_finish(tmp_path, repo_root):
     assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "total": 3}
 
 
+def test_two_campaigns_of_one_sweep_at_once_run_each_run_once(tmp_path, repo_root):
+    """Each run is locked by the worker that carries it out; the other campaign skips it."""
+    from dustcampaign.engine import engine_path
+
+    started = tmp_path / "engine.log"
+    env = dict(os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(engine_path()), DUSTCAMPAIGN_ENGINE_LOG=str(started),
+               DUSTCAMPAIGN_ENGINE=str(repo_root / "tests" / "fake_counting_engine.sh"))
+    sweep = write_sweep(tmp_path, repeats=4)
+    procs = [subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep), "--workers", "1"],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for _ in range(2)]
+    errors = [proc.communicate(timeout=600)[1] for proc in procs]
+    assert [proc.returncode for proc in procs] == [0, 0], errors
+    runs = started.read_text().split()
+    assert len(runs) == 4 and len(set(runs)) == 4, runs
+    assert status(tmp_path / "store")["done"] == 4
+    assert not list((tmp_path / "store" / "runs").glob(".lock-*")), "every lock released"
+
+
 def _free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

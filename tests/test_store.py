@@ -1,27 +1,52 @@
-"""The store's view of a campaign: which runs are running (scratch directories), and campaign manifests."""
+"""The store's view of a campaign: which runs are running (their locks), stale scratch directories (only
+this host's), and campaign manifests."""
 
 from __future__ import annotations
+
+import subprocess
+import sys
 
 import pytest
 
 from dustcampaign.errors import DustError
+from dustcampaign.runlock import HOST
 from dustcampaign.store import Store
 
 
-def test_running_counts_the_scratch_directories_of_the_given_runs(tmp_path):
+def dead_pid() -> int:
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    return proc.pid
+
+
+def test_running_counts_live_locks_of_the_given_runs(tmp_path):
     store = Store(tmp_path / "store")
     store.create()
     assert store.running(["aaaa", "bbbb"]) == 0
-    a = store.scratch_dir("aaaa")
-    store.scratch_dir("cccc")  # some other campaign's run
+    a = store.lock("aaaa")
+    assert a.acquire()
+    assert store.lock("cccc").acquire()  # some other campaign's run
     assert store.running(["aaaa", "bbbb"]) == 1
-    store.scratch_dir("bbbb")
+    (store.runs_dir / ".lock-bbbb").write_text(f"{HOST} {dead_pid()}\n")  # its process died
+    assert store.running(["aaaa", "bbbb"]) == 1
+    (store.runs_dir / ".lock-bbbb").write_text("node17 4242\n")  # another host's: only it can tell
     assert store.running(["aaaa", "bbbb"]) == 2
-    (a / "run.h5").write_text("x")
-    (a / "spec.json").write_text("{}")
-    store.commit(a, "aaaa")  # finished: the scratch directory is now the run directory
+    a.release()
     assert store.running(["aaaa", "bbbb"]) == 1
-    assert store.state("aaaa") == "done"
+
+
+def test_clean_stale_scratch_keeps_other_hosts_and_live_processes(tmp_path):
+    store = Store(tmp_path / "store")
+    store.create()
+    mine_dead = store.runs_dir / f".tmp-aaaa-{HOST}-{dead_pid()}"
+    mine_live = store.scratch_dir("bbbb")
+    other_host = store.runs_dir / ".tmp-cccc-node-17.cluster-1234"
+    other_host_same_pid = store.runs_dir / f".tmp-dddd-x{HOST}-{dead_pid()}"
+    for d in (mine_dead, other_host, other_host_same_pid):
+        d.mkdir()
+    assert store.clean_stale_scratch() == 1
+    assert not mine_dead.exists()
+    assert mine_live.exists() and other_host.exists() and other_host_same_pid.exists()
 
 
 def test_campaign_manifests_by_name(tmp_path):

@@ -190,7 +190,7 @@ def run_campaign(
         tasks = []
         for spec, run_id in todo:
             tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root), str(agg_paths[aggregate_key(spec)]),
-                                 mpi_ranks, plan.versions))
+                                 mpi_ranks, plan.versions, plan.states[run_id]))
         labels = {run_id: spec.label() for spec, run_id in todo}
         _execute(tasks, labels, store, executor, workers, scheduler, verbose, console)
     status = store.status(plan.run_ids)
@@ -199,12 +199,13 @@ def run_campaign(
 
 
 def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console) -> None:
-    counts = {"done": 0, "failed": 0, "running": 0}
+    counts = {"done": 0, "failed": 0, "skipped": 0, "running": 0}
     columns = [TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("done {task.fields[done]} · failed {task.fields[failed]} · running {task.fields[running]}"),
+               TextColumn("done {task.fields[done]} · failed {task.fields[failed]} · running {task.fields[running]}"
+                          " · skipped {task.fields[skipped]}", markup=False),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn()]
     with Progress(*columns, console=console, transient=False) as progress:
-        bar = progress.add_task("runs", total=len(tasks), done=0, failed=0, running=0)
+        bar = progress.add_task("runs", total=len(tasks), **counts)
 
         def started(task: RunTask) -> None:
             counts["running"] += 1
@@ -222,10 +223,15 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
             counts["running"] = max(0, counts["running"] - 1)
             counts[result.state] += 1
             progress.update(bar, advance=1, **counts)
-            if verbose or result.state == "failed":
-                detail = (f"simulated {result.simulated_time * 1e6:.2f} us in {result.wall_time:.1f} s"
-                          if result.state == "done" else f"FAILED: {result.message.splitlines()[0]}")
+            if verbose or result.state != "done":
+                detail = {"done": f"simulated {result.simulated_time * 1e6:.2f} us in {result.wall_time:.1f} s",
+                          "failed": f"FAILED: {first_line(result.message)}",
+                          "skipped": f"skipped: {first_line(result.message)}"}[result.state]
                 progress.console.print(f"  {labels[task.run_id]} [{task.run_id}]: {detail}")
+
+
+def first_line(text: str) -> str:
+    return text.splitlines()[0] if text else ""
 
 
 def _print_summary(plan: Plan, status: dict, console: Console) -> None:
@@ -234,6 +240,6 @@ def _print_summary(plan: Plan, status: dict, console: Console) -> None:
     for run_id in dict.fromkeys(plan.run_ids):
         if plan.store.state(run_id) == "failed":
             failure = plan.store.failure(run_id)
-            console.print(f"  failed {run_id}: {failure['message'].splitlines()[0]} "
+            console.print(f"  failed {run_id}: {first_line(failure['message'])} "
                           f"(exit code {failure['exit_code']}; log in {plan.store.run_dir(run_id)})")
 

@@ -45,12 +45,13 @@ class RunTask:
     aggregate_path: str
     mpi_ranks: int
     versions: dict
+    expected_state: str = "pending"  # the run's state when it was planned; it is skipped if that changed
 
 
 @dataclass(frozen=True)
 class RunResult:
     run_id: str
-    state: str  # "done" or "failed"
+    state: str  # "done", "failed" or "skipped" (another process runs it, or has finished it meanwhile)
     simulated_time: float  # [s]
     wall_time: float  # [s] the whole run, engine included
     engine_time: float  # [s] the engine alone
@@ -125,8 +126,25 @@ def log_tail(log_path: Path, n: int = LOG_TAIL_LINES) -> list[str]:
 
 
 def execute_run(task: RunTask) -> RunResult:
-    """Run one collision; record it as done or failed in the store. Never raises for a run's failure."""
+    """Run one collision under its lock; record it as done or failed in the store. Never raises for
+    a run's failure; a run some other process holds, or has finished since it was planned, is skipped."""
     store = Store(task.store_root)
+    lock = store.lock(task.run_id)
+    try:
+        if not lock.acquire():
+            return RunResult(task.run_id, "skipped", 0.0, 0.0, 0.0, f"running in process {lock.holder() or '?'}")
+    except OSError as exc:
+        return RunResult(task.run_id, "failed", 0.0, 0.0, 0.0, f"cannot take the lock {lock.path} ({exc.strerror})")
+    try:
+        state = store.state(task.run_id)
+        if state != task.expected_state:
+            return RunResult(task.run_id, "skipped", 0.0, 0.0, 0.0, f"{state} meanwhile (another campaign ran it)")
+        return _attempt(task, store)
+    finally:
+        lock.release()
+
+
+def _attempt(task: RunTask, store: Store) -> RunResult:
     spec = RunSpec.model_validate_json(task.spec_json)
     scratch = store.scratch_dir(task.run_id)
     start = time.monotonic()

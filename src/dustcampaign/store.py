@@ -10,12 +10,12 @@ import json
 import os
 import re
 import shutil
-import socket
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import DustError
+from .runlock import HOST, RunLock, holder, pid_alive
 
 RUN_FILE = "run.h5"
 SPEC_FILE = "spec.json"
@@ -23,6 +23,7 @@ FAILURE_FILE = "failure.json"
 DECK_FILE = "collision.lmp"
 LOG_FILE = "log.liggghts"
 TMP_PREFIX = ".tmp-"
+LOCK_PREFIX = ".lock-"
 # a campaign's name is a file name in the store and a directory of `campaign figures`: no path, not hidden
 CAMPAIGN_NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,99}"
 
@@ -66,6 +67,10 @@ class Store:
     def run_dir(self, run_id: str) -> Path:
         return self.runs_dir / run_id
 
+    def lock(self, run_id: str) -> RunLock:
+        """The lock a worker holds while it carries out run `run_id` (runlock.py)."""
+        return RunLock(self.runs_dir / f"{LOCK_PREFIX}{run_id}")
+
     # ---- state -------------------------------------------------------------
     def state(self, run_id: str) -> str:
         d = self.run_dir(run_id)
@@ -82,12 +87,12 @@ class Store:
         if not self.runs_dir.is_dir():
             return []
         return sorted(p.name for p in self.runs_dir.iterdir()
-                      if not p.name.startswith(TMP_PREFIX) and self.state(p.name) == "done")
+                      if not p.name.startswith(".") and self.state(p.name) == "done")
 
     # ---- atomic run directories ----------------------------------------------
     def scratch_dir(self, run_id: str) -> Path:
         """A fresh private working directory for one attempt at a run."""
-        d = self.runs_dir / f"{TMP_PREFIX}{run_id}-{socket.gethostname()}-{os.getpid()}"
+        d = self.runs_dir / f"{TMP_PREFIX}{run_id}-{HOST}-{os.getpid()}"
         if d.exists():
             shutil.rmtree(d)
         d.mkdir(parents=True)
@@ -105,26 +110,28 @@ class Store:
         return final
 
     def running(self, run_ids: Iterable[str]) -> int:
-        """How many of run_ids have a scratch directory now: runs some worker is executing (on any
-        host that shares this store; a crashed worker's leftovers count until cleaned)."""
+        """How many of run_ids a process holds the lock of now: on this host a live one; on another
+        host any (only that host can tell whether its process still lives)."""
         if not self.runs_dir.is_dir():
             return 0
-        wanted = set(run_ids)
-        active = {p.name[len(TMP_PREFIX):].split("-", 1)[0] for p in self.runs_dir.glob(f"{TMP_PREFIX}*")}
-        return len(wanted & active)
+        count = 0
+        for run_id in set(run_ids):
+            owner = holder(self.runs_dir / f"{LOCK_PREFIX}{run_id}")
+            count += owner is not None and owner.alive
+        return count
 
     def clean_stale_scratch(self) -> int:
-        """Remove scratch directories of processes on this host that no longer live."""
+        """Remove scratch directories of processes on this host that no longer live; never another
+        host's, whose processes may be running them on a shared file system."""
         if not self.runs_dir.is_dir():
             return 0
-        host = socket.gethostname()
         removed = 0
         for d in self.runs_dir.glob(f"{TMP_PREFIX}*"):
-            owner, _, pid = d.name[len(TMP_PREFIX):].rpartition("-")  # "<run-id>-<host>-<pid>"
-            if owner.endswith(f"-{host}") and pid.isdigit() and _pid_alive(int(pid)):
-                continue
-            shutil.rmtree(d, ignore_errors=True)
-            removed += 1
+            _run_id, _, owner = d.name[len(TMP_PREFIX):].partition("-")  # "<run-id>-<host>-<pid>"
+            host, _, pid = owner.rpartition("-")
+            if host == HOST and pid.isdigit() and not pid_alive(int(pid)):
+                shutil.rmtree(d, ignore_errors=True)
+                removed += 1
         return removed
 
     # ---- campaigns -----------------------------------------------------------
@@ -167,21 +174,10 @@ class Store:
 
 
 def write_json_atomic(path: Path, data: object) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
-    os.replace(tmp, path)
-
-
-def _pid_alive(pid: int) -> bool:
-    """True while process `pid` runs (a zombie, killed but not yet reaped, counts as dead)."""
+    """Write JSON to `path` by a rename (its temporary name is this process's own)."""
+    tmp = path.with_name(f".{path.name}.{HOST}.{os.getpid()}.tmp")
     try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return True
-    return stat.rpartition(")")[2].split()[0] != "Z"
+        tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
