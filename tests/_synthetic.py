@@ -88,6 +88,48 @@ def write_log(path: Path, dump_name: str, columns: Sequence[str], thermo: dict[s
     return path
 
 
+COLLISION_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass"]
+
+
+def write_collision_run(workdir: Path, run_h5: Path, spec: dict, versions: dict, seed: int = 3, n_frames: int = 11,
+                        every: int = 4000, thermo_every: int = 200, channels: bool = True, dt: float = 5e-11) -> Path:
+    """run.h5 of two clusters of spec["n_grains"] grains approaching at spec["velocity"], their speed
+    decaying as exp(-t/tau); the lost kinetic energy goes 60/40 into w_fn and w_fs (thermo every
+    thermo_every steps), so the balance closes; one cluster scatters after 1 us. Dump and log in workdir."""
+    from dustcampaign.runfile import write_run
+
+    x0, home = two_clusters(spec["n_grains"], seed=seed)
+    n = len(x0)
+    ids = np.arange(1, n + 1)
+    sign = np.where(home == 0, 1.0, -1.0)
+    tau = 1e-6
+    v0 = spec["velocity"]
+    e0 = 0.5 * MASS * n * (v0 / 2) ** 2
+    rng = np.random.default_rng(seed - 2)
+    frames = []
+    for k in range(n_frames):
+        step = k * every
+        t = step * dt
+        v = np.zeros((n, 3))
+        v[:, 0] = sign * v0 / 2 * np.exp(-t / tau)
+        v += rng.normal(scale=0.1, size=(n, 3)) * (t > 0)  # some motion relative to the home aggregate
+        x = x0.copy()
+        if t > 1e-6:
+            x[home == 1] += rng.normal(scale=5 * R, size=(int((home == 1).sum()), 3))
+        data = np.column_stack([ids, np.ones(n), x, v, np.zeros((n, 3)), np.full(n, R), np.full(n, MASS)])
+        frames.append((step, data))
+    steps = np.arange(0, (n_frames - 1) * every + 1, thermo_every)
+    ke = e0 * np.exp(-2 * steps * dt / tau)
+    lost = e0 - ke
+    th = {"Step": steps.astype(float), "e_kin": ke, "e_rot": np.zeros_like(ke), "e_pot": np.full_like(ke, -1e-16)}
+    if channels:
+        th.update({"w_fn": -0.6 * lost, "w_fs": -0.4 * lost, "w_tr": 0 * ke, "w_ts": 0 * ke, "w_tt": 0 * ke})
+    workdir.mkdir(parents=True, exist_ok=True)
+    dump = write_binary_dump(workdir / "dump.bin", frames)
+    log = write_log(workdir / "log.liggghts", "dump.bin", COLLISION_COLUMNS, th, dt)
+    return write_run(run_h5, dump, log, spec, versions, home)
+
+
 VERSIONS = {"engine": "synthetic", "dustcampaign": "test"}
 
 
@@ -99,3 +141,20 @@ def run_spec(n_grains: int = 20, velocity: float = 10.0, seed: int = 0):
     return RunSpec(sweep="synthetic", material=SILICA.to_dict(), n_grains=n_grains, filling_factor=0.28,
                    aggregate_seed=0, velocity=velocity, damping_ratio=1.0, orientation_seed=seed,
                    impact_parameter=0.0, numerics=Numerics())
+
+
+def committed_run(store, n_grains: int = 20, velocity: float = 10.0, seed: int = 0) -> str:
+    """A finished run in `store` as the runner leaves it (spec.json, run.h5 of write_collision_run, a
+    log), committed under its run id; returns the id."""
+    from dustcampaign.store import SPEC_FILE, write_json_atomic
+
+    spec = run_spec(n_grains, velocity, seed)
+    run_id = spec.run_id(VERSIONS)
+    store.create()
+    scratch = store.scratch_dir(run_id)
+    spec_json = spec.model_dump(mode="json")
+    write_json_atomic(scratch / SPEC_FILE, {"run_id": run_id, "spec": spec_json, "versions": VERSIONS})
+    write_collision_run(scratch, scratch / "run.h5", spec_json, VERSIONS, seed=seed + 3)
+    (scratch / "dump.bin").unlink()
+    store.commit(scratch, run_id)
+    return run_id

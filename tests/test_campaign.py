@@ -52,7 +52,7 @@ def status(store_dir):
 def test_run_status_and_rerun_skips_done(tmp_path):
     sweep = write_sweep(tmp_path, repeats=2)
     campaign("run", sweep, "--workers", "2")
-    assert status(tmp_path / "store") == {"done": 2, "failed": 0, "pending": 0, "total": 2}
+    assert status(tmp_path / "store") == {"done": 2, "failed": 0, "pending": 0, "damaged": 0, "total": 2, "running": 0}
     store = Store(tmp_path / "store")
     run_ids = store.done_runs()
     for run_id in run_ids:
@@ -90,6 +90,24 @@ def test_run_status_and_rerun_skips_done(tmp_path):
     assert before == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in run_ids}
 
 
+def test_a_damaged_run_is_reported_and_run_again(tmp_path):
+    """A truncated run.h5 is damaged: status says so, table leaves it out, and run redoes only it."""
+    sweep = write_sweep(tmp_path, repeats=3)
+    campaign("run", sweep)
+    store = Store(tmp_path / "store")
+    damaged, *intact = store.done_runs()
+    run_h5 = store.run_dir(damaged) / "run.h5"
+    run_h5.write_bytes(run_h5.read_bytes()[:2048])
+    stamps = {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in intact}
+    assert status(store.root) == {"done": 2, "failed": 0, "pending": 0, "damaged": 1, "total": 3, "running": 0}
+    table = campaign("table", "--store", store.root)
+    assert "2 runs; written to" in table.stdout and damaged in table.stderr
+    out = " ".join(campaign("run", sweep).stderr.split())
+    assert "1 to run (1 of them damaged)" in out and f"damaged {damaged}: run.h5 has 2048 bytes" in out
+    assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
+    assert stamps == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in intact}
+
+
 def test_run_on_two_mpi_ranks_matches_one(tmp_path):
     """--mpi-ranks 2 splits each run over two ranks; the physics must not notice."""
     import h5py
@@ -122,7 +140,7 @@ def test_resume_after_sigkill(tmp_path):
     stamps = {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in done_before}
     out = campaign("run", sweep, "--workers", "1").stderr
     assert f"{len(done_before)} already in" in out
-    assert status(store.root) == {"done": 4, "failed": 0, "pending": 0, "total": 4}
+    assert status(store.root) == {"done": 4, "failed": 0, "pending": 0, "damaged": 0, "total": 4, "running": 0}
     assert stamps == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in done_before}
     assert not list(store.runs_dir.glob(".tmp-*")), "stale scratch directories are cleaned"
 
@@ -149,7 +167,7 @@ def test_failing_run_is_recorded_and_others_finish(tmp_path, repo_root):
     # --retry-failed tries it again: with the real engine it now succeeds
     proc = campaign("run", sweep, "--retry-failed")
     assert "1 to run" in proc.stderr
-    assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "total": 3}
+    assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
 
 
 def test_two_campaigns_of_one_sweep_at_once_run_each_run_once(tmp_path, repo_root):
@@ -191,7 +209,7 @@ def test_dask_executor_against_real_scheduler(tmp_path):
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path))
         sweep = write_sweep(tmp_path, name="d", repeats=3)
         campaign("run", sweep, "--executor", "dask", "--scheduler", address)
-        assert status(tmp_path / "store") == {"done": 3, "failed": 0, "pending": 0, "total": 3}
+        assert status(tmp_path / "store") == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
     finally:
         for p in procs:
             p.terminate()

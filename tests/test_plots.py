@@ -11,53 +11,20 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from _synthetic import MASS, R, two_clusters, write_binary_dump, write_log
+from _synthetic import R, write_collision_run
 from dustcampaign.cli import main
 from dustcampaign.errors import DustError
 from dustcampaign.plots import FIGURES, parse_times, plot_run
-from dustcampaign.runfile import write_run
 
-COLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass"]
-DT = 5e-11
-N = 30
-V0 = 10.0
-SPEC = {"material": {"grain_radius": R, "density": 2000.0}, "n_grains": N, "velocity": V0, "damping_ratio": 0.75}
+SPEC = {"material": {"grain_radius": R, "density": 2000.0}, "n_grains": 30, "velocity": 10.0, "damping_ratio": 0.75}
 VERSIONS = {"liggghts": "3.8.0", "dustcampaign": "0.1.0"}
 
 
-def _run(tmp_path, n_frames=11, every=4000, thermo_every=200, channels=True):
-    """Two clusters approaching at V0 whose speed decays as exp(-t/tau); the lost kinetic energy goes
-    60/40 into w_fn and w_fs (thermo every 10 ns), so the balance closes; one cluster scatters after
-    1 us. Frames every 0.2 us, 2 us in all. Returns the run directory."""
-    x0, home = two_clusters(N, seed=3)
-    n = len(x0)
-    ids = np.arange(1, n + 1)
-    sign = np.where(home == 0, 1.0, -1.0)
-    tau = 1e-6
-    e0 = 0.5 * MASS * n * (V0 / 2) ** 2
-    rng = np.random.default_rng(1)
-    frames = []
-    for k in range(n_frames):
-        step = k * every
-        t = step * DT
-        v = np.zeros((n, 3))
-        v[:, 0] = sign * V0 / 2 * np.exp(-t / tau)
-        v += rng.normal(scale=0.1, size=(n, 3)) * (t > 0)  # some motion relative to the home aggregate
-        x = x0.copy()
-        if t > 1e-6:
-            x[home == 1] += rng.normal(scale=5 * R, size=(int((home == 1).sum()), 3))
-        data = np.column_stack([ids, np.ones(n), x, v, np.zeros((n, 3)), np.full(n, R), np.full(n, MASS)])
-        frames.append((step, data))
-    steps = np.arange(0, (n_frames - 1) * every + 1, thermo_every)
-    ke = e0 * np.exp(-2 * steps * DT / tau)
-    lost = e0 - ke
-    th = {"Step": steps.astype(float), "e_kin": ke, "e_rot": np.zeros_like(ke), "e_pot": np.full_like(ke, -1e-16)}
-    if channels:
-        th.update({"w_fn": -0.6 * lost, "w_fs": -0.4 * lost, "w_tr": 0 * ke, "w_ts": 0 * ke, "w_tt": 0 * ke})
-    dump = write_binary_dump(tmp_path / "dump.bin", frames)
-    log = write_log(tmp_path / "log.liggghts", "dump.bin", COLS, th, DT)
+def _run(tmp_path, channels=True):
+    """The synthetic collision of _synthetic.write_collision_run (2 us, frames every 0.2 us), in
+    tmp_path/runs/abc123/run.h5; returns the run directory."""
     run_dir = tmp_path / "runs" / "abc123"
-    write_run(run_dir / "run.h5", dump, log, SPEC, VERSIONS, home)
+    write_collision_run(tmp_path, run_dir / "run.h5", SPEC, VERSIONS, channels=channels)
     return run_dir
 
 

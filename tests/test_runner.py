@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from _synthetic import VERSIONS, run_spec
+from _synthetic import VERSIONS, committed_run, run_spec
 from dustcampaign.runner import RunTask, execute_run
 from dustcampaign.store import Store
 
@@ -35,10 +35,8 @@ def test_a_run_another_process_holds_is_skipped(store):
 
 
 def test_a_run_finished_meanwhile_is_skipped(store):
+    run_id = committed_run(store)
     task = task_for(store)
-    done = store.run_dir(task.run_id)
-    done.mkdir()
-    (done / "spec.json").write_text("{}")
-    (done / "run.h5").write_text("")
+    assert task.run_id == run_id
     result = execute_run(task)
     assert (result.state, result.message) == ("skipped", "done meanwhile (another campaign ran it)")

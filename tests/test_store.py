@@ -1,16 +1,26 @@
-"""The store's view of a campaign: which runs are running (their locks), stale scratch directories (only
-this host's), and campaign manifests."""
+"""The store's view of a campaign: each run's state from its files (damaged when they no longer match
+the digest recorded at commit), which runs are running (their locks), stale scratch directories
+(only this host's), and campaign manifests."""
 
 from __future__ import annotations
 
+import json
+import os
 import subprocess
 import sys
 
+import h5py
 import pytest
 
+from _synthetic import committed_run
 from dustcampaign.errors import DustError
 from dustcampaign.runlock import HOST
-from dustcampaign.store import Store
+from dustcampaign.store import Store, verify_run_dir
+
+
+@pytest.fixture
+def store(tmp_path):
+    return Store(tmp_path / "store")
 
 
 def dead_pid() -> int:
@@ -19,8 +29,71 @@ def dead_pid() -> int:
     return proc.pid
 
 
-def test_running_counts_live_locks_of_the_given_runs(tmp_path):
-    store = Store(tmp_path / "store")
+def test_committed_run_records_a_digest_of_each_file(store):
+    run_id = committed_run(store)
+    record = json.loads((store.run_dir(run_id) / "spec.json").read_text())["files"]
+    assert set(record) == {"run.h5", "log.liggghts"}
+    assert record["run.h5"]["bytes"] == (store.run_dir(run_id) / "run.h5").stat().st_size
+    assert len(record["run.h5"]["sha256"]) == 64
+    assert store.state(run_id) == "done"
+    assert store.status([run_id]) == {"done": 1, "failed": 0, "pending": 0, "damaged": 0, "total": 1, "running": 0}
+
+
+@pytest.mark.parametrize("damage, reason", [
+    (lambda d: (d / "run.h5").write_bytes((d / "run.h5").read_bytes()[:1000]), "run.h5 has 1000 bytes"),
+    (lambda d: (d / "run.h5").write_bytes(b"\x00" * (d / "run.h5").stat().st_size), "run.h5 differs"),
+    (lambda d: (d / "run.h5").unlink(), "run.h5 and failure.json are both missing"),
+    (lambda d: (d / "log.liggghts").write_text("edited\n"), "log.liggghts has 7 bytes"),
+    (lambda d: (d / "spec.json").write_text("{garbage"), "spec.json is unreadable"),
+    (lambda d: (d / "spec.json").write_text('{"spec": {}}'), "records no digest"),
+])
+def test_a_damaged_run_is_reported_with_its_reason(store, damage, reason):
+    run_id = committed_run(store)
+    damage(store.run_dir(run_id))
+    state = store.inspect(run_id)
+    assert state.state == "damaged"
+    assert reason in state.reason
+    assert store.status([run_id])["damaged"] == 1
+    assert store.damaged([run_id]) == {run_id: state.reason}
+    assert run_id not in store.done_runs()
+
+
+def test_a_bit_flip_in_a_dataset_is_found_by_the_full_check(store):
+    """Same size, same time, the HDF5 layout intact: only the digest can tell (the quick check of
+    every state query trusts an unmodified file's time; reading it for analysis checks the digest)."""
+    run_id = committed_run(store)
+    path = store.run_dir(run_id) / "run.h5"
+    with h5py.File(path) as h5:  # a byte of the first frame's positions
+        offset = h5["frames/positions"].id.get_chunk_info(0).byte_offset
+    stat = path.stat()
+    data = bytearray(path.read_bytes())
+    data[offset + 5] ^= 0xFF
+    path.write_bytes(bytes(data))
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    with pytest.raises(DustError, match="run.h5 differs from what was committed"):
+        verify_run_dir(store.run_dir(run_id))
+    os.utime(path, None)  # once its time differs from the record, the quick check hashes it too
+    assert store.state(run_id) == "damaged"
+
+
+def test_commit_refuses_a_run_file_that_is_not_one(store):
+    store.create()
+    scratch = store.scratch_dir("abcd")
+    (scratch / "spec.json").write_text("{}")
+    (scratch / "run.h5").write_text("not HDF5")
+    with pytest.raises(DustError, match="cannot open"):
+        store.commit(scratch, "abcd")
+    assert store.state("abcd") == "pending"
+
+
+def test_a_damaged_run_is_replaced_by_its_rerun(store):
+    run_id = committed_run(store)
+    (store.run_dir(run_id) / "run.h5").write_bytes(b"garbage")
+    assert committed_run(store) == run_id
+    assert store.state(run_id) == "done"
+
+
+def test_running_counts_live_locks_of_the_given_runs(store):
     store.create()
     assert store.running(["aaaa", "bbbb"]) == 0
     a = store.lock("aaaa")
@@ -35,8 +108,7 @@ def test_running_counts_live_locks_of_the_given_runs(tmp_path):
     assert store.running(["aaaa", "bbbb"]) == 1
 
 
-def test_clean_stale_scratch_keeps_other_hosts_and_live_processes(tmp_path):
-    store = Store(tmp_path / "store")
+def test_clean_stale_scratch_keeps_other_hosts_and_live_processes(store):
     store.create()
     mine_dead = store.runs_dir / f".tmp-aaaa-{HOST}-{dead_pid()}"
     mine_live = store.scratch_dir("bbbb")

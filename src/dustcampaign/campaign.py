@@ -43,7 +43,7 @@ class Plan:
     states: dict[str, str] = field(default_factory=dict)
 
     def todo(self, retry_failed: bool) -> list[tuple[RunSpec, str]]:
-        wanted = {"pending", "failed"} if retry_failed else {"pending"}
+        wanted = {"pending", "damaged", "failed"} if retry_failed else {"pending", "damaged"}
         seen: set[str] = set()
         out = []
         for spec, run_id in zip(self.specs, self.run_ids, strict=True):
@@ -181,8 +181,11 @@ def run_campaign(
     store.record_campaign(load_sweep(plan.sweep_path).name, plan.run_ids, plan.sweep_path.read_text())
     todo = plan.todo(retry_failed)
     n_total = len(set(plan.run_ids))
+    damaged = store.damaged(run_id for _, run_id in todo)
     console.print(f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
-                  f"{store.root}, {len(todo)} to run")
+                  f"{store.root}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
+    for run_id, reason in damaged.items():
+        console.print(f"  damaged {run_id}: {reason}; running it again")
     if todo:
         # longest runs first: the last run to start is then a short one, so workers finish together
         todo.sort(key=lambda item: run_cost(item[0], DEFAULT_THROUGHPUT), reverse=True)
@@ -235,11 +238,17 @@ def first_line(text: str) -> str:
 
 
 def _print_summary(plan: Plan, status: dict, console: Console) -> None:
-    console.print(f"summary: {status['done']} done, {status['failed']} failed, {status['pending']} pending "
-                  f"of {status['total']} (store: {plan.store.root})")
+    console.print(f"summary: {status_line(status)} (store: {plan.store.root})")
     for run_id in dict.fromkeys(plan.run_ids):
         if plan.store.state(run_id) == "failed":
             failure = plan.store.failure(run_id)
             console.print(f"  failed {run_id}: {first_line(failure['message'])} "
-                          f"(exit code {failure['exit_code']}; log in {plan.store.run_dir(run_id)})")
+                          f"(exit code {failure.get('exit_code')}; log in {plan.store.run_dir(run_id)})")
+
+
+def status_line(status: dict) -> str:
+    """'3 done, 1 failed, 2 pending (1 running), 0 damaged of 6' from Store.status()."""
+    running = f" ({status['running']} running)" if status.get("running") else ""
+    return (f"{status['done']} done, {status['failed']} failed, {status['pending']} pending{running}, "
+            f"{status['damaged']} damaged of {status['total']}")
 

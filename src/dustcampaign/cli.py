@@ -31,6 +31,10 @@ def user_errors(func):
     return wrapper
 
 
+def warn(message: str) -> None:
+    click.echo(f"warning: {message}", err=True)
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="dustcampaign")
 def main() -> None:
@@ -186,8 +190,10 @@ def aggregate_inspect_cmd(path, as_json):
 def analyze_cmd(run_dir, at_time, channels, as_json):
     """Fragments (X, N_s, N1, N2), energy channels and the Table 1 balance of one run."""
     from .analysis import analyze_run, channel_names_from_options
+    from .store import verify_run_dir
 
     path = Path(run_dir)
+    verify_run_dir(path if path.is_dir() else path.parent)
     result = analyze_run(path / "run.h5" if path.is_dir() else path, at_time,
                          names=channel_names_from_options(channels))
     if as_json:
@@ -221,7 +227,9 @@ def analyze_cmd(run_dir, at_time, channels, as_json):
 def plot_cmd(run_dir, out_dir, times):
     """Write fragments.png, energy.png and density.png of one run (paper Figs. 3-5, 9, 10)."""
     from .plots import parse_times, plot_run
+    from .store import verify_run_dir
 
+    verify_run_dir(Path(run_dir) if Path(run_dir).is_dir() else Path(run_dir).parent)
     result = plot_run(run_dir, out_dir, parse_times(times) if times is not None else None)
     for path in result["files"].values():
         click.echo(f"wrote {path}")
@@ -272,15 +280,19 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_fai
 @click.option("--json", "as_json", is_flag=True, help="print a JSON object")
 @user_errors
 def status_cmd(store_dir, as_json):
-    """Count the done, failed and pending runs of every campaign recorded in the store."""
+    """Count the done, failed, pending and damaged runs of every campaign recorded in the store, and
+    those running now."""
+    from .campaign import status_line
     from .store import Store
 
-    status = Store(store_dir).status()
+    store = Store(store_dir)
+    status = store.status()
     if as_json:
         click.echo(json.dumps(status))
-    else:
-        click.echo(f"{status['done']} done, {status['failed']} failed, {status['pending']} pending "
-                   f"of {status['total']} runs in {store_dir}")
+        return
+    click.echo(f"{status_line(status)} runs in {store_dir}")
+    for run_id, reason in store.damaged(store.campaign_run_ids()).items():
+        click.echo(f"  damaged {run_id}: {reason}")
 
 
 @main.command("table")
@@ -293,13 +305,14 @@ def table_cmd(store_dir, output, as_json):
     """Analyse every finished run in the store into one table (one row per run)."""
     from pathlib import Path
 
-    from .results import campaign_table, write_table
+    from .results import table_and_skipped, write_table
     from .store import Store
 
     store = Store(store_dir)
     if not store.root.is_dir():
         raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
-    table = campaign_table(store)
+    table, skipped = table_and_skipped(store)
+    warn_skipped(skipped)
     path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
     if as_json:
         click.echo(table.to_json(orient="records", indent=1))
@@ -308,6 +321,14 @@ def table_cmd(store_dir, output, as_json):
              "n_fragments", "outcome", "closure_error"]
     click.echo(table[shown].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
     click.echo(f"{len(table)} runs; written to {path}")
+
+
+def warn_skipped(skipped: dict[str, str], campaign: str | None = None) -> None:
+    """One warning naming every damaged run left out of a table, and what reruns them."""
+    if skipped:
+        where = f"campaign {campaign}: " if campaign else ""
+        runs = "; ".join(f"{run_id} ({reason})" for run_id, reason in skipped.items())
+        warn(f"{where}left out {len(skipped)} damaged run(s), which `campaign run SWEEP` runs again: {runs}")
 
 
 @main.command("figures")
@@ -324,7 +345,7 @@ def figures_cmd(store_dir, out_dir, names, samples):
     from pathlib import Path
 
     from .figures import campaign_figures
-    from .results import campaign_table, run_series
+    from .results import run_series, table_and_skipped
     from .store import Store
 
     store = Store(store_dir)
@@ -335,7 +356,8 @@ def figures_cmd(store_dir, out_dir, names, samples):
     if not names:
         raise DustError(f"{store_dir}: no campaign recorded in this store (run `campaign run SWEEP` first)")
     for name in names:
-        table = campaign_table(store, store.campaign_run_ids(name))
+        table, skipped = table_and_skipped(store, store.campaign_run_ids(name))
+        warn_skipped(skipped, name)
         if table.empty:
             click.echo(f"{name}: no finished runs yet; skipped")
             continue

@@ -1,7 +1,8 @@
 """The campaign table: one row per finished run, its spec next to its analysed outcome.
 
 It reads the store (run.h5 through `analysis.analyze_run`, cached as summary.json beside it) and
-writes CSV; it never runs the engine and never fits (the scaling fit reads this table).
+writes CSV; it never runs the engine and never fits (the scaling fit reads this table). A damaged
+run is left out of the table and reported, never read.
 """
 
 from __future__ import annotations
@@ -13,8 +14,9 @@ from pathlib import Path
 import pandas as pd
 
 from .analysis import analyze_run
+from .errors import DustError
 from .materials import Material
-from .store import RUN_FILE, SPEC_FILE, Store, write_json_atomic
+from .store import FILES_KEY, RUN_FILE, SPEC_FILE, Store, verify_run_dir, write_json_atomic
 
 SUMMARY_FILE = "summary.json"
 TABLE_COLUMNS = [
@@ -33,18 +35,28 @@ TABLE1_COLUMNS = {"W_f_n_J": "f_n", "W_f_s_J": "f_s", "W_t_r_J": "t_r", "W_t_s_J
 
 def run_summary(store: Store, run_id: str) -> dict:
     """analyze_run of one finished run, with its time series (frame times, N_s, X, E_kin, ...), kept
-    as summary.json in its directory and computed again whenever the package version that made it
-    differs from this one."""
+    as summary.json in its directory and computed again whenever the package version that made it,
+    or the digest of the run.h5 it was made from, differs. run.h5 is verified before it is analysed."""
     run_dir = store.run_dir(run_id)
     cached = run_dir / SUMMARY_FILE
-    version = package_version("dustcampaign")
-    if cached.is_file():
+    key = {"analysis_version": package_version("dustcampaign"), "run_sha256": _run_digest(run_dir)}
+    try:
         kept = json.loads(cached.read_text())
-        if kept.get("analysis_version") == version and "series" in kept["summary"]:
+        if {k: kept.get(k) for k in key} == key and "series" in kept["summary"]:
             return kept["summary"]
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
+        pass  # no cache, or a damaged one: computed again
+    verify_run_dir(run_dir)
     summary = analyze_run(run_dir / RUN_FILE, series=True)
-    write_json_atomic(cached, {"analysis_version": version, "summary": summary})
+    write_json_atomic(cached, {**key, "summary": summary})
     return summary
+
+
+def _run_digest(run_dir: Path) -> str | None:
+    try:
+        return json.loads((run_dir / SPEC_FILE).read_text())[FILES_KEY][RUN_FILE]["sha256"]
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
+        return None
 
 
 def table_row(store: Store, run_id: str) -> dict:
@@ -83,12 +95,27 @@ def table_row(store: Store, run_id: str) -> dict:
 
 
 def campaign_table(store: Store, run_ids: list[str] | None = None) -> pd.DataFrame:
-    """One row per done run among `run_ids` (default: every run of every campaign in the store)."""
+    """One row per done run among `run_ids` (default: every run of every campaign in the store);
+    damaged runs are left out (`table_and_skipped` says which)."""
+    return table_and_skipped(store, run_ids)[0]
+
+
+def table_and_skipped(store: Store, run_ids: list[str] | None = None) -> tuple[pd.DataFrame, dict[str, str]]:
+    """(campaign_table, run id -> why it was left out, for each damaged run among `run_ids`)."""
     ids = store.campaign_run_ids() if run_ids is None else run_ids
-    rows = [table_row(store, run_id) for run_id in dict.fromkeys(ids) if store.state(run_id) == "done"]
+    rows, skipped = [], {}
+    for run_id in dict.fromkeys(ids):
+        state = store.inspect(run_id)
+        if state.state == "damaged":
+            skipped[run_id] = state.reason
+        elif state.state == "done":
+            try:
+                rows.append(table_row(store, run_id))
+            except DustError as exc:  # damaged since the look at its state, or unreadable by the analysis
+                skipped[run_id] = str(exc)
     table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
     order = ["n_grains", "velocity", "damping_ratio", "impact_parameter", "orientation_seed", "timestep"]
-    return table.sort_values(order).reset_index(drop=True)
+    return table.sort_values(order).reset_index(drop=True), skipped
 
 
 def run_series(store: Store, run_ids: list[str]) -> dict[str, dict[str, list]]:

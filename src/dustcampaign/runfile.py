@@ -45,7 +45,7 @@ from .dumps import (
 )
 from .errors import DustError
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "write_run", "RunFile", "RunFrame", "iter_frames"]
+__all__ = ["FORMAT", "FORMAT_VERSION", "write_run", "RunFile", "RunFrame", "iter_frames", "check_layout"]
 
 FORMAT = "dustcampaign-run"
 FORMAT_VERSION = 1
@@ -362,3 +362,53 @@ def iter_frames(path: str | Path, extra: Sequence[str] | None = None) -> Iterato
     """Stream the frames of a run.h5, one in memory at a time."""
     with RunFile(path) as rf:
         yield from rf.frames(extra)
+
+
+def check_layout(path: str | Path) -> None:
+    """Open a run.h5 and check that it holds the layout above: its JSON attributes parse and every
+    dataset has the shape the frame count F, atom count N and thermo length T give it. Reads no data;
+    DustError naming the file and the first dataset that is off."""
+    with RunFile(path) as rf:
+        try:
+            _check_layout(rf.h5)
+        except DustError as exc:
+            raise DustError(f"{rf.path}: {exc}") from None
+        except (OSError, KeyError, ValueError, TypeError) as exc:  # h5py's errors for a damaged file
+            raise DustError(f"{rf.path}: unreadable ({exc})") from None
+
+
+def _check_layout(h5: h5py.File) -> None:
+    for attr in ("spec", "versions", "columns"):
+        json.loads(h5.attrs[attr])
+
+    def shape(name: str) -> tuple[int, ...]:
+        item = h5.get(name)
+        if not isinstance(item, h5py.Dataset):
+            raise DustError(f"no dataset {name}")
+        return item.shape
+
+    def expect(name: str, wanted: tuple[int, ...]) -> None:
+        if shape(name) != wanted:
+            raise DustError(f"dataset {name} has shape {shape(name)}, expected {wanted}")
+
+    atom_axis, frame_axis = shape("atoms/id"), shape("frames/step")
+    if len(atom_axis) != 1 or len(frame_axis) != 1 or frame_axis[0] == 0:
+        raise DustError(f"no atom axis or no frame (atoms/id {atom_axis}, frames/step {frame_axis})")
+    (n,), (f,) = atom_axis, frame_axis
+    for name in ("home", "radius", "mass", "type"):
+        if f"atoms/{name}" in h5:
+            expect(f"atoms/{name}", (n,))
+    expect("frames/time", (f,))
+    expect("frames/box", (f, 3, 2))
+    expect("frames/ids", (f, n))
+    expect("frames/positions", (f, n, 3))
+    for name in ("velocities", "omegas"):
+        if f"frames/{name}" in h5:
+            expect(f"frames/{name}", (f, n, 3))
+    for name in h5["frames/extra"] if "frames/extra" in h5 else ():
+        expect(f"frames/extra/{name}", (f, n))
+    if not isinstance(h5.get("thermo"), h5py.Group):
+        raise DustError("no thermo group")
+    lengths = {shape(f"thermo/{name}") for name in h5["thermo"]}
+    if len(lengths) > 1 or any(len(s) != 1 for s in lengths):
+        raise DustError(f"thermo columns of shapes {sorted(lengths)}, expected one length")

@@ -1,7 +1,9 @@
 """The content-addressed run store: STORE/runs/<run-id>/ with spec, deck, log and run.h5.
 
 A run directory appears under its final name only by an atomic rename, so a crash never
-leaves a half run that looks complete. The campaign's state is read from here, never kept elsewhere.
+leaves a half run that looks complete. A finished run's spec.json records the size and digest of
+each of its files (integrity.py); a run whose files no longer match is damaged, and is run again.
+The campaign's state is read from here, never kept elsewhere.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import DustError
+from .integrity import file_damage, seal
 from .runlock import HOST, RunLock, holder, pid_alive
 
 RUN_FILE = "run.h5"
@@ -24,6 +27,7 @@ DECK_FILE = "collision.lmp"
 LOG_FILE = "log.liggghts"
 TMP_PREFIX = ".tmp-"
 LOCK_PREFIX = ".lock-"
+FILES_KEY = "files"  # in spec.json: {file name: {bytes, mtime_ns, sha256}} of a finished run
 # a campaign's name is a file name in the store and a directory of `campaign figures`: no path, not hidden
 CAMPAIGN_NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,99}"
 
@@ -36,10 +40,14 @@ def campaign_name_problem(name: str) -> str | None:
             "at most 100 characters")
 
 
+STATES = ("done", "failed", "pending", "damaged")
+
+
 @dataclass(frozen=True)
 class RunState:
     run_id: str
-    state: str  # "done", "failed" or "pending"
+    state: str  # one of STATES
+    reason: str = ""  # why a run is damaged
 
 
 class Store:
@@ -72,16 +80,32 @@ class Store:
         return RunLock(self.runs_dir / f"{LOCK_PREFIX}{run_id}")
 
     # ---- state -------------------------------------------------------------
-    def state(self, run_id: str) -> str:
+    def inspect(self, run_id: str) -> RunState:
+        """The run's state from its directory; a finished run's files are checked against its record
+        (sizes, and digests of any file modified since; run.h5's layout)."""
         d = self.run_dir(run_id)
-        if (d / RUN_FILE).is_file() and (d / SPEC_FILE).is_file():
-            return "done"
+        if (d / RUN_FILE).exists():
+            reason = run_damage(d, full=False)
+            return RunState(run_id, "damaged", reason) if reason else RunState(run_id, "done")
         if (d / FAILURE_FILE).is_file():
-            return "failed"
-        return "pending"
+            return RunState(run_id, "failed")
+        if d.is_dir():
+            return RunState(run_id, "damaged", f"{RUN_FILE} and {FAILURE_FILE} are both missing")
+        return RunState(run_id, "pending")
+
+    def state(self, run_id: str) -> str:
+        return self.inspect(run_id).state
 
     def failure(self, run_id: str) -> dict:
-        return json.loads((self.run_dir(run_id) / FAILURE_FILE).read_text())
+        """The failure record of a failed run (a placeholder if the record itself is unreadable)."""
+        path = self.run_dir(run_id) / FAILURE_FILE
+        try:
+            failure = json.loads(path.read_text())
+            if isinstance(failure, dict) and isinstance(failure.get("message"), str):
+                return failure
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+            pass
+        return {"run_id": run_id, "exit_code": None, "message": f"{path} is unreadable", "log_tail": []}
 
     def done_runs(self) -> list[str]:
         if not self.runs_dir.is_dir():
@@ -99,9 +123,15 @@ class Store:
         return d
 
     def commit(self, scratch: Path, run_id: str) -> Path:
-        """Move a finished (or failed) scratch directory to its final name in one rename."""
+        """Move a finished (or failed) scratch directory to its final name in one rename. A finished
+        one (it holds run.h5) is checked first and its files' digests recorded in its spec.json."""
+        if (scratch / RUN_FILE).exists():
+            spec_path = scratch / SPEC_FILE
+            record = json.loads(spec_path.read_text())
+            record[FILES_KEY] = seal(scratch, RUN_FILE, exclude=(SPEC_FILE,))
+            write_json_atomic(spec_path, record)
         final = self.run_dir(run_id)
-        if final.exists():  # an earlier failure being retried
+        if final.exists():  # an earlier failure (or a damaged run) being retried
             if self.state(run_id) == "done":
                 shutil.rmtree(scratch)
                 return final
@@ -161,16 +191,52 @@ class Store:
         return list(dict.fromkeys(ids))
 
     def status(self, run_ids: Iterable[str] | None = None) -> dict[str, int]:
-        """Counts of done / failed / pending runs among `run_ids` (default: every recorded campaign)."""
+        """Counts of done / failed / pending / damaged runs among `run_ids` (default: every recorded
+        campaign), their total, and how many of them are running now."""
         if run_ids is None:
             if not self.root.is_dir():
                 raise DustError(f"{self.root}: no store here (run `campaign run SWEEP` first)")
             run_ids = self.campaign_run_ids()
-        counts = {"done": 0, "failed": 0, "pending": 0}
+        run_ids = list(dict.fromkeys(run_ids))
+        counts = dict.fromkeys(STATES, 0)
         for run_id in run_ids:
             counts[self.state(run_id)] += 1
-        counts["total"] = sum(counts.values())
+        counts["total"] = len(run_ids)
+        counts["running"] = self.running(run_ids)
         return counts
+
+    def damaged(self, run_ids: Iterable[str]) -> dict[str, str]:
+        """Run id -> why it is damaged, for each damaged run among run_ids."""
+        found = {}
+        for run_id in dict.fromkeys(run_ids):
+            state = self.inspect(run_id)
+            if state.state == "damaged":
+                found[run_id] = state.reason
+        return found
+
+
+def verify_run_dir(run_dir: Path) -> None:
+    """DustError unless every file of the finished run in run_dir has the digest recorded when it was
+    committed. A directory without spec.json (a run.h5 made outside a store) has no record to check."""
+    if (run_dir / SPEC_FILE).exists():
+        reason = run_damage(run_dir, full=True)
+        if reason:
+            raise DustError(f"{run_dir}: damaged run ({reason}); `campaign run SWEEP` runs it again")
+
+
+def run_damage(run_dir: Path, full: bool) -> str | None:
+    """Why the finished run in run_dir is not what was committed, or None if it is. `full` compares
+    every file's digest; otherwise only those of files whose size or time changed since."""
+    try:
+        record = json.loads((run_dir / SPEC_FILE).read_text())
+    except FileNotFoundError:
+        return f"{SPEC_FILE} is missing"
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return f"{SPEC_FILE} is unreadable ({exc})"
+    files = record.get(FILES_KEY) if isinstance(record, dict) else None
+    if not isinstance(files, dict) or RUN_FILE not in files:
+        return f"{SPEC_FILE} records no digest of its files (committed by an older dustcampaign)"
+    return file_damage(run_dir, files, RUN_FILE, full=full)
 
 
 def write_json_atomic(path: Path, data: object) -> None:

@@ -1,0 +1,70 @@
+"""The command line on a store of synthetic finished runs: damaged runs are reported by `status`,
+left out of `table` and `figures` with a warning that names them, and refused by `analyze`."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from _synthetic import committed_run
+from dustcampaign.cli import main
+from dustcampaign.store import Store
+
+
+@pytest.fixture
+def store(tmp_path):
+    """Three finished runs of campaign 'synthetic' (N = 20, 10 m/s, seeds 0-2); the second truncated."""
+    store = Store(tmp_path / "store")
+    ids = [committed_run(store, seed=seed) for seed in range(3)]
+    store.record_campaign("synthetic", ids, "name: synthetic\n")
+    run_h5 = store.run_dir(ids[1]) / "run.h5"
+    run_h5.write_bytes(run_h5.read_bytes()[:4096])
+    store.ids = ids
+    return store
+
+
+def campaign(*args):
+    result = CliRunner().invoke(main, [str(a) for a in args])
+    return result
+
+
+def one_line_error(result, text):
+    """Exit code 2, and the error is the last line on stderr (after any warnings), the only one."""
+    assert result.exit_code == 2, result.output
+    lines = result.stderr.splitlines()
+    assert lines[-1].startswith("error: ") and all(line.startswith("warning: ") for line in lines[:-1]), lines
+    assert text in lines[-1]
+    assert "Traceback" not in result.output
+
+
+def test_status_reports_the_damaged_run(store):
+    status = json.loads(campaign("status", "--store", store.root, "--json").stdout)
+    assert status == {"done": 2, "failed": 0, "pending": 0, "damaged": 1, "total": 3, "running": 0}
+    text = campaign("status", "--store", store.root).stdout
+    assert "2 done, 0 failed, 0 pending, 1 damaged of 3" in text
+    assert f"damaged {store.ids[1]}: run.h5 has 4096 bytes" in text
+
+
+def test_table_leaves_out_the_damaged_run_and_names_it(store, tmp_path):
+    result = campaign("table", "--store", store.root, "-o", tmp_path / "t.csv")
+    assert result.exit_code == 0, result.output
+    assert f"left out 1 damaged run(s), which `campaign run SWEEP` runs again: {store.ids[1]} (run.h5" in result.stderr
+    assert "2 runs; written to" in result.stdout
+    with open(tmp_path / "t.csv") as fh:
+        assert sorted(row["run_id"] for row in csv.DictReader(fh)) == sorted([store.ids[0], store.ids[2]])
+
+
+def test_figures_leave_out_the_damaged_run_and_write_the_rest(store, tmp_path):
+    result = campaign("figures", "--store", store.root, "-o", tmp_path / "fig", "--samples", 2)
+    assert result.exit_code == 0, result.output
+    assert f"campaign synthetic: left out 1 damaged run(s)" in result.stderr and store.ids[1] in result.stderr
+    assert "synthetic: 2 runs" in result.stdout
+    out = tmp_path / "fig" / "synthetic"
+    assert {"campaign.csv", "fig6_vs_E_over_Esep.png", "table1_energy_balance.csv"} <= {p.name for p in out.iterdir()}
+
+
+def test_analyze_refuses_a_damaged_run(store):
+    one_line_error(campaign("analyze", store.run_dir(store.ids[1])), "damaged run (run.h5 has 4096 bytes")
