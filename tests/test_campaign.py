@@ -108,6 +108,20 @@ def test_a_damaged_run_is_reported_and_run_again(tmp_path):
     assert stamps == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in intact}
 
 
+def test_a_second_sweep_of_the_same_name_is_refused(tmp_path):
+    """It would replace the first one's manifest, and its runs would vanish from status and figures."""
+    first = write_sweep(tmp_path, repeats=1)
+    campaign("run", first)
+    other = tmp_path / "other"
+    other.mkdir()
+    second = other / "t.yaml"
+    second.write_text(first.read_text().replace("[5.0]", "[6.0]").replace("store: store", f"store: {tmp_path}/store"))
+    proc = campaign("run", second, check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and f"{second}: key 'name': campaign 't' is already recorded" in proc.stderr
+    assert status(tmp_path / "store")["total"] == 1
+
+
 def test_run_on_two_mpi_ranks_matches_one(tmp_path):
     """--mpi-ranks 2 splits each run over two ranks; the physics must not notice."""
     import h5py

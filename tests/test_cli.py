@@ -1,5 +1,6 @@
 """The command line on a store of synthetic finished runs: damaged runs are reported by `status`,
-left out of `table` and `figures` with a warning that names them, and refused by `analyze`."""
+left out of `table` and `figures` with a warning that names them, and refused by `analyze`; a damaged
+campaign record is a warning, and the other campaigns are still read."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ def store(tmp_path):
     """Three finished runs of campaign 'synthetic' (N = 20, 10 m/s, seeds 0-2); the second truncated."""
     store = Store(tmp_path / "store")
     ids = [committed_run(store, seed=seed) for seed in range(3)]
-    store.record_campaign("synthetic", ids, "name: synthetic\n")
+    store.record_campaign("synthetic", ids, "name: synthetic\n", tmp_path / "synthetic.yaml")
     run_h5 = store.run_dir(ids[1]) / "run.h5"
     run_h5.write_bytes(run_h5.read_bytes()[:4096])
     store.ids = ids
@@ -64,6 +65,19 @@ def test_figures_leave_out_the_damaged_run_and_write_the_rest(store, tmp_path):
     assert "synthetic: 2 runs" in result.stdout
     out = tmp_path / "fig" / "synthetic"
     assert {"campaign.csv", "fig6_vs_E_over_Esep.png", "table1_energy_balance.csv"} <= {p.name for p in out.iterdir()}
+
+
+def test_a_damaged_campaign_record_is_a_warning_and_the_others_still_count(store, tmp_path):
+    other = committed_run(store, seed=7)
+    store.record_campaign("other", [other], "name: other\n", tmp_path / "other.yaml")
+    (store.campaigns_dir / "synthetic.json").write_text("garbage")
+    result = campaign("status", "--store", store.root, "--json")
+    assert result.exit_code == 0
+    assert json.loads(result.stdout)["total"] == 1
+    assert "synthetic.json: damaged campaign record" in result.stderr
+    result = campaign("figures", "--store", store.root, "-o", tmp_path / "fig", "--samples", 2)
+    assert result.exit_code == 0, result.output
+    assert "campaign synthetic skipped" in result.stderr and "other: 1 runs" in result.stdout
 
 
 def test_analyze_refuses_a_damaged_run(store):

@@ -1,6 +1,6 @@
 """The store's view of a campaign: each run's state from its files (damaged when they no longer match
 the digest recorded at commit), which runs are running (their locks), stale scratch directories
-(only this host's), and campaign manifests."""
+(only this host's), and campaign manifests (damaged ones, same-name sweeps, names that are paths)."""
 
 from __future__ import annotations
 
@@ -121,12 +121,38 @@ def test_clean_stale_scratch_keeps_other_hosts_and_live_processes(store):
     assert mine_live.exists() and other_host.exists() and other_host_same_pid.exists()
 
 
-def test_campaign_manifests_by_name(tmp_path):
-    store = Store(tmp_path / "store")
-    store.record_campaign("one", ["r1", "r2"], "name: one\n")
-    store.record_campaign("two", ["r2", "r3"], "name: two\n")
+def test_campaign_manifests_by_name(store, tmp_path):
+    store.record_campaign("one", ["r1", "r2"], "name: one\n", tmp_path / "one.yaml")
+    store.record_campaign("two", ["r2", "r3"], "name: two\n", tmp_path / "two.yaml")
     assert store.campaign_names() == ["one", "two"]
     assert store.campaign_run_ids("two") == ["r2", "r3"]
     assert store.campaign_run_ids() == ["r1", "r2", "r3"]
     with pytest.raises(DustError, match="no campaign 'three'.*one, two"):
         store.campaign_run_ids("three")
+
+
+def test_same_name_from_another_sweep_file_is_refused(store, tmp_path):
+    store.record_campaign("study", ["r1"], "name: study\n", tmp_path / "a.yaml")
+    store.record_campaign("study", ["r1", "r2"], "name: study\n", tmp_path / "a.yaml")  # the same sweep, grown
+    with pytest.raises(DustError, match=r"b.yaml: key 'name': campaign 'study' is already recorded .* from .*a.yaml"):
+        store.record_campaign("study", ["r9"], "name: study\n", tmp_path / "b.yaml")
+    assert store.campaign_run_ids("study") == ["r1", "r2"]
+
+
+def test_a_damaged_manifest_is_reported_and_the_others_still_read(store, tmp_path):
+    store.record_campaign("good", ["r1"], "name: good\n", tmp_path / "good.yaml")
+    store.record_campaign("bad", ["r2"], "name: bad\n", tmp_path / "bad.yaml")
+    (store.campaigns_dir / "bad.json").write_text("{not json")
+    assert store.campaign_run_ids() == ["r1"]
+    assert list(store.damaged_campaigns()) == ["bad"]
+    with pytest.raises(DustError, match="bad.json: damaged campaign record"):
+        store.campaign_run_ids("bad")
+    store.record_campaign("bad", ["r2"], "name: bad\n", tmp_path / "bad.yaml")  # a rerun writes it again
+    assert store.campaign_run_ids("bad") == ["r2"]
+
+
+@pytest.mark.parametrize("name", ["..", ".", "../x", "a/b", ".hidden", "-x", "x\n"])
+def test_path_like_campaign_names_are_refused(store, name):
+    store.create()
+    with pytest.raises(DustError, match="not a campaign name"):
+        store.campaign_run_ids(name)

@@ -36,6 +36,7 @@ DEFAULT_THROUGHPUT = 8.0e6
 @dataclass
 class Plan:
     sweep_path: Path
+    name: str
     store: Store
     specs: list[RunSpec]
     run_ids: list[str]
@@ -87,7 +88,7 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
         vers = {"dustcampaign": package_version("dustcampaign"), "engine": None}
     store = store_for(sweep_path, store_option, sweep.store)
     run_ids = [spec.run_id(vers) for spec in specs]
-    plan = Plan(sweep_path, store, specs, run_ids, vers)
+    plan = Plan(sweep_path, sweep.name, store, specs, run_ids, vers)
     plan.states = {run_id: store.state(run_id) if vers["engine"] else "pending" for run_id in run_ids}
     return plan
 
@@ -178,7 +179,7 @@ def run_campaign(
     store = plan.store
     store.create()
     store.clean_stale_scratch()
-    store.record_campaign(load_sweep(plan.sweep_path).name, plan.run_ids, plan.sweep_path.read_text())
+    store.record_campaign(plan.name, plan.run_ids, plan.sweep_path.read_text(), plan.sweep_path)
     todo = plan.todo(retry_failed)
     n_total = len(set(plan.run_ids))
     damaged = store.damaged(run_id for _, run_id in todo)

@@ -287,6 +287,8 @@ def status_cmd(store_dir, as_json):
 
     store = Store(store_dir)
     status = store.status()
+    for problem in store.damaged_campaigns().values():
+        warn(f"{problem}; its runs are not counted")
     if as_json:
         click.echo(json.dumps(status))
         return
@@ -311,6 +313,8 @@ def table_cmd(store_dir, output, as_json):
     store = Store(store_dir)
     if not store.root.is_dir():
         raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
+    for problem in store.damaged_campaigns().values():
+        warn(f"{problem}; its runs are left out")
     table, skipped = table_and_skipped(store)
     warn_skipped(skipped)
     path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
@@ -356,7 +360,12 @@ def figures_cmd(store_dir, out_dir, names, samples):
     if not names:
         raise DustError(f"{store_dir}: no campaign recorded in this store (run `campaign run SWEEP` first)")
     for name in names:
-        table, skipped = table_and_skipped(store, store.campaign_run_ids(name))
+        try:
+            run_ids = store.campaign_run_ids(name)
+        except DustError as exc:
+            warn(f"{exc}; campaign {name} skipped")
+            continue
+        table, skipped = table_and_skipped(store, run_ids)
         warn_skipped(skipped, name)
         if table.empty:
             click.echo(f"{name}: no finished runs yet; skipped")

@@ -165,13 +165,45 @@ class Store:
         return removed
 
     # ---- campaigns -----------------------------------------------------------
-    def record_campaign(self, name: str, run_ids: Iterable[str], sweep_text: str) -> None:
-        """Remember which runs a sweep expanded to (the list, not their state)."""
+    def manifest_path(self, name: str) -> Path:
+        return self.campaigns_dir / f"{name}.json"
+
+    def record_campaign(self, name: str, run_ids: Iterable[str], sweep_text: str, sweep_path: Path) -> None:
+        """Remember which runs a sweep expanded to (the list, not their state). A campaign of the same
+        name from another sweep file is refused: it would replace that campaign's runs in the store."""
         self.create()
-        manifest = {"name": name, "run_ids": list(run_ids), "sweep": sweep_text}
-        tmp = self.campaigns_dir / f".{name}.json.tmp"
-        tmp.write_text(json.dumps(manifest, indent=1))
-        os.replace(tmp, self.campaigns_dir / f"{name}.json")
+        sweep_path = str(Path(sweep_path).resolve())
+        path = self.manifest_path(name)
+        if path.exists():
+            try:
+                recorded = self.manifest(name).get("sweep_path", sweep_path)
+            except DustError:
+                recorded = sweep_path  # a damaged manifest is rewritten
+            if recorded != sweep_path:
+                raise DustError(f"{sweep_path}: key 'name': campaign {name!r} is already recorded in {self.root} "
+                                f"from {recorded}; give this sweep another name or another store (or delete {path} "
+                                "if that file was moved here)")
+        manifest = {"name": name, "run_ids": list(run_ids), "sweep": sweep_text, "sweep_path": sweep_path}
+        write_json_atomic(path, manifest)
+
+    def manifest(self, name: str) -> dict:
+        """Campaign `name`'s manifest; DustError if it is missing or damaged."""
+        if campaign_name_problem(name):
+            raise DustError(f"{self.root}: {campaign_name_problem(name)}")
+        path = self.manifest_path(name)
+        try:
+            manifest = json.loads(path.read_text())
+        except FileNotFoundError:
+            known = ", ".join(self.campaign_names()) or "none"
+            raise DustError(f"{self.root}: no campaign {name!r} in this store (recorded: {known})") from None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise DustError(f"{path}: damaged campaign record ({exc}); `campaign run` of its sweep "
+                            "writes it again") from None
+        ids = manifest.get("run_ids") if isinstance(manifest, dict) else None
+        if not (isinstance(ids, list) and all(isinstance(i, str) and i.isalnum() for i in ids)):
+            raise DustError(f"{path}: damaged campaign record (no list of run ids); `campaign run` of its sweep "
+                            "writes it again")
+        return manifest
 
     def campaign_names(self) -> list[str]:
         """Names of the campaigns recorded in this store, sorted (files that cannot be one are ignored)."""
@@ -180,15 +212,26 @@ class Store:
         return sorted(p.stem for p in self.campaigns_dir.glob("*.json") if not campaign_name_problem(p.stem))
 
     def campaign_run_ids(self, name: str | None = None) -> list[str]:
-        """The runs campaign `name` expanded to (default: of every recorded campaign), without repeats."""
+        """The runs campaign `name` expanded to (default: of every readable campaign), without repeats."""
         names = self.campaign_names() if name is None else [name]
-        if name is not None and name not in self.campaign_names():
-            known = ", ".join(self.campaign_names()) or "none"
-            raise DustError(f"{self.root}: no campaign {name!r} in this store (recorded: {known})")
         ids: list[str] = []
         for campaign in names:
-            ids.extend(json.loads((self.campaigns_dir / f"{campaign}.json").read_text())["run_ids"])
+            try:
+                ids.extend(self.manifest(campaign)["run_ids"])
+            except DustError:
+                if name is not None:
+                    raise
         return list(dict.fromkeys(ids))
+
+    def damaged_campaigns(self) -> dict[str, str]:
+        """Campaign name -> why its manifest cannot be read, for every unreadable one."""
+        problems = {}
+        for name in self.campaign_names():
+            try:
+                self.manifest(name)
+            except DustError as exc:
+                problems[name] = str(exc)
+        return problems
 
     def status(self, run_ids: Iterable[str] | None = None) -> dict[str, int]:
         """Counts of done / failed / pending / damaged runs among `run_ids` (default: every recorded
