@@ -1,13 +1,19 @@
-"""One run's paths that end without the engine: a run another process holds, or has finished since
-it was planned, is skipped. None of them may raise."""
+"""One run's failure paths without the engine: a full disk while recording a failure, a run another
+process holds or has finished, and an engine killed by a signal. None of them may raise."""
 
 from __future__ import annotations
+
+import errno
+import os
 
 import pytest
 
 from _synthetic import VERSIONS, committed_run, run_spec
+from dustcampaign import runner
+from dustcampaign.errors import DustError
+from dustcampaign.executors import run_tasks
 from dustcampaign.runner import RunTask, execute_run
-from dustcampaign.store import Store
+from dustcampaign.store import FAILURE_FILE, Store
 
 
 def task_for(store: Store, seed: int = 0, expected_state: str = "pending") -> RunTask:
@@ -21,6 +27,39 @@ def store(tmp_path):
     store = Store(tmp_path / "store")
     store.create()
     return store
+
+
+@pytest.fixture
+def full_disk_for_failures(monkeypatch):
+    """Every run fails before the engine, and recording its failure meets a full disk."""
+    write_json_atomic = runner.write_json_atomic
+
+    def no_space(path, data):
+        if path.name == FAILURE_FILE:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+        write_json_atomic(path, data)
+
+    def prepare_fails(spec, aggregate_path, workdir):
+        raise DustError("the aggregate is gone")
+
+    monkeypatch.setattr(runner, "write_json_atomic", no_space)
+    monkeypatch.setattr(runner, "prepare_run", prepare_fails)
+
+
+def test_a_full_disk_while_recording_a_failure_leaves_the_run_pending(store, full_disk_for_failures):
+    task = task_for(store)
+    result = execute_run(task)
+    assert result.state == "failed"
+    assert "the aggregate is gone" in result.message
+    assert "No space left on device" in result.message and "stays pending" in result.message
+    assert store.state(task.run_id) == "pending"
+    assert not list(store.runs_dir.iterdir()), "no scratch directory or lock left behind"
+
+
+def test_a_full_disk_does_not_stop_the_other_runs(store, full_disk_for_failures):
+    tasks = [task_for(store, seed) for seed in range(3)]
+    results = [result for _, result in run_tasks(execute_run, tasks, "local", workers=1)]
+    assert [r.state for r in results] == ["failed"] * 3
 
 
 def test_a_run_another_process_holds_is_skipped(store):
@@ -40,3 +79,17 @@ def test_a_run_finished_meanwhile_is_skipped(store):
     assert task.run_id == run_id
     result = execute_run(task)
     assert (result.state, result.message) == ("skipped", "done meanwhile (another campaign ran it)")
+
+
+def test_an_engine_killed_by_a_signal_is_named(store, tmp_path, monkeypatch):
+    engine = tmp_path / "engine.sh"
+    engine.write_text("#!/bin/sh\necho 'Setting up run ...' > log.liggghts\nkill -KILL $$\n")
+    engine.chmod(0o755)
+    monkeypatch.setenv("DUSTCAMPAIGN_ENGINE", str(engine))
+    monkeypatch.setattr(runner, "prepare_run", lambda spec, aggregate_path, workdir: None)
+    task = task_for(store)
+    result = execute_run(task)
+    assert result.state == "failed"
+    assert result.message == ("engine was killed by signal SIGKILL (9): no ERROR line in the log (its last line: "
+                              "Setting up run ...)")
+    assert store.failure(task.run_id)["exit_code"] == -9

@@ -10,6 +10,7 @@ import functools
 import os
 import re
 import shutil
+import signal
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
@@ -100,6 +101,26 @@ def first_error(log_path: Path) -> str | None:
         if line.startswith("ERROR"):
             return line.strip()
     return None
+
+
+def last_line(log_path: Path) -> str | None:
+    """The last non-empty line of a log, if any (what the engine did when it stopped without an ERROR)."""
+    try:
+        lines = [line.strip() for line in Path(log_path).read_text(errors="replace").splitlines() if line.strip()]
+    except OSError:
+        return None
+    return lines[-1] if lines else None
+
+
+def describe_exit(returncode: int) -> str:
+    """'exited with code 3', or 'was killed by signal SIGKILL (9)' for a negative code."""
+    if returncode >= 0:
+        return f"exited with code {returncode}"
+    try:
+        name = signal.Signals(-returncode).name
+    except ValueError:
+        name = "an unknown signal"
+    return f"was killed by signal {name} ({-returncode})"
 
 
 def mpirun_prefix(ranks: int) -> list[str]:

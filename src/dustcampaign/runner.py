@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 import time
 import traceback
 from dataclasses import dataclass
@@ -19,7 +20,7 @@ from .aggregate import load_aggregate
 from .contact_model import contact_params
 from .datafile import write_data_file
 from .decks import render_deck
-from .engine import first_error, run_deck
+from .engine import describe_exit, first_error, last_line, run_deck
 from .errors import DustError
 from .runfile import write_run
 from .scene import collision_setup
@@ -46,6 +47,8 @@ class RunTask:
     mpi_ranks: int
     versions: dict
     expected_state: str = "pending"  # the run's state when it was planned; it is skipped if that changed
+
+
 
 
 @dataclass(frozen=True)
@@ -146,11 +149,12 @@ def execute_run(task: RunTask) -> RunResult:
 
 def _attempt(task: RunTask, store: Store) -> RunResult:
     spec = RunSpec.model_validate_json(task.spec_json)
-    scratch = store.scratch_dir(task.run_id)
     start = time.monotonic()
     engine_time = 0.0
     simulated = 0.0
+    scratch = None
     try:
+        scratch = store.scratch_dir(task.run_id)
         write_json_atomic(scratch / SPEC_FILE, {"run_id": task.run_id, "spec": json.loads(task.spec_json),
                                                 "versions": task.versions})
         home = prepare_run(spec, Path(task.aggregate_path), scratch)
@@ -158,8 +162,9 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
         result = run_deck(scratch / DECK_FILE, scratch, ranks=task.mpi_ranks, log_name=LOG_FILE)
         engine_time = time.monotonic() - t0
         if result.returncode != 0:
-            detail = first_error(result.log_path) or first_error(result.screen_path) or "no ERROR line in the log"
-            raise EngineFailure(f"engine exited with code {result.returncode}: {detail}", result.returncode)
+            detail = (first_error(result.log_path) or first_error(result.screen_path)
+                      or f"no ERROR line in the log (its last line: {last_line(result.log_path) or 'none'})")
+            raise EngineFailure(f"engine {describe_exit(result.returncode)}: {detail}", result.returncode)
         write_run(scratch / RUN_FILE, scratch / DUMP_FILE, scratch / LOG_FILE, spec=json.loads(task.spec_json),
                   versions=task.versions, home=home)
         n_atoms, simulated = last_frame_summary(scratch / RUN_FILE)
@@ -175,13 +180,31 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
         return RunResult(task.run_id, "done", simulated, time.monotonic() - start, engine_time)
     except Exception as exc:  # a failed run is data, not a crash of the campaign
         code = exc.exit_code if isinstance(exc, EngineFailure) else None
-        message = str(exc) if isinstance(exc, (DustError, EngineFailure)) else traceback.format_exc(limit=3)
+        if isinstance(exc, (DustError, EngineFailure)):
+            message = str(exc)
+        elif isinstance(exc, OSError):
+            message = f"{exc.filename or 'run'}: {exc.strerror}"
+        else:
+            message = traceback.format_exc(limit=3)
+        message += _record_failure(store, task, scratch, code, message)
+        return RunResult(task.run_id, "failed", simulated, time.monotonic() - start, engine_time, message)
+
+
+def _record_failure(store: Store, task: RunTask, scratch: Path | None, code: int | None, message: str) -> str:
+    """Commit the scratch directory as a failed run; '' if that worked, else why the run stays pending
+    (a full disk must not end the campaign: the next runs are still tried)."""
+    if scratch is None:
+        return " (not recorded in the store: it has no scratch directory; the run stays pending)"
+    try:
         failure = {"run_id": task.run_id, "exit_code": code, "message": message,
                    "log_tail": log_tail(scratch / LOG_FILE)}
         (scratch / RUN_FILE).unlink(missing_ok=True)
         write_json_atomic(scratch / FAILURE_FILE, failure)
         store.commit(scratch, task.run_id)
-        return RunResult(task.run_id, "failed", simulated, time.monotonic() - start, engine_time, message)
+        return ""
+    except OSError as exc:
+        shutil.rmtree(scratch, ignore_errors=True)
+        return f" (not recorded in the store: {exc.filename}: {exc.strerror}; the run stays pending)"
 
 
 class EngineFailure(Exception):
