@@ -102,7 +102,7 @@ def test_a_damaged_run_is_reported_and_run_again(tmp_path):
     assert status(store.root) == {"done": 2, "failed": 0, "pending": 0, "damaged": 1, "total": 3, "running": 0}
     table = campaign("table", "--store", store.root)
     assert "2 runs; written to" in table.stdout and damaged in table.stderr
-    out = " ".join(campaign("run", sweep).stderr.split())
+    out = campaign("run", sweep).stderr
     assert "1 to run (1 of them damaged)" in out and f"damaged {damaged}: run.h5 has 2048 bytes" in out
     assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
     assert stamps == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in intact}

@@ -183,10 +183,10 @@ def run_campaign(
     todo = plan.todo(retry_failed)
     n_total = len(set(plan.run_ids))
     damaged = store.damaged(run_id for _, run_id in todo)
-    console.print(f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
-                  f"{store.root}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
+    say(console, f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
+                 f"{store.root}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
     for run_id, reason in damaged.items():
-        console.print(f"  damaged {run_id}: {reason}; running it again")
+        say(console, f"  damaged {run_id}: {reason}; running it again")
     if todo:
         # longest runs first: the last run to start is then a short one, so workers finish together
         todo.sort(key=lambda item: run_cost(item[0], DEFAULT_THROUGHPUT), reverse=True)
@@ -231,20 +231,16 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
                 detail = {"done": f"simulated {result.simulated_time * 1e6:.2f} us in {result.wall_time:.1f} s",
                           "failed": f"FAILED: {first_line(result.message)}",
                           "skipped": f"skipped: {first_line(result.message)}"}[result.state]
-                progress.console.print(f"  {labels[task.run_id]} [{task.run_id}]: {detail}")
-
-
-def first_line(text: str) -> str:
-    return text.splitlines()[0] if text else ""
+                say(progress.console, f"  {labels[task.run_id]} [{task.run_id}]: {detail}")
 
 
 def _print_summary(plan: Plan, status: dict, console: Console) -> None:
-    console.print(f"summary: {status_line(status)} (store: {plan.store.root})")
+    say(console, f"summary: {status_line(status)} (store: {plan.store.root})")
     for run_id in dict.fromkeys(plan.run_ids):
         if plan.store.state(run_id) == "failed":
             failure = plan.store.failure(run_id)
-            console.print(f"  failed {run_id}: {first_line(failure['message'])} "
-                          f"(exit code {failure.get('exit_code')}; log in {plan.store.run_dir(run_id)})")
+            say(console, f"  failed {run_id}: {first_line(failure['message'])} "
+                         f"(exit code {failure.get('exit_code')}; log in {plan.store.run_dir(run_id)})")
 
 
 def status_line(status: dict) -> str:
@@ -252,4 +248,14 @@ def status_line(status: dict) -> str:
     running = f" ({status['running']} running)" if status.get("running") else ""
     return (f"{status['done']} done, {status['failed']} failed, {status['pending']} pending{running}, "
             f"{status['damaged']} damaged of {status['total']}")
+
+
+def first_line(text: str) -> str:
+    return text.splitlines()[0] if text else ""
+
+
+def say(console: Console, text: str) -> None:
+    """Print text as it is: store paths, run ids and engine messages hold brackets and colons that
+    rich would otherwise read as markup ('[/data/in.file]') or emoji codes, and a long line stays one."""
+    console.print(text, markup=False, emoji=False, highlight=False, soft_wrap=True)
 
