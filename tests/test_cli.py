@@ -1,11 +1,13 @@
 """The command line on a store of synthetic finished runs: damaged runs are reported by `status`,
 left out of `table` and `figures` with a warning that names them, and refused by `analyze`; a damaged
-campaign record is a warning, and the other campaigns are still read."""
+campaign record is a warning, and the other campaigns are still read; `table --json` holds the
+CSV's numbers."""
 
 from __future__ import annotations
 
 import csv
 import json
+import math
 
 import pytest
 from click.testing import CliRunner
@@ -56,6 +58,26 @@ def test_table_leaves_out_the_damaged_run_and_names_it(store, tmp_path):
     assert "2 runs; written to" in result.stdout
     with open(tmp_path / "t.csv") as fh:
         assert sorted(row["run_id"] for row in csv.DictReader(fh)) == sorted([store.ids[0], store.ids[2]])
+
+
+def test_table_json_holds_the_csvs_numbers_at_full_precision(store, tmp_path):
+    result = campaign("table", "--store", store.root, "-o", tmp_path / "t.csv", "--json")
+    rows = json.loads(result.stdout)
+    with open(tmp_path / "t.csv") as fh:
+        csv_rows = list(csv.DictReader(fh))
+    assert [row["run_id"] for row in rows] == [row["run_id"] for row in csv_rows]
+    compared = 0
+    for row, csv_row in zip(rows, csv_rows, strict=True):
+        for column, value in row.items():
+            if isinstance(value, float):
+                assert value == float(csv_row[column]), column  # the same double, not one rounded
+                compared += 1
+    assert compared >= 2 * 20
+    # the values that 10 decimal places turned into 0.0, 1e-10 or -2e-10
+    assert rows[0]["timestep"] == 5e-11
+    assert rows[0]["separation_energy_J"] > 0 and math.isclose(
+        rows[0]["collision_energy_J"] / rows[0]["separation_energy_J"], rows[0]["E_over_Esep"], rel_tol=1e-15)
+    assert 0 < abs(rows[0]["W_f_n_J"]) < 1e-10
 
 
 def test_figures_leave_out_the_damaged_run_and_write_the_rest(store, tmp_path):

@@ -307,7 +307,7 @@ def table_cmd(store_dir, output, as_json):
     """Analyse every finished run in the store into one table (one row per run)."""
     from pathlib import Path
 
-    from .results import table_and_skipped, write_table
+    from .results import table_and_skipped, table_records, write_table
     from .store import Store
 
     store = Store(store_dir)
@@ -319,7 +319,7 @@ def table_cmd(store_dir, output, as_json):
     warn_skipped(skipped)
     path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
     if as_json:
-        click.echo(table.to_json(orient="records", indent=1))
+        click.echo(json.dumps(table_records(table), indent=1))
         return
     shown = ["n_grains", "velocity", "damping_ratio", "orientation_seed", "E_over_Esep", "final_X", "final_Ns",
              "n_fragments", "outcome", "closure_error"]

@@ -8,6 +8,7 @@ run is left out of the table and reported, never read.
 from __future__ import annotations
 
 import json
+import math
 from importlib.metadata import version as package_version
 from pathlib import Path
 
@@ -124,8 +125,21 @@ def run_series(store: Store, run_ids: list[str]) -> dict[str, dict[str, list]]:
 
 
 def write_table(table: pd.DataFrame, path: Path) -> Path:
+    """The table as CSV at full precision (each float as the shortest text that reads back to it)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
-    table.to_csv(tmp, index=False, float_format="%.6g")
+    table.to_csv(tmp, index=False)
     tmp.replace(path)
     return path
+
+
+def table_records(table: pd.DataFrame) -> list[dict]:
+    """The rows as JSON-ready dicts at full precision (NaN as None; numpy scalars as Python numbers)."""
+    records = []
+    for row in table.to_dict(orient="records"):
+        record = {}
+        for column, value in row.items():
+            value = value.item() if hasattr(value, "item") else value
+            record[column] = None if isinstance(value, float) and not math.isfinite(value) else value
+        records.append(record)
+    return records
