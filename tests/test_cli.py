@@ -1,7 +1,7 @@
 """The command line on a store of synthetic finished runs: damaged runs are reported by `status`,
 left out of `table` and `figures` with a warning that names them, and refused by `analyze`; a damaged
 campaign record is a warning, and the other campaigns are still read; `table --json` holds the
-CSV's numbers."""
+CSV's numbers; every failure is one line on stderr with exit code 2 (the traceback only with --debug)."""
 
 from __future__ import annotations
 
@@ -104,3 +104,27 @@ def test_a_damaged_campaign_record_is_a_warning_and_the_others_still_count(store
 
 def test_analyze_refuses_a_damaged_run(store):
     one_line_error(campaign("analyze", store.run_dir(store.ids[1])), "damaged run (run.h5 has 4096 bytes")
+
+
+def test_an_os_error_is_one_line(store, tmp_path):
+    (tmp_path / "file").write_text("")
+    one_line_error(campaign("table", "--store", store.root, "-o", tmp_path / "file" / "t.csv"), "file: File exists")
+
+
+def test_an_unexpected_error_is_one_line_and_debug_shows_the_traceback(store, monkeypatch):
+    def broken(self, run_ids=None):
+        raise RuntimeError("something nobody foresaw")
+
+    monkeypatch.setattr(Store, "status", broken)
+    one_line_error(campaign("status", "--store", store.root),
+                   "unexpected RuntimeError: something nobody foresaw (`campaign --debug ...` shows where)")
+    result = campaign("--debug", "status", "--store", store.root)
+    assert result.exit_code == 2
+    assert "Traceback" in result.stderr and "in broken" in result.stderr
+    assert result.stderr.rstrip().splitlines()[-1].startswith("error: unexpected RuntimeError")
+
+
+def test_aggregate_build_refuses_a_billion_grains(tmp_path):
+    result = campaign("aggregate", "build", "--n", 1_000_000_000, "--no-relax", "-o", tmp_path / "a.h5")
+    assert result.exit_code == 2 and "1000000000 is not in the range x<=500000" in result.stderr
+    assert not (tmp_path / "a.h5").exists()

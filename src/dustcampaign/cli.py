@@ -8,6 +8,7 @@ from __future__ import annotations
 import functools
 import json
 import sys
+import traceback
 from pathlib import Path
 
 import click
@@ -18,17 +19,31 @@ from .materials import resolve_material
 
 
 def user_errors(func):
-    """Print a DustError as one line on stderr and exit with its code, no traceback."""
+    """Print any failure as one line on stderr and exit with code 2 (a DustError: its own code), no
+    traceback; `campaign --debug COMMAND` prints the traceback as well."""
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         try:
             return func(*args, **kwargs)
+        except (click.ClickException, click.exceptions.Exit, click.exceptions.Abort):
+            raise
         except DustError as exc:
-            click.echo(f"error: {exc}", err=True)
-            sys.exit(exc.exit_code)
+            _fail(str(exc), exc.exit_code)
+        except OSError as exc:  # a full disk, a read-only store, ...
+            _fail(f"{exc.filename}: {exc.strerror}" if exc.filename and exc.strerror else f"{exc}", 2)
+        except Exception as exc:
+            _fail(f"unexpected {type(exc).__name__}: {exc} (`campaign --debug ...` shows where)", 2)
 
     return wrapper
+
+
+def _fail(message: str, exit_code: int) -> None:
+    ctx = click.get_current_context(silent=True)
+    if ctx is not None and ctx.find_root().params.get("debug"):
+        traceback.print_exc()
+    click.echo(f"error: {'; '.join(line.strip() for line in message.splitlines() if line.strip())}", err=True)
+    sys.exit(exit_code)
 
 
 def warn(message: str) -> None:
@@ -37,7 +52,8 @@ def warn(message: str) -> None:
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="dustcampaign")
-def main() -> None:
+@click.option("--debug", is_flag=True, help="on an error, print its traceback too")
+def main(debug: bool) -> None:
     """Simulation campaigns of colliding dust aggregates on LIGGGHTS."""
 
 
