@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
 
+from . import poolworker
 from .errors import DustError
 
 
@@ -31,14 +32,15 @@ def run_local(
     """
     pending = list(tasks)
     pending.reverse()
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=workers, initializer=poolworker.die_with_parent,
+                             initargs=(os.getpid(),)) as pool:
         running: dict = {}
         while pending or running:
             while pending and len(running) < workers:
                 task = pending.pop()
                 if on_start:
                     on_start(task)
-                running[pool.submit(func, task)] = task
+                running[pool.submit(poolworker.call, func, task)] = task
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             for future in done:
                 task = running.pop(future)
