@@ -135,7 +135,8 @@ def execute_run(task: RunTask) -> RunResult:
     lock = store.lock(task.run_id)
     try:
         if not lock.acquire():
-            return RunResult(task.run_id, "skipped", 0.0, 0.0, 0.0, f"running in process {lock.holder() or '?'}")
+            return RunResult(task.run_id, "skipped", 0.0, 0.0, 0.0,
+                             f"running in process {lock.holder() or '?'} (lock {lock.path})")
     except OSError as exc:
         return RunResult(task.run_id, "failed", 0.0, 0.0, 0.0, f"cannot take the lock {lock.path} ({exc.strerror})")
     try:
