@@ -209,7 +209,7 @@ def analyze_cmd(run_dir, at_time, channels, as_json):
     from .store import verify_run_dir
 
     path = Path(run_dir)
-    verify_run_dir(path if path.is_dir() else path.parent)
+    verify_run_dir(path)
     result = analyze_run(path / "run.h5" if path.is_dir() else path, at_time,
                          names=channel_names_from_options(channels))
     if as_json:
@@ -245,7 +245,7 @@ def plot_cmd(run_dir, out_dir, times):
     from .plots import parse_times, plot_run
     from .store import verify_run_dir
 
-    verify_run_dir(Path(run_dir) if Path(run_dir).is_dir() else Path(run_dir).parent)
+    verify_run_dir(Path(run_dir))
     result = plot_run(run_dir, out_dir, parse_times(times) if times is not None else None)
     for path in result["files"].values():
         click.echo(f"wrote {path}")

@@ -49,8 +49,6 @@ class RunTask:
     expected_state: str = "pending"  # the run's state when it was planned; it is skipped if that changed
 
 
-
-
 @dataclass(frozen=True)
 class RunResult:
     run_id: str

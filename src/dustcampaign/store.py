@@ -18,7 +18,7 @@ from pathlib import Path
 
 from .errors import DustError
 from .integrity import file_damage, seal
-from .runlock import HOST, RunLock, holder, pid_alive
+from .runlock import HOST, RunLock, pid_alive
 
 RUN_FILE = "run.h5"
 SPEC_FILE = "spec.json"
@@ -144,11 +144,8 @@ class Store:
         host any (only that host can tell whether its process still lives)."""
         if not self.runs_dir.is_dir():
             return 0
-        count = 0
-        for run_id in set(run_ids):
-            owner = holder(self.runs_dir / f"{LOCK_PREFIX}{run_id}")
-            count += owner is not None and owner.alive
-        return count
+        owners = [self.lock(run_id).holder() for run_id in set(run_ids)]
+        return sum(owner is not None and owner.alive for owner in owners)
 
     def clean_stale_scratch(self) -> int:
         """Remove scratch directories of processes on this host that no longer live; never another
@@ -258,9 +255,11 @@ class Store:
         return found
 
 
-def verify_run_dir(run_dir: Path) -> None:
-    """DustError unless every file of the finished run in run_dir has the digest recorded when it was
-    committed. A directory without spec.json (a run.h5 made outside a store) has no record to check."""
+def verify_run_dir(path: Path) -> None:
+    """DustError unless every file of the finished run in `path` (a run directory, or a file in one)
+    has the digest recorded when it was committed. A directory without spec.json (a run.h5 made
+    outside a store) has no record to check."""
+    run_dir = path if path.is_dir() else path.parent
     if (run_dir / SPEC_FILE).exists():
         reason = run_damage(run_dir, full=True)
         if reason:
