@@ -46,6 +46,9 @@ def test_committed_run_records_a_digest_of_each_file(store):
     (lambda d: (d / "log.liggghts").write_text("edited\n"), "log.liggghts has 7 bytes"),
     (lambda d: (d / "spec.json").write_text("{garbage"), "spec.json is unreadable"),
     (lambda d: (d / "spec.json").write_text('{"spec": {}}'), "records no digest"),
+    (lambda d: (d / "spec.json").write_text((d / "spec.json").read_text().replace('"velocity": 10.0',
+                                                                                  '"velocity": 20.0')),
+     "spec.json differs from what was committed"),
 ])
 def test_a_damaged_run_is_reported_with_its_reason(store, damage, reason):
     run_id = committed_run(store)

@@ -10,6 +10,7 @@ every file. It knows nothing of the store's other files or of campaigns.
 from __future__ import annotations
 
 import hashlib
+import json
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -25,6 +26,11 @@ def file_digest(path: Path) -> str:
         while block := fh.read(_CHUNK):
             digest.update(block)
     return digest.hexdigest()
+
+
+def json_digest(data: object) -> str:
+    """SHA-256 of `data` as canonical JSON (sorted keys, no spaces)."""
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
 def seal(run_dir: Path, run_file: str, exclude: Iterable[str] = ()) -> dict[str, dict]:

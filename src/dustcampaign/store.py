@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import DustError
-from .integrity import file_damage, seal
+from .integrity import file_damage, json_digest, seal
 from .runlock import HOST, RunLock, pid_alive
 
 RUN_FILE = "run.h5"
@@ -28,6 +28,7 @@ LOG_FILE = "log.liggghts"
 TMP_PREFIX = ".tmp-"
 LOCK_PREFIX = ".lock-"
 FILES_KEY = "files"  # in spec.json: {file name: {bytes, mtime_ns, sha256}} of a finished run
+RECORD_KEY = "record_sha256"  # in spec.json: json_digest of its run id, spec and versions
 # a campaign's name is a file name in the store and a directory of `campaign figures`: no path, not hidden
 CAMPAIGN_NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,99}"
 
@@ -129,6 +130,7 @@ class Store:
             spec_path = scratch / SPEC_FILE
             record = json.loads(spec_path.read_text())
             record[FILES_KEY] = seal(scratch, RUN_FILE, exclude=(SPEC_FILE,))
+            record[RECORD_KEY] = _record_digest(record)
             write_json_atomic(spec_path, record)
         final = self.run_dir(run_id)
         if final.exists():  # an earlier failure (or a damaged run) being retried
@@ -278,7 +280,13 @@ def run_damage(run_dir: Path, full: bool) -> str | None:
     files = record.get(FILES_KEY) if isinstance(record, dict) else None
     if not isinstance(files, dict) or RUN_FILE not in files:
         return f"{SPEC_FILE} records no digest of its files (committed by an older dustcampaign)"
+    if record.get(RECORD_KEY) != _record_digest(record):
+        return f"{SPEC_FILE} differs from what was committed (its spec or versions)"
     return file_damage(run_dir, files, RUN_FILE, full=full)
+
+
+def _record_digest(record: dict) -> str:
+    return json_digest({key: record.get(key) for key in ("run_id", "spec", "versions")})
 
 
 def write_json_atomic(path: Path, data: object) -> None:
