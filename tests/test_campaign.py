@@ -52,7 +52,7 @@ def status(store_dir):
 def test_run_status_and_rerun_skips_done(tmp_path):
     sweep = write_sweep(tmp_path, repeats=2)
     campaign("run", sweep, "--workers", "2")
-    assert status(tmp_path / "store") == {"done": 2, "failed": 0, "pending": 0, "total": 2}
+    assert status(tmp_path / "store") == {"done": 2, "failed": 0, "pending": 0, "damaged": 0, "total": 2, "running": 0}
     store = Store(tmp_path / "store")
     run_ids = store.done_runs()
     for run_id in run_ids:
@@ -90,6 +90,38 @@ def test_run_status_and_rerun_skips_done(tmp_path):
     assert before == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in run_ids}
 
 
+def test_a_damaged_run_is_reported_and_run_again(tmp_path):
+    """A truncated run.h5 is damaged: status says so, table leaves it out, and run redoes only it."""
+    sweep = write_sweep(tmp_path, repeats=3)
+    campaign("run", sweep)
+    store = Store(tmp_path / "store")
+    damaged, *intact = store.done_runs()
+    run_h5 = store.run_dir(damaged) / "run.h5"
+    run_h5.write_bytes(run_h5.read_bytes()[:2048])
+    stamps = {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in intact}
+    assert status(store.root) == {"done": 2, "failed": 0, "pending": 0, "damaged": 1, "total": 3, "running": 0}
+    table = campaign("table", "--store", store.root)
+    assert "2 runs; written to" in table.stdout and damaged in table.stderr
+    out = campaign("run", sweep).stderr
+    assert "1 to run (1 of them damaged)" in out and f"damaged {damaged}: run.h5 has 2048 bytes" in out
+    assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
+    assert stamps == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in intact}
+
+
+def test_a_second_sweep_of_the_same_name_is_refused(tmp_path):
+    """It would replace the first one's manifest, and its runs would vanish from status and figures."""
+    first = write_sweep(tmp_path, repeats=1)
+    campaign("run", first)
+    other = tmp_path / "other"
+    other.mkdir()
+    second = other / "t.yaml"
+    second.write_text(first.read_text().replace("[5.0]", "[6.0]").replace("store: store", f"store: {tmp_path}/store"))
+    proc = campaign("run", second, check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and f"{second}: key 'name': campaign 't' is already recorded" in proc.stderr
+    assert status(tmp_path / "store")["total"] == 1
+
+
 def test_run_on_two_mpi_ranks_matches_one(tmp_path):
     """--mpi-ranks 2 splits each run over two ranks; the physics must not notice."""
     import h5py
@@ -122,7 +154,7 @@ def test_resume_after_sigkill(tmp_path):
     stamps = {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in done_before}
     out = campaign("run", sweep, "--workers", "1").stderr
     assert f"{len(done_before)} already in" in out
-    assert status(store.root) == {"done": 4, "failed": 0, "pending": 0, "total": 4}
+    assert status(store.root) == {"done": 4, "failed": 0, "pending": 0, "damaged": 0, "total": 4, "running": 0}
     assert stamps == {r: os.stat(store.run_dir(r) / "run.h5").st_mtime_ns for r in done_before}
     assert not list(store.runs_dir.glob(".tmp-*")), "stale scratch directories are cleaned"
 
@@ -149,7 +181,26 @@ def test_failing_run_is_recorded_and_others_finish(tmp_path, repo_root):
     # --retry-failed tries it again: with the real engine it now succeeds
     proc = campaign("run", sweep, "--retry-failed")
     assert "1 to run" in proc.stderr
-    assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "total": 3}
+    assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
+
+
+def test_two_campaigns_of_one_sweep_at_once_run_each_run_once(tmp_path, repo_root):
+    """Each run is locked by the worker that carries it out; the other campaign skips it."""
+    from dustcampaign.engine import engine_path
+
+    started = tmp_path / "engine.log"
+    env = dict(os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(engine_path()), DUSTCAMPAIGN_ENGINE_LOG=str(started),
+               DUSTCAMPAIGN_ENGINE=str(repo_root / "tests" / "fake_counting_engine.sh"))
+    sweep = write_sweep(tmp_path, repeats=4)
+    procs = [subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep), "--workers", "1"],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for _ in range(2)]
+    errors = [proc.communicate(timeout=600)[1] for proc in procs]
+    assert [proc.returncode for proc in procs] == [0, 0], errors
+    runs = started.read_text().split()
+    assert len(runs) == 4 and len(set(runs)) == 4, runs
+    assert status(tmp_path / "store")["done"] == 4
+    assert not list((tmp_path / "store" / "runs").glob(".lock-*")), "every lock released"
 
 
 def _free_port():
@@ -172,7 +223,7 @@ def test_dask_executor_against_real_scheduler(tmp_path):
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path))
         sweep = write_sweep(tmp_path, name="d", repeats=3)
         campaign("run", sweep, "--executor", "dask", "--scheduler", address)
-        assert status(tmp_path / "store") == {"done": 3, "failed": 0, "pending": 0, "total": 3}
+        assert status(tmp_path / "store") == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
     finally:
         for p in procs:
             p.terminate()

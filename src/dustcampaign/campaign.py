@@ -26,6 +26,7 @@ from .executors import run_tasks
 from .runner import TIMING_FILE, RunResult, RunTask, execute_run
 from .store import Store
 from .sweep import RunSpec, expand, load_sweep, sweep_material
+from .timestep_limits import check_timestep
 
 # Particle-steps per core-second assumed for cost estimates until the store holds a measured run:
 # the dust model on two 1250-grain aggregates, as benchmarks/engine_throughput.py measures it here.
@@ -35,6 +36,7 @@ DEFAULT_THROUGHPUT = 8.0e6
 @dataclass
 class Plan:
     sweep_path: Path
+    name: str
     store: Store
     specs: list[RunSpec]
     run_ids: list[str]
@@ -42,7 +44,7 @@ class Plan:
     states: dict[str, str] = field(default_factory=dict)
 
     def todo(self, retry_failed: bool) -> list[tuple[RunSpec, str]]:
-        wanted = {"pending", "failed"} if retry_failed else {"pending"}
+        wanted = {"pending", "damaged", "failed"} if retry_failed else {"pending", "damaged"}
         seen: set[str] = set()
         out = []
         for spec, run_id in zip(self.specs, self.run_ids, strict=True):
@@ -76,6 +78,7 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
     sweep_path = Path(sweep_path)
     sweep = load_sweep(sweep_path)
     material = sweep_material(sweep, sweep_path)
+    check_timestep(material, sweep.numerics.timestep, sweep.axes.velocity, sweep.numerics.neighbor_skin, sweep_path)
     specs = expand(sweep, material)
     try:
         vers = versions()
@@ -85,7 +88,7 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
         vers = {"dustcampaign": package_version("dustcampaign"), "engine": None}
     store = store_for(sweep_path, store_option, sweep.store)
     run_ids = [spec.run_id(vers) for spec in specs]
-    plan = Plan(sweep_path, store, specs, run_ids, vers)
+    plan = Plan(sweep_path, sweep.name, store, specs, run_ids, vers)
     plan.states = {run_id: store.state(run_id) if vers["engine"] else "pending" for run_id in run_ids}
     return plan
 
@@ -176,11 +179,14 @@ def run_campaign(
     store = plan.store
     store.create()
     store.clean_stale_scratch()
-    store.record_campaign(load_sweep(plan.sweep_path).name, plan.run_ids, plan.sweep_path.read_text())
+    store.record_campaign(plan.name, plan.run_ids, plan.sweep_path.read_text(), plan.sweep_path)
     todo = plan.todo(retry_failed)
     n_total = len(set(plan.run_ids))
-    console.print(f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
-                  f"{store.root}, {len(todo)} to run")
+    damaged = store.damaged(run_id for _, run_id in todo)
+    say(console, f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
+                 f"{store.root}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
+    for run_id, reason in damaged.items():
+        say(console, f"  damaged {run_id}: {reason}; running it again")
     if todo:
         # longest runs first: the last run to start is then a short one, so workers finish together
         todo.sort(key=lambda item: run_cost(item[0], DEFAULT_THROUGHPUT), reverse=True)
@@ -188,7 +194,7 @@ def run_campaign(
         tasks = []
         for spec, run_id in todo:
             tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root), str(agg_paths[aggregate_key(spec)]),
-                                 mpi_ranks, plan.versions))
+                                 mpi_ranks, plan.versions, plan.states[run_id]))
         labels = {run_id: spec.label() for spec, run_id in todo}
         _execute(tasks, labels, store, executor, workers, scheduler, verbose, console)
     status = store.status(plan.run_ids)
@@ -197,12 +203,13 @@ def run_campaign(
 
 
 def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console) -> None:
-    counts = {"done": 0, "failed": 0, "running": 0}
+    counts = {"done": 0, "failed": 0, "skipped": 0, "running": 0}
     columns = [TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("done {task.fields[done]} · failed {task.fields[failed]} · running {task.fields[running]}"),
+               TextColumn("done {task.fields[done]} · failed {task.fields[failed]} · running {task.fields[running]}"
+                          " · skipped {task.fields[skipped]}", markup=False),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn()]
     with Progress(*columns, console=console, transient=False) as progress:
-        bar = progress.add_task("runs", total=len(tasks), done=0, failed=0, running=0)
+        bar = progress.add_task("runs", total=len(tasks), **counts)
 
         def started(task: RunTask) -> None:
             counts["running"] += 1
@@ -220,18 +227,35 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
             counts["running"] = max(0, counts["running"] - 1)
             counts[result.state] += 1
             progress.update(bar, advance=1, **counts)
-            if verbose or result.state == "failed":
-                detail = (f"simulated {result.simulated_time * 1e6:.2f} us in {result.wall_time:.1f} s"
-                          if result.state == "done" else f"FAILED: {result.message.splitlines()[0]}")
-                progress.console.print(f"  {labels[task.run_id]} [{task.run_id}]: {detail}")
+            if verbose or result.state != "done":
+                detail = {"done": f"simulated {result.simulated_time * 1e6:.2f} us in {result.wall_time:.1f} s",
+                          "failed": f"FAILED: {first_line(result.message)}",
+                          "skipped": f"skipped: {first_line(result.message)}"}[result.state]
+                say(progress.console, f"  {labels[task.run_id]} [{task.run_id}]: {detail}")
 
 
 def _print_summary(plan: Plan, status: dict, console: Console) -> None:
-    console.print(f"summary: {status['done']} done, {status['failed']} failed, {status['pending']} pending "
-                  f"of {status['total']} (store: {plan.store.root})")
+    say(console, f"summary: {status_line(status)} (store: {plan.store.root})")
     for run_id in dict.fromkeys(plan.run_ids):
         if plan.store.state(run_id) == "failed":
             failure = plan.store.failure(run_id)
-            console.print(f"  failed {run_id}: {failure['message'].splitlines()[0]} "
-                          f"(exit code {failure['exit_code']}; log in {plan.store.run_dir(run_id)})")
+            say(console, f"  failed {run_id}: {first_line(failure['message'])} "
+                         f"(exit code {failure.get('exit_code')}; log in {plan.store.run_dir(run_id)})")
+
+
+def status_line(status: dict) -> str:
+    """'3 done, 1 failed, 2 pending (1 running), 0 damaged of 6' from Store.status()."""
+    running = f" ({status['running']} running)" if status.get("running") else ""
+    return (f"{status['done']} done, {status['failed']} failed, {status['pending']} pending{running}, "
+            f"{status['damaged']} damaged of {status['total']}")
+
+
+def first_line(text: str) -> str:
+    return text.splitlines()[0] if text else ""
+
+
+def say(console: Console, text: str) -> None:
+    """Print text as it is: store paths, run ids and engine messages hold brackets and colons that
+    rich would otherwise read as markup ('[/data/in.file]') or emoji codes, and a long line stays one."""
+    console.print(text, markup=False, emoji=False, highlight=False, soft_wrap=True)
 

@@ -8,31 +8,52 @@ from __future__ import annotations
 import functools
 import json
 import sys
+import traceback
 from pathlib import Path
 
 import click
 
 from .errors import DustError
+from .limits import MAX_GRAINS
 from .materials import resolve_material
 
 
 def user_errors(func):
-    """Print a DustError as one line on stderr and exit with its code, no traceback."""
+    """Print any failure as one line on stderr and exit with code 2 (a DustError: its own code), no
+    traceback; `campaign --debug COMMAND` prints the traceback as well."""
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         try:
             return func(*args, **kwargs)
+        except (click.ClickException, click.exceptions.Exit, click.exceptions.Abort):
+            raise
         except DustError as exc:
-            click.echo(f"error: {exc}", err=True)
-            sys.exit(exc.exit_code)
+            _fail(str(exc), exc.exit_code)
+        except OSError as exc:  # a full disk, a read-only store, ...
+            _fail(f"{exc.filename}: {exc.strerror}" if exc.filename and exc.strerror else f"{exc}", 2)
+        except Exception as exc:
+            _fail(f"unexpected {type(exc).__name__}: {exc} (`campaign --debug ...` shows where)", 2)
 
     return wrapper
 
 
+def _fail(message: str, exit_code: int) -> None:
+    ctx = click.get_current_context(silent=True)
+    if ctx is not None and ctx.find_root().params.get("debug"):
+        traceback.print_exc()
+    click.echo(f"error: {'; '.join(line.strip() for line in message.splitlines() if line.strip())}", err=True)
+    sys.exit(exit_code)
+
+
+def warn(message: str) -> None:
+    click.echo(f"warning: {message}", err=True)
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="dustcampaign")
-def main() -> None:
+@click.option("--debug", is_flag=True, help="on an error, print its traceback too")
+def main(debug: bool) -> None:
     """Simulation campaigns of colliding dust aggregates on LIGGGHTS."""
 
 
@@ -111,7 +132,8 @@ def aggregate_group() -> None:
 
 
 @aggregate_group.command("build")
-@click.option("--n", "n_grains", type=int, required=True, help="number of grains N (>= 2)")
+@click.option("--n", "n_grains", type=click.IntRange(max=MAX_GRAINS), required=True,
+              help="number of grains N (>= 2)")
 @click.option("--phi", "filling_factor", type=float, default=0.28, show_default=True, help="filling factor")
 @click.option("--seed", type=int, default=0, show_default=True, help="random seed of the construction")
 @click.option("--material", "material_path", default=None, help="material YAML file (default: silica)")
@@ -184,8 +206,10 @@ def aggregate_inspect_cmd(path, as_json):
 def analyze_cmd(run_dir, at_time, channels, as_json):
     """Fragments (X, N_s, N1, N2), energy channels and the Table 1 balance of one run."""
     from .analysis import analyze_run, channel_names_from_options
+    from .store import verify_run_dir
 
     path = Path(run_dir)
+    verify_run_dir(path)
     result = analyze_run(path / "run.h5" if path.is_dir() else path, at_time,
                          names=channel_names_from_options(channels))
     if as_json:
@@ -219,7 +243,9 @@ def analyze_cmd(run_dir, at_time, channels, as_json):
 def plot_cmd(run_dir, out_dir, times):
     """Write fragments.png, energy.png and density.png of one run (paper Figs. 3-5, 9, 10)."""
     from .plots import parse_times, plot_run
+    from .store import verify_run_dir
 
+    verify_run_dir(Path(run_dir))
     result = plot_run(run_dir, out_dir, parse_times(times) if times is not None else None)
     for path in result["files"].values():
         click.echo(f"wrote {path}")
@@ -270,15 +296,21 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_fai
 @click.option("--json", "as_json", is_flag=True, help="print a JSON object")
 @user_errors
 def status_cmd(store_dir, as_json):
-    """Count the done, failed and pending runs of every campaign recorded in the store."""
+    """Count the done, failed, pending and damaged runs of every campaign recorded in the store, and
+    those running now."""
+    from .campaign import status_line
     from .store import Store
 
-    status = Store(store_dir).status()
+    store = Store(store_dir)
+    status = store.status()
+    for problem in store.damaged_campaigns().values():
+        warn(f"{problem}; its runs are not counted")
     if as_json:
         click.echo(json.dumps(status))
-    else:
-        click.echo(f"{status['done']} done, {status['failed']} failed, {status['pending']} pending "
-                   f"of {status['total']} runs in {store_dir}")
+        return
+    click.echo(f"{status_line(status)} runs in {store_dir}")
+    for run_id, reason in store.damaged(store.campaign_run_ids()).items():
+        click.echo(f"  damaged {run_id}: {reason}")
 
 
 @main.command("table")
@@ -291,21 +323,32 @@ def table_cmd(store_dir, output, as_json):
     """Analyse every finished run in the store into one table (one row per run)."""
     from pathlib import Path
 
-    from .results import campaign_table, write_table
+    from .results import table_and_skipped, table_records, write_table
     from .store import Store
 
     store = Store(store_dir)
     if not store.root.is_dir():
         raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
-    table = campaign_table(store)
+    for problem in store.damaged_campaigns().values():
+        warn(f"{problem}; its runs are left out")
+    table, skipped = table_and_skipped(store)
+    warn_skipped(skipped)
     path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
     if as_json:
-        click.echo(table.to_json(orient="records", indent=1))
+        click.echo(json.dumps(table_records(table), indent=1))
         return
     shown = ["n_grains", "velocity", "damping_ratio", "orientation_seed", "E_over_Esep", "final_X", "final_Ns",
              "n_fragments", "outcome", "closure_error"]
     click.echo(table[shown].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
     click.echo(f"{len(table)} runs; written to {path}")
+
+
+def warn_skipped(skipped: dict[str, str], campaign: str | None = None) -> None:
+    """One warning naming every damaged run left out of a table, and what reruns them."""
+    if skipped:
+        where = f"campaign {campaign}: " if campaign else ""
+        runs = "; ".join(f"{run_id} ({reason})" for run_id, reason in skipped.items())
+        warn(f"{where}left out {len(skipped)} damaged run(s), which `campaign run SWEEP` runs again: {runs}")
 
 
 @main.command("figures")
@@ -322,7 +365,7 @@ def figures_cmd(store_dir, out_dir, names, samples):
     from pathlib import Path
 
     from .figures import campaign_figures
-    from .results import campaign_table, run_series
+    from .results import run_series, table_and_skipped
     from .store import Store
 
     store = Store(store_dir)
@@ -333,7 +376,13 @@ def figures_cmd(store_dir, out_dir, names, samples):
     if not names:
         raise DustError(f"{store_dir}: no campaign recorded in this store (run `campaign run SWEEP` first)")
     for name in names:
-        table = campaign_table(store, store.campaign_run_ids(name))
+        try:
+            run_ids = store.campaign_run_ids(name)
+        except DustError as exc:
+            warn(f"{exc}; campaign {name} skipped")
+            continue
+        table, skipped = table_and_skipped(store, run_ids)
+        warn_skipped(skipped, name)
         if table.empty:
             click.echo(f"{name}: no finished runs yet; skipped")
             continue

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 import time
 import traceback
 from dataclasses import dataclass
@@ -19,7 +20,7 @@ from .aggregate import load_aggregate
 from .contact_model import contact_params
 from .datafile import write_data_file
 from .decks import render_deck
-from .engine import first_error, run_deck
+from .engine import describe_exit, first_error, last_line, run_deck
 from .errors import DustError
 from .runfile import write_run
 from .scene import collision_setup
@@ -45,12 +46,13 @@ class RunTask:
     aggregate_path: str
     mpi_ranks: int
     versions: dict
+    expected_state: str = "pending"  # the run's state when it was planned; it is skipped if that changed
 
 
 @dataclass(frozen=True)
 class RunResult:
     run_id: str
-    state: str  # "done" or "failed"
+    state: str  # "done", "failed" or "skipped" (another process runs it, or has finished it meanwhile)
     simulated_time: float  # [s]
     wall_time: float  # [s] the whole run, engine included
     engine_time: float  # [s] the engine alone
@@ -128,14 +130,33 @@ def log_tail(log_path: Path, n: int = LOG_TAIL_LINES) -> list[str]:
 
 
 def execute_run(task: RunTask) -> RunResult:
-    """Run one collision; record it as done or failed in the store. Never raises for a run's failure."""
+    """Run one collision under its lock; record it as done or failed in the store. Never raises for
+    a run's failure; a run some other process holds, or has finished since it was planned, is skipped."""
     store = Store(task.store_root)
+    lock = store.lock(task.run_id)
+    try:
+        if not lock.acquire():
+            return RunResult(task.run_id, "skipped", 0.0, 0.0, 0.0,
+                             f"running in process {lock.holder() or '?'} (lock {lock.path})")
+    except OSError as exc:
+        return RunResult(task.run_id, "failed", 0.0, 0.0, 0.0, f"cannot take the lock {lock.path} ({exc.strerror})")
+    try:
+        state = store.state(task.run_id)
+        if state != task.expected_state:
+            return RunResult(task.run_id, "skipped", 0.0, 0.0, 0.0, f"{state} meanwhile (another campaign ran it)")
+        return _attempt(task, store)
+    finally:
+        lock.release()
+
+
+def _attempt(task: RunTask, store: Store) -> RunResult:
     spec = RunSpec.model_validate_json(task.spec_json)
-    scratch = store.scratch_dir(task.run_id)
     start = time.monotonic()
     engine_time = 0.0
     simulated = 0.0
+    scratch = None
     try:
+        scratch = store.scratch_dir(task.run_id)
         write_json_atomic(scratch / SPEC_FILE, {"run_id": task.run_id, "spec": json.loads(task.spec_json),
                                                 "versions": task.versions})
         home = prepare_run(spec, Path(task.aggregate_path), scratch)
@@ -143,8 +164,9 @@ def execute_run(task: RunTask) -> RunResult:
         result = run_deck(scratch / DECK_FILE, scratch, ranks=task.mpi_ranks, log_name=LOG_FILE)
         engine_time = time.monotonic() - t0
         if result.returncode != 0:
-            detail = first_error(result.log_path) or first_error(result.screen_path) or "no ERROR line in the log"
-            raise EngineFailure(f"engine exited with code {result.returncode}: {detail}", result.returncode)
+            detail = (first_error(result.log_path) or first_error(result.screen_path)
+                      or f"no ERROR line in the log (its last line: {last_line(result.log_path) or 'none'})")
+            raise EngineFailure(f"engine {describe_exit(result.returncode)}: {detail}", result.returncode)
         write_run(scratch / RUN_FILE, scratch / DUMP_FILE, scratch / LOG_FILE, spec=json.loads(task.spec_json),
                   versions=task.versions, home=home)
         n_atoms, simulated = last_frame_summary(scratch / RUN_FILE)
@@ -160,13 +182,31 @@ def execute_run(task: RunTask) -> RunResult:
         return RunResult(task.run_id, "done", simulated, time.monotonic() - start, engine_time)
     except Exception as exc:  # a failed run is data, not a crash of the campaign
         code = exc.exit_code if isinstance(exc, EngineFailure) else None
-        message = str(exc) if isinstance(exc, (DustError, EngineFailure)) else traceback.format_exc(limit=3)
+        if isinstance(exc, (DustError, EngineFailure)):
+            message = str(exc)
+        elif isinstance(exc, OSError):
+            message = f"{exc.filename or 'run'}: {exc.strerror}"
+        else:
+            message = traceback.format_exc(limit=3)
+        message += _record_failure(store, task, scratch, code, message)
+        return RunResult(task.run_id, "failed", simulated, time.monotonic() - start, engine_time, message)
+
+
+def _record_failure(store: Store, task: RunTask, scratch: Path | None, code: int | None, message: str) -> str:
+    """Commit the scratch directory as a failed run; '' if that worked, else why the run stays pending
+    (a full disk must not end the campaign: the next runs are still tried)."""
+    if scratch is None:
+        return " (not recorded in the store: it has no scratch directory; the run stays pending)"
+    try:
         failure = {"run_id": task.run_id, "exit_code": code, "message": message,
                    "log_tail": log_tail(scratch / LOG_FILE)}
         (scratch / RUN_FILE).unlink(missing_ok=True)
         write_json_atomic(scratch / FAILURE_FILE, failure)
         store.commit(scratch, task.run_id)
-        return RunResult(task.run_id, "failed", simulated, time.monotonic() - start, engine_time, message)
+        return ""
+    except OSError as exc:
+        shutil.rmtree(scratch, ignore_errors=True)
+        return f" (not recorded in the store: {exc.filename}: {exc.strerror}; the run stays pending)"
 
 
 class EngineFailure(Exception):
