@@ -35,24 +35,23 @@ from dustcampaign.results import run_summary
 from dustcampaign.store import Store
 
 RESULTS = Path(__file__).resolve().parent / "results"
-SILICA_FILE = Path(__file__).resolve().parents[1] / "materials" / "silica.yaml"
 
-# each candidate: sweep `numerics` keys, and the material's youngs_modulus_factor (Y x 0.5 everywhere)
+# each candidate: the sweep `numerics` keys of its reading (README "Model"); "default" is the sweep defaults
+Y1_TOTAL = {"youngs_modulus_factor": 1.0, "spring_reset": "total"}
+Y1 = {"youngs_modulus_factor": 1.0}
 CANDIDATES: dict[str, dict] = {
-    "static": {"numerics": {}},
-    "static-Y0.5": {"numerics": {}, "youngs_factor": 0.5},
-    "static-Yt0.5": {"numerics": {"tangential_youngs_factor": 0.5}},
-    "static-elastic-reset": {"numerics": {"spring_reset": "elastic"}},
-    "static-no-spring-damping": {"numerics": {"spring_damping": 0.0}},
-    "static-half-spring-damping": {"numerics": {"spring_damping": 0.5}},
-    "elastic-Y0.5": {"numerics": {"spring_reset": "elastic"}, "youngs_factor": 0.5},
-    "elastic-Yt0.5": {"numerics": {"spring_reset": "elastic", "tangential_youngs_factor": 0.5}},
-    "elastic-no-spring-damping": {"numerics": {"spring_reset": "elastic", "spring_damping": 0.0}},
-    "elastic-half-spring-damping": {"numerics": {"spring_reset": "elastic", "spring_damping": 0.5}},
-    "kinetic": {"numerics": {"friction_mode": "kinetic"}},
-    "kinetic-reg8": {"numerics": {"friction_mode": "kinetic", "kinetic_reg": 8.0}},
-    "kinetic-Y0.5": {"numerics": {"friction_mode": "kinetic"}, "youngs_factor": 0.5},
-    "kinetic-Yt0.5": {"numerics": {"friction_mode": "kinetic", "tangential_youngs_factor": 0.5}},
+    "default": {},  # static springs, elastic reset, spring damping A, Y x 0.5 everywhere
+    "static-Y1-total-reset": Y1_TOTAL,  # the defaults before the timestep study
+    "static-Y1": Y1,
+    "static-Y1-tangential-Y0.5": {**Y1, "tangential_youngs_factor": 0.5},
+    "static-Y1-no-spring-damping": {**Y1, "spring_damping": 0.0},
+    "static-Y1-half-spring-damping": {**Y1, "spring_damping": 0.5},
+    "static-total-reset": {"spring_reset": "total"},
+    "static-no-spring-damping": {"spring_damping": 0.0},
+    "kinetic-Y1": {**Y1, "friction_mode": "kinetic"},
+    "kinetic-Y1-reg8": {**Y1, "friction_mode": "kinetic", "kinetic_reg": 8.0},
+    "kinetic-Y1-tangential-Y0.5": {**Y1, "friction_mode": "kinetic", "tangential_youngs_factor": 0.5},
+    "kinetic": {"friction_mode": "kinetic"},
 }
 # Table 1 quantities and the bound of each (relative)
 TABLE1_BOUNDS = {"W_f_n": 0.10, "W_f_s": 0.10, "W_t_r": 0.25, "W_t_s": 0.25, "W_t_t": 0.25, "E_kin": 0.10,
@@ -62,21 +61,10 @@ OURS_KEY = {"W_f_n": "f_n", "W_f_s": "f_s", "W_t_r": "t_r", "W_t_s": "t_s", "W_t
 EJECTED_PAPER = 0.52  # §3.1: fraction of grains ejected from the merged cluster (N = 3750, 10 m/s, A_orig)
 
 
-def material_file(root: Path, factor: float) -> str:
-    if factor == 1.0:
-        return "silica"
-    data = yaml.safe_load(SILICA_FILE.read_text())
-    data.update(name=f"silica-Y{factor:g}", youngs_modulus_factor=factor)
-    path = root / f"silica-Y{factor:g}.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return str(path)
-
-
 def run_set(root: Path, store_dir: Path, name: str, candidate: dict, axes: dict, duration: float) -> list[dict]:
     numerics = {"duration": duration, "thermo_interval": 10e-9, "dump_interval": 0.05e-6,
-                "early_stop": {"enabled": False}, **candidate["numerics"]}
-    sweep = {"name": name, "material": material_file(root, candidate.get("youngs_factor", 1.0)),
-             "axes": axes, "numerics": numerics}
+                "early_stop": {"enabled": False}, **candidate}
+    sweep = {"name": name, "axes": axes, "numerics": numerics}
     path = root / f"{name}.yaml"
     path.write_text(yaml.safe_dump(sweep, sort_keys=False))
     run_campaign(path, str(store_dir), workers=None, console=Console(quiet=True))
@@ -190,7 +178,7 @@ def markdown(results: dict) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--candidates", default="static,kinetic", help=f"comma-separated, of {', '.join(CANDIDATES)}")
+    ap.add_argument("--candidates", default="default,static-Y1-total-reset,kinetic", help=f"comma-separated, of {', '.join(CANDIDATES)}")
     ap.add_argument("--repeats", type=int, default=4, help="orientations of the Table 1 collision")
     ap.add_argument("--table1-duration", type=float, default=6e-6, help="simulated time of the Table 1 runs [s]")
     ap.add_argument("--section31", default="", help="candidates also run on the §3.1 collision (comma-separated)")

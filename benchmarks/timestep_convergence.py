@@ -1,7 +1,7 @@
 """Convergence of N_s, X and the dissipation channels in the timestep, per reading of the contact model.
 
     nice python benchmarks/timestep_convergence.py [--n 300] [--velocity 7] [--damping 1] [--repeats 16]
-        [--duration 10e-6] [--dt 50e-12,25e-12,12.5e-12] [--variants total-reset,elastic-reset,...] [--store DIR]
+        [--duration 10e-6] [--dt 50e-12,25e-12,12.5e-12] [--variants default,total-reset,...] [--store DIR]
 
 For each variant (a set of sweep `numerics` keys) and each timestep, the same collisions (one aggregate,
 orientations 0..repeats-1) are run without early stop; the script prints, per variant, the mean final
@@ -32,15 +32,15 @@ from dustcampaign.store import Store
 RESULTS = Path(__file__).resolve().parent / "results"
 
 # each variant: the sweep `numerics` keys it changes from the defaults
+SLIDING_ONLY = {"channels": {"sliding": True, "rolling": False, "twisting": False}}
 VARIANTS: dict[str, dict] = {
+    "default": {},  # static springs, elastic reset, Y x 0.5 (README "Model")
     "total-reset": {"spring_reset": "total"},
-    "elastic-reset": {"spring_reset": "elastic"},
+    "Y1-total-reset": {"youngs_modulus_factor": 1.0, "spring_reset": "total"},  # the defaults before this study
+    "Y1-elastic-reset": {"youngs_modulus_factor": 1.0, "spring_reset": "elastic"},
     "no-spring-damping": {"spring_damping": 0.0},
-    "sliding-total-reset": {"spring_reset": "total", "channels": {"sliding": True, "rolling": False, "twisting": False}},
-    "sliding-elastic-reset": {"channels": {"sliding": True, "rolling": False, "twisting": False},
-                              "spring_reset": "elastic"},
-    "sliding-no-spring-damping": {"channels": {"sliding": True, "rolling": False, "twisting": False},
-                                  "spring_damping": 0.0},
+    "sliding-only": SLIDING_ONLY,
+    "sliding-only-total-reset": {**SLIDING_ONLY, "spring_reset": "total"},
     "kinetic": {"friction_mode": "kinetic"},
     "no-friction": {"channels": {"sliding": False, "rolling": False, "twisting": False}},
 }
@@ -102,7 +102,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=16, help="orientations")
     ap.add_argument("--duration", type=float, default=10e-6, help="simulated time [s]")
     ap.add_argument("--dt", default="50e-12,25e-12,12.5e-12", help="timesteps [s], comma-separated")
-    ap.add_argument("--variants", default="total-reset,elastic-reset", help=f"comma-separated, of {', '.join(VARIANTS)}")
+    ap.add_argument("--variants", default="default,total-reset", help=f"comma-separated, of {', '.join(VARIANTS)}")
     ap.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     ap.add_argument("--store", default=None, help="store directory to keep and reuse (default: temporary)")
     ap.add_argument("--output", default=str(RESULTS / "timestep_convergence"), help="output path without suffix")

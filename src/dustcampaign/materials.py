@@ -29,7 +29,8 @@ class Material:
     surface_energy: float = 0.05  # gamma [J/m^2]
     damping_a_orig: float = 0.5e-9  # A_orig [s], viscoelastic parameter of Eq. 6
     rolling_yield_length: float = 3.2e-9  # xi_yield [m], Eq. 11
-    # The paper's implementation used half of Y (§2.2); 0.5 reproduces that, 1 is the paper's text.
+    # A factor on Y in the contact law; sweeps multiply it by their numerics.youngs_modulus_factor (default
+    # 0.5: the paper's implementation used half of Y, §2.2).
     youngs_modulus_factor: float = 1.0
 
     def __post_init__(self) -> None:
@@ -134,9 +135,16 @@ class Material:
         """E = N (pi/3) r^3 rho v^2 [J] (Eq. 13): two aggregates of N grains at relative speed v."""
         return n_grains * math.pi / 3.0 * self.grain_radius**3 * self.density * velocity**2
 
+    @property
+    def quoted_e_break(self) -> float:
+        """E_break of Eq. 14 with the measured Y (youngs_modulus_factor left out) [J]: the value the paper
+        quotes (68.46 aJ for silica) although its implementation used half of Y (§2.2)."""
+        return self.with_factor(1.0).e_break
+
     def separation_energy(self, n_contacts: int) -> float:
-        """E_sep = N_c E_break [J] (Eq. 15)."""
-        return n_contacts * self.e_break
+        """E_sep = N_c E_break [J] (Eq. 15), with E_break as the paper quotes it (quoted_e_break), so that
+        E/E_sep lies on the paper's axes whatever factor the contact law takes on Y."""
+        return n_contacts * self.quoted_e_break
 
     def passage_time(self, n_grains: int, velocity: float, filling_factor: float = 0.28) -> float:
         """t_pass = R / v [s] (Eq. 19)."""

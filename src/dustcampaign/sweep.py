@@ -60,9 +60,12 @@ class Numerics(_Strict):
     early_stop: EarlyStop = EarlyStop()
     neighbor_skin: PositiveFloat = 0.3  # in grain radii
     gap: NonNegativeFloat = 0.2  # initial surface gap between aggregates, in grain radii
-    # readings of the paper's model that it leaves open (README "Model"); static friction only:
-    spring_damping: NonNegativeFloat = 1.0  # the static springs' own viscoelastic time, in units of A
-    spring_reset: Literal["total", "elastic"] = "total"  # what a slipping spring keeps
+    # readings of the paper's model that it leaves open (README "Model"); the defaults are ours:
+    # the paper's implementation used half of Y (its §2.2): a factor on the material's Y in the
+    # contact law, aggregates included (E_sep is still quoted with the measured Y, as the paper does)
+    youngs_modulus_factor: PositiveFloat = 0.5
+    spring_damping: NonNegativeFloat = 1.0  # static springs' own viscoelastic time, in units of A
+    spring_reset: Literal["total", "elastic"] = "elastic"  # what a slipping static spring keeps
     tangential_youngs_factor: PositiveFloat = 1.0  # extra factor on Y in the yield values of Eqs. 9, 12
     kinetic_reg: PositiveFloat = 2.0  # kinetic friction only: regularisation speed / its stability bound
 
@@ -267,6 +270,8 @@ def expand(sweep: Sweep, material: Material) -> list[RunSpec]:
     for name in AXIS_NAMES:
         if name not in zipped:
             factors.append([{name: value} for value in getattr(sweep.axes, name)])
+    # the material as the contact law sees it: the sweep's reading of the paper's Y on top of the file's
+    simulated = material.with_factor(material.youngs_modulus_factor * sweep.numerics.youngs_modulus_factor)
     runs = []
     for combination in itertools.product(*factors):
         point: dict = {}
@@ -275,7 +280,7 @@ def expand(sweep: Sweep, material: Material) -> list[RunSpec]:
         runs.append(
             RunSpec(
                 sweep=sweep.name,
-                material=material.to_dict(),
+                material=simulated.to_dict(),
                 n_grains=point["n_grains"],
                 filling_factor=point["filling_factor"],
                 aggregate_seed=sweep.aggregate_seed,
