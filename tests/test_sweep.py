@@ -165,3 +165,36 @@ def test_every_problem_on_one_line(tmp_path):
     message = str(info.value)
     assert "\n" not in message
     assert "key 'axes.velocity.0'" in message and "key 'axes.repeats'" in message
+
+
+def test_cluster_block_gives_defaults_that_options_override(tmp_path):
+    from dustcampaign.sweep import cluster_options
+
+    sweep = load_sweep(write(tmp_path, BASE + "cluster:\n  jobs: 8\n  walltime: 1-02:00:00\n  mpi_ranks: 2\n"))
+    options = cluster_options(sweep, jobs=None, walltime="00:30:00", memory=None, partition="short", mpi_ranks=None)
+    assert (options.jobs, options.walltime, options.memory, options.partition, options.mpi_ranks) == (
+        8, "00:30:00", "2GB", "short", 2)
+    assert options.walltime_seconds == 1800
+    assert cluster_options(sweep).walltime_seconds == 26 * 3600
+    assert cluster_options(load_sweep(write(tmp_path, BASE))).jobs == 4
+    with pytest.raises(DustError, match=r"^--walltime: walltime '4h' is not HH:MM:SS"):
+        cluster_options(sweep, walltime="4h")
+    with pytest.raises(DustError, match=r"^--memory: memory 'lots' is not a size such as 2GB"):
+        cluster_options(sweep, memory="lots")
+
+
+@pytest.mark.parametrize(
+    "block,key,line",
+    [
+        ("cluster:\n  walltime: 4h\n", "cluster.walltime", 11),
+        ("cluster:\n  jobs: 2\n  memory: 2 gigabytes\n", "cluster.memory", 12),
+        ("cluster:\n  jobs: 0\n", "cluster.jobs", 11),
+        ("cluster:\n  queue: short\n", "cluster.queue", 11),
+        ("cluster:\n  walltime: '00:00:00'\n", "cluster.walltime", 11),
+    ],
+)
+def test_cluster_block_errors_name_key_and_line(tmp_path, block, key, line):
+    with pytest.raises(DustError) as info:
+        load_sweep(write(tmp_path, BASE + block))
+    message = str(info.value)
+    assert f"sweep.yaml:line {line}: key '{key}'" in message

@@ -10,6 +10,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -25,6 +26,8 @@ from .yamlfile import read_yaml
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 AXIS_NAMES = ("n_grains", "filling_factor", "velocity", "damping_ratio", "repeats", "impact_parameter")
+WALLTIME_PATTERN = re.compile(r"^(?:(\d+)-)?(\d+):([0-5]\d):([0-5]\d)$")  # [D-]HH:MM:SS
+MEMORY_PATTERN = re.compile(r"^\d+(?:\.\d+)?\s*[KMGT]i?B$")
 
 
 class _Strict(BaseModel):
@@ -107,6 +110,40 @@ class Axes(_Strict):
         return _nonempty(v)
 
 
+class Cluster(_Strict):
+    """How `campaign run` asks for resources: defaults of its options of the same name (which win)."""
+
+    jobs: Annotated[int, Field(ge=1)] = 4  # Slurm jobs, each one worker running one run at a time
+    partition: str | None = None  # Slurm partition (default: the cluster's)
+    walltime: str = "01:00:00"  # of each Slurm job
+    memory: str = "2GB"  # of each Slurm job
+    mpi_ranks: Annotated[int, Field(ge=1)] = 1  # MPI ranks per run (Slurm: tasks per job)
+
+    @field_validator("walltime")
+    @classmethod
+    def _walltime(cls, v: str) -> str:
+        if not WALLTIME_PATTERN.match(v) or walltime_seconds(v) == 0:
+            raise ValueError(f"walltime {v!r} is not HH:MM:SS (or D-HH:MM:SS), e.g. 04:00:00")
+        return v
+
+    @field_validator("memory")
+    @classmethod
+    def _memory(cls, v: str) -> str:
+        if not MEMORY_PATTERN.match(v):
+            raise ValueError(f"memory {v!r} is not a size such as 2GB or 500MB")
+        return v
+
+    @property
+    def walltime_seconds(self) -> int:
+        return walltime_seconds(self.walltime)
+
+
+def walltime_seconds(walltime: str) -> int:
+    """Seconds of a Slurm time limit [D-]HH:MM:SS."""
+    days, hours, minutes, seconds = WALLTIME_PATTERN.match(walltime).groups()
+    return ((int(days or 0) * 24 + int(hours)) * 60 + int(minutes)) * 60 + int(seconds)
+
+
 class Sweep(_Strict):
     name: str
     description: str = ""
@@ -116,6 +153,7 @@ class Sweep(_Strict):
     axes: Axes
     zip: list[list[Literal[AXIS_NAMES]]] = []  # type: ignore[valid-type]
     numerics: Numerics = Numerics()
+    cluster: Cluster = Cluster()
 
     @field_validator("name")
     @classmethod
@@ -246,6 +284,17 @@ def load_sweep(path: str | Path) -> Sweep:
         raise DustError(f"{path}:line {_key_lines(node)[('axes',)]}: key 'axes': the axes expand to "
                         f"{run_count(sweep)} runs, more than {MAX_RUNS}; split the sweep")
     return sweep
+
+
+def cluster_options(sweep: Sweep, **options) -> Cluster:
+    """The sweep's `cluster:` block with the command line's options (those not None) in their place."""
+    given = {key: value for key, value in options.items() if value is not None}
+    try:
+        return Cluster.model_validate({**sweep.cluster.model_dump(exclude_unset=True), **given})
+    except ValidationError as exc:  # the block itself was checked with the file: it is an option
+        err = exc.errors()[0]
+        option = "--" + str(err["loc"][0]).replace("_", "-")
+        raise DustError(f"{option}: {err['msg'].removeprefix('Value error, ')}") from None
 
 
 def sweep_material(sweep: Sweep, sweep_path: Path) -> Material:
