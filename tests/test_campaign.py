@@ -1,5 +1,6 @@
 """`campaign run` end to end on tiny aggregates: store, status, resume after SIGKILL, failures, Dask."""
 
+import contextlib
 import json
 import os
 import signal
@@ -209,26 +210,126 @@ def _free_port():
         return s.getsockname()[1]
 
 
-def test_dask_executor_against_real_scheduler(tmp_path):
+def hanging_engine_env(repo_root, **extra):
+    """The environment in which a run's engine sleeps for ten minutes (tests/fake_hanging_engine.sh)."""
+    from dustcampaign.engine import engine_path
+
+    return dict(os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(engine_path()), DUSTCAMPAIGN_TEST_HANG="1",
+                DUSTCAMPAIGN_ENGINE=str(repo_root / "tests" / "fake_hanging_engine.sh"), **extra)
+
+
+@contextlib.contextmanager
+def dask_cluster(scheduler_env=None):
+    """A Dask scheduler on localhost; yields (address, start_worker(cwd, env, nanny=True) -> Popen).
+    Every process started is stopped at the end."""
     pytest.importorskip("distributed")
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
     procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                                "--port", str(port), "--no-dashboard"], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)]
+                              stderr=subprocess.DEVNULL, env=scheduler_env, start_new_session=True)]
+
+    def start_worker(cwd, env=None, nanny=True):
+        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads",
+                                       "1", "--nworkers", "1", "--no-dashboard", "--nanny" if nanny else "--no-nanny"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=cwd, env=env,
+                                      start_new_session=True))
+        return procs[-1]
+
     try:
-        for _ in range(2):
-            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
-                                           "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path))
-        sweep = write_sweep(tmp_path, name="d", repeats=3)
-        campaign("run", sweep, "--executor", "dask", "--scheduler", address)
-        assert status(tmp_path / "store") == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
+        yield address, start_worker
     finally:
         for p in procs:
-            p.terminate()
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
         for p in procs:
             p.wait(timeout=30)
+
+
+def wait_until(condition, timeout=60, what="condition"):
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, f"timed out waiting for {what}"
+        time.sleep(0.05)
+
+
+def test_dask_executor_with_relative_store_from_another_directory(tmp_path):
+    """Workers start elsewhere than `campaign run`: the relative store must still be the one runs land in."""
+    login, elsewhere = tmp_path / "login", tmp_path / "worker"
+    login.mkdir()
+    elsewhere.mkdir()
+    write_sweep(login, name="d", repeats=3)
+    with dask_cluster() as (address, start_worker):
+        for _ in range(2):
+            start_worker(cwd=elsewhere)
+        proc = campaign("run", "d.yaml", "--executor", "dask", "--scheduler", address, "--store", "rel-store",
+                        cwd=login, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert status(login / "rel-store") == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
+    assert list(elsewhere.iterdir()) == []
+
+
+@pytest.mark.parametrize("allowed_failures", [3, 0])
+def test_dask_worker_lost_mid_run(tmp_path, repo_root, allowed_failures):
+    """A worker killed mid-run: Dask runs it again on another worker; when the scheduler allows no
+    failure, the run is recorded as failed in the store and `campaign run` exits 1."""
+    sweep = write_sweep(tmp_path, repeats=1)
+    store = Store(tmp_path / "store")
+    scheduler_env = dict(os.environ, DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=str(allowed_failures))
+    with dask_cluster(scheduler_env) as (address, start_worker):
+        doomed = start_worker(cwd=tmp_path, env=hanging_engine_env(repo_root), nanny=False)
+        run = subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep), "--executor", "dask",
+                                "--scheduler", address], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        wait_until(lambda: any(store.runs_dir.glob(f".tmp-*-{doomed.pid}")), what="the doomed worker's run")
+        start_worker(cwd=tmp_path)
+        os.killpg(doomed.pid, signal.SIGKILL)  # the worker and its engine
+        _, stderr = run.communicate(timeout=120)
+    (run_id,) = store.campaign_run_ids()
+    if allowed_failures:
+        assert run.returncode == 0, stderr
+        assert store.state(run_id) == "done"
+        assert json.loads((store.run_dir(run_id) / "timing.json").read_text())["simulated_time"] > 0
+    else:
+        assert run.returncode == 1
+        assert store.state(run_id) == "failed"
+        message = store.failure(run_id)["message"]
+        assert message.startswith("the Dask cluster gave up on it: KilledWorker")
+        assert "1 of 1 runs failed, the first: the Dask cluster gave up on it: KilledWorker" in stderr
+
+
+def test_dask_worker_past_its_deadline_hands_runs_back_and_leaves(tmp_path):
+    sweep = write_sweep(tmp_path, repeats=2)
+    store = Store(tmp_path / "store")
+    with dask_cluster() as (address, start_worker):
+        expired = start_worker(cwd=tmp_path, env=dict(os.environ, DUSTCAMPAIGN_DEADLINE=str(time.time() - 1)))
+        run = subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep), "--executor", "dask",
+                                "--scheduler", address], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        expired.wait(timeout=60)  # it was given a run, handed it back and closed
+        assert run.poll() is None
+        assert store.status() == {"done": 0, "failed": 0, "pending": 2, "damaged": 0, "total": 2, "running": 0}
+        start_worker(cwd=tmp_path)
+        _, stderr = run.communicate(timeout=120)
+    assert run.returncode == 0, stderr
+    assert store.status() == {"done": 2, "failed": 0, "pending": 0, "damaged": 0, "total": 2, "running": 0}
+
+
+def test_run_stopped_at_its_deadline_is_a_walltime_failure_that_retry_failed_reruns(tmp_path, repo_root):
+    """On Slurm a worker's deadline is its job's walltime less a margin; a run still in the engine then
+    is stopped and recorded as failed with that reason."""
+    sweep = write_sweep(tmp_path, repeats=1)
+    store = Store(tmp_path / "store")
+    start = time.monotonic()
+    proc = campaign("run", sweep, check=False,
+                    env=hanging_engine_env(repo_root, DUSTCAMPAIGN_DEADLINE=str(time.time() + 4)))
+    assert proc.returncode == 1
+    assert time.monotonic() - start < 60, "stopped at the deadline, not at the end of the hang"
+    (run_id,) = store.campaign_run_ids()
+    failure = store.failure(run_id)
+    assert failure["message"].startswith("walltime: the engine was stopped at its Slurm job's deadline")
+    assert "1 of 1 runs failed, the first: walltime:" in proc.stderr and "--retry-failed" in proc.stderr
+    assert "0 to run" in campaign("run", sweep, check=False).stderr  # a failure stays failed ...
+    campaign("run", sweep, "--retry-failed")  # ... until asked
+    assert store.status() == {"done": 1, "failed": 0, "pending": 0, "damaged": 0, "total": 1, "running": 0}
 
 
 def test_dry_run_of_paper_campaign(repo_root, tmp_path):

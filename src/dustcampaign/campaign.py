@@ -22,10 +22,10 @@ from rich.progress import (
 )
 
 from .errors import DustError
-from .executors import run_tasks
-from .runner import TIMING_FILE, RunResult, RunTask, execute_run
+from .executors import TaskLost, run_tasks
+from .runner import TIMING_FILE, RunResult, RunTask, execute_run, record_lost_run
 from .store import Store
-from .sweep import RunSpec, expand, load_sweep, sweep_material
+from .sweep import RunSpec, cluster_options, expand, load_sweep, sweep_material
 from .timestep_limits import check_timestep
 
 # Particle-steps per core-second assumed for cost estimates until the store holds a measured run:
@@ -169,13 +169,21 @@ def run_campaign(
     executor: str = "local",
     workers: int | None = None,
     scheduler: str | None = None,
-    mpi_ranks: int = 1,
+    mpi_ranks: int | None = None,
     retry_failed: bool = False,
     verbose: bool = False,
     console: Console | None = None,
+    cluster: dict | None = None,
 ) -> dict:
+    """Carry out the sweep's runs not yet in the store; return the store's counts of its runs and, as
+    `first_failure`, the first failed run's message (None when none failed).
+
+    `mpi_ranks` and `cluster` (jobs, partition, walltime, memory: the Slurm options) override the
+    sweep's `cluster:` block. Raises a DustError when runs the workers finished are not in the store.
+    """
     console = console or Console(stderr=True)
     plan = plan_campaign(sweep_path, store_option)
+    options = cluster_options(load_sweep(plan.sweep_path), mpi_ranks=mpi_ranks, **(cluster or {}))
     store = plan.store
     store.create()
     store.clean_stale_scratch()
@@ -187,22 +195,35 @@ def run_campaign(
                  f"{store.root}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
     for run_id, reason in damaged.items():
         say(console, f"  damaged {run_id}: {reason}; running it again")
+    reported: dict[str, str] = {}
     if todo:
         # longest runs first: the last run to start is then a short one, so workers finish together
         todo.sort(key=lambda item: run_cost(item[0], DEFAULT_THROUGHPUT), reverse=True)
         agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
         tasks = []
-        for spec, run_id in todo:
-            tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root), str(agg_paths[aggregate_key(spec)]),
-                                 mpi_ranks, plan.versions, plan.states[run_id]))
+        for spec, run_id in todo:  # absolute paths: workers may start in any directory
+            tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root.absolute()),
+                                 str(agg_paths[aggregate_key(spec)].absolute()), options.mpi_ranks, plan.versions,
+                                 plan.states[run_id]))
         labels = {run_id: spec.label() for spec, run_id in todo}
-        _execute(tasks, labels, store, executor, workers, scheduler, verbose, console)
+        reported = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console)
     status = store.status(plan.run_ids)
     _print_summary(plan, status, console)
-    return status
+    unrecorded = [(run_id, message) for run_id, message in reported.items() if store.state(run_id) == "pending"]
+    if unrecorded:
+        run_id, message = unrecorded[0]
+        raise DustError(f"{len(unrecorded)} of the runs the workers carried out are not recorded in "
+                        f"{store.root.absolute()} (the first, {run_id}: {first_line(message) or 'done'}): the "
+                        "workers must see the store at this path, on a shared file system with room to write",
+                        exit_code=1)
+    failed = [run_id for run_id in dict.fromkeys(plan.run_ids) if store.state(run_id) == "failed"]
+    return {**status, "first_failure": first_line(store.failure(failed[0])["message"]) if failed else None}
 
 
-def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console) -> None:
+def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console) -> dict[str, str]:
+    """Carry out the tasks, showing progress; return the message of each run a worker reported done or
+    failed (not skipped)."""
+    reported: dict[str, str] = {}
     counts = {"done": 0, "failed": 0, "skipped": 0, "running": 0}
     columns = [TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
                TextColumn("done {task.fields[done]} · failed {task.fields[failed]} · running {task.fields[running]}"
@@ -222,8 +243,12 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
         unfinished = {task.run_id for task in tasks}
         for task, result in run_tasks(execute_run, tasks, executor, workers, scheduler, on_start=started,
                                       on_wait=look_at_store):
+            if isinstance(result, TaskLost):
+                result = record_lost_run(task, result.message)
             result: RunResult
             unfinished.discard(task.run_id)
+            if result.state != "skipped":
+                reported[task.run_id] = result.message
             counts["running"] = max(0, counts["running"] - 1)
             counts[result.state] += 1
             progress.update(bar, advance=1, **counts)
@@ -232,6 +257,7 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
                           "failed": f"FAILED: {first_line(result.message)}",
                           "skipped": f"skipped: {first_line(result.message)}"}[result.state]
                 say(progress.console, f"  {labels[task.run_id]} [{task.run_id}]: {detail}")
+    return reported
 
 
 def _print_summary(plan: Plan, status: dict, console: Console) -> None:

@@ -261,7 +261,8 @@ def plot_cmd(run_dir, out_dir, times):
 @click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True)
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="local processes (default: cores)")
 @click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (with --executor dask)")
-@click.option("--mpi-ranks", type=click.IntRange(min=1), default=1, show_default=True, help="MPI ranks per run")
+@click.option("--mpi-ranks", type=click.IntRange(min=1), default=None,
+              help="MPI ranks per run (default: cluster.mpi_ranks in the sweep, else 1)")
 @click.option("--retry-failed", is_flag=True, help="run the failed runs again")
 @click.option("--dry-run", is_flag=True, help="print the runs and their cost; run nothing")
 @click.option("--json", "as_json", is_flag=True, help="with --dry-run: print a JSON object")
@@ -288,7 +289,8 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_fai
         return
     status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose)
     if status["failed"]:
-        sys.exit(1)
+        raise DustError(f"{status['failed']} of {status['total']} runs failed, the first: {status['first_failure']} "
+                        "(rerun them with --retry-failed)", exit_code=1)
 
 
 @main.command("status")

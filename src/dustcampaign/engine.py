@@ -123,6 +123,10 @@ def describe_exit(returncode: int) -> str:
     return f"was killed by signal {name} ({-returncode})"
 
 
+class EngineTimeout(DustError):
+    """The engine did not finish within the time it was given, and was killed."""
+
+
 def mpirun_prefix(ranks: int) -> list[str]:
     """The mpirun words for `ranks` ranks ([] for one rank: the binary runs MPI singleton)."""
     if ranks < 1:
@@ -177,7 +181,7 @@ def run_deck(
         proc = subprocess.run(cmd, cwd=workdir, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                               text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
-        raise DustError(f"engine run in {workdir} exceeded {timeout} s (deck {deck_path})") from None
+        raise EngineTimeout(f"engine run in {workdir} exceeded {timeout} s (deck {deck_path})") from None
     except OSError as exc:
         raise DustError(f"cannot start the engine {binary} ({exc.strerror}): rebuild it with `make native`") from None
     if proc.stderr:

@@ -2,6 +2,9 @@
 
 They only schedule: a task is a picklable function and argument, and its result comes back
 as it finishes. Nothing here knows about runs, stores or the engine.
+
+A worker may have a deadline (a Slurm job's walltime less a margin) in $DUSTCAMPAIGN_DEADLINE, as
+Unix time: the task itself must stop by then (`time_left`), and a Dask worker past it takes no task.
 """
 
 from __future__ import annotations
@@ -10,10 +13,26 @@ import os
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
 from typing import Any
 
 from . import poolworker
 from .errors import DustError
+
+DEADLINE_ENV = "DUSTCAMPAIGN_DEADLINE"
+
+
+@dataclass(frozen=True)
+class TaskLost:
+    """The result of a task the cluster could not carry out: its workers died, or it raised."""
+
+    message: str
+
+
+def time_left() -> float | None:
+    """Seconds until this worker's deadline ($DUSTCAMPAIGN_DEADLINE), None without one."""
+    deadline = os.environ.get(DEADLINE_ENV)
+    return float(deadline) - time.time() if deadline else None
 
 
 def default_workers() -> int:
@@ -47,14 +66,28 @@ def run_local(
                 yield task, future.result()
 
 
+def _before_deadline(func: Callable[[Any], Any], task: Any) -> Any:
+    """`func(task)` on a Dask worker; past the worker's deadline, hand the task back and leave the cluster."""
+    left = time_left()
+    if left is not None and left <= 0:
+        from distributed import Reschedule, get_worker
+
+        worker = get_worker()
+        worker.loop.add_callback(worker.close_gracefully, reason="its job's deadline has passed")
+        raise Reschedule()
+    return func(task)
+
+
 def run_dask(
     func: Callable[[Any], Any],
     tasks: Iterable[Any],
-    scheduler: str,
+    scheduler: Any,
     on_wait: Callable[[], None] | None = None,
     poll_seconds: float = 1.0,
 ) -> Iterator[tuple[Any, Any]]:
-    """Yield (task, result) as tasks finish on the Dask cluster at `scheduler` (tcp://HOST:PORT).
+    """Yield (task, result) as tasks finish on the Dask cluster at `scheduler` (tcp://HOST:PORT, or a
+    cluster object); a task the cluster gives up on (its workers died too often, or it raised) yields
+    (task, TaskLost). A worker lost mid-task is Dask's to handle: it runs the task again elsewhere.
 
     Dask does not tell the client when a task starts, so `on_wait` is called every `poll_seconds`
     while nothing has finished, for the caller to look at the work some other way.
@@ -71,7 +104,7 @@ def run_dask(
         futures = {}
         for task in tasks:
             # pure=False: a retried run must run again, not be served from Dask's cache
-            futures[client.submit(func, task, pure=False)] = task
+            futures[client.submit(_before_deadline, func, task, pure=False)] = task
         finished = as_completed(futures)
         while not finished.is_empty():
             if not finished.has_ready():
@@ -80,7 +113,15 @@ def run_dask(
                 time.sleep(poll_seconds)
                 continue
             future = next(finished)
-            yield futures[future], future.result()
+            task = futures.pop(future)
+            if future.status == "finished":
+                yield task, future.result()
+            elif future.status == "error":
+                exc = future.exception()
+                yield task, TaskLost(f"the Dask cluster gave up on it: {type(exc).__name__}: {exc}")
+            else:
+                yield task, TaskLost(f"the Dask cluster dropped it ({future.status})")
+            future.release()
     finally:
         client.close()
 

@@ -20,8 +20,9 @@ from .aggregate import load_aggregate
 from .contact_model import contact_params
 from .datafile import write_data_file
 from .decks import render_deck
-from .engine import describe_exit, first_error, last_line, run_deck
+from .engine import EngineTimeout, describe_exit, first_error, last_line, run_deck
 from .errors import DustError
+from .executors import time_left
 from .runfile import write_run
 from .scene import collision_setup
 from .store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store, write_json_atomic
@@ -157,11 +158,16 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
     scratch = None
     try:
         scratch = store.scratch_dir(task.run_id)
-        write_json_atomic(scratch / SPEC_FILE, {"run_id": task.run_id, "spec": json.loads(task.spec_json),
-                                                "versions": task.versions})
+        write_spec(scratch, task)
         home = prepare_run(spec, Path(task.aggregate_path), scratch)
         t0 = time.monotonic()
-        result = run_deck(scratch / DECK_FILE, scratch, ranks=task.mpi_ranks, log_name=LOG_FILE)
+        try:
+            result = run_deck(scratch / DECK_FILE, scratch, ranks=task.mpi_ranks, log_name=LOG_FILE,
+                              timeout=time_left())
+        except EngineTimeout:
+            raise EngineFailure(f"walltime: the engine was stopped at its Slurm job's deadline after "
+                                f"{time.monotonic() - t0:.0f} s; rerun with --retry-failed and a longer "
+                                "--walltime", None) from None
         engine_time = time.monotonic() - t0
         if result.returncode != 0:
             detail = (first_error(result.log_path) or first_error(result.screen_path)
@@ -207,6 +213,30 @@ def _record_failure(store: Store, task: RunTask, scratch: Path | None, code: int
     except OSError as exc:
         shutil.rmtree(scratch, ignore_errors=True)
         return f" (not recorded in the store: {exc.filename}: {exc.strerror}; the run stays pending)"
+
+
+def write_spec(scratch: Path, task: RunTask) -> None:
+    write_json_atomic(scratch / SPEC_FILE, {"run_id": task.run_id, "spec": json.loads(task.spec_json),
+                                            "versions": task.versions})
+
+
+def record_lost_run(task: RunTask, message: str) -> RunResult:
+    """Record as failed, under its lock, a run the cluster gave up on (its workers died, or it raised
+    there); one a worker did finish before it was lost stays done."""
+    store = Store(task.store_root)
+    lock = store.lock(task.run_id)
+    if not lock.acquire():  # the lost worker's lock on another host, which only that host may break
+        return RunResult(task.run_id, "failed", 0.0, 0.0, 0.0, f"{message} (not recorded in the store: its lock "
+                         f"{lock.path} is held by {lock.holder() or '?'}; the run stays pending)")
+    try:
+        if store.state(task.run_id) == "done":
+            return RunResult(task.run_id, "done", 0.0, 0.0, 0.0)
+        scratch = store.scratch_dir(task.run_id)
+        write_spec(scratch, task)
+        message += _record_failure(store, task, scratch, None, message)
+        return RunResult(task.run_id, "failed", 0.0, 0.0, 0.0, message)
+    finally:
+        lock.release()
 
 
 class EngineFailure(Exception):
