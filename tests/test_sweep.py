@@ -184,17 +184,20 @@ def test_cluster_block_gives_defaults_that_options_override(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "block,key,line",
+    "block,key,line,detail",
     [
-        ("cluster:\n  walltime: 4h\n", "cluster.walltime", 11),
-        ("cluster:\n  jobs: 2\n  memory: 2 gigabytes\n", "cluster.memory", 12),
-        ("cluster:\n  jobs: 0\n", "cluster.jobs", 11),
-        ("cluster:\n  queue: short\n", "cluster.queue", 11),
-        ("cluster:\n  walltime: '00:00:00'\n", "cluster.walltime", 11),
+        ("cluster:\n  walltime: 4h\n", "cluster.walltime", 11, "walltime '4h' is not HH:MM:SS"),
+        ("cluster:\n  walltime: 12:00:00\n", "cluster.walltime", 11,
+         "walltime must be quoted, e.g. walltime: '12:00:00' (YAML read it as the number 43200)"),
+        ("cluster:\n  walltime: '00:00:00'\n", "cluster.walltime", 11, "is not HH:MM:SS"),
+        ("cluster:\n  jobs: 2\n  memory: 2 gigabytes\n", "cluster.memory", 12, "not a size such as 2GB"),
+        ("cluster:\n  jobs: 0\n", "cluster.jobs", 11, "greater than or equal to 1"),
+        ("cluster:\n  queue: short\n", "cluster.queue", 11, "unknown key"),
     ],
 )
-def test_cluster_block_errors_name_key_and_line(tmp_path, block, key, line):
+def test_cluster_block_errors_name_key_and_line(tmp_path, block, key, line, detail):
     with pytest.raises(DustError) as info:
         load_sweep(write(tmp_path, BASE + block))
     message = str(info.value)
     assert f"sweep.yaml:line {line}: key '{key}'" in message
+    assert detail in message

@@ -119,9 +119,11 @@ class Cluster(_Strict):
     memory: str = "2GB"  # of each Slurm job
     mpi_ranks: Annotated[int, Field(ge=1)] = 1  # MPI ranks per run (Slurm: tasks per job)
 
-    @field_validator("walltime")
+    @field_validator("walltime", mode="before")
     @classmethod
-    def _walltime(cls, v: str) -> str:
+    def _walltime(cls, v: object) -> str:
+        if isinstance(v, int):  # YAML reads 12:00:00 unquoted as a number of seconds
+            raise ValueError(f"walltime must be quoted, e.g. walltime: '12:00:00' (YAML read it as the number {v})")
         if not WALLTIME_PATTERN.match(v) or walltime_seconds(v) == 0:
             raise ValueError(f"walltime {v!r} is not HH:MM:SS (or D-HH:MM:SS), e.g. 04:00:00")
         return v
