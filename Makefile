@@ -27,7 +27,7 @@ $(SETUP_STAMP): pyproject.toml
 	  SUDO=""; [ "$$(id -u)" -ne 0 ] && SUDO=sudo; \
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
 	fi
-	$(PIP) install -q -e '.[dev,dask]'
+	$(PIP) install -q -e '.[dev,dask,slurm]'
 	@touch $@
 
 setup: $(SETUP_STAMP)

@@ -46,6 +46,20 @@ def campaign(*args, check=True, **kwargs):
     return proc
 
 
+@contextlib.contextmanager
+def campaign_in_background(*args, **kwargs):
+    """`campaign ARGS` started, not waited for; yields the Popen (text stdout/stderr) and kills it if the
+    test leaves while it runs."""
+    proc = subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", *map(str, args)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kwargs)
+    try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+
+
 def status(store_dir):
     return json.loads(campaign("status", "--store", store_dir, "--json").stdout)
 
@@ -210,12 +224,14 @@ def _free_port():
         return s.getsockname()[1]
 
 
-def hanging_engine_env(repo_root, **extra):
-    """The environment in which a run's engine sleeps for ten minutes (tests/fake_hanging_engine.sh)."""
+def hanging_engine_env(repo_root, base=None, **extra):
+    """`base` (default: this environment) in which the engine is tests/fake_hanging_engine.sh: each
+    collision run sleeps for ten minutes, or with DUSTCAMPAIGN_TEST_HANG_ONCE=FILE in `extra` the first."""
     from dustcampaign.engine import engine_path
 
-    return dict(os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(engine_path()), DUSTCAMPAIGN_TEST_HANG="1",
-                DUSTCAMPAIGN_ENGINE=str(repo_root / "tests" / "fake_hanging_engine.sh"), **extra)
+    hang = {} if "DUSTCAMPAIGN_TEST_HANG_ONCE" in extra else {"DUSTCAMPAIGN_TEST_HANG": "1"}
+    return dict(base or os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(engine_path()),
+                DUSTCAMPAIGN_ENGINE=str(repo_root / "tests" / "fake_hanging_engine.sh"), **hang, **extra)
 
 
 @contextlib.contextmanager
@@ -278,12 +294,11 @@ def test_dask_worker_lost_mid_run(tmp_path, repo_root, allowed_failures):
     scheduler_env = dict(os.environ, DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=str(allowed_failures))
     with dask_cluster(scheduler_env) as (address, start_worker):
         doomed = start_worker(cwd=tmp_path, env=hanging_engine_env(repo_root), nanny=False)
-        run = subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep), "--executor", "dask",
-                                "--scheduler", address], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        wait_until(lambda: any(store.runs_dir.glob(f".tmp-*-{doomed.pid}")), what="the doomed worker's run")
-        start_worker(cwd=tmp_path)
-        os.killpg(doomed.pid, signal.SIGKILL)  # the worker and its engine
-        _, stderr = run.communicate(timeout=120)
+        with campaign_in_background("run", sweep, "--executor", "dask", "--scheduler", address) as run:
+            wait_until(lambda: any(store.runs_dir.glob(f".tmp-*-{doomed.pid}")), what="the doomed worker's run")
+            start_worker(cwd=tmp_path)
+            os.killpg(doomed.pid, signal.SIGKILL)  # the worker and its engine
+            _, stderr = run.communicate(timeout=120)
     (run_id,) = store.campaign_run_ids()
     if allowed_failures:
         assert run.returncode == 0, stderr
@@ -302,13 +317,12 @@ def test_dask_worker_past_its_deadline_hands_runs_back_and_leaves(tmp_path):
     store = Store(tmp_path / "store")
     with dask_cluster() as (address, start_worker):
         expired = start_worker(cwd=tmp_path, env=dict(os.environ, DUSTCAMPAIGN_DEADLINE=str(time.time() - 1)))
-        run = subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep), "--executor", "dask",
-                                "--scheduler", address], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        expired.wait(timeout=60)  # it was given a run, handed it back and closed
-        assert run.poll() is None
-        assert store.status() == {"done": 0, "failed": 0, "pending": 2, "damaged": 0, "total": 2, "running": 0}
-        start_worker(cwd=tmp_path)
-        _, stderr = run.communicate(timeout=120)
+        with campaign_in_background("run", sweep, "--executor", "dask", "--scheduler", address) as run:
+            expired.wait(timeout=60)  # it was given a run, handed it back and closed
+            assert run.poll() is None
+            assert store.status() == {"done": 0, "failed": 0, "pending": 2, "damaged": 0, "total": 2, "running": 0}
+            start_worker(cwd=tmp_path)
+            _, stderr = run.communicate(timeout=120)
     assert run.returncode == 0, stderr
     assert store.status() == {"done": 2, "failed": 0, "pending": 0, "damaged": 0, "total": 2, "running": 0}
 

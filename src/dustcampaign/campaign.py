@@ -31,6 +31,7 @@ from .timestep_limits import check_timestep
 # Particle-steps per core-second assumed for cost estimates until the store holds a measured run:
 # the dust model on two 1250-grain aggregates, as benchmarks/engine_throughput.py measures it here.
 DEFAULT_THROUGHPUT = 8.0e6
+SLURM_LOG_DIR = "slurm"  # in the store: the Slurm worker job's script and each job's output
 
 
 @dataclass
@@ -206,7 +207,7 @@ def run_campaign(
                                  str(agg_paths[aggregate_key(spec)].absolute()), options.mpi_ranks, plan.versions,
                                  plan.states[run_id]))
         labels = {run_id: spec.label() for spec, run_id in todo}
-        reported = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console)
+        reported = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options)
     status = store.status(plan.run_ids)
     _print_summary(plan, status, console)
     unrecorded = [(run_id, message) for run_id, message in reported.items() if store.state(run_id) == "pending"]
@@ -220,9 +221,9 @@ def run_campaign(
     return {**status, "first_failure": first_line(store.failure(failed[0])["message"]) if failed else None}
 
 
-def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console) -> dict[str, str]:
-    """Carry out the tasks, showing progress; return the message of each run a worker reported done or
-    failed (not skipped)."""
+def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options=None) -> dict[str, str]:
+    """Carry out the tasks, showing progress (`options`: the jobs' resources, for Slurm); return the
+    message of each run a worker reported done or failed (not skipped)."""
     reported: dict[str, str] = {}
     counts = {"done": 0, "failed": 0, "skipped": 0, "running": 0}
     columns = [TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
@@ -242,7 +243,8 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
 
         unfinished = {task.run_id for task in tasks}
         for task, result in run_tasks(execute_run, tasks, executor, workers, scheduler, on_start=started,
-                                      on_wait=look_at_store):
+                                      on_wait=look_at_store, slurm=options,
+                                      log_dir=store.root.absolute() / SLURM_LOG_DIR):
             if isinstance(result, TaskLost):
                 result = record_lost_run(task, result.message)
             result: RunResult

@@ -258,17 +258,24 @@ def plot_cmd(run_dir, out_dir, times):
 @click.argument("sweep", type=click.Path(dir_okay=False))
 @click.option("--store", "store_dir", default=None, help="store directory (default: `store:` in the sweep, "
               "else store/ beside the sweep file)")
-@click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True)
+@click.option("--executor", type=click.Choice(["local", "dask", "slurm"]), default="local", show_default=True)
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="local processes (default: cores)")
 @click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (with --executor dask)")
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="Slurm jobs at most, one run at a time each (default: cluster.jobs in the sweep, else 4)")
+@click.option("--partition", default=None, help="Slurm partition (default: cluster.partition, else Slurm's)")
+@click.option("--walltime", default=None, metavar="HH:MM:SS",
+              help="of each Slurm job (default: cluster.walltime, else 01:00:00)")
+@click.option("--memory", default=None, metavar="SIZE", help="of each Slurm job (default: cluster.memory, else 2GB)")
 @click.option("--mpi-ranks", type=click.IntRange(min=1), default=None,
-              help="MPI ranks per run (default: cluster.mpi_ranks in the sweep, else 1)")
+              help="MPI ranks per run, on Slurm the tasks of a job (default: cluster.mpi_ranks, else 1)")
 @click.option("--retry-failed", is_flag=True, help="run the failed runs again")
 @click.option("--dry-run", is_flag=True, help="print the runs and their cost; run nothing")
 @click.option("--json", "as_json", is_flag=True, help="with --dry-run: print a JSON object")
 @click.option("-v", "--verbose", is_flag=True, help="print each run's simulated time")
 @user_errors
-def run_cmd(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, dry_run, as_json, verbose):
+def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, walltime, memory, mpi_ranks,
+            retry_failed, dry_run, as_json, verbose):
     """Expand SWEEP (YAML) into runs and carry out those not yet in the store."""
     from .campaign import dry_run_report, plan_campaign, run_campaign
 
@@ -287,7 +294,8 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_fai
             click.echo(f"  N = {n}: {cost / 60:.1f} core-minutes per run")
         click.echo(f"total: {report['total_core_hours']:.2f} core-hours")
         return
-    status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose)
+    status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose,
+                          cluster={"jobs": jobs, "partition": partition, "walltime": walltime, "memory": memory})
     if status["failed"]:
         raise DustError(f"{status['failed']} of {status['total']} runs failed, the first: {status['first_failure']} "
                         "(rerun them with --retry-failed)", exit_code=1)

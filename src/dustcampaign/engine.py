@@ -128,7 +128,9 @@ class EngineTimeout(DustError):
 
 
 def mpirun_prefix(ranks: int) -> list[str]:
-    """The mpirun words for `ranks` ranks ([] for one rank: the binary runs MPI singleton)."""
+    """The mpirun words for `ranks` ranks ([] for one rank: the binary runs MPI singleton).
+
+    Inside a Slurm job mpirun places the ranks on the job's tasks, so it must not oversubscribe them."""
     if ranks < 1:
         raise DustError(f"ranks must be >= 1, got {ranks}")
     if ranks == 1:
@@ -136,7 +138,7 @@ def mpirun_prefix(ranks: int) -> list[str]:
     mpirun = shutil.which("mpirun")
     if not mpirun:
         raise DustError("mpirun is not on PATH: run `make setup` (apt package openmpi-bin)")
-    words = [mpirun, "--oversubscribe"]
+    words = [mpirun] if "SLURM_JOB_ID" in os.environ else [mpirun, "--oversubscribe"]
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         words.append("--allow-run-as-root")
     return words + ["-np", str(ranks)]

@@ -1,4 +1,4 @@
-"""Executors: run independent tasks on a local process pool or on a Dask cluster.
+"""Executors: run independent tasks on a local process pool, a Dask cluster, or Slurm jobs.
 
 They only schedule: a task is a picklable function and argument, and its result comes back
 as it finishes. Nothing here knows about runs, stores or the engine.
@@ -14,10 +14,14 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from . import poolworker
 from .errors import DustError
+
+if TYPE_CHECKING:
+    from .sweep import Cluster
 
 DEADLINE_ENV = "DUSTCAMPAIGN_DEADLINE"
 
@@ -126,6 +130,32 @@ def run_dask(
         client.close()
 
 
+def run_slurm(
+    func: Callable[[Any], Any],
+    tasks: list[Any],
+    slurm: Cluster,
+    log_dir: Path,
+    on_wait: Callable[[], None] | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, result) as tasks finish on Slurm jobs started for them, one worker a job, as many
+    jobs as tasks up to `slurm.jobs`; the jobs are cancelled at the end."""
+    from .slurm import slurm_cluster
+
+    cluster = slurm_cluster(slurm, log_dir)
+    jobs = min(slurm.jobs, len(tasks))
+
+    def keep_jobs() -> None:  # a job that ended (its walltime, a lost node) is submitted again
+        cluster.scale(jobs=jobs)
+        if on_wait:
+            on_wait()
+
+    try:
+        cluster.scale(jobs=jobs)
+        yield from run_dask(func, tasks, cluster, on_wait=keep_jobs)
+    finally:
+        cluster.close()
+
+
 def run_tasks(
     func: Callable[[Any], Any],
     tasks: Iterable[Any],
@@ -134,9 +164,12 @@ def run_tasks(
     scheduler: str | None = None,
     on_start: Callable[[Any], None] | None = None,
     on_wait: Callable[[], None] | None = None,
+    slurm: Cluster | None = None,
+    log_dir: Path | None = None,
 ) -> Iterator[tuple[Any, Any]]:
-    """Yield (task, result) as tasks finish. Locally `on_start` is called as a task starts; on Dask,
-    where starts are not reported, `on_wait` is called about once a second instead."""
+    """Yield (task, result) as tasks finish. Locally `on_start` is called as a task starts; on Dask
+    and Slurm, where starts are not reported, `on_wait` is called about once a second instead.
+    Slurm needs `slurm` (the jobs' resources) and `log_dir` (for the job script and the jobs' output)."""
     tasks = list(tasks)
     if not tasks:
         return iter(())
@@ -146,4 +179,6 @@ def run_tasks(
         if not scheduler:
             raise DustError("--executor dask needs --scheduler tcp://HOST:PORT")
         return run_dask(func, tasks, scheduler, on_wait=on_wait)
-    raise DustError(f"unknown executor {executor!r} (choose local or dask)")
+    if executor == "slurm":
+        return run_slurm(func, tasks, slurm, log_dir, on_wait=on_wait)
+    raise DustError(f"unknown executor {executor!r} (choose local, dask or slurm)")
