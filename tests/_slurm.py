@@ -27,15 +27,16 @@ def missing_commands() -> list[str]:
 
 
 def install_slurm() -> str | None:
-    """Install the Debian packages when missing; return why Slurm cannot be had here, or None."""
+    """Install the Debian packages when missing; return why Slurm cannot be started here, or None."""
+    if os.geteuid() != 0:
+        return "a single-node Slurm needs root: slurmd runs as root, and apt-get installs the packages"
     if not missing_commands():
         return None
-    if os.geteuid() != 0:
-        return f"Slurm is not installed ({', '.join(missing_commands())} missing) and installing it needs root"
     env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
-    subprocess.run(["apt-get", "update", "-qq"], check=True, env=env, capture_output=True, timeout=600)
-    subprocess.run(["apt-get", "install", "-y", "-qq", "--no-install-recommends", *PACKAGES], check=True, env=env,
-                   capture_output=True, timeout=900)
+    install = ["apt-get", "install", "-y", "-qq", "--no-install-recommends", *PACKAGES]
+    if subprocess.run(install, env=env, capture_output=True, timeout=900).returncode != 0:  # stale package lists
+        subprocess.run(["apt-get", "update", "-qq"], check=True, env=env, capture_output=True, timeout=600)
+        subprocess.run(install, check=True, env=env, capture_output=True, timeout=900)
     return None
 
 
@@ -110,7 +111,7 @@ def single_node_slurm(root: Path, timeout: float = 30.0) -> Iterator[dict[str, s
     daemons: list[subprocess.Popen] = []
 
     def start(*cmd: str, log: str) -> None:
-        out = open(root / log, "ab")  # noqa: SIM115 - closed with the process below
+        out = open(root / log, "ab")  # the daemon keeps its own copy of the descriptor
         daemons.append(subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT,
                                         start_new_session=True))
         out.close()
