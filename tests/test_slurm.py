@@ -5,6 +5,7 @@ As root the Debian packages are installed when missing (CI); elsewhere without t
 
 import json
 import subprocess
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -104,3 +105,16 @@ def test_a_job_slurm_rejects_is_one_clear_error(tmp_path, slurm_env):
     last = proc.stderr.strip().splitlines()[-1]
     assert last.startswith("error: Slurm rejects the worker job ") and "invalid partition" in last.lower()
     assert "--partition" in last
+
+
+def test_a_worker_that_cannot_start_is_one_clear_error(tmp_path, slurm_env):
+    """A job whose worker exits at once (here dask-jobqueue starts it with /bin/false for Python, as a node
+    without the package would fail) is an error naming the job's error file, not a wait for ever."""
+    env = dict(slurm_env, DASK_JOBQUEUE__SLURM__PYTHON="/bin/false")
+    proc = campaign("run", write_sweep(tmp_path, repeats=1), *SLURM_OPTIONS, env=env, check=False)
+    assert proc.returncode == 2
+    last = proc.stderr.strip().splitlines()[-1]
+    assert "ended before its Dask worker reached the scheduler: see " in last
+    err_file = last.split("see ", 1)[1].split(" (", 1)[0]
+    assert err_file.startswith(str(tmp_path / "store" / "slurm" / "dustcampaign-")) and Path(err_file).is_file()
+    assert status(tmp_path / "store") == {"done": 0, "failed": 0, "pending": 1, "damaged": 0, "total": 1, "running": 0}

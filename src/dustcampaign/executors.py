@@ -139,13 +139,15 @@ def run_slurm(
 ) -> Iterator[tuple[Any, Any]]:
     """Yield (task, result) as tasks finish on Slurm jobs started for them, one worker a job, as many
     jobs as tasks up to `slurm.jobs`; the jobs are cancelled at the end."""
-    from .slurm import slurm_cluster
+    from .slurm import JobWatch, slurm_cluster
 
     cluster = slurm_cluster(slurm, log_dir)
     jobs = min(slurm.jobs, len(tasks))
+    watch = JobWatch(cluster, log_dir)
 
     def keep_jobs() -> None:  # a job that ended (its walltime, a lost node) is submitted again
         cluster.scale(jobs=jobs)
+        watch.check()
         if on_wait:
             on_wait()
 

@@ -3,13 +3,16 @@
 A job asks for `mpi_ranks` tasks of one core each, and its worker carries out one run at a time, the
 engine launched with mpirun on the job's tasks. The job script exports the job's deadline (its
 walltime less a margin) for the run to stop by and be recorded as failed before Slurm kills the job.
-Only the cluster is made here; executors.py schedules the runs on it.
+Only the cluster is made, and its jobs watched for workers that never start, here; executors.py
+schedules the runs on it.
 """
 
 from __future__ import annotations
 
+import getpass
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 from .errors import DustError
@@ -18,6 +21,7 @@ from .sweep import Cluster
 
 JOB_SCRIPT = "worker-job.sh"
 JOB_NAME = "dustcampaign"
+JOB_CHECK_SECONDS = 5.0  # how often squeue is asked whether jobs whose worker has not come yet still exist
 
 
 def deadline_margin(walltime_seconds: int) -> float:
@@ -66,3 +70,36 @@ def check_job_script(script: str, path: Path) -> None:
         reason = (proc.stderr.strip().splitlines() or ["no reason given"])[-1]
         raise DustError(f"Slurm rejects the worker job {path} ({reason}): fix --partition, --walltime, --memory "
                         "or --mpi-ranks (or the sweep's cluster: block)")
+
+
+class JobWatch:
+    """Notices a job Slurm no longer has whose worker never reached the scheduler: a worker that could
+    not start (no such Python on the node, dustcampaign not installed there), which would otherwise
+    leave the campaign waiting for ever."""
+
+    def __init__(self, cluster, log_dir: Path) -> None:
+        self.cluster = cluster
+        self.log_dir = log_dir
+        self.connected: set[str] = set()  # workers that reached the scheduler, still there or not
+        self.next_check = time.monotonic() + JOB_CHECK_SECONDS
+
+    def check(self) -> None:
+        """Raise a DustError naming the job's error file if such a job exists (squeue at most every
+        JOB_CHECK_SECONDS)."""
+        self.connected |= {w["name"] for w in self.cluster.scheduler_info.get("workers", {}).values()}
+        if time.monotonic() < self.next_check:
+            return
+        self.next_check = time.monotonic() + JOB_CHECK_SECONDS
+        waiting = {job.job_id for name, job in self.cluster.workers.items()
+                   if name not in self.connected and job.job_id}
+        if not waiting:
+            return
+        squeue = subprocess.run(["squeue", "-h", "-o", "%i", "-u", getpass.getuser()], capture_output=True,
+                                text=True, timeout=60)
+        if squeue.returncode != 0:  # slurmctld busy: look again next time
+            return
+        gone = sorted(waiting - set(squeue.stdout.split()))
+        if gone:
+            raise DustError(f"Slurm job {gone[0]} ended before its Dask worker reached the scheduler: see "
+                            f"{self.log_dir / f'{JOB_NAME}-{gone[0]}.err'} (the nodes need the Python that runs "
+                            "`campaign`, with dustcampaign installed)")
