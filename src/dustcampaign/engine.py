@@ -123,8 +123,14 @@ def describe_exit(returncode: int) -> str:
     return f"was killed by signal {name} ({-returncode})"
 
 
+class EngineTimeout(DustError):
+    """The engine did not finish within the time it was given, and was killed."""
+
+
 def mpirun_prefix(ranks: int) -> list[str]:
-    """The mpirun words for `ranks` ranks ([] for one rank: the binary runs MPI singleton)."""
+    """The mpirun words for `ranks` ranks ([] for one rank: the binary runs MPI singleton).
+
+    Inside a Slurm job mpirun places the ranks on the job's tasks, so it must not oversubscribe them."""
     if ranks < 1:
         raise DustError(f"ranks must be >= 1, got {ranks}")
     if ranks == 1:
@@ -132,7 +138,7 @@ def mpirun_prefix(ranks: int) -> list[str]:
     mpirun = shutil.which("mpirun")
     if not mpirun:
         raise DustError("mpirun is not on PATH: run `make setup` (apt package openmpi-bin)")
-    words = [mpirun, "--oversubscribe"]
+    words = [mpirun] if "SLURM_JOB_ID" in os.environ else [mpirun, "--oversubscribe"]
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         words.append("--allow-run-as-root")
     return words + ["-np", str(ranks)]
@@ -177,7 +183,7 @@ def run_deck(
         proc = subprocess.run(cmd, cwd=workdir, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                               text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
-        raise DustError(f"engine run in {workdir} exceeded {timeout} s (deck {deck_path})") from None
+        raise EngineTimeout(f"engine run in {workdir} exceeded {timeout} s (deck {deck_path})") from None
     except OSError as exc:
         raise DustError(f"cannot start the engine {binary} ({exc.strerror}): rebuild it with `make native`") from None
     if proc.stderr:
