@@ -187,7 +187,7 @@ def main() -> None:
     ap.add_argument("--store", default=None, help="store directory to keep and reuse (default: temporary)")
     ap.add_argument("--output", default=str(RESULTS / "model_identification"), help="output path without suffix")
     args = ap.parse_args()
-    names = args.candidates.split(",")
+    names = [n for n in args.candidates.split(",") if n]
     names31 = [n for n in args.section31.split(",") if n]
     unknown = [n for n in names + names31 if n not in CANDIDATES]
     if unknown:
