@@ -69,6 +69,19 @@ def test_table1_is_the_per_set_mean_in_picojoules():
     assert one["W_f_s_pJ"] == pytest.approx(runs["W_f_s_J"].mean() * 1e12, rel=1e-12)
     assert one["closure_error"] == pytest.approx(runs["closure_error"].mean(), rel=1e-12)
     assert one["time_us"] == pytest.approx(2.0)
+    assert one["W_f_s_pJ_se"] == pytest.approx(runs["W_f_s_J"].std(ddof=1) / np.sqrt(3) * 1e12, rel=1e-12)
+
+
+def test_table1_keeps_model_readings_apart():
+    table = full_table(seed=2)
+    other = table.copy()
+    other["spring_reset"] = "total"
+    other["W_f_n_J"] = other["W_f_n_J"] * 2
+    balance = energy_balance_table(pd.concat([table, other], ignore_index=True))
+    assert len(balance) == 2 * table.groupby(["n_grains", "velocity", "damping_ratio"]).ngroups
+    first = balance[(balance.spring_reset == "total")].iloc[0]
+    second = balance[(balance.spring_reset != "total")].iloc[0]
+    assert first["W_f_n_pJ"] == pytest.approx(2 * second["W_f_n_pJ"], rel=1e-12)
 
 
 def test_an_empty_campaign_is_a_clear_error(tmp_path):

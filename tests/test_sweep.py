@@ -201,3 +201,21 @@ def test_cluster_block_errors_name_key_and_line(tmp_path, block, key, line, deta
     message = str(info.value)
     assert f"sweep.yaml:line {line}: key '{key}'" in message
     assert detail in message
+
+
+def test_the_default_reading_halves_y_in_the_contact_law_but_quotes_e_sep_with_the_measured_y(tmp_path):
+    """The paper's implementation used half of Y (§2.2): runs simulate Y/2 (aggregates included), while E_sep
+    of the scaling variable is the paper's, 68.46 aJ per contact for silica."""
+    from dustcampaign.materials import Material
+
+    path = tmp_path / "s.yaml"
+    path.write_text("name: s\naxes:\n  n_grains: [1250]\n  velocity: [20.0]\n")
+    sweep = load_sweep(path)
+    (spec,) = expand(sweep, SILICA)
+    simulated = Material(**spec.material)
+    assert simulated.effective_youngs_modulus == pytest.approx(27e9)
+    assert simulated.separation_energy(1250) == pytest.approx(1250 * 68.46e-18, rel=1e-3)
+    assert simulated.e_break == pytest.approx(68.46e-18 * 2 ** (2 / 3), rel=1e-3)
+    path.write_text("name: s\naxes:\n  n_grains: [1250]\n  velocity: [20.0]\nnumerics:\n  youngs_modulus_factor: 1.0\n")
+    (spec,) = expand(load_sweep(path), SILICA)
+    assert Material(**spec.material).effective_youngs_modulus == pytest.approx(54e9)

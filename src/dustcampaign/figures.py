@@ -16,7 +16,7 @@ from matplotlib.ticker import FuncFormatter
 
 from .errors import DustError
 from .plots import new_figure, save_figure
-from .results import TABLE1_COLUMNS, write_table
+from .results import READING_COLUMNS, TABLE1_COLUMNS, write_table
 from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling, scaling_variable
 
 __all__ = ["campaign_figures", "energy_balance_table", "paper_table1_comparison"]
@@ -146,13 +146,16 @@ def _time_series_plot(table: pd.DataFrame, series: dict, key: str, ylabel: str, 
 
 
 def energy_balance_table(table: pd.DataFrame) -> pd.DataFrame:
-    """Table 1 per set (N, v, A): the mean over orientations of the energies [pJ], with E and the
-    relative closure error."""
+    """Table 1 per set (N, v, A) and model reading: the mean over orientations of the energies [pJ] and
+    its standard error (`<quantity>_se`), with E and the relative closure error."""
     columns = ["collision_energy_J", *TABLE1_COLUMNS, "closure_error"]
-    sets = table.groupby(["n_grains", "velocity", "damping_ratio"], sort=True)
+    sets = table.groupby(["n_grains", "velocity", "damping_ratio", *READING_COLUMNS], sort=True)
     out = sets[columns].mean()
+    errors = sets[list(TABLE1_COLUMNS)].sem()
+    for column in TABLE1_COLUMNS:
+        out[f"{column}_se"] = errors[column]
     out.insert(0, "runs", sets.size())
-    for column in ["collision_energy_J", *TABLE1_COLUMNS]:
+    for column in ["collision_energy_J", *TABLE1_COLUMNS, *(f"{c}_se" for c in TABLE1_COLUMNS)]:
         out[column] = out[column] * _PJ
     out = out.rename(columns={c: c.replace("_J", "_pJ") for c in out.columns})
     out.insert(1, "time_us", sets["table1_time_s"].first() * 1e6)
@@ -161,19 +164,22 @@ def energy_balance_table(table: pd.DataFrame) -> pd.DataFrame:
 
 def paper_table1_comparison(balance: pd.DataFrame) -> pd.DataFrame:
     """Our Table 1 next to the paper's for the sets the paper reports (N = 1250, v = 20 m/s): one row
-    per (A, quantity) with ours, the paper's, and ours / paper. Empty if the campaign has no such set."""
+    per (A, model reading, quantity) with ours and its standard error, the paper's, and ours / paper.
+    Empty if the campaign has no such set."""
     rows = []
     for a, paper in PAPER_TABLE1.items():
         match = balance[(balance.n_grains == PAPER_TABLE1_SET["n_grains"])
                         & np.isclose(balance.velocity, PAPER_TABLE1_SET["velocity"])
                         & np.isclose(balance.damping_ratio, a)]
-        if match.empty:
-            continue
-        ours = match.iloc[0]
-        for quantity, value in paper.items():
-            rows.append({"damping_ratio": a, "runs": int(ours["runs"]), "quantity": quantity, "ours_pJ": ours[quantity],
-                         "paper_pJ": value, "ours_over_paper": ours[quantity] / value})
-    return pd.DataFrame(rows, columns=["damping_ratio", "runs", "quantity", "ours_pJ", "paper_pJ", "ours_over_paper"])
+        for _, ours in match.iterrows():
+            reading = {c: ours[c] for c in READING_COLUMNS if c in ours}
+            for quantity, value in paper.items():
+                se = ours.get(quantity.replace("_pJ", "_pJ_se"), np.nan)
+                rows.append({"damping_ratio": a, **reading, "runs": int(ours["runs"]), "quantity": quantity,
+                             "ours_pJ": ours[quantity], "ours_se_pJ": se, "paper_pJ": value,
+                             "ours_over_paper": ours[quantity] / value})
+    return pd.DataFrame(rows, columns=["damping_ratio", *READING_COLUMNS, "runs", "quantity", "ours_pJ",
+                                       "ours_se_pJ", "paper_pJ", "ours_over_paper"])
 
 
 def _markdown(frame: pd.DataFrame, digits: int = 4) -> str:

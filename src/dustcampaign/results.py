@@ -20,9 +20,13 @@ from .materials import Material
 from .store import FILES_KEY, RUN_FILE, SPEC_FILE, Store, verify_run_dir, write_json_atomic
 
 SUMMARY_FILE = "summary.json"
+READING_COLUMNS = ["material", "youngs_modulus_factor", "friction_mode", "spring_reset"]
 TABLE_COLUMNS = [
     "run_id", "n_grains", "filling_factor", "velocity", "damping_ratio", "orientation_seed", "impact_parameter",
-    "timestep", "friction_mode", "early_stop",
+    "timestep", "early_stop",
+    # the reading of the paper's contact model (README "Model"): material, the factor the contact law takes
+    # on its Y, the friction law, what a slipping static spring keeps
+    *READING_COLUMNS,
     "collision_energy_J", "separation_energy_J", "E_over_Esep", "final_time_s", "final_X", "final_Ns",
     "N1", "N2", "n_fragments", "outcome", "closure_error",
     # Table 1 of the paper, at table1_time_s (default 2 us): work per channel (negative: dissipated),
@@ -77,7 +81,10 @@ def table_row(store: Store, run_id: str) -> dict:
         "orientation_seed": spec["orientation_seed"],
         "impact_parameter": spec["impact_parameter"],
         "timestep": spec["numerics"]["timestep"],
+        "material": spec["material"]["name"],
+        "youngs_modulus_factor": spec["material"].get("youngs_modulus_factor", 1.0),
         "friction_mode": spec["numerics"]["friction_mode"],
+        "spring_reset": spec["numerics"].get("spring_reset", "total"),  # runs from before the key had total
         "early_stop": spec["numerics"]["early_stop"]["enabled"],
         "collision_energy_J": energy,
         "separation_energy_J": e_sep,
