@@ -83,7 +83,7 @@ def test_table_json_holds_the_csvs_numbers_at_full_precision(store, tmp_path):
 def test_figures_leave_out_the_damaged_run_and_write_the_rest(store, tmp_path):
     result = campaign("figures", "--store", store.root, "-o", tmp_path / "fig", "--samples", 2)
     assert result.exit_code == 0, result.output
-    assert f"campaign synthetic: left out 1 damaged run(s)" in result.stderr and store.ids[1] in result.stderr
+    assert "campaign synthetic: left out 1 damaged run(s)" in result.stderr and store.ids[1] in result.stderr
     assert "synthetic: 2 runs" in result.stdout
     out = tmp_path / "fig" / "synthetic"
     assert {"campaign.csv", "fig6_vs_E_over_Esep.png", "table1_energy_balance.csv"} <= {p.name for p in out.iterdir()}
