@@ -6,8 +6,9 @@ APT_PACKAGES := liggghts libliggghts-dev libopenmpi-dev openmpi-bin g++ make
 SETUP_STAMP := .setup.stamp
 STORE ?= store
 PYTEST_ARGS ?=
+IDENTIFY_CANDIDATES ?= default,static-Y1-total-reset,static-Y1,static-Y1-tangential-Y0.5,static-Y1-no-spring-damping,static-Y1-half-spring-damping,kinetic-Y1,kinetic-Y1-reg8
 
-.PHONY: help setup native test test-fast smoke figures bench paper reduced scaling clean
+.PHONY: help setup native test test-fast smoke figures bench identify paper reduced scaling clean
 
 help:
 	@echo "make smoke    set up, build the engine, run a tiny campaign end to end"
@@ -17,6 +18,7 @@ help:
 	@echo "make figures  regenerate every figure and table of every campaign in the store (figures/)"
 	@echo "make scaling  run campaigns/scaling.yaml (160 small runs, under an hour on 2 cores), then make figures"
 	@echo "make bench    run the benchmarks (prints ratios)"
+	@echo "make identify run each reading of the paper's model against the paper's statements (about 1 h on 2 cores)"
 	@echo "make reduced  run the reduced campaign (N = 400/800/1200, under an hour on 2 cores), then make figures"
 	@echo "make paper    run the paper's full campaign (450 runs; see campaign run --dry-run)"
 
@@ -57,6 +59,11 @@ bench: native
 	$(PYTHON) benchmarks/analysis_speed.py
 	$(PYTHON) benchmarks/speed_vs_error.py
 	$(PYTHON) benchmarks/sticking_threshold.py
+
+identify: native
+	$(PYTHON) benchmarks/model_identification.py --candidates $(IDENTIFY_CANDIDATES) --section31 default
+	$(PYTHON) benchmarks/timestep_convergence.py --variants default,Y1-total-reset --repeats 24
+	$(PYTHON) benchmarks/aggregate_structure.py
 
 paper: native
 	campaign run campaigns/paper.yaml --store $(STORE)

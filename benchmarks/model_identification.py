@@ -12,7 +12,9 @@ reading, a set of sweep keys; each is run on
   against the paper's, and Fig. 9's N_s(t): its maximum in 1-3.5 us (paper: "almost 1 at 1.5-2.5 us"),
   and how far it falls afterwards ("particularly pronounced" at A_orig);
 - with `--section31`, the collision of §3.1 (N = 3750, v = 10 m/s, A_orig; "around 52 % of the grains
-  were ejected from the merged cluster"): N_1/2N over time, at the end, and when it first falls below 0.48.
+  were ejected from the merged cluster"): N_1/2N over time, at the end, and the last time it is below 0.48;
+- with `--section31-fast`, the same at 30 m/s ("only 3.4 % of the grains are retained in the largest
+  fragment").
 
 It writes benchmarks/results/model_identification.{json,md}. Bounds (issue "model fidelity"): f_n, f_s,
 E_kin within 10 % of the paper's at both dampings, t_r, t_s, t_t within 25 %.
@@ -59,6 +61,7 @@ TABLE1_BOUNDS = {"W_f_n": 0.10, "W_f_s": 0.10, "W_t_r": 0.25, "W_t_s": 0.25, "W_
 OURS_KEY = {"W_f_n": "f_n", "W_f_s": "f_s", "W_t_r": "t_r", "W_t_s": "t_s", "W_t_t": "t_t", "E_kin": "E_kin",
             "E_rot": "E_rot", "E_diss": "E_diss"}
 EJECTED_PAPER = 0.52  # §3.1: fraction of grains ejected from the merged cluster (N = 3750, 10 m/s, A_orig)
+RETAINED_30_PAPER = 0.034  # §3.1: "At 30 m/s, only 3.4 % of the grains are retained in the largest fragment"
 
 
 def run_set(root: Path, store_dir: Path, name: str, candidate: dict, axes: dict, duration: float) -> list[dict]:
@@ -113,8 +116,23 @@ def table1_result(runs: list[dict]) -> dict:
     return out
 
 
+def largest_fragment_series(runs: list[dict], times_us=(1, 2, 3, 4, 6, 8, 10, 12, 16)) -> dict:
+    """N_1/2N at the given times [us] (within each run's length), per orientation."""
+    out = {}
+    for t_us in times_us:
+        values = []
+        for r in runs:
+            s = r["summary"]["series"]
+            t = np.asarray(s["time"])
+            if t_us * 1e-6 <= t[-1] + 1e-12:
+                values.append(float(np.interp(t_us * 1e-6, t, np.asarray(s["N1"]) / (2.0 * r["spec"]["n_grains"]))))
+        if values:
+            out[f"{t_us:g}"] = values
+    return out
+
+
 def section31_result(runs: list[dict]) -> dict:
-    """N_1/2N at the end and the first time it falls below 1 - 0.52, per orientation and mean."""
+    """N_1/2N at the end and the last time it is below 1 - 0.52, per orientation and mean."""
     ends, passes = [], []
     for r in runs:
         s = r["summary"]["series"]
@@ -124,6 +142,7 @@ def section31_result(runs: list[dict]) -> dict:
         below = np.nonzero(largest < 1.0 - EJECTED_PAPER)[0]
         passes.append(float(t[below[-1]] * 1e6) if len(below) else float("nan"))
     return {"runs": len(runs), "N1_over_2N_end": mean_se(ends), "per_orientation_end": ends,
+            "N1_over_2N_at_us": largest_fragment_series(runs),
             "last_time_below_0.48_us": passes, "t_end_us": float(np.asarray(runs[0]["summary"]["series"]["time"])[-1] * 1e6)
             if runs else None, "paper_N1_over_2N": 1.0 - EJECTED_PAPER}
 
@@ -173,6 +192,18 @@ def markdown(results: dict) -> str:
             passes = ", ".join(f"{v:.2f}" for v in s["last_time_below_0.48_us"])
             lines.append(f"| {name} | {s['runs']} | {s['N1_over_2N_end'][0]:.3f} ± {s['N1_over_2N_end'][1]:.3f} | "
                          f"{per} | {passes} | {s['t_end_us']:.1f} |")
+        lines += ["", "N_1/2N over time (mean of the orientations):", "",
+                  "| candidate | " + " | ".join(f"{t} us" for t in next(iter(with31.values()))["N1_over_2N_at_us"]) + " |",
+                  "|---|" + "---|" * len(next(iter(with31.values()))["N1_over_2N_at_us"])]
+        for name, s in with31.items():
+            lines.append(f"| {name} | " + " | ".join(f"{np.mean(v):.3f}" for v in s["N1_over_2N_at_us"].values()) + " |")
+    with30 = {n: r["section31_30"] for n, r in results.items() if r.get("section31_30")}
+    if with30:
+        lines += ["", "## §3.1 at 30 m/s (N = 3750, A_orig): N_1/2N (paper: 0.034)", "",
+                  "| candidate | runs | N_1/2N at the end | over time |", "|---|---|---|---|"]
+        for name, s in with30.items():
+            over = ", ".join(f"{t} us {np.mean(v):.3f}" for t, v in s["N1_over_2N_at_us"].items())
+            lines.append(f"| {name} | {s['runs']} | {s['N1_over_2N_end'][0]:.3f} ± {s['N1_over_2N_end'][1]:.3f} | {over} |")
     return "\n".join(lines) + "\n"
 
 
@@ -183,13 +214,17 @@ def main() -> None:
     ap.add_argument("--table1-duration", type=float, default=6e-6, help="simulated time of the Table 1 runs [s]")
     ap.add_argument("--section31", default="", help="candidates also run on the §3.1 collision (comma-separated)")
     ap.add_argument("--section31-repeats", type=int, default=2)
-    ap.add_argument("--section31-duration", type=float, default=12e-6)
+    ap.add_argument("--section31-duration", type=float, default=16e-6)
+    ap.add_argument("--section31-fast", default="", help="candidates also run at 30 m/s (N = 3750, A_orig; paper: "
+                    "3.4 %% of the grains in the largest fragment)")
+    ap.add_argument("--section31-fast-duration", type=float, default=8e-6)
     ap.add_argument("--store", default=None, help="store directory to keep and reuse (default: temporary)")
     ap.add_argument("--output", default=str(RESULTS / "model_identification"), help="output path without suffix")
     args = ap.parse_args()
     names = [n for n in args.candidates.split(",") if n]
     names31 = [n for n in args.section31.split(",") if n]
-    unknown = [n for n in names + names31 if n not in CANDIDATES]
+    names30 = [n for n in args.section31_fast.split(",") if n]
+    unknown = [n for n in names + names31 + names30 if n not in CANDIDATES]
     if unknown:
         ap.error(f"unknown candidates {unknown}; known: {list(CANDIDATES)}")
 
@@ -199,7 +234,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         store_dir = Path(args.store) if args.store else root / "store"
-        for name in dict.fromkeys(names + names31):
+        for name in dict.fromkeys(names + names31 + names30):
             cand = CANDIDATES[name]
             res = dict(results.get(name, {}), reading=cand)
             if name in names:
@@ -216,6 +251,15 @@ def main() -> None:
                                 "repeats": args.section31_repeats}, args.section31_duration)
                 res["section31"] = section31_result(runs)
                 print(f"  {name}: §3.1 N_1/2N at the end {res['section31']['N1_over_2N_end'][0]:.3f}", flush=True)
+            if name in names30:
+                runs = run_set(root, store_dir, f"id-{name}-sec31-30", cand,
+                               {"n_grains": [3750], "velocity": [30.0], "damping_ratio": [1.0],
+                                "repeats": args.section31_repeats}, args.section31_fast_duration)
+                res["section31_30"] = {"runs": len(runs), "paper_N1_over_2N": RETAINED_30_PAPER,
+                                       "N1_over_2N_end": mean_se([r["summary"]["series"]["N1"][-1]
+                                                                  / (2.0 * r["spec"]["n_grains"]) for r in runs]),
+                                       "N1_over_2N_at_us": largest_fragment_series(runs, (1, 2, 3, 4, 6, 8))}
+                print(f"  {name}: 30 m/s N_1/2N at the end {res['section31_30']['N1_over_2N_end'][0]:.3f}", flush=True)
             results[name] = res
             out.parent.mkdir(parents=True, exist_ok=True)
             out.with_suffix(".json").write_text(json.dumps({"candidates": results}, indent=1))
