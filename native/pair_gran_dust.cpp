@@ -67,7 +67,7 @@ PairGranDust::PairGranDust(LAMMPS *lmp) : PairGran(lmp), fix_energy_(NULL), sett
   mode_ = dust::STATIC;
   sliding_on_ = rolling_on_ = twisting_on_ = energy_on_ = forces_on_ = true;
   kinetic_reg_ = 2.0;
-  spring_reset_ = dust::TOTAL_RESET;
+  spring_reset_ = dust::ELASTIC_RESET;
   std::memset(&mat_, 0, sizeof(mat_));
 }
 

@@ -32,7 +32,7 @@ def contact_params(
     surface_energy: float | None = None,
     spring_damping: float | None = None,
     kinetic_reg: float = 2.0,
-    spring_reset: str = "total",
+    spring_reset: str = "elastic",
     tangential_youngs_factor: float = 1.0,
     energy: bool = True,
 ) -> dict:
