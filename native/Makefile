@@ -10,7 +10,9 @@ endif
 LIGGGHTS_INC ?= /usr/include/liggghts
 # optimisation flags may be overridden (make CXXFLAGS=...); the engine is built where it runs
 CXXFLAGS ?= -O3 -march=native -fno-math-errno
-DUST_FLAGS := -std=c++11 -Wall -Wno-unused-parameter -I$(LIGGGHTS_INC) -I.
+# -ffp-contract=off: no fused multiply-adds, so that every compiled variant of the contact loop rounds
+# the same (energy channels on or off give bit-identical forces: tests/test_force_regression.py)
+DUST_FLAGS := -std=c++11 -Wall -Wno-unused-parameter -ffp-contract=off -I$(LIGGGHTS_INC) -I.
 LDLIBS := -lliggghts
 
 SOURCES := main.cpp pair_gran_dust.cpp
