@@ -143,18 +143,22 @@ def run_spec(n_grains: int = 20, velocity: float = 10.0, seed: int = 0):
                    impact_parameter=0.0, numerics=Numerics())
 
 
-def committed_run(store, n_grains: int = 20, velocity: float = 10.0, seed: int = 0) -> str:
+def committed_run(store, n_grains: int = 20, velocity: float = 10.0, seed: int = 0, spec=None,
+                  versions: dict = VERSIONS, timing: dict | None = None) -> str:
     """A finished run in `store` as the runner leaves it (spec.json, run.h5 of write_collision_run, a
-    log), committed under its run id; returns the id."""
+    log, and `timing` as its timing.json if given), committed under its run id; returns the id.
+    `spec` (a RunSpec) replaces the one of n_grains, velocity and seed."""
     from dustcampaign.store import SPEC_FILE, write_json_atomic
 
-    spec = run_spec(n_grains, velocity, seed)
-    run_id = spec.run_id(VERSIONS)
+    spec = run_spec(n_grains, velocity, seed) if spec is None else spec
+    run_id = spec.run_id(versions)
     store.create()
     scratch = store.scratch_dir(run_id)
     spec_json = spec.model_dump(mode="json")
-    write_json_atomic(scratch / SPEC_FILE, {"run_id": run_id, "spec": spec_json, "versions": VERSIONS})
-    write_collision_run(scratch, scratch / "run.h5", spec_json, VERSIONS, seed=seed + 3)
+    write_json_atomic(scratch / SPEC_FILE, {"run_id": run_id, "spec": spec_json, "versions": versions})
+    if timing is not None:
+        write_json_atomic(scratch / "timing.json", timing)
+    write_collision_run(scratch, scratch / "run.h5", spec_json, versions, seed=seed + 3)
     (scratch / "dump.bin").unlink()
     store.commit(scratch, run_id)
     return run_id

@@ -347,8 +347,11 @@ def test_run_stopped_at_its_deadline_is_a_walltime_failure_that_retry_failed_rer
 
 
 def test_dry_run_of_paper_campaign(repo_root, tmp_path):
-    out = campaign("run", repo_root / "campaigns" / "paper.yaml", "--dry-run", "--json", "--store",
+    out = campaign("run", repo_root / "campaigns" / "paper.yaml", "--dry-run", "--no-probe", "--json", "--store",
                    tmp_path / "store").stdout
     report = json.loads(out)
     assert report["runs"] == 450
-    assert report["total_core_hours"] > 10
+    # nothing measured and no probe: 150 runs of each size, 2N x 1.2e6 steps at the assumed 8e6 per core-second
+    assert report["total_core_hours"] == pytest.approx(150 * 2 * (1250 + 2500 + 3750) * 1.2e6 / 8e6 / 3600, rel=1e-12)
+    assert report["sizes"]["3750"]["throughput_source"].startswith("assumed")
+    assert report["sizes"]["3750"]["simulated_time_source"] == "the full duration (no early stop)"

@@ -21,16 +21,14 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
+from .cost import PROBE_SECONDS, estimate_cost, full_particle_steps
 from .errors import DustError
 from .executors import TaskLost, run_tasks
-from .runner import TIMING_FILE, RunResult, RunTask, execute_run, record_lost_run
+from .runner import RunResult, RunTask, execute_run, record_lost_run
 from .store import Store
 from .sweep import RunSpec, cluster_options, expand, load_sweep, sweep_material
 from .timestep_limits import check_timestep
 
-# Particle-steps per core-second assumed for cost estimates until the store holds a measured run:
-# the dust model on two 1250-grain aggregates, as benchmarks/engine_throughput.py measures it here.
-DEFAULT_THROUGHPUT = 8.0e6
 SLURM_LOG_DIR = "slurm"  # in the store: the Slurm worker job's script and each job's output
 
 
@@ -97,40 +95,17 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
 # ---------------------------------------------------------------------------
 # cost estimate
 # ---------------------------------------------------------------------------
-def measured_throughput(store: Store) -> float | None:
-    """Particle-steps per engine-second and rank, from the runs already in the store."""
-    total_work, total_time = 0.0, 0.0
-    for run_id in store.done_runs():
-        path = store.run_dir(run_id) / TIMING_FILE
-        if path.is_file():
-            t = json.loads(path.read_text())
-            total_work += t["particle_steps"]
-            total_time += t["engine_time"] * t["mpi_ranks"]
-    return total_work / total_time if total_time > 0 else None
-
-
-def run_cost(spec: RunSpec, throughput: float) -> float:
-    """Core-seconds of one run at the full duration (early stop can only shorten it)."""
-    steps = spec.numerics.duration / spec.numerics.timestep
-    return 2 * spec.n_grains * steps / throughput
-
-
-def dry_run_report(plan: Plan, retry_failed: bool) -> dict:
-    throughput = measured_throughput(plan.store)
-    source = "measured from this store" if throughput else "default estimate, no run measured yet"
-    throughput = throughput or DEFAULT_THROUGHPUT
+def dry_run_report(plan: Plan, retry_failed: bool, probe: bool = True, probe_seconds: float = PROBE_SECONDS) -> dict:
+    """The runs to do and their expected cost (cost.py): per size, the throughput and simulated time
+    assumed and where they come from. With `probe`, a size nothing has measured yet is probed."""
     todo = plan.todo(retry_failed)
-    per_size: dict[int, float] = {}
-    for spec, _ in todo:
-        per_size[spec.n_grains] = run_cost(spec, throughput)
-    total = sum(run_cost(spec, throughput) for spec, _ in todo)
+    sizes = estimate_cost([spec for spec, _ in todo], plan.store, plan.versions["engine"], probe, probe_seconds)
     return {
         "runs": len(set(plan.run_ids)),
         "to_run": len(todo),
-        "throughput_particle_steps_per_s": throughput,
-        "throughput_source": source,
-        "core_seconds_per_run": {str(n): c for n, c in sorted(per_size.items())},
-        "total_core_hours": total / 3600.0,
+        "sizes": {str(size.n_grains): size.to_dict() for size in sizes},
+        "core_seconds_per_run": {str(size.n_grains): size.core_seconds / size.runs for size in sizes},
+        "total_core_hours": sum(size.core_seconds for size in sizes) / 3600.0,
         "engine_built": plan.versions["engine"] is not None,
     }
 
@@ -199,7 +174,7 @@ def run_campaign(
     reported: dict[str, str] = {}
     if todo:
         # longest runs first: the last run to start is then a short one, so workers finish together
-        todo.sort(key=lambda item: run_cost(item[0], DEFAULT_THROUGHPUT), reverse=True)
+        todo.sort(key=lambda item: full_particle_steps(item[0]), reverse=True)
         agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
         tasks = []
         for spec, run_id in todo:  # absolute paths: workers may start in any directory

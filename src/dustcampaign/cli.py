@@ -270,17 +270,20 @@ def plot_cmd(run_dir, out_dir, times):
 @click.option("--mpi-ranks", type=click.IntRange(min=1), default=None,
               help="MPI ranks per run, on Slurm the tasks of a job (default: cluster.mpi_ranks, else 1)")
 @click.option("--retry-failed", is_flag=True, help="run the failed runs again")
-@click.option("--dry-run", is_flag=True, help="print the runs and their cost; run nothing")
+@click.option("--dry-run", is_flag=True, help="print the runs and their cost from the throughput and simulated times "
+              "measured in the store (a size nothing has measured gets a ~10 s engine probe, kept in the store); "
+              "run nothing else")
+@click.option("--no-probe", is_flag=True, help="with --dry-run: assume a throughput where nothing measured one")
 @click.option("--json", "as_json", is_flag=True, help="with --dry-run: print a JSON object")
 @click.option("-v", "--verbose", is_flag=True, help="print each run's simulated time")
 @user_errors
 def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, walltime, memory, mpi_ranks,
-            retry_failed, dry_run, as_json, verbose):
+            retry_failed, dry_run, no_probe, as_json, verbose):
     """Expand SWEEP (YAML) into runs and carry out those not yet in the store."""
     from .campaign import dry_run_report, plan_campaign, run_campaign
 
     if dry_run:
-        report = dry_run_report(plan_campaign(sweep, store_dir, need_engine=False), retry_failed)
+        report = dry_run_report(plan_campaign(sweep, store_dir, need_engine=False), retry_failed, probe=not no_probe)
         if as_json:
             click.echo(json.dumps(report, indent=2))
             return
@@ -288,10 +291,12 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
             click.echo(f"{report['runs']} runs ({report['to_run']} not yet in the store)")
         else:
             click.echo(f"{report['runs']} runs (engine not built, so the store was not consulted: `make native`)")
-        click.echo(f"engine throughput: {report['throughput_particle_steps_per_s']:.3g} particle-steps/s per core "
-                   f"({report['throughput_source']})")
-        for n, cost in report["core_seconds_per_run"].items():
-            click.echo(f"  N = {n}: {cost / 60:.1f} core-minutes per run")
+        for n, size in report["sizes"].items():
+            click.echo(f"  N = {n}: {size['runs']} runs, {size['core_seconds_per_run'] / 60:.3g} core-minutes each")
+            click.echo(f"    throughput {size['throughput_particle_steps_per_s']:.3g} particle-steps/s per core: "
+                       f"{size['throughput_source']}")
+            click.echo(f"    simulated time {size['simulated_time_s'] * 1e6:.3g} us per run (mean): "
+                       f"{size['simulated_time_source']}")
         click.echo(f"total: {report['total_core_hours']:.2f} core-hours")
         return
     status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose,

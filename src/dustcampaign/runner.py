@@ -24,6 +24,7 @@ from .engine import EngineTimeout, describe_exit, first_error, last_line, run_de
 from .errors import DustError
 from .executors import time_left
 from .runfile import write_run
+from .runlock import HOST
 from .scene import collision_setup
 from .store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store, write_json_atomic
 from .sweep import RunSpec
@@ -181,7 +182,7 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
         (scratch / DUMP_FILE).unlink(missing_ok=True)  # its content is in run.h5
         write_json_atomic(scratch / TIMING_FILE, {
             "engine_time": engine_time, "wall_time": time.monotonic() - start, "mpi_ranks": task.mpi_ranks,
-            "simulated_time": simulated,
+            "host": HOST, "simulated_time": simulated,
             "particle_steps": 2 * spec.n_grains * simulated / spec.numerics.timestep,
         })
         store.commit(scratch, task.run_id)
