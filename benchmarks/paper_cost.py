@@ -1,0 +1,203 @@
+"""The cost of the paper's whole study (450 runs) on this machine, and the accuracy the default protocol pays for it.
+
+    nice python benchmarks/paper_cost.py [--sets all|3..9] [--orientations 1] [--scale 1] [--workers W]
+                                         [--paper-timestep 50e-12] [--store DIR] [--output PATH]
+
+Runs one orientation (seed 0) of each of the 45 (N, v, A) sets of campaigns/paper.yaml under the default
+protocol (DEFAULT_PROTOCOL: the campaigns' numerics, with early stop), and the stratified subset
+STRATIFIED (9 sets: every size with every damping once, every velocity at least once) also under the
+paper's protocol (60 us of --paper-timestep steps, no early stop), with orientations 0 .. --orientations - 1
+under both. Writes benchmarks/results/paper_cost.json:
+
+- core_hours_450: the measured core-hours of the default protocol's runs, per size the mean of its runs
+  times the study's 150 runs of that size (5 velocities x 3 dampings x 10 orientations);
+- paper_protocol_core_hours_450: the same for the paper protocol's runs; speedup: their ratio;
+- sets: per stratified set n_grains, velocity, damping_ratio, dNs and dX (default minus paper protocol,
+  final N_s and X, mean over its orientations), core_seconds and paper_core_seconds (mean per run);
+- mean and max of |dNs| and |dX| over the sets, the largest |energy closure error| of all runs.
+
+A run's core-seconds are its worker's wall time (engine and run.h5) times its MPI ranks; the
+aggregates, built once per size, are not counted. `--sets K` runs only the first K stratified sets
+(under both protocols) and `--scale F` multiplies N (at least 12 grains) and every protocol time by F:
+`--sets 3 --scale 0.01` is a smoke test of seconds. The full benchmark takes hours: pass --store to
+keep its runs, and a rerun carries on where it stopped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import socket
+import tempfile
+from pathlib import Path
+from statistics import fmean
+
+import numpy as np
+import yaml
+from rich.console import Console
+
+from dustcampaign.campaign import run_campaign
+from dustcampaign.engine import engine_version
+from dustcampaign.results import campaign_table
+from dustcampaign.runner import TIMING_FILE
+from dustcampaign.store import Store
+
+RESULTS = Path(__file__).resolve().parent / "results"
+SIZES = (1250, 2500, 3750)
+VELOCITIES = (10.0, 15.0, 20.0, 25.0, 30.0)
+DAMPINGS = (0.5, 0.75, 1.0)
+ORIENTATIONS_450 = 10  # the study's orientations per set
+# (N, v, A/A_orig): each size with each damping once, each velocity at least once (10 m/s with A_orig,
+# where re-assembly decides N_s, among them); ordered so that the first three cover the three sizes
+STRATIFIED = [
+    (1250, 10.0, 1.0), (2500, 15.0, 0.75), (3750, 20.0, 1.0),
+    (1250, 20.0, 0.5), (2500, 25.0, 1.0), (3750, 30.0, 0.5),
+    (1250, 30.0, 0.75), (2500, 10.0, 0.5), (3750, 15.0, 0.75),
+]
+# the protocols as sweep `numerics`; the levers of the study's cost (early stop, grains that leave the
+# integration, ...) change DEFAULT_PROTOCOL
+DEFAULT_PROTOCOL = {"timestep": 50e-12, "duration": 60e-6, "thermo_interval": 10e-9, "dump_interval": 0.25e-6,
+                    "early_stop": {"enabled": True, "settle_time": 2e-6, "check_interval": 0.25e-6,
+                                   "kinetic_tolerance": 0.01, "min_time": 4e-6}}
+PAPER_PROTOCOL = {"timestep": 50e-12, "duration": 60e-6, "thermo_interval": 10e-9, "dump_interval": 0.5e-6,
+                  "early_stop": {"enabled": False}}
+SCALED_TIMES = ("duration", "dump_interval", "settle_time", "check_interval", "min_time")
+
+
+def scaled(numerics: dict, factor: float) -> dict:
+    """`numerics` with every time of SCALED_TIMES multiplied by `factor` (early stop's included)."""
+    out = {key: value * factor if key in SCALED_TIMES else value for key, value in numerics.items()}
+    out["early_stop"] = {key: value * factor if key in SCALED_TIMES else value
+                         for key, value in numerics["early_stop"].items()}
+    return out
+
+
+def sweeps(prefix: str, sets: list[tuple[int, float, float]], seeds: list[int]) -> list[tuple[str, dict]]:
+    """(name, sweep) of the sweeps that run the (N, v, A) `sets` with the orientations `seeds`: one sweep if
+    the sets are the whole design (axes may not repeat a value), else one per size with v and A zipped
+    (the stratified sets of one size have distinct v and A)."""
+    sizes = sorted({n for n, _, _ in sets})
+    if len(sets) == len(sizes) * len(VELOCITIES) * len(DAMPINGS):
+        return [(prefix, {"axes": {"n_grains": sizes, "velocity": list(VELOCITIES), "damping_ratio": list(DAMPINGS),
+                                   "repeats": seeds}})]
+    out = []
+    for n in sizes:
+        pairs = [(v, a) for m, v, a in sets if m == n]
+        axes = {"n_grains": [n], "velocity": [v for v, _ in pairs], "damping_ratio": [a for _, a in pairs],
+                "repeats": seeds}
+        out.append((f"{prefix}_N{n}", {"axes": axes, "zip": [["velocity", "damping_ratio"]]}))
+    return out
+
+
+def run_sweeps(root: Path, store: Store, prefix: str, sets, seeds, numerics: dict, workers: int | None) -> list[dict]:
+    """Run `sets` x `seeds` under `numerics`; one row per run: its set and seed, final N_s and X, energy
+    closure error and core-seconds."""
+    rows = []
+    for name, sweep in sweeps(prefix, sets, seeds):
+        path = root / f"{name}.yaml"
+        path.write_text(yaml.safe_dump({"name": name, "material": "silica", **sweep, "numerics": numerics},
+                                       sort_keys=False))
+        status = run_campaign(path, str(store.root), workers=workers, console=Console(quiet=True))
+        if status["done"] != status["total"]:
+            raise SystemExit(f"{name}: only {status['done']} of {status['total']} runs done; the first failure: "
+                             f"{status['first_failure']}")
+        for row in campaign_table(store, store.manifest(name)["run_ids"]).itertuples():
+            timing = json.loads((store.run_dir(row.run_id) / TIMING_FILE).read_text())
+            rows.append({"set": (int(row.n_grains), float(row.velocity), float(row.damping_ratio)),
+                         "seed": int(row.orientation_seed), "Ns": float(row.final_Ns), "X": float(row.final_X),
+                         "closure": float(row.closure_error),
+                         "core_seconds": timing["wall_time"] * timing["mpi_ranks"]})
+    return rows
+
+
+def core_hours_450(rows: list[dict], sizes: list[int]) -> float:
+    """Per size the mean core-seconds of its runs times the study's runs of that size, in core-hours."""
+    runs_per_size = len(VELOCITIES) * len(DAMPINGS) * ORIENTATIONS_450
+    return sum(fmean(r["core_seconds"] for r in rows if r["set"][0] == n) * runs_per_size for n in sizes) / 3600.0
+
+
+def compare(default: list[dict], paper: list[dict], sets) -> list[dict]:
+    """Per compared set: default minus paper protocol of N_s and X, paired by orientation, and the cost per run."""
+    out = []
+    for key in sets:
+        paired = {r["seed"]: r for r in paper if r["set"] == key}
+        mine = [r for r in default if r["set"] == key and r["seed"] in paired]
+        out.append({"n_grains": key[0], "velocity": key[1], "damping_ratio": key[2], "orientations": len(mine),
+                    "dNs": fmean(r["Ns"] - paired[r["seed"]]["Ns"] for r in mine),
+                    "dX": fmean(r["X"] - paired[r["seed"]]["X"] for r in mine),
+                    "core_seconds": fmean(r["core_seconds"] for r in mine),
+                    "paper_core_seconds": fmean(r["core_seconds"] for r in paired.values())})
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sets", default="all", help="'all' (the 45 sets, 9 compared) or 3..9: only the first K "
+                    "stratified sets, under both protocols")
+    ap.add_argument("--orientations", type=int, default=1, help="orientations of each compared set")
+    ap.add_argument("--scale", type=float, default=1.0, help="factor on N and on every protocol time")
+    ap.add_argument("--paper-timestep", type=float, default=PAPER_PROTOCOL["timestep"],
+                    help="the paper protocol's (converged) timestep [s]")
+    ap.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+    ap.add_argument("--store", default=None, help="store directory to keep and reuse (default: temporary)")
+    ap.add_argument("--output", default=str(RESULTS / "paper_cost.json"))
+    args = ap.parse_args()
+    if args.sets != "all" and not (args.sets.isdigit() and 3 <= int(args.sets) <= len(STRATIFIED)):
+        ap.error(f"--sets must be 'all' or a number from 3 to {len(STRATIFIED)}, got {args.sets!r}")
+    if not 0 < args.scale <= 1 or args.orientations < 1:
+        ap.error("--scale must lie in (0, 1] and --orientations be >= 1")
+
+    def size(n: int) -> int:
+        return max(12, round(n * args.scale))
+
+    compared = [(size(n), v, a) for n, v, a in STRATIFIED[:len(STRATIFIED) if args.sets == "all" else int(args.sets)]]
+    everything = [(size(n), v, a) for n in SIZES for v in VELOCITIES for a in DAMPINGS]
+    default_sets = everything if args.sets == "all" else compared
+    seeds = list(range(args.orientations))
+    default_numerics = scaled(DEFAULT_PROTOCOL, args.scale)
+    paper_numerics = scaled({**PAPER_PROTOCOL, "timestep": args.paper_timestep}, args.scale)
+
+    with tempfile.TemporaryDirectory(prefix="paper-cost-") as tmp:
+        root = Path(tmp)
+        store = Store(args.store or root / "store")
+        # seed 0 of every set, and the compared sets' further orientations
+        default = run_sweeps(root, store, "paper_cost_default", default_sets, [0], default_numerics, args.workers)
+        if len(seeds) > 1:
+            default += run_sweeps(root, store, "paper_cost_default_more", compared, seeds[1:], default_numerics,
+                                  args.workers)
+        paper = run_sweeps(root, store, "paper_cost_paper", compared, seeds, paper_numerics, args.workers)
+
+    sizes = sorted({n for n, _, _ in default_sets})
+    sets = compare(default, paper, compared)
+    default_hours, paper_hours = core_hours_450(default, sizes), core_hours_450(paper, sizes)
+    d_ns = np.abs([s["dNs"] for s in sets])
+    d_x = np.abs([s["dX"] for s in sets])
+    result = {
+        "machine": {"host": socket.gethostname(), "cores": os.cpu_count()},
+        "engine": engine_version(),
+        "scale": args.scale,
+        "protocols": {"default": default_numerics, "paper": paper_numerics},
+        "runs": {"default": len(default), "paper": len(paper)},
+        "core_hours_450": default_hours,
+        "paper_protocol_core_hours_450": paper_hours,
+        "speedup": paper_hours / default_hours,
+        "mean_abs_dNs": float(d_ns.mean()), "max_abs_dNs": float(d_ns.max()),
+        "mean_abs_dX": float(d_x.mean()), "max_abs_dX": float(d_x.max()),
+        "max_abs_closure_error": float(max(abs(r["closure"]) for r in default + paper)),
+        "sets": sets,
+    }
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=1))
+    print(f"{len(default)} runs of the default protocol, {len(paper)} of the paper's, on {result['machine']['host']}")
+    print(f"450 runs: {default_hours:.2f} core-hours (default protocol), {paper_hours:.2f} (paper protocol), "
+          f"speed-up {result['speedup']:.2f}")
+    print(f"|dN_s| mean {result['mean_abs_dNs']:.3f} max {result['max_abs_dNs']:.3f}; |dX| mean "
+          f"{result['mean_abs_dX']:.3f} max {result['max_abs_dX']:.3f} over {len(sets)} sets; largest |closure| "
+          f"{result['max_abs_closure_error']:.1e}")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

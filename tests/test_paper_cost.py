@@ -1,0 +1,48 @@
+"""benchmarks/paper_cost.py at its smallest: three stratified sets at a hundredth of the paper's N and times."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from dustcampaign.store import Store
+
+pytestmark = [pytest.mark.engine, pytest.mark.slow]
+
+
+def test_tiny_paper_cost_writes_the_measured_numbers(repo_root, tmp_path):
+    out = tmp_path / "paper_cost.json"
+    proc = subprocess.run([sys.executable, str(repo_root / "benchmarks" / "paper_cost.py"), "--sets", "3",
+                           "--scale", "0.01", "--output", str(out), "--store", str(tmp_path / "store"), "--workers", "2"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(out.read_text())
+    assert result["runs"] == {"default": 3, "paper": 3}
+    sets = result["sets"]
+    # the first three stratified sets, one per size, N = 1250, 2500, 3750 scaled by 0.01
+    assert [(s["n_grains"], s["velocity"], s["damping_ratio"]) for s in sets] == [(12, 10.0, 1.0), (25, 15.0, 0.75),
+                                                                                  (38, 20.0, 1.0)]
+    # one run per size: the study's 150 runs of a size cost 150 of it
+    assert result["core_hours_450"] == pytest.approx(150 * sum(s["core_seconds"] for s in sets) / 3600, rel=1e-12)
+    assert result["paper_protocol_core_hours_450"] == pytest.approx(
+        150 * sum(s["paper_core_seconds"] for s in sets) / 3600, rel=1e-12)
+    assert result["speedup"] == pytest.approx(result["paper_protocol_core_hours_450"] / result["core_hours_450"],
+                                              rel=1e-12)
+    assert result["max_abs_dNs"] == max(abs(s["dNs"]) for s in sets) <= 1
+    assert result["mean_abs_dX"] == pytest.approx(sum(abs(s["dX"]) for s in sets) / 3, rel=1e-12)
+    assert result["max_abs_closure_error"] <= 1e-3
+    # the core-seconds are the store's: the paper protocol's run of N = 12, from its timing.json
+    store = Store(tmp_path / "store")
+    (run_id,) = store.manifest("paper_cost_paper_N12")["run_ids"]
+    timing = json.loads((store.run_dir(run_id) / "timing.json").read_text())
+    assert sets[0]["paper_core_seconds"] == timing["wall_time"] * timing["mpi_ranks"] > 0
+    assert result["protocols"]["paper"]["duration"] == pytest.approx(0.6e-6, rel=1e-12)
+    assert "450 runs:" in proc.stdout and "speed-up" in proc.stdout
+
+
+def test_paper_cost_refuses_too_few_sets(repo_root, tmp_path):
+    proc = subprocess.run([sys.executable, str(repo_root / "benchmarks" / "paper_cost.py"), "--sets", "2",
+                           "--output", str(tmp_path / "out.json")], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and "--sets must be 'all' or a number from 3 to 9, got '2'" in proc.stderr
+    assert not (tmp_path / "out.json").exists()
