@@ -1,5 +1,7 @@
 # The study of Umstätter & Urbassek (2021): 3 sizes x 5 velocities x 3 dampings x 10 orientations = 450 runs,
-# each 1.2e6 steps of 50 ps (60 us), no early stop. About 150 core-hours; see `campaign run --dry-run`.
+# each 1.2e6 steps of 50 ps (60 us), no early stop, with the default reading of the model (README "Model").
+# About 80 core-hours at the throughput measured here (15, 10.5, 7.6 M particle-steps/s for N = 1250, 2500, 3750);
+# `campaign run --dry-run` measures it on your machine.
 name: paper
 description: Umstaetter & Urbassek 2021, silica, phi = 0.28, head-on
 material: silica
