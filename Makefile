@@ -18,7 +18,7 @@ help:
 	@echo "make figures  regenerate every figure and table of every campaign in the store (figures/)"
 	@echo "make scaling  run campaigns/scaling.yaml (160 small runs, under an hour on 2 cores), then make figures"
 	@echo "make bench    run the benchmarks (prints ratios)"
-	@echo "make identify run each reading of the paper's model against the paper's statements (about 1 h on 2 cores)"
+	@echo "make identify run each reading of the paper's model against the paper's statements, and the timestep study (about 2 h on 2 cores)"
 	@echo "make reduced  run the reduced campaign (N = 400/800/1200, under an hour on 2 cores), then make figures"
 	@echo "make paper    run the paper's full campaign (450 runs; see campaign run --dry-run)"
 
