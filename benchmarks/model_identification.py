@@ -31,7 +31,7 @@ import numpy as np
 import yaml
 from rich.console import Console
 
-from dustcampaign.campaign import run_campaign
+from dustcampaign.campaign import run_campaign, sweep_path
 from dustcampaign.figures import PAPER_TABLE1
 from dustcampaign.results import run_summary
 from dustcampaign.store import Store
@@ -68,7 +68,7 @@ def run_set(root: Path, store_dir: Path, name: str, candidate: dict, axes: dict,
     numerics = {"duration": duration, "thermo_interval": 10e-9, "dump_interval": 0.05e-6,
                 "early_stop": {"enabled": False}, **candidate}
     sweep = {"name": name, "axes": axes, "numerics": numerics}
-    path = root / f"{name}.yaml"
+    path = sweep_path(store_dir, name)
     path.write_text(yaml.safe_dump(sweep, sort_keys=False))
     run_campaign(path, str(store_dir), workers=None, console=Console(quiet=True))
     store = Store(store_dir)

@@ -37,7 +37,7 @@ import numpy as np
 import yaml
 from rich.console import Console
 
-from dustcampaign.campaign import run_campaign
+from dustcampaign.campaign import run_campaign, sweep_path
 from dustcampaign.engine import engine_version
 from dustcampaign.results import campaign_table
 from dustcampaign.runner import TIMING_FILE
@@ -95,7 +95,7 @@ def run_sweeps(root: Path, store: Store, prefix: str, sets, seeds, numerics: dic
     closure error and core-seconds."""
     rows = []
     for name, sweep in sweeps(prefix, sets, seeds):
-        path = root / f"{name}.yaml"
+        path = sweep_path(store.root, name)
         path.write_text(yaml.safe_dump({"name": name, "material": "silica", **sweep, "numerics": numerics},
                                        sort_keys=False))
         status = run_campaign(path, str(store.root), workers=workers, console=Console(quiet=True))

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 from rich.console import Console
 
-from dustcampaign.campaign import run_campaign
+from dustcampaign.campaign import run_campaign, sweep_path
 from dustcampaign.materials import SILICA
 from dustcampaign.results import campaign_table
 from dustcampaign.store import Store
@@ -73,7 +73,7 @@ VARIANTS = {
 
 def run_variant(root: Path, store: Path, key: int, changes: dict, args) -> tuple[list[str], dict]:
     numerics = {**REFERENCE, **changes}
-    sweep = root / f"variant{key}.yaml"
+    sweep = sweep_path(store, f"variant{key}")
     sweep.write_text(SWEEP.format(name=f"variant{key}", n=args.n, velocity=args.velocity, damping=args.damping,
                                   repeats=args.repeats, duration=args.duration, **numerics))
     run_campaign(sweep, str(store), workers=args.workers, console=Console(quiet=True))

@@ -25,7 +25,7 @@ import numpy as np
 import yaml
 from rich.console import Console
 
-from dustcampaign.campaign import run_campaign
+from dustcampaign.campaign import run_campaign, sweep_path
 from dustcampaign.results import campaign_table
 from dustcampaign.store import Store
 
@@ -62,7 +62,7 @@ def mean_se(values: np.ndarray) -> tuple[float, float]:
 
 def run_point(root: Path, store_dir: Path, variant: str, dt: float, args) -> dict:
     name = f"conv-{variant}-{dt * 1e12:g}ps".replace(".", "p")
-    sweep = root / f"{name}.yaml"
+    sweep = sweep_path(store_dir, name)
     sweep.write_text(sweep_text(name, args, dt, VARIANTS[variant]))
     run_campaign(sweep, str(store_dir), workers=args.workers, console=Console(quiet=True))
     store = Store(store_dir)

@@ -139,6 +139,15 @@ def prepare_aggregates(specs: list[RunSpec], store: Store, console: Console) -> 
 # ---------------------------------------------------------------------------
 # running
 # ---------------------------------------------------------------------------
+def sweep_path(store_dir: str | Path, name: str) -> Path:
+    """Where a program that writes its own sweeps keeps sweep `name`: beside the store it runs into, so that
+    running it again finds the campaign recorded from the same file (the store refuses a second file of a
+    recorded name)."""
+    folder = Path(store_dir) / "sweeps"
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder / f"{name}.yaml"
+
+
 def run_campaign(
     sweep_path: str | Path,
     store_option: str | None = None,
