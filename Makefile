@@ -14,7 +14,7 @@ help:
 	@echo "make smoke    set up, build the engine, run a tiny campaign end to end"
 	@echo "make test     set up, build the engine, run the whole test suite"
 	@echo "make setup    install Debian packages (when missing) and the Python package"
-	@echo "make native   build native/liggghts-dust against libliggghts-dev"
+	@echo "make native   build native/liggghts-dust and libdustgraph.so (campaign engine build)"
 	@echo "make figures  regenerate every figure and table of every campaign in the store (figures/)"
 	@echo "make scaling  run campaigns/scaling.yaml (160 small runs, under an hour on 2 cores), then make figures"
 	@echo "make bench    run the benchmarks (prints ratios)"
@@ -34,8 +34,9 @@ $(SETUP_STAMP): pyproject.toml
 
 setup: $(SETUP_STAMP)
 
+# with this checkout's package (PYTHONPATH=src): builds into native/, or into $DUSTCAMPAIGN_ENGINE when set
 native: setup
-	$(MAKE) -C native
+	PYTHONPATH=src $(PYTHON) -m dustcampaign engine build
 
 test: native
 	$(PYTHON) -m pytest $(PYTEST_ARGS)

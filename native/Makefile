@@ -2,6 +2,7 @@
 # against Debian's libliggghts-dev headers and linked with -lliggghts (no patched LIGGGHTS);
 # and libdustgraph.so, the contact graph that dustcampaign.fragments loads (plain C ABI).
 # `make` rebuilds whenever a source or header here changes; `make clean` removes the build.
+# OUT=DIR builds into DIR instead of here (`campaign engine build` does, from an installed package).
 
 CXX ?= mpicxx
 ifeq ($(origin CXX),default)
@@ -15,19 +16,20 @@ CXXFLAGS ?= -O3 -march=native -fno-math-errno
 DUST_FLAGS := -std=c++11 -Wall -Wno-unused-parameter -ffp-contract=off -I$(LIGGGHTS_INC) -I.
 LDLIBS := -lliggghts
 
+OUT ?= .
 SOURCES := main.cpp pair_gran_dust.cpp
 HEADERS := pair_gran_dust.h dust_contact.h
-BUILD := build
+BUILD := $(OUT)/build
 OBJECTS := $(SOURCES:%.cpp=$(BUILD)/%.o)
 # the engine version string: a digest of the sources that make up the contact model
 DUST_VERSION := $(shell cat $(SOURCES) $(HEADERS) Makefile | sha256sum | cut -c1-12)
 
-all: liggghts-dust libdustgraph.so
+all: $(OUT)/liggghts-dust $(OUT)/libdustgraph.so
 
-libdustgraph.so: contact_graph.cpp Makefile
+$(OUT)/libdustgraph.so: contact_graph.cpp Makefile
 	$(CXX) $(CXXFLAGS) -std=c++11 -Wall -fPIC -shared -o $@ contact_graph.cpp
 
-liggghts-dust: $(OBJECTS)
+$(OUT)/liggghts-dust: $(OBJECTS)
 	$(CXX) $(CXXFLAGS) $(DUST_FLAGS) -o $@ $(OBJECTS) $(LDLIBS)
 
 $(BUILD)/%.o: %.cpp $(HEADERS) Makefile | $(BUILD)
@@ -37,6 +39,6 @@ $(BUILD):
 	mkdir -p $(BUILD)
 
 clean:
-	rm -rf $(BUILD) liggghts-dust libdustgraph.so
+	rm -rf $(BUILD) $(OUT)/liggghts-dust $(OUT)/libdustgraph.so
 
 .PHONY: all clean

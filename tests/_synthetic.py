@@ -130,7 +130,7 @@ def write_collision_run(workdir: Path, run_h5: Path, spec: dict, versions: dict,
     return write_run(run_h5, dump, log, spec, versions, home)
 
 
-VERSIONS = {"engine": "synthetic", "dustcampaign": "test"}
+VERSIONS = {"engine": "synthetic", "code": "test"}
 
 
 def run_spec(n_grains: int = 20, velocity: float = 10.0, seed: int = 0):

@@ -1,3 +1,4 @@
+import os
 from pathlib import Path
 
 import pytest
@@ -8,6 +9,22 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture
 def repo_root() -> Path:
     return REPO_ROOT
+
+
+def fake_engine_env(tmp_path: Path, script: str, base: dict | None = None, **extra) -> dict:
+    """`base` (default: this environment) whose engine directory (DUSTCAMPAIGN_ENGINE) is one in tmp_path
+    holding tests/<script> as liggghts-dust, a test double that runs the real engine
+    ($DUSTCAMPAIGN_REAL_ENGINE), and the built libdustgraph.so."""
+    from dustcampaign.engine import engine_path
+    from dustcampaign.engine_build import ENGINE_NAME, GRAPH_LIBRARY
+
+    real = engine_path()
+    engine_dir = tmp_path / f"engine-{Path(script).stem}"
+    engine_dir.mkdir(exist_ok=True)
+    for name, target in ((ENGINE_NAME, REPO_ROOT / "tests" / script), (GRAPH_LIBRARY, real.parent / GRAPH_LIBRARY)):
+        if target.exists() and not (engine_dir / name).exists():
+            (engine_dir / name).symlink_to(target)
+    return dict(base or os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(real), DUSTCAMPAIGN_ENGINE=str(engine_dir), **extra)
 
 
 def run_sweep(tmp_path: Path, text: str, name: str = "sweep", timeout: float = 900) -> list[tuple[Path, dict]]:

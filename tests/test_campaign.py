@@ -11,6 +11,7 @@ import time
 
 import pytest
 
+from conftest import fake_engine_env
 from dustcampaign.materials import SILICA
 from dustcampaign.store import Store
 
@@ -174,12 +175,9 @@ def test_resume_after_sigkill(tmp_path):
     assert not list(store.runs_dir.glob(".tmp-*")), "stale scratch directories are cleaned"
 
 
-def test_failing_run_is_recorded_and_others_finish(tmp_path, repo_root):
-    from dustcampaign.engine import engine_path
-
+def test_failing_run_is_recorded_and_others_finish(tmp_path):
     # the engine double fails the run at 7 m/s the way LIGGGHTS does (ERROR line, non-zero exit)
-    env = dict(os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(engine_path()),
-               DUSTCAMPAIGN_ENGINE=str(repo_root / "tests" / "fake_failing_engine.sh"))
+    env = fake_engine_env(tmp_path, "fake_failing_engine.sh")
     sweep = write_sweep(tmp_path, velocities="[5.0, 7.0, 9.0]", repeats=1)
     proc = campaign("run", sweep, check=False, env=env)
     assert proc.returncode == 1
@@ -199,13 +197,10 @@ def test_failing_run_is_recorded_and_others_finish(tmp_path, repo_root):
     assert status(store.root) == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3, "running": 0}
 
 
-def test_two_campaigns_of_one_sweep_at_once_run_each_run_once(tmp_path, repo_root):
+def test_two_campaigns_of_one_sweep_at_once_run_each_run_once(tmp_path):
     """Each run is locked by the worker that carries it out; the other campaign skips it."""
-    from dustcampaign.engine import engine_path
-
     started = tmp_path / "engine.log"
-    env = dict(os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(engine_path()), DUSTCAMPAIGN_ENGINE_LOG=str(started),
-               DUSTCAMPAIGN_ENGINE=str(repo_root / "tests" / "fake_counting_engine.sh"))
+    env = fake_engine_env(tmp_path, "fake_counting_engine.sh", DUSTCAMPAIGN_ENGINE_LOG=str(started))
     sweep = write_sweep(tmp_path, repeats=4)
     procs = [subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", "run", str(sweep), "--workers", "1"],
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -224,14 +219,11 @@ def _free_port():
         return s.getsockname()[1]
 
 
-def hanging_engine_env(repo_root, base=None, **extra):
+def hanging_engine_env(tmp_path, base=None, **extra):
     """`base` (default: this environment) in which the engine is tests/fake_hanging_engine.sh: each
     collision run sleeps for ten minutes, or with DUSTCAMPAIGN_TEST_HANG_ONCE=FILE in `extra` the first."""
-    from dustcampaign.engine import engine_path
-
     hang = {} if "DUSTCAMPAIGN_TEST_HANG_ONCE" in extra else {"DUSTCAMPAIGN_TEST_HANG": "1"}
-    return dict(base or os.environ, DUSTCAMPAIGN_REAL_ENGINE=str(engine_path()),
-                DUSTCAMPAIGN_ENGINE=str(repo_root / "tests" / "fake_hanging_engine.sh"), **hang, **extra)
+    return fake_engine_env(tmp_path, "fake_hanging_engine.sh", base, **hang, **extra)
 
 
 @contextlib.contextmanager
@@ -286,14 +278,14 @@ def test_dask_executor_with_relative_store_from_another_directory(tmp_path):
 
 
 @pytest.mark.parametrize("allowed_failures", [3, 0])
-def test_dask_worker_lost_mid_run(tmp_path, repo_root, allowed_failures):
+def test_dask_worker_lost_mid_run(tmp_path, allowed_failures):
     """A worker killed mid-run: Dask runs it again on another worker; when the scheduler allows no
     failure, the run is recorded as failed in the store and `campaign run` exits 1."""
     sweep = write_sweep(tmp_path, repeats=1)
     store = Store(tmp_path / "store")
     scheduler_env = dict(os.environ, DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=str(allowed_failures))
     with dask_cluster(scheduler_env) as (address, start_worker):
-        doomed = start_worker(cwd=tmp_path, env=hanging_engine_env(repo_root), nanny=False)
+        doomed = start_worker(cwd=tmp_path, env=hanging_engine_env(tmp_path), nanny=False)
         with campaign_in_background("run", sweep, "--executor", "dask", "--scheduler", address) as run:
             wait_until(lambda: any(store.runs_dir.glob(f".tmp-*-{doomed.pid}")), what="the doomed worker's run")
             start_worker(cwd=tmp_path)
@@ -327,14 +319,14 @@ def test_dask_worker_past_its_deadline_hands_runs_back_and_leaves(tmp_path):
     assert store.status() == {"done": 2, "failed": 0, "pending": 0, "damaged": 0, "total": 2, "running": 0}
 
 
-def test_run_stopped_at_its_deadline_is_a_walltime_failure_that_retry_failed_reruns(tmp_path, repo_root):
+def test_run_stopped_at_its_deadline_is_a_walltime_failure_that_retry_failed_reruns(tmp_path):
     """On Slurm a worker's deadline is its job's walltime less a margin; a run still in the engine then
     is stopped and recorded as failed with that reason."""
     sweep = write_sweep(tmp_path, repeats=1)
     store = Store(tmp_path / "store")
     start = time.monotonic()
     proc = campaign("run", sweep, check=False,
-                    env=hanging_engine_env(repo_root, DUSTCAMPAIGN_DEADLINE=str(time.time() + 4)))
+                    env=hanging_engine_env(tmp_path, DUSTCAMPAIGN_DEADLINE=str(time.time() + 4)))
     assert proc.returncode == 1
     assert time.monotonic() - start < 60, "stopped at the deadline, not at the end of the hang"
     (run_id,) = store.campaign_run_ids()

@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from dustcampaign import engine
+from dustcampaign import engine, engine_build
 from dustcampaign.cli import main
+from dustcampaign.code_digest import engine_source_digest
 from dustcampaign.contact_check import (
     DAMPED_SPEED_FACTOR,
     SCENES,
@@ -27,6 +28,7 @@ from dustcampaign.contact_check import (
 from dustcampaign.contact_model import contact_params
 from dustcampaign.datafile import write_data_file
 from dustcampaign.decks import render_deck
+from dustcampaign.engine_build import ENGINE_ENV, engine_dir
 from dustcampaign.errors import DustError
 from dustcampaign.materials import SILICA, load_material
 
@@ -49,22 +51,37 @@ needs_engine = pytest.mark.skipif(not _engine_built(), reason="needs `make nativ
 # ---------------------------------------------------------------------------
 # fast: finding the engine
 # ---------------------------------------------------------------------------
-def test_missing_engine_says_make_native(monkeypatch, tmp_path):
-    monkeypatch.delenv(engine.ENGINE_ENV, raising=False)
-    monkeypatch.setattr(engine, "NATIVE_DIR", tmp_path)
-    with pytest.raises(DustError, match="make native"):
+def test_missing_engine_says_campaign_engine_build(monkeypatch, tmp_path):
+    monkeypatch.setenv(ENGINE_ENV, str(tmp_path / "nope"))
+    with pytest.raises(DustError, match=r"^no engine at .*/nope/liggghts-dust: run `campaign engine build`$"):
         engine.engine_path()
 
 
-def test_engine_env_override(monkeypatch, tmp_path):
-    monkeypatch.setenv(engine.ENGINE_ENV, str(tmp_path / "nope"))
-    with pytest.raises(DustError, match=engine.ENGINE_ENV):
-        engine.engine_path()
-    fake = tmp_path / "fake-engine"
+def test_the_engine_is_found_in_dustcampaign_engine_else_in_the_checkout(monkeypatch, tmp_path):
+    fake = tmp_path / "liggghts-dust"
     fake.write_text("#!/bin/sh\nexit 0\n")
     fake.chmod(0o755)
-    monkeypatch.setenv(engine.ENGINE_ENV, str(fake))
+    monkeypatch.setenv(ENGINE_ENV, str(tmp_path))
     assert engine.engine_path() == fake
+    monkeypatch.setenv(ENGINE_ENV, str(fake))  # the binary itself, not its directory
+    with pytest.raises(DustError, match=f"{ENGINE_ENV}=.* is a file; it must name the directory"):
+        engine.engine_path()
+    monkeypatch.delenv(ENGINE_ENV)
+    assert engine_dir() == Path(__file__).resolve().parents[1] / "native"  # tests run from a checkout
+
+
+def test_an_installed_package_builds_its_engine_in_the_user_cache_per_set_of_sources(monkeypatch, tmp_path):
+    sources = tmp_path / "site-packages" / "dustcampaign" / "native"
+    sources.mkdir(parents=True)
+    (sources / "main.cpp").write_text("int main() {}\n")
+    monkeypatch.delenv(ENGINE_ENV, raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(engine_build, "IN_CHECKOUT", False)
+    monkeypatch.setattr(engine_build, "engine_source_digest", lambda: engine_source_digest(sources))
+    first = engine_dir()
+    assert first.parent == tmp_path / "cache" / "dustcampaign" and first.name.startswith("engine-")
+    (sources / "main.cpp").write_text("int main() { return 0; }\n")
+    assert engine_dir() != first and engine_dir().parent == first.parent
 
 
 def test_hertz_contact_time_scaling():

@@ -202,8 +202,8 @@ def test_non_finite_positions_are_refused():
 
 def test_a_broken_native_library_names_the_fix(tmp_path, monkeypatch):
     (tmp_path / "libdustgraph.so").write_bytes(b"not a shared object")
-    monkeypatch.setattr(fragments, "NATIVE_DIR", tmp_path)
-    with pytest.raises(fragments.DustError, match="make native"):
+    monkeypatch.setenv("DUSTCAMPAIGN_ENGINE", str(tmp_path))
+    with pytest.raises(fragments.DustError, match="campaign engine build"):
         fragments._load_native()
     (tmp_path / "libdustgraph.so").unlink()
     assert fragments._load_native() is None

@@ -82,10 +82,10 @@ def test_a_run_finished_meanwhile_is_skipped(store):
 
 
 def test_an_engine_killed_by_a_signal_is_named(store, tmp_path, monkeypatch):
-    engine = tmp_path / "engine.sh"
+    engine = tmp_path / "liggghts-dust"
     engine.write_text("#!/bin/sh\necho 'Setting up run ...' > log.liggghts\nkill -KILL $$\n")
     engine.chmod(0o755)
-    monkeypatch.setenv("DUSTCAMPAIGN_ENGINE", str(engine))
+    monkeypatch.setenv("DUSTCAMPAIGN_ENGINE", str(tmp_path))
     monkeypatch.setattr(runner, "prepare_run", lambda spec, aggregate_path, workdir: None)
     task = task_for(store)
     result = execute_run(task)

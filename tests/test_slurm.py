@@ -68,12 +68,12 @@ def test_campaign_on_slurm_jobs_matches_the_local_executor(tmp_path, slurm_env):
     assert "dustcampaign" not in queue.stdout, "the jobs end with the campaign"
 
 
-def test_a_job_lost_mid_run_is_replaced_and_its_run_carried_out(tmp_path, slurm_env, repo_root):
+def test_a_job_lost_mid_run_is_replaced_and_its_run_carried_out(tmp_path, slurm_env):
     """scancel of the only job while its run is in the engine: the run goes back to the scheduler and
     a new job, submitted in its place, carries it out."""
     store = Store(tmp_path / "store")
     hung = tmp_path / "hung"  # the first collision run hangs, and leaves this file
-    env = hanging_engine_env(repo_root, slurm_env, DUSTCAMPAIGN_TEST_HANG_ONCE=str(hung),
+    env = hanging_engine_env(tmp_path, slurm_env, DUSTCAMPAIGN_TEST_HANG_ONCE=str(hung),
                              DASK_DISTRIBUTED__DEPLOY__LOST_WORKER_TIMEOUT="1s")
     with campaign_in_background("run", write_sweep(tmp_path, repeats=1), *SLURM_OPTIONS, "--jobs", "1",
                                 env=env) as run:

@@ -58,6 +58,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from .code_digest import run_code_digest
 from .errors import DustError
 from .materials import SILICA, Material, material_from_dict
 
@@ -396,10 +397,12 @@ def _canonical_json(obj: object) -> str:
 
 
 def build_spec(n_grains: int, filling_factor: float, seed: int, material: Material) -> dict:
-    """The fields that determine a built aggregate (hashed for the cache)."""
+    """The fields that determine a built aggregate (hashed for the cache), the digest of the code that
+    builds and relaxes aggregates included (`code_digest.run_code_digest`)."""
     return {
         "builder": BUILDER,
         "builder_version": BUILDER_VERSION,
+        "code": run_code_digest(),
         "n_grains": int(n_grains),
         "filling_factor": float(filling_factor),
         "seed": int(seed),

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from importlib.metadata import version as package_version
 from pathlib import Path
 
 from rich.console import Console
@@ -21,6 +20,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
+from .code_digest import run_code_digest
 from .cost import PROBE_SECONDS, estimate_cost, full_particle_steps
 from .errors import DustError
 from .executors import TaskLost, run_tasks
@@ -54,9 +54,10 @@ class Plan:
 
 
 def versions() -> dict:
+    """What a run's id covers besides its spec: the digest of the code that shapes it, and the engine."""
     from .engine import engine_version
 
-    return {"dustcampaign": package_version("dustcampaign"), "engine": engine_version()}
+    return {"code": run_code_digest(), "engine": engine_version()}
 
 
 def store_for(sweep_path: Path, store_option: str | None, sweep_store: str | None) -> Store:
@@ -71,8 +72,8 @@ def store_for(sweep_path: Path, store_option: str | None, sweep_store: str | Non
 def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_engine: bool = True) -> Plan:
     """Expand the sweep and read each run's state from the store.
 
-    Run ids include the engine version; with `need_engine=False` (a dry run on a machine without the
-    built engine) every run counts as pending and `versions["engine"]` says why.
+    Run ids include the code digest and the engine version; with `need_engine=False` (a dry run on a
+    machine without the built engine) every run counts as pending and `versions["engine"]` says why.
     """
     sweep_path = Path(sweep_path)
     sweep = load_sweep(sweep_path)
@@ -84,7 +85,7 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
     except DustError:
         if need_engine:
             raise
-        vers = {"dustcampaign": package_version("dustcampaign"), "engine": None}
+        vers = {"code": run_code_digest(), "engine": None}
     store = store_for(sweep_path, store_option, sweep.store)
     run_ids = [spec.run_id(vers) for spec in specs]
     plan = Plan(sweep_path, sweep.name, store, specs, run_ids, vers)

@@ -103,7 +103,7 @@ def material_summary(material, n_grains=None, velocity=None, filling_factor=0.28
 
 
 @main.command("materials")
-@click.option("--material", "material_path", default=None, help="material YAML file (default: silica)")
+@click.option("--material", "material_path", default=None, help="silica (default), ice, or a material YAML file")
 @click.option("--n", "n_grains", type=click.IntRange(min=1), default=None, help="grains per aggregate")
 @click.option("--velocity", type=click.FloatRange(min=0, min_open=True), default=None, help="relative velocity [m/s]")
 @click.option("--phi", "filling_factor", type=click.FloatRange(0, 0.74, min_open=True), default=0.28,
@@ -136,7 +136,7 @@ def aggregate_group() -> None:
               help="number of grains N (>= 2)")
 @click.option("--phi", "filling_factor", type=float, default=0.28, show_default=True, help="filling factor")
 @click.option("--seed", type=int, default=0, show_default=True, help="random seed of the construction")
-@click.option("--material", "material_path", default=None, help="material YAML file (default: silica)")
+@click.option("--material", "material_path", default=None, help="silica (default), ice, or a material YAML file")
 @click.option("--no-relax", is_flag=True, help="skip the relaxation in the engine")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="aggregate file (.h5)")
 @user_errors
@@ -290,7 +290,7 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
         if report["engine_built"]:
             click.echo(f"{report['runs']} runs ({report['to_run']} not yet in the store)")
         else:
-            click.echo(f"{report['runs']} runs (engine not built, so the store was not consulted: `make native`)")
+            click.echo(f"{report['runs']} runs (engine not built, so the store was not consulted: `campaign engine build`)")
         for n, size in report["sizes"].items():
             click.echo(f"  N = {n}: {size['runs']} runs, {size['core_seconds_per_run'] / 60:.3g} core-minutes each")
             click.echo(f"    throughput {size['throughput_particle_steps_per_s']:.3g} particle-steps/s per core: "
@@ -414,7 +414,7 @@ def figures_cmd(store_dir, out_dir, names, samples):
 # campaign contact-check
 # ---------------------------------------------------------------------------
 @main.command("contact-check")
-@click.option("--material", "material_path", default=None, help="material YAML file (default: silica)")
+@click.option("--material", "material_path", default=None, help="silica (default), ice, or a material YAML file")
 @click.option("--mode", type=click.Choice(["static", "kinetic"]), default="static", show_default=True,
               help="friction mode of the contact model")
 @click.option("--workdir", type=click.Path(file_okay=False), default=None,
@@ -435,6 +435,42 @@ def contact_check_cmd(material_path, mode, workdir, as_json):
                        f"error {res.rel_error:9.3g} (tolerance {res.tolerance:g}) {res.note}")
     if not all(res.passed for res in results):
         sys.exit(1)
+
+
+# ---------------------------------------------------------------------------
+# campaign engine
+# ---------------------------------------------------------------------------
+@main.group("engine")
+def engine_group() -> None:
+    """The dust engine, liggghts-dust, and libdustgraph.so: where they are, building them."""
+
+
+@engine_group.command("build")
+@user_errors
+def engine_build_cmd():
+    """Compile liggghts-dust and libdustgraph.so into the engine directory: $DUSTCAMPAIGN_ENGINE, else
+    native/ of a source checkout, else the user cache (see `campaign engine info`)."""
+    from .engine import engine_version
+    from .engine_build import ENGINE_NAME, build_engine
+
+    target = build_engine()
+    click.echo(f"built {target / ENGINE_NAME} ({engine_version(target / ENGINE_NAME)})")
+
+
+@engine_group.command("info")
+@user_errors
+def engine_info_cmd():
+    """Print where the engine is looked for, its sources, and its version once built."""
+    from .engine import engine_path, engine_version
+    from .engine_build import engine_dir
+    from .paths import NATIVE_SOURCE_DIR
+
+    click.echo(f"engine directory: {engine_dir()}")
+    click.echo(f"sources: {NATIVE_SOURCE_DIR}")
+    try:
+        click.echo(f"engine: {engine_version(engine_path())}")
+    except DustError as exc:
+        click.echo(f"engine: not usable ({exc})")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Find and launch the LIGGGHTS engine (native/liggghts-dust) on a deck in a work directory.
+"""Find and launch the LIGGGHTS engine (liggghts-dust, see `engine_build`) on a deck in a work directory.
 
 Runs processes and reports exit code and log path; it never writes or parses decks
 (decks.py renders them) and never interprets results (the analysis modules do).
@@ -15,30 +15,15 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
+from .engine_build import ENGINE_NAME, engine_dir
 from .errors import DustError
-from .paths import NATIVE_DIR
-
-ENGINE_ENV = "DUSTCAMPAIGN_ENGINE"
-ENGINE_NAME = "liggghts-dust"
 
 
 def engine_path() -> Path:
-    """The dust engine binary: $DUSTCAMPAIGN_ENGINE if set, else native/liggghts-dust."""
-    override = os.environ.get(ENGINE_ENV)
-    if override:
-        path = Path(override)
-        if not (path.is_file() and os.access(path, os.X_OK)):
-            raise DustError(
-                f"{ENGINE_ENV}={override}: no executable engine there; unset it to use "
-                f"{NATIVE_DIR / ENGINE_NAME}, or build that with `make native`"
-            )
-        return path
-    path = NATIVE_DIR / ENGINE_NAME
+    """The dust engine binary, liggghts-dust in `engine_build.engine_dir()`."""
+    path = engine_dir() / ENGINE_NAME
     if not (path.is_file() and os.access(path, os.X_OK)):
-        raise DustError(
-            f"engine {path} is missing: run `make native` in the repository root "
-            f"(or point {ENGINE_ENV} at a built liggghts-dust)"
-        )
+        raise DustError(f"no engine at {path}: run `campaign engine build`")
     return path
 
 
@@ -55,10 +40,10 @@ def _version_of(path: str, mtime_ns: int) -> str:
     try:
         out = subprocess.run([path, "--dust-version"], capture_output=True, text=True, timeout=30)
     except OSError as exc:
-        raise DustError(f"engine {path} cannot be started ({exc.strerror}): rebuild it with `make native`") from None
+        raise DustError(f"engine {path} cannot be started ({exc.strerror}): rebuild it with `campaign engine build`") from None
     match = re.match(r"liggghts-dust (\S+) \(LAMMPS core ([^)]*)\)", out.stdout.strip())
     if out.returncode != 0 or not match:
-        raise DustError(f"engine {path} did not report its version: rebuild it with `make native`")
+        raise DustError(f"engine {path} did not report its version: rebuild it with `campaign engine build`")
     try:
         deb = subprocess.run(
             ["dpkg-query", "-W", "-f=${Version}", "liggghts"], capture_output=True, text=True, timeout=30
@@ -185,7 +170,7 @@ def run_deck(
     except subprocess.TimeoutExpired:
         raise EngineTimeout(f"engine run in {workdir} exceeded {timeout} s (deck {deck_path})") from None
     except OSError as exc:
-        raise DustError(f"cannot start the engine {binary} ({exc.strerror}): rebuild it with `make native`") from None
+        raise DustError(f"cannot start the engine {binary} ({exc.strerror}): rebuild it with `campaign engine build`") from None
     if proc.stderr:
         (workdir / "stderr.txt").write_text(proc.stderr)
     return EngineRun(proc.returncode, log_path, screen_path, workdir)

@@ -2,10 +2,10 @@
 X (Eq. 16), N_s (Eq. 17), the size distribution and the outcome class. Arrays in, arrays out;
 it must not read files, loop over frames or know about the engine.
 
-The graph comes from native/libdustgraph.so (a cell list and union-find in C++, built by
-`make native`) or, when that is not built, from scipy's KD-tree and csgraph, several times slower
-(benchmarks/analysis_speed.py times both against freud); both give the same pairs and labels
-(tests/test_fragments.py runs every test on each).
+The graph comes from libdustgraph.so (native/contact_graph.cpp: a cell list and union-find in C++,
+built beside the engine by `campaign engine build`) or, when that is not built, from scipy's KD-tree
+and csgraph, several times slower (benchmarks/analysis_speed.py times both against freud); both give
+the same pairs and labels (tests/test_fragments.py runs every test on each).
 
 Contact criterion: grains i, j are connected when |x_i - x_j| < (r_i + r_j)(1 + tol). The paper's
 criterion is overlap (distance < 2r); `tol` (default 5e-4, i.e. a slack of 1e-3 r = 0.76 nm for
@@ -27,8 +27,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from .engine_build import GRAPH_LIBRARY, engine_dir
 from .errors import DustError
-from .paths import NATIVE_DIR
 
 __all__ = [
     "DEFAULT_TOL",
@@ -78,15 +78,16 @@ def _pairs(positions: ArrayLike, radius: float | ArrayLike, tol: float) -> np.nd
 
 
 def _load_native() -> ctypes.CDLL | None:
-    """native/libdustgraph.so (built by `make native`), or None when it has not been built."""
-    path = NATIVE_DIR / "libdustgraph.so"
+    """libdustgraph.so of the engine directory (built by `campaign engine build`), or None when it has not
+    been built."""
+    path = engine_dir() / GRAPH_LIBRARY
     if not path.is_file():
         return None
     try:
         lib = ctypes.CDLL(str(path))
         lib.dust_contact_pairs, lib.dust_components  # noqa: B018 (both symbols must be there)
     except (OSError, AttributeError) as exc:
-        raise DustError(f"{path} cannot be used ({exc}): rebuild it with `make native`") from None
+        raise DustError(f"{path} cannot be used ({exc}): rebuild it with `campaign engine build`") from None
     ptr = ctypes.c_void_p
     lib.dust_contact_pairs.argtypes = [ctypes.c_int64, ptr, ctypes.c_double, ctypes.c_int64, ptr]
     lib.dust_contact_pairs.restype = ctypes.c_int64

@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 from .errors import DustError
+from .paths import MATERIALS_DIR
 from .yamlfile import read_yaml
 
 # K = (12/5) (3/2)^(2/3) pi^(5/3) = 21.19, the prefactor of Eq. 14.
@@ -249,8 +250,17 @@ def load_material(path: str | Path) -> Material:
     return material_from_dict(data, str(path))
 
 
+def shipped_material(name: str) -> Path | None:
+    """The file of a material that comes with the package (materials/NAME.yaml, e.g. 'ice'), if any."""
+    path = MATERIALS_DIR / f"{name}.yaml"
+    return path if name.isidentifier() and path.is_file() else None
+
+
 def resolve_material(name_or_path: str | Path | None) -> Material:
-    """'silica' (or None) gives the paper's silica; anything else is a YAML file path."""
+    """'silica' (or None) gives the paper's silica; the name of a shipped material (`shipped_material`)
+    that file; anything else is a YAML file path."""
     if name_or_path is None or str(name_or_path) == "silica":
         return SILICA
+    if isinstance(name_or_path, str) and shipped_material(name_or_path):
+        return load_material(shipped_material(name_or_path))
     return load_material(name_or_path)

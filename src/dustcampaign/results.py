@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import json
 import math
-from importlib.metadata import version as package_version
 from pathlib import Path
 
 import pandas as pd
 
 from .analysis import analyze_run
+from .code_digest import analysis_code_digest
 from .errors import DustError
 from .materials import Material
 from .store import FILES_KEY, RUN_FILE, SPEC_FILE, Store, verify_run_dir, write_json_atomic
@@ -40,11 +40,11 @@ TABLE1_COLUMNS = {"W_f_n_J": "f_n", "W_f_s_J": "f_s", "W_t_r_J": "t_r", "W_t_s_J
 
 def run_summary(store: Store, run_id: str) -> dict:
     """analyze_run of one finished run, with its time series (frame times, N_s, X, E_kin, ...), kept
-    as summary.json in its directory and computed again whenever the package version that made it,
-    or the digest of the run.h5 it was made from, differs. run.h5 is verified before it is analysed."""
+    as summary.json in its directory and computed again whenever the digest of the analysis code that
+    made it, or of the run.h5 it was made from, differs. run.h5 is verified before it is analysed."""
     run_dir = store.run_dir(run_id)
     cached = run_dir / SUMMARY_FILE
-    key = {"analysis_version": package_version("dustcampaign"), "run_sha256": _run_digest(run_dir)}
+    key = {"analysis_code": analysis_code_digest(), "run_sha256": _run_digest(run_dir)}
     try:
         kept = json.loads(cached.read_text())
         if {k: kept.get(k) for k in key} == key and "series" in kept["summary"]:

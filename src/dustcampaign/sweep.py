@@ -19,7 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .errors import DustError
 from .limits import MAX_GRAINS, MAX_REPEATS, MAX_RUNS
-from .materials import Material, resolve_material
+from .materials import Material, resolve_material, shipped_material
 from .store import campaign_name_problem
 from .yamlfile import read_yaml
 
@@ -221,7 +221,7 @@ class RunSpec(BaseModel):
         return data
 
     def run_id(self, versions: dict[str, str]) -> str:
-        """Hash of the resolved spec plus the engine and package versions."""
+        """Hash of the resolved spec plus `versions` (the code digest and engine version, `campaign.versions`)."""
         payload = json.dumps({"spec": self.identity(), "versions": versions}, sort_keys=True)
         return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
@@ -303,8 +303,9 @@ def cluster_options(sweep: Sweep, **options) -> Cluster:
 
 
 def sweep_material(sweep: Sweep, sweep_path: Path) -> Material:
-    if sweep.material == "silica":
-        return resolve_material(None)
+    """`material:` of a sweep: silica, a shipped material by name (ice), or a file relative to the sweep's."""
+    if sweep.material == "silica" or shipped_material(sweep.material):
+        return resolve_material(sweep.material)
     candidate = Path(sweep.material)
     if not candidate.is_absolute():
         candidate = sweep_path.parent / candidate
