@@ -143,6 +143,61 @@ def test_atoms_leaving_are_nan_rows(tmp_path):
         assert fr.present.sum() == n - 1 and rf.atoms("home") is None
 
 
+def test_the_h5md_view_links_the_datasets_and_names_their_units(tmp_path):
+    dump, log, home, _ = _scene(tmp_path)
+    out = write_run(tmp_path / "run.h5", dump, log, SPEC, VERSIONS, home)
+    with h5py.File(out) as h5:
+        assert h5["h5md"].attrs["version"].tolist() == [1, 1]
+        assert h5["h5md/creator"].attrs["name"] == "dustcampaign" and "name" in h5["h5md/author"].attrs
+        assert h5["h5md/modules/units"].attrs["system"] == "SI"
+        part = h5["particles/all"]
+        assert part["box"].attrs["dimension"] == 3 and list(part["box"].attrs["boundary"]) == ["none"] * 3
+        for element, frames, unit in (("position", "positions", "m"), ("velocity", "velocities", "m s-1"),
+                                      ("angular_velocity", "omegas", "rad s-1"), ("id", "ids", None),
+                                      ("w_fn", "extra/f_dust_energy[1]", "J"),
+                                      ("e_pot", "extra/f_dust_energy[6]", "J")):
+            assert part[f"{element}/value"] == h5[f"frames/{frames}"], f"{element} is a link, not a copy"
+            assert part[f"{element}/step"] == h5["frames/step"] and part[f"{element}/time"] == h5["frames/time"]
+            assert part[f"{element}/value"].attrs.get("unit") == unit
+        assert h5["frames/time"].attrs["unit"] == "s" and part["id/value"].fillvalue == -1
+        assert part["species"] == h5["atoms/type"] and part["mass"].attrs["unit"] == "kg"
+        np.testing.assert_array_equal(part["home"][()], home)
+        obs = h5["observables"]
+        assert sorted(obs) == sorted(["KinEng", "w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_pot"])
+        np.testing.assert_array_equal(obs["w_fn/step"][()], h5["frames/step"][()])  # thermo every frame here
+        assert obs["w_fn/value"] == h5["thermo/w_fn"] and obs["w_fn/value"].attrs["unit"] == "J"
+        assert obs["KinEng/step"] == obs["w_fn/step"] and obs["w_fn/time"].attrs["unit"] == "s"
+
+
+def test_mdanalysis_reads_a_run_as_h5md(tmp_path, monkeypatch):
+    """MDAnalysis's H5MD reader gives the positions, velocities, times and steps our reader gives, an
+    absent atom included; its unit table has no metres, so they are added and no unit converted."""
+    from MDAnalysis.coordinates.H5MD import H5MDReader
+
+    x, _ = two_clusters(5, seed=1)
+    n = len(x)
+    full = np.column_stack([np.arange(1, n + 1), x, np.ones((n, 3))])
+    frames = [(0, full), (10, full[[0, 1, 2, 4, 5, 6, 7, 8, 9]]), (20, full[[0, 1, 2, 4, 5, 6, 7, 8, 9]])]
+    dump = write_binary_dump(tmp_path / "d.bin", frames)
+    out = write_run(tmp_path / "run.h5", dump, None, {}, {}, None, columns=["id", "x", "y", "z", "vx", "vy", "vz"],
+                    dt=1e-9)
+    monkeypatch.setitem(H5MDReader._unit_translation["length"], "m", "m")
+    reader = H5MDReader(str(out), convert_units=False)
+    try:
+        assert reader.units["length"] == "m" and reader.units["velocity"] == "m/s" and reader.units["time"] == "s"
+        with RunFile(out) as rf:
+            assert (reader.n_atoms, reader.n_frames) == (n, rf.n_frames) == (n, 3)
+            for ts, ours in zip(reader, rf.frames(), strict=True):
+                assert (ts.time, ts.data["step"]) == (pytest.approx(ours.time), ours.step)
+                np.testing.assert_allclose(ts.positions, ours.positions, rtol=1e-6)  # float32 in MDAnalysis
+                np.testing.assert_allclose(ts.velocities, ours.velocities, rtol=1e-6)
+                assert ts.dimensions is None  # an open box
+                np.testing.assert_array_equal(np.isnan(ts.positions).all(axis=1), ~ours.present)
+            assert not rf.frame(1).present[3]
+    finally:
+        reader.close()
+
+
 def test_analyze_run_closes_and_finds_fragments(tmp_path):
     dump, log, home, e0 = _scene(tmp_path)
     run = write_run(tmp_path / "run" / "run.h5", dump, log, SPEC, VERSIONS, home)

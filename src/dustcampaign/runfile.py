@@ -1,7 +1,7 @@
 """Write a run's `run.h5` from its dump, log, spec and versions (atomically, deterministically), and
 stream it back frame by frame. It must not analyse physics, run the engine or hold every frame at once.
 
-Layout (format "dustcampaign-run", version 1; SI units)::
+Layout (format "dustcampaign-run", version 2; SI units)::
 
     /                  attrs: format, format_version, spec (JSON), versions (JSON), columns (JSON list,
                        the dump's per-atom columns in order), dt, dump_file, log_file (base names)
@@ -18,12 +18,32 @@ Layout (format "dustcampaign-run", version 1; SI units)::
     /frames/extra/NAME (F, N)    every other dump column, under its dump name (e.g. f_W_fn)
     /thermo/NAME       (T,)      the log's thermo columns (see dumps.read_thermo)
 
+and the same data as H5MD 1.1 (https://nongnu.org/h5md/), whose datasets are hard links to the ones
+above (nothing is stored twice; `unit` attributes, SI, on both names)::
+
+    /h5md                          version [1, 1], author, creator, modules/units (system SI)
+    /particles/all/box             dimension 3, boundary [none, none, none] (no edges: open box)
+    /particles/all/ELEMENT/{step,time,value}   position (m), velocity (m s-1), angular_velocity
+                                   (rad s-1), id (fill value -1: the atom is absent) and, for each
+                                   extra column, its name (f_dust_energy[k] as the channel's: w_fn ...
+                                   e_spring, J); step and time are /frames/step and /frames/time
+    /particles/all/species         (N,) /atoms/type, or 0 for every atom when the dump has no type
+    /particles/all/{mass,radius,home}   /atoms/mass (kg), /atoms/radius (m), /atoms/home, when present
+    /observables/NAME/{step,time,value} every thermo column but Step (the step of them all) and Time;
+                                   e_* and w_* in J
+
+Strings are HDF5 variable-length (ASCII), as MDAnalysis writes and reads them (H5MD asks for fixed
+length). MDAnalysis's H5MD reader opens the file with `convert_units=False` once its unit table knows
+metres (`H5MDReader._unit_translation["length"]["m"] = "m"`); it reads an observable at the index of
+the frame, so its `ts.data` holds thermo rows, not the frame's thermo.
+
 Determinism: no HDF5 timestamps (track_times=False), chunks fixed at one frame, no compression, JSON
 with sorted keys; parsing the same inputs twice gives byte-identical files.
 """
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 import os
 import tempfile
@@ -48,7 +68,14 @@ from .errors import DustError
 __all__ = ["FORMAT", "FORMAT_VERSION", "write_run", "RunFile", "RunFrame", "iter_frames", "check_layout"]
 
 FORMAT = "dustcampaign-run"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: with the H5MD view
+H5MD_VERSION = (1, 1)
+CHANNEL_COLUMNS = {f"f_dust_energy[{k}]": name  # the per-atom energy channels (native/README.md)
+                   for k, name in enumerate(("w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_pot", "e_spring"), 1)}
+# /frames datasets and their H5MD elements and units
+_H5MD_ELEMENTS = {"positions": ("position", "m"), "velocities": ("velocity", "m s-1"),
+                  "omegas": ("angular_velocity", "rad s-1"), "ids": ("id", None)}
+_H5MD_CONSTANTS = {"mass": "kg", "radius": "m", "home": None}
 
 _VECTORS = {
     "positions": (("x", "y", "z"), ("xu", "yu", "zu")),
@@ -123,7 +150,8 @@ class _Writer:
         ds["time"] = self._ds(g, "time", shape=(f,), maxshape=(None,), dtype=np.float64, chunks=(1024,))
         ds["box"] = self._ds(g, "box", shape=(f, 3, 2), maxshape=(None, 3, 2), dtype=np.float64,
                              chunks=(1024, 3, 2))
-        ds["ids"] = self._ds(g, "ids", shape=(f, n), maxshape=(None, n), dtype=np.int64, chunks=(1, n))
+        ds["ids"] = self._ds(g, "ids", shape=(f, n), maxshape=(None, n), dtype=np.int64, chunks=(1, n),
+                             fillvalue=-1)
         for name in self.vectors:
             ds[name] = self._ds(g, name, shape=(f, n, 3), maxshape=(None, n, 3), dtype=np.float64,
                                 chunks=(1, n, 3))
@@ -242,6 +270,7 @@ def write_run(
             gt = h5.create_group("thermo")
             for name, values in thermo.items():
                 gt.create_dataset(name, data=values, track_times=False)
+            _write_h5md(h5, step_dt)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, out_path)
@@ -249,6 +278,71 @@ def write_run(
         tmp.unlink(missing_ok=True)
         raise
     return out_path
+
+
+def _write_h5md(h5: h5py.File, dt: float) -> None:
+    """The H5MD view of a written run.h5 (see the module's docstring): hard links and attributes, and
+    small datasets only where H5MD needs what the file does not hold (species, observables' step)."""
+    meta = h5.create_group("h5md")
+    meta.attrs["version"] = np.array(H5MD_VERSION, dtype=np.int32)
+    meta.create_group("author").attrs["name"] = "unknown"  # dustcampaign does not know who ran it
+    creator = meta.create_group("creator")
+    creator.attrs["name"] = "dustcampaign"
+    creator.attrs["version"] = _package_version()
+    units = meta.create_group("modules").create_group("units")
+    units.attrs["version"] = np.array((1, 0), dtype=np.int32)
+    units.attrs["system"] = "SI"
+
+    frames, atoms = h5["frames"], h5["atoms"]
+    particles = h5.create_group("particles").create_group("all")
+    box = particles.create_group("box")
+    box.attrs["dimension"] = np.int32(3)
+    box.attrs["boundary"] = ["none"] * 3
+    frames["time"].attrs["unit"] = "s"
+    elements = {name: _H5MD_ELEMENTS[name] for name in _H5MD_ELEMENTS if name in frames}
+    elements.update({f"extra/{c}": (CHANNEL_COLUMNS.get(c, c), "J" if c in CHANNEL_COLUMNS else None)
+                     for c in frames.get("extra", ())})
+    for name, (element, unit) in elements.items():
+        group = particles.create_group(element)
+        group["step"], group["time"], group["value"] = frames["step"], frames["time"], frames[name]
+        if unit:
+            frames[name].attrs["unit"] = unit
+    if "type" in atoms:
+        particles["species"] = atoms["type"]
+    else:
+        particles.create_dataset("species", data=np.zeros(len(atoms["id"]), dtype=np.int32), track_times=False)
+    for name, unit in _H5MD_CONSTANTS.items():
+        if name in atoms:
+            particles[name] = atoms[name]
+            if unit:
+                atoms[name].attrs["unit"] = unit
+
+    thermo = h5["thermo"]
+    if "Step" not in thermo:
+        return
+    observables = h5.create_group("observables")
+    step = time = None
+    for name in thermo:
+        if name in ("Step", "Time"):
+            continue
+        group = observables.create_group(name)
+        if step is None:
+            step = group.create_dataset("step", data=np.rint(thermo["Step"][()]).astype(np.int64),
+                                        track_times=False)
+            time = group.create_dataset("time", data=step[()] * dt, track_times=False)
+            time.attrs["unit"] = "s"
+        else:
+            group["step"], group["time"] = step, time
+        group["value"] = thermo[name]
+        if name.startswith(("e_", "w_")):
+            thermo[name].attrs["unit"] = "J"
+
+
+def _package_version() -> str:
+    try:
+        return importlib.metadata.version("dustcampaign")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
 
 
 # ---------------------------------------------------------------------------
