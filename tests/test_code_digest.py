@@ -30,6 +30,7 @@ SHAPES_NO_RESULT = {
     "code_digest": "these digests",
     "executors": "scheduling",
     "store": "the store's layout and integrity records",
+    "runlock": "the lock a worker holds on a run, and its host name",
     "yamlfile": "reading YAML safely (a bad file is an error, never a different result)",
     "limits": "bounds on input",
     "timestep_limits": "refuses a timestep; never changes one",
