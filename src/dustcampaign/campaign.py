@@ -41,6 +41,7 @@ class Plan:
     run_ids: list[str]
     versions: dict
     states: dict[str, str] = field(default_factory=dict)
+    recorded: set[str] = field(default_factory=set)  # runs with a valid record (plan_campaign's records_dir)
 
     def todo(self, retry_failed: bool) -> list[tuple[RunSpec, str]]:
         wanted = {"pending", "damaged", "failed"} if retry_failed else {"pending", "damaged"}
@@ -68,8 +69,10 @@ def store_for(sweep_path: Path, store_option: str | None, sweep_store: str | Non
     return Store(sweep_path.parent / "store")
 
 
-def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_engine: bool = True) -> Plan:
-    """Expand the sweep and read each run's state from the store.
+def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_engine: bool = True,
+                  records_dir: str | Path | None = None) -> Plan:
+    """Expand the sweep and read each run's state from the store; with `records_dir`, a run with a
+    valid record there (records.py) is done whatever the store says.
 
     Run ids include the engine version; with `need_engine=False` (a dry run on a machine without the
     built engine) every run counts as pending and `versions["engine"]` says why.
@@ -89,6 +92,12 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
     run_ids = [spec.run_id(vers) for spec in specs]
     plan = Plan(sweep_path, sweep.name, store, specs, run_ids, vers)
     plan.states = {run_id: store.state(run_id) if vers["engine"] else "pending" for run_id in run_ids}
+    if records_dir is not None and vers["engine"]:
+        from .records import Records
+
+        records = Records(records_dir)
+        plan.recorded = {run_id for run_id in run_ids if records.is_done(run_id)}
+        plan.states.update(dict.fromkeys(plan.recorded, "done"))
     return plan
 
 
@@ -150,15 +159,18 @@ def run_campaign(
     verbose: bool = False,
     console: Console | None = None,
     cluster: dict | None = None,
+    records_dir: str | Path | None = None,
 ) -> dict:
     """Carry out the sweep's runs not yet in the store; return the store's counts of its runs and, as
     `first_failure`, the first failed run's message (None when none failed).
 
     `mpi_ranks` and `cluster` (jobs, partition, walltime, memory: the Slurm options) override the
     sweep's `cluster:` block. Raises a DustError when runs the workers finished are not in the store.
+    With `records_dir`, a run with a valid record there is not run, and every done run of the campaign
+    without one gets its record (records.py) at the end; the counts then include the records.
     """
     console = console or Console(stderr=True)
-    plan = plan_campaign(sweep_path, store_option)
+    plan = plan_campaign(sweep_path, store_option, records_dir=records_dir)
     options = cluster_options(load_sweep(plan.sweep_path), mpi_ranks=mpi_ranks, **(cluster or {}))
     store = plan.store
     store.create()
@@ -167,8 +179,9 @@ def run_campaign(
     todo = plan.todo(retry_failed)
     n_total = len(set(plan.run_ids))
     damaged = store.damaged(run_id for _, run_id in todo)
+    where = f"{store.root}" + (f" or {records_dir}" if records_dir is not None else "")
     say(console, f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
-                 f"{store.root}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
+                 f"{where}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
     for run_id, reason in damaged.items():
         say(console, f"  damaged {run_id}: {reason}; running it again")
     reported: dict[str, str] = {}
@@ -183,7 +196,16 @@ def run_campaign(
                                  plan.states[run_id]))
         labels = {run_id: spec.label() for spec, run_id in todo}
         reported = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options)
-    status = store.status(plan.run_ids)
+    if records_dir is not None:
+        from .records import export_campaign, status as records_status
+
+        exported = export_campaign(store, plan.name, Path(records_dir))
+        say(console, f"records: {len(exported['written'])} written to {records_dir}, {len(exported['kept'])} kept")
+        for run_id, reason in exported["skipped"]:
+            say(console, f"  no record of {run_id}: {reason}")
+        status = records_status(Path(records_dir), store, plan.run_ids)
+    else:
+        status = store.status(plan.run_ids)
     _print_summary(plan, status, console)
     unrecorded = [(run_id, message) for run_id, message in reported.items() if store.state(run_id) == "pending"]
     if unrecorded:
@@ -192,7 +214,8 @@ def run_campaign(
                         f"{store.root.absolute()} (the first, {run_id}: {first_line(message) or 'done'}): the "
                         "workers must see the store at this path, on a shared file system with room to write",
                         exit_code=1)
-    failed = [run_id for run_id in dict.fromkeys(plan.run_ids) if store.state(run_id) == "failed"]
+    failed = [run_id for run_id in dict.fromkeys(plan.run_ids)
+              if run_id not in plan.recorded and store.state(run_id) == "failed"]
     return {**status, "first_failure": first_line(store.failure(failed[0])["message"]) if failed else None}
 
 
@@ -240,7 +263,7 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
 def _print_summary(plan: Plan, status: dict, console: Console) -> None:
     say(console, f"summary: {status_line(status)} (store: {plan.store.root})")
     for run_id in dict.fromkeys(plan.run_ids):
-        if plan.store.state(run_id) == "failed":
+        if run_id not in plan.recorded and plan.store.state(run_id) == "failed":
             failure = plan.store.failure(run_id)
             say(console, f"  failed {run_id}: {first_line(failure['message'])} "
                          f"(exit code {failure.get('exit_code')}; log in {plan.store.run_dir(run_id)})")

@@ -276,14 +276,18 @@ def plot_cmd(run_dir, out_dir, times):
 @click.option("--no-probe", is_flag=True, help="with --dry-run: assume a throughput where nothing measured one")
 @click.option("--json", "as_json", is_flag=True, help="with --dry-run: print a JSON object")
 @click.option("-v", "--verbose", is_flag=True, help="print each run's simulated time")
+@click.option("--records", "records_dir", type=click.Path(file_okay=False), default=None,
+              help="run records (RECORDS/<campaign>/runs/): a run with a valid record is not run, "
+              "and every done run gets its record")
 @user_errors
 def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, walltime, memory, mpi_ranks,
-            retry_failed, dry_run, no_probe, as_json, verbose):
-    """Expand SWEEP (YAML) into runs and carry out those not yet in the store."""
+            retry_failed, dry_run, no_probe, as_json, verbose, records_dir):
+    """Expand SWEEP (YAML) into runs and carry out those not yet in the store (or in --records)."""
     from .campaign import dry_run_report, plan_campaign, run_campaign
 
     if dry_run:
-        report = dry_run_report(plan_campaign(sweep, store_dir, need_engine=False), retry_failed, probe=not no_probe)
+        report = dry_run_report(plan_campaign(sweep, store_dir, need_engine=False, records_dir=records_dir),
+                                retry_failed, probe=not no_probe)
         if as_json:
             click.echo(json.dumps(report, indent=2))
             return
@@ -300,7 +304,8 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
         click.echo(f"total: {report['total_core_hours']:.2f} core-hours")
         return
     status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose,
-                          cluster={"jobs": jobs, "partition": partition, "walltime": walltime, "memory": memory})
+                          cluster={"jobs": jobs, "partition": partition, "walltime": walltime, "memory": memory},
+                          records_dir=records_dir)
     if status["failed"]:
         raise DustError(f"{status['failed']} of {status['total']} runs failed, the first: {status['first_failure']} "
                         "(rerun them with --retry-failed)", exit_code=1)
@@ -309,22 +314,34 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
 @main.command("status")
 @click.option("--store", "store_dir", default="store", show_default=True, help="store directory")
 @click.option("--json", "as_json", is_flag=True, help="print a JSON object")
+@click.option("--records", "records_dir", type=click.Path(file_okay=False), default=None,
+              help="run records: a run with a valid record counts as done; their campaigns are counted "
+              "too, with or without a store")
 @user_errors
-def status_cmd(store_dir, as_json):
-    """Count the done, failed, pending and damaged runs of every campaign recorded in the store, and
-    those running now."""
+def status_cmd(store_dir, as_json, records_dir):
+    """Count the done, failed, pending and damaged runs of every campaign recorded in the store (and
+    in --records), and those running now."""
+    from pathlib import Path
+
     from .campaign import status_line
     from .store import Store
 
     store = Store(store_dir)
-    status = store.status()
+    if records_dir is not None:
+        from .records import damaged_records, status as records_status
+
+        status = records_status(Path(records_dir), store)
+        for run_id, reason in damaged_records(Path(records_dir)).items():
+            warn(f"record of {run_id}: {reason}")
+    else:
+        status = store.status()
     for problem in store.damaged_campaigns().values():
         warn(f"{problem}; its runs are not counted")
     if as_json:
         click.echo(json.dumps(status))
         return
-    click.echo(f"{status_line(status)} runs in {store_dir}")
-    for run_id, reason in store.damaged(store.campaign_run_ids()).items():
+    click.echo(f"{status_line(status)} runs in {store_dir}" + (f" and {records_dir}" if records_dir else ""))
+    for run_id, reason in (store.damaged(store.campaign_run_ids()) if store.root.is_dir() else {}).items():
         click.echo(f"  damaged {run_id}: {reason}")
 
 
@@ -333,22 +350,43 @@ def status_cmd(store_dir, as_json):
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="CSV file (default: STORE/tables/campaign.csv)")
 @click.option("--json", "as_json", is_flag=True, help="print the rows as JSON instead of a table")
+@click.option("--records", "records_dir", type=click.Path(file_okay=False), default=None,
+              help="read run records (RECORDS/<campaign>/runs/) instead of a store; "
+              "the CSV goes to RECORDS/tables/campaign.csv by default")
 @user_errors
-def table_cmd(store_dir, output, as_json):
-    """Analyse every finished run in the store into one table (one row per run)."""
+def table_cmd(store_dir, output, as_json, records_dir):
+    """Analyse every finished run in the store (or every record) into one table (one row per run)."""
     from pathlib import Path
 
     from .results import table_and_skipped, table_records, write_table
     from .store import Store
 
-    store = Store(store_dir)
-    if not store.root.is_dir():
-        raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
-    for problem in store.damaged_campaigns().values():
-        warn(f"{problem}; its runs are left out")
-    table, skipped = table_and_skipped(store)
-    warn_skipped(skipped)
-    path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
+    if records_dir is not None:
+        import pandas as pd
+
+        from .records import Records, campaign_records, records_table
+
+        records = Records(records_dir)
+        if not records.campaign_names():
+            raise DustError(f"{records_dir}: no run records here (`campaign export STORE --to {records_dir}`)")
+        loaded, skipped = [], {}
+        for name in records.campaign_names():
+            found, damaged = campaign_records(records.root, name)
+            loaded.extend(found)
+            skipped.update(damaged)
+        by_id = {record["run_id"]: record for record in loaded}
+        table = records_table(list(by_id.values())) if by_id else pd.DataFrame()
+        warn_skipped(skipped)
+        path = write_table(table, Path(output) if output else records.root / "tables" / "campaign.csv")
+    else:
+        store = Store(store_dir)
+        if not store.root.is_dir():
+            raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
+        for problem in store.damaged_campaigns().values():
+            warn(f"{problem}; its runs are left out")
+        table, skipped = table_and_skipped(store)
+        warn_skipped(skipped)
+        path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
     if as_json:
         click.echo(json.dumps(table_records(table), indent=1))
         return
@@ -373,16 +411,21 @@ def warn_skipped(skipped: dict[str, str], campaign: str | None = None) -> None:
 @click.option("--campaign", "names", multiple=True, help="campaign name (repeatable; default: every one in the store)")
 @click.option("--samples", type=click.IntRange(min=0), default=200, show_default=True,
               help="bootstrap resamples for the uncertainties of alpha and beta")
+@click.option("--records", "records_dir", type=click.Path(file_okay=False), default=None,
+              help="read run records (RECORDS/<campaign>/runs/) instead of a store")
 @user_errors
-def figures_cmd(store_dir, out_dir, names, samples):
-    """Regenerate every figure and table of each campaign from the store: Figs. 6-8, S(alpha),
-    Table 1 and the scaling fit."""
+def figures_cmd(store_dir, out_dir, names, samples, records_dir):
+    """Regenerate every figure and table of each campaign from the store (or from run records):
+    Figs. 6-8, S(alpha), Table 1 and the scaling fit."""
     from pathlib import Path
 
     from .figures import campaign_figures
     from .results import run_series, table_and_skipped
     from .store import Store
 
+    if records_dir is not None:
+        _figures_from_records(Path(records_dir), Path(out_dir), list(names), samples)
+        return
     store = Store(store_dir)
     if not store.root.is_dir():
         raise DustError(f"{store_dir}: no store here; run a campaign first (`make smoke`, or "
@@ -403,11 +446,67 @@ def figures_cmd(store_dir, out_dir, names, samples):
             continue
         files = campaign_figures(table, Path(out_dir) / name, name, samples=samples,
                                  series=run_series(store, list(table["run_id"])))
-        click.echo(f"{name}: {len(table)} runs -> {Path(out_dir) / name}/ ({len(files)} files)")
-        fit_md = files.get("fit_md")
-        if fit_md is not None:
-            for line in fit_md.read_text().splitlines()[2:]:
-                click.echo(f"  {line}")
+        _report_figures(name, table, files, Path(out_dir))
+
+
+def _report_figures(name, table, files, out_dir) -> None:
+    click.echo(f"{name}: {len(table)} runs -> {out_dir / name}/ ({len(files)} files)")
+    fit_md = files.get("fit_md")
+    if fit_md is not None:
+        for line in fit_md.read_text().splitlines()[2:]:
+            click.echo(f"  {line}")
+
+
+def _figures_from_records(records_dir, out_dir, names, samples) -> None:
+    from .figures import campaign_figures
+    from .records import Records, campaign_records, records_series, records_table
+
+    records = Records(records_dir)
+    names = names or records.campaign_names()
+    if not names:
+        raise DustError(f"{records_dir}: no run records here (`campaign export STORE --to {records_dir}`)")
+    for name in names:
+        loaded, skipped = campaign_records(records_dir, name)
+        warn_skipped(skipped, name)
+        if not loaded:
+            click.echo(f"{name}: no run records; skipped")
+            continue
+        table = records_table(loaded)
+        files = campaign_figures(table, out_dir / name, name, samples=samples, series=records_series(loaded))
+        _report_figures(name, table, files, out_dir)
+
+
+@main.command("export")
+@click.argument("source", type=click.Path(exists=True))
+@click.option("--to", "records_dir", type=click.Path(file_okay=False), required=True,
+              help="records directory (each campaign gets TO/<campaign>/)")
+@click.option("--campaign", "names", multiple=True,
+              help="campaign name (repeatable; default: the sweep's, or every one in the store)")
+@user_errors
+def export_cmd(source, records_dir, names):
+    """Write the run record of every done run of a campaign (SOURCE: a sweep file, or a store) to
+    TO/<campaign>/runs/<run-id>.json.gz; a run that already has a valid record keeps it."""
+    from pathlib import Path
+
+    from .records import export_campaign
+    from .store import Store
+
+    if Path(source).is_file():
+        from .campaign import plan_campaign
+
+        plan = plan_campaign(source)
+        store, names = plan.store, list(names) or [plan.name]
+    else:
+        store = Store(source)
+        names = list(names) or store.campaign_names()
+    if not names:
+        raise DustError(f"{source}: no campaign recorded in this store (run `campaign run SWEEP` first)")
+    for name in names:
+        out = export_campaign(store, name, Path(records_dir))
+        click.echo(f"{name}: {len(out['written'])} records written, {len(out['kept'])} kept -> "
+                   f"{Path(records_dir) / name}/runs/")
+        for run_id, reason in out["skipped"]:
+            warn(f"campaign {name}: no record of {run_id}: {reason}")
 
 
 # ---------------------------------------------------------------------------

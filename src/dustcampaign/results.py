@@ -66,9 +66,13 @@ def _run_digest(run_dir: Path) -> str | None:
 
 def table_row(store: Store, run_id: str) -> dict:
     spec = json.loads((store.run_dir(run_id) / SPEC_FILE).read_text())["spec"]
+    return row_of(run_id, spec, run_summary(store, run_id))
+
+
+def row_of(run_id: str, spec: dict, summary: dict) -> dict:
+    """The table row of run `run_id` from its spec and its summary (run_summary, or a run record's)."""
     material = Material(**spec["material"])
     n = spec["n_grains"]
-    summary = run_summary(store, run_id)
     energy = material.collision_energy(n, spec["velocity"])
     e_sep = material.separation_energy(n)  # N_c = N (paper §2.3)
     table1 = summary.get("table1") or {}
@@ -121,9 +125,14 @@ def table_and_skipped(store: Store, run_ids: list[str] | None = None) -> tuple[p
                 rows.append(table_row(store, run_id))
             except DustError as exc:  # damaged since the look at its state, or unreadable by the analysis
                 skipped[run_id] = str(exc)
+    return table_of(rows), skipped
+
+
+def table_of(rows: list[dict]) -> pd.DataFrame:
+    """Table rows (row_of) as the campaign table, in its order."""
     table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
     order = ["n_grains", "velocity", "damping_ratio", "impact_parameter", "orientation_seed", "timestep"]
-    return table.sort_values(order).reset_index(drop=True), skipped
+    return table.sort_values(order).reset_index(drop=True)
 
 
 def run_series(store: Store, run_ids: list[str]) -> dict[str, dict[str, list]]:

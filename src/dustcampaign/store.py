@@ -8,6 +8,7 @@ The campaign's state is read from here, never kept elsewhere.
 
 from __future__ import annotations
 
+import gzip
 import json
 import os
 import re
@@ -289,11 +290,16 @@ def _record_digest(record: dict) -> str:
     return json_digest({key: record.get(key) for key in ("run_id", "spec", "versions")})
 
 
-def write_json_atomic(path: Path, data: object) -> None:
-    """Write JSON to `path` by a rename (its temporary name is this process's own)."""
+def write_json_atomic(path: Path, data: object, compress: bool = False) -> None:
+    """Write JSON to `path` by a rename (its temporary name is this process's own). `compress`: compact
+    JSON, gzipped (with no time stamp, so the same data give the same bytes)."""
     tmp = path.with_name(f".{path.name}.{HOST}.{os.getpid()}.tmp")
     try:
-        tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
+        if compress:
+            text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+            tmp.write_bytes(gzip.compress(text.encode(), compresslevel=9, mtime=0))
+        else:
+            tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
