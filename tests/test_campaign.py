@@ -355,3 +355,30 @@ def test_dry_run_of_paper_campaign(repo_root, tmp_path):
     assert report["total_core_hours"] == pytest.approx(150 * 2 * (1250 + 2500 + 3750) * 1.2e6 / 8e6 / 3600, rel=1e-12)
     assert report["sizes"]["3750"]["throughput_source"].startswith("assumed")
     assert report["sizes"]["3750"]["simulated_time_source"] == "the full duration (no early stop)"
+
+
+def test_run_with_records_records_runs_and_a_fresh_store_reruns_none(tmp_path):
+    """`campaign run --records` writes a record per run; from another store (a fresh clone) the same
+    sweep runs nothing, status counts the records as done, and the table from the records alone is
+    the table from the store."""
+    sweep = write_sweep(tmp_path, repeats=2)
+    results = tmp_path / "results"
+    out = campaign("run", sweep, "--workers", "2", "--records", results).stderr
+    assert "records: 2 written" in out
+    paths = sorted((results / "t" / "runs").glob("*.json.gz"))
+    assert len(paths) == 2 and all(p.stat().st_size <= 100_000 for p in paths)
+    from_store = campaign("table", "--store", tmp_path / "store", "--json").stdout
+    fresh = tmp_path / "clone"
+    fresh.mkdir()
+    (fresh / "t.yaml").write_text(sweep.read_text())
+    out = campaign("run", fresh / "t.yaml", "--records", results).stderr
+    assert "2 already in" in out and "0 to run" in out
+    assert not (fresh / "store" / "runs").exists() or not any((fresh / "store" / "runs").iterdir())
+    assert status_with_records(fresh / "store", results)["done"] == 2
+    assert campaign("table", "--records", results, "--json").stdout == from_store
+    figures = campaign("figures", "--records", results, "--output", tmp_path / "fig", "--samples", 5).stdout
+    assert "t: 2 runs" in figures
+
+
+def status_with_records(store_dir, records_dir):
+    return json.loads(campaign("status", "--store", store_dir, "--records", records_dir, "--json").stdout)
