@@ -114,3 +114,17 @@ def test_export_command_and_figures_from_records_alone(store, tmp_path):
     assert result.exit_code == 0, result.output
     assert "synthetic: 3 runs" in result.stdout
     assert (tmp_path / "fig" / "synthetic" / "table1_energy_balance.csv").is_file()
+
+
+def test_a_record_of_corrupt_bytes_or_of_another_run_is_damaged(store, tmp_path):
+    results = tmp_path / "results"
+    records.export_campaign(store, "synthetic", results)
+    first, second = (records.record_path(results, "synthetic", run_id) for run_id in store.ids[:2])
+    blob = bytearray(first.read_bytes())
+    blob[len(blob) // 2] ^= 0xFF  # one flipped byte inside the compressed stream
+    first.write_bytes(bytes(blob))
+    with pytest.raises(records.DamagedRecord):
+        records.read_record(first)
+    second.rename(second.with_name("0123456789abcdef.json.gz"))
+    with pytest.raises(records.DamagedRecord, match="not of its file name"):
+        records.read_record(second.with_name("0123456789abcdef.json.gz"))

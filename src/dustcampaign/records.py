@@ -29,6 +29,7 @@ from __future__ import annotations
 import gzip
 import json
 import math
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -146,7 +147,7 @@ def read_record(path: Path) -> dict:
         data = json.loads(gzip.decompress(path.read_bytes()))
     except FileNotFoundError:
         raise DamagedRecord(f"{path}: no such record") from None
-    except (OSError, EOFError, UnicodeDecodeError, ValueError) as exc:
+    except (OSError, EOFError, zlib.error, UnicodeDecodeError, ValueError) as exc:
         raise DamagedRecord(f"{path}: damaged run record, unreadable ({exc})") from None
     if not isinstance(data, dict) or data.get("format") != RECORD_FORMAT:
         raise DamagedRecord(f"{path}: not a dustcampaign run record")
@@ -156,7 +157,7 @@ def read_record(path: Path) -> dict:
     record = data.get("record")
     if not isinstance(record, dict) or data.get("sha256") != json_digest(record):
         raise DamagedRecord(f"{path}: damaged run record (its content does not match its SHA-256)")
-    if record.get("run_id") + RECORD_SUFFIX != path.name:
+    if f"{record.get('run_id')}{RECORD_SUFFIX}" != path.name:
         raise DamagedRecord(f"{path}: holds the record of run {record.get('run_id')}, not of its file name")
     return record
 
@@ -175,6 +176,7 @@ class Records:
     def __init__(self, root: str | Path) -> None:
         self.root = Path(root)
         self._states: dict[str, RecordState] = {}
+        self._paths: dict[str, dict[str, Path]] = {}
 
     def campaign_names(self) -> list[str]:
         if not self.root.is_dir():
@@ -190,12 +192,12 @@ class Records:
             return None
 
     def paths(self, name: str) -> dict[str, Path]:
-        """Run id -> record file of campaign `name`."""
-        runs = self.root / name / "runs"
-        if not runs.is_dir():
-            return {}
-        return {p.name[:-len(RECORD_SUFFIX)]: p for p in sorted(runs.glob(f"*{RECORD_SUFFIX}"))
-                if not p.name.startswith(".")}
+        """Run id -> record file of campaign `name` (as the directory was when first asked)."""
+        if name not in self._paths:
+            runs = self.root / name / "runs"
+            found = sorted(runs.glob(f"*{RECORD_SUFFIX}")) if runs.is_dir() else []
+            self._paths[name] = {p.name[:-len(RECORD_SUFFIX)]: p for p in found if not p.name.startswith(".")}
+        return self._paths[name]
 
     def run_ids(self, name: str) -> list[str]:
         """The campaign's runs: those its manifest names, then any other it has a record of."""
@@ -225,7 +227,9 @@ class Records:
         return state is not None and state.state == "done"
 
     def forget(self, run_id: str) -> None:
+        """Look at the record of `run_id` afresh next time (it was just written)."""
         self._states.pop(run_id, None)
+        self._paths.clear()
 
 
 # ---------------------------------------------------------------------------
