@@ -17,9 +17,9 @@ that does not match, or cannot be read, is damaged and is never trusted. `record
 - `series`: X, N_s, N1, N2, fragment count, E_kin, E_rot, E_kin_rel at every frame (the dump cadence);
 - `thermo`: every thermo column of the engine (time, energies, the work of each channel, fragment
   count) at the thermo cadence, `thermo_stride` lines apart: 1 (every line) unless the record would
-  exceed 100 kB, in which case the smallest power of two that fits (every line, that is every 10 ns,
-  for the campaigns here up to 20 us; a paper run of 60 us keeps every 4th line, 40 ns).
-  The last line is always kept.
+  exceed 100 kB, in which case the smallest power of two that fits. The last line is always kept.
+  Measured: a run of the paper's protocol (60 us, thermo every 10 ns: 6001 lines; N = 200, 20 m/s)
+  keeps every line in 63 kB; the smoke runs (4 us, 401 lines) take 15-18 kB.
 
 Series are rounded to 6 significant digits (a relative error of at most 5e-6); `summary` is exact.
 """
