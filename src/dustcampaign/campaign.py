@@ -197,7 +197,8 @@ def run_campaign(
         labels = {run_id: spec.label() for spec, run_id in todo}
         reported = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options)
     if records_dir is not None:
-        from .records import export_campaign, status as records_status
+        from .records import export_campaign
+        from .records import status as records_status
 
         exported = export_campaign(store, plan.name, Path(records_dir))
         say(console, f"records: {len(exported['written'])} written to {records_dir}, {len(exported['kept'])} kept")

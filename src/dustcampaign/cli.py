@@ -328,7 +328,8 @@ def status_cmd(store_dir, as_json, records_dir):
 
     store = Store(store_dir)
     if records_dir is not None:
-        from .records import damaged_records, status as records_status
+        from .records import damaged_records
+        from .records import status as records_status
 
         status = records_status(Path(records_dir), store)
         for run_id, reason in damaged_records(Path(records_dir)).items():
