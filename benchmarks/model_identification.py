@@ -29,9 +29,8 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from rich.console import Console
 
-from dustcampaign.campaign import run_campaign, sweep_path
+from dustcampaign.campaign import run_program_sweep
 from dustcampaign.figures import PAPER_TABLE1
 from dustcampaign.results import run_summary
 from dustcampaign.store import Store
@@ -64,15 +63,12 @@ EJECTED_PAPER = 0.52  # §3.1: fraction of grains ejected from the merged cluste
 RETAINED_30_PAPER = 0.034  # §3.1: "At 30 m/s, only 3.4 % of the grains are retained in the largest fragment"
 
 
-def run_set(root: Path, store_dir: Path, name: str, candidate: dict, axes: dict, duration: float) -> list[dict]:
+def run_set(store_dir: Path, name: str, candidate: dict, axes: dict, duration: float) -> list[dict]:
     numerics = {"duration": duration, "thermo_interval": 10e-9, "dump_interval": 0.05e-6,
                 "early_stop": {"enabled": False}, **candidate}
     sweep = {"name": name, "axes": axes, "numerics": numerics}
-    path = sweep_path(store_dir, name)
-    path.write_text(yaml.safe_dump(sweep, sort_keys=False))
-    run_campaign(path, str(store_dir), workers=None, console=Console(quiet=True))
+    run_ids, _ = run_program_sweep(store_dir, name, yaml.safe_dump(sweep, sort_keys=False))
     store = Store(store_dir)
-    run_ids = json.loads((store_dir / "campaigns" / f"{name}.json").read_text())["run_ids"]
     out = []
     for run_id in run_ids:
         if store.state(run_id) != "done":
@@ -238,7 +234,7 @@ def main() -> None:
             cand = CANDIDATES[name]
             res = dict(results.get(name, {}), reading=cand)
             if name in names:
-                runs = run_set(root, store_dir, f"id-{name}-table1", cand,
+                runs = run_set(store_dir, f"id-{name}-table1", cand,
                                {"n_grains": [1250], "velocity": [20.0], "damping_ratio": [0.5, 1.0],
                                 "repeats": args.repeats}, args.table1_duration)
                 res["table1"] = table1_result(runs)
@@ -246,13 +242,13 @@ def main() -> None:
                 print(f"  {name}: Table 1 bounds met {res['score']['bounds_met']}/{res['score']['bounds_total']}, "
                       f"rms log ratio {res['score']['rms_log_ratio']:.3f}", flush=True)
             if name in names31:
-                runs = run_set(root, store_dir, f"id-{name}-sec31", cand,
+                runs = run_set(store_dir, f"id-{name}-sec31", cand,
                                {"n_grains": [3750], "velocity": [10.0], "damping_ratio": [1.0],
                                 "repeats": args.section31_repeats}, args.section31_duration)
                 res["section31"] = section31_result(runs)
                 print(f"  {name}: §3.1 N_1/2N at the end {res['section31']['N1_over_2N_end'][0]:.3f}", flush=True)
             if name in names30:
-                runs = run_set(root, store_dir, f"id-{name}-sec31-30", cand,
+                runs = run_set(store_dir, f"id-{name}-sec31-30", cand,
                                {"n_grains": [3750], "velocity": [30.0], "damping_ratio": [1.0],
                                 "repeats": args.section31_repeats}, args.section31_fast_duration)
                 res["section31_30"] = {"runs": len(runs), "paper_N1_over_2N": RETAINED_30_PAPER,

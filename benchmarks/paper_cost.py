@@ -35,9 +35,8 @@ from statistics import fmean
 
 import numpy as np
 import yaml
-from rich.console import Console
 
-from dustcampaign.campaign import run_campaign, sweep_path
+from dustcampaign.campaign import run_program_sweep
 from dustcampaign.engine import engine_version
 from dustcampaign.results import campaign_table
 from dustcampaign.runner import TIMING_FILE
@@ -90,19 +89,17 @@ def sweeps(prefix: str, sets: list[tuple[int, float, float]], seeds: list[int]) 
     return out
 
 
-def run_sweeps(root: Path, store: Store, prefix: str, sets, seeds, numerics: dict, workers: int | None) -> list[dict]:
+def run_sweeps(store: Store, prefix: str, sets, seeds, numerics: dict, workers: int | None) -> list[dict]:
     """Run `sets` x `seeds` under `numerics`; one row per run: its set and seed, final N_s and X, energy
     closure error and core-seconds."""
     rows = []
     for name, sweep in sweeps(prefix, sets, seeds):
-        path = sweep_path(store.root, name)
-        path.write_text(yaml.safe_dump({"name": name, "material": "silica", **sweep, "numerics": numerics},
-                                       sort_keys=False))
-        status = run_campaign(path, str(store.root), workers=workers, console=Console(quiet=True))
+        text = yaml.safe_dump({"name": name, "material": "silica", **sweep, "numerics": numerics}, sort_keys=False)
+        run_ids, status = run_program_sweep(store.root, name, text, workers)
         if status["done"] != status["total"]:
             raise SystemExit(f"{name}: only {status['done']} of {status['total']} runs done; the first failure: "
                              f"{status['first_failure']}")
-        for row in campaign_table(store, store.manifest(name)["run_ids"]).itertuples():
+        for row in campaign_table(store, run_ids).itertuples():
             timing = json.loads((store.run_dir(row.run_id) / TIMING_FILE).read_text())
             rows.append({"set": (int(row.n_grains), float(row.velocity), float(row.damping_ratio)),
                          "seed": int(row.orientation_seed), "Ns": float(row.final_Ns), "X": float(row.final_X),
@@ -162,11 +159,11 @@ def main() -> None:
         root = Path(tmp)
         store = Store(args.store or root / "store")
         # seed 0 of every set, and the compared sets' further orientations
-        default = run_sweeps(root, store, "paper_cost_default", default_sets, [0], default_numerics, args.workers)
+        default = run_sweeps(store, "paper_cost_default", default_sets, [0], default_numerics, args.workers)
         if len(seeds) > 1:
-            default += run_sweeps(root, store, "paper_cost_default_more", compared, seeds[1:], default_numerics,
+            default += run_sweeps(store, "paper_cost_default_more", compared, seeds[1:], default_numerics,
                                   args.workers)
-        paper = run_sweeps(root, store, "paper_cost_paper", compared, seeds, paper_numerics, args.workers)
+        paper = run_sweeps(store, "paper_cost_paper", compared, seeds, paper_numerics, args.workers)
 
     sizes = sorted({n for n, _, _ in default_sets})
     sets = compare(default, paper, compared)

@@ -30,9 +30,8 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from rich.console import Console
 
-from dustcampaign.campaign import run_campaign, sweep_path
+from dustcampaign.campaign import run_program_sweep
 from dustcampaign.materials import SILICA
 from dustcampaign.results import campaign_table
 from dustcampaign.store import Store
@@ -71,14 +70,12 @@ VARIANTS = {
 }
 
 
-def run_variant(root: Path, store: Path, key: int, changes: dict, args) -> tuple[list[str], dict]:
+def run_variant(store: Path, key: int, changes: dict, args) -> tuple[list[str], dict]:
     numerics = {**REFERENCE, **changes}
-    sweep = sweep_path(store, f"variant{key}")
-    sweep.write_text(SWEEP.format(name=f"variant{key}", n=args.n, velocity=args.velocity, damping=args.damping,
-                                  repeats=args.repeats, duration=args.duration, **numerics))
-    run_campaign(sweep, str(store), workers=args.workers, console=Console(quiet=True))
-    manifest = json.loads((store / "campaigns" / f"variant{key}.json").read_text())
-    return manifest["run_ids"], numerics
+    text = SWEEP.format(name=f"variant{key}", n=args.n, velocity=args.velocity, damping=args.damping,
+                        repeats=args.repeats, duration=args.duration, **numerics)
+    run_ids, _ = run_program_sweep(store, f"variant{key}", text, args.workers)
+    return run_ids, numerics
 
 
 def main() -> None:
@@ -101,7 +98,7 @@ def main() -> None:
           f"{args.repeats} orientations, {args.duration * 1e6:g} us; Rayleigh time {rayleigh * 1e12:.0f} ps")
     rows = []
     for key, (label, changes) in enumerate(VARIANTS.items()):
-        run_ids, numerics = run_variant(root, store_dir, key, changes, args)
+        run_ids, numerics = run_variant(store_dir, key, changes, args)
         table = campaign_table(store, run_ids).sort_values("orientation_seed").reset_index(drop=True)
         failed = len(run_ids) - len(table)
         engine = sum(json.loads((store.run_dir(r) / "timing.json").read_text())["engine_time"]

@@ -23,9 +23,8 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from rich.console import Console
 
-from dustcampaign.campaign import run_campaign, sweep_path
+from dustcampaign.campaign import run_program_sweep
 from dustcampaign.results import campaign_table
 from dustcampaign.store import Store
 
@@ -60,13 +59,10 @@ def mean_se(values: np.ndarray) -> tuple[float, float]:
     return float(values.mean()), float(values.std(ddof=1) / np.sqrt(len(values))) if len(values) > 1 else 0.0
 
 
-def run_point(root: Path, store_dir: Path, variant: str, dt: float, args) -> dict:
+def run_point(store_dir: Path, variant: str, dt: float, args) -> dict:
     name = f"conv-{variant}-{dt * 1e12:g}ps".replace(".", "p")
-    sweep = sweep_path(store_dir, name)
-    sweep.write_text(sweep_text(name, args, dt, VARIANTS[variant]))
-    run_campaign(sweep, str(store_dir), workers=args.workers, console=Console(quiet=True))
+    run_ids, _ = run_program_sweep(store_dir, name, sweep_text(name, args, dt, VARIANTS[variant]), args.workers)
     store = Store(store_dir)
-    run_ids = json.loads((store_dir / "campaigns" / f"{name}.json").read_text())["run_ids"]
     table = campaign_table(store, run_ids)
     engine = sum(json.loads((store.run_dir(r) / "timing.json").read_text())["engine_time"] for r in table["run_id"])
     ns, ns_se = mean_se(table["final_Ns"].to_numpy())
@@ -119,7 +115,7 @@ def main() -> None:
         points = []
         for variant in variants:
             for dt in steps:
-                point = run_point(root, store_dir, variant, dt, args)
+                point = run_point(store_dir, variant, dt, args)
                 points.append(point)
                 print(f"  {variant:20s} dt {dt * 1e12:6.2f} ps: N_s {point['Ns']:.3f} ± {point['Ns_se']:.3f}, "
                       f"X {point['X']:.3f}, {point['runs']} runs, engine {point['engine_s']:.0f} s", flush=True)

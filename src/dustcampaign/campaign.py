@@ -149,13 +149,17 @@ def prepare_aggregates(specs: list[RunSpec], store: Store, console: Console) -> 
 # ---------------------------------------------------------------------------
 # running
 # ---------------------------------------------------------------------------
-def sweep_path(store_dir: str | Path, name: str) -> Path:
-    """Where a program that writes its own sweeps keeps sweep `name`: beside the store it runs into, so that
-    running it again finds the campaign recorded from the same file (the store refuses a second file of a
-    recorded name)."""
+def run_program_sweep(store_dir: str | Path, name: str, text: str, workers: int | None = None) -> tuple[list[str], dict]:
+    """Run, quietly, a sweep that a program wrote (`text`, YAML, named `name`) into the store at `store_dir`;
+    return its run ids and run_campaign's counts. The file is kept beside the store (STORE/sweeps/NAME.yaml),
+    so that running it again finds the campaign recorded from the same file (the store refuses a second
+    file of a recorded name)."""
     folder = Path(store_dir) / "sweeps"
     folder.mkdir(parents=True, exist_ok=True)
-    return folder / f"{name}.yaml"
+    path = folder / f"{name}.yaml"
+    path.write_text(text)
+    status = run_campaign(path, str(store_dir), workers=workers, console=Console(quiet=True))
+    return Store(store_dir).manifest(name)["run_ids"], status
 
 
 def run_campaign(
