@@ -261,6 +261,5 @@ def resolve_material(name_or_path: str | Path | None) -> Material:
     that file; anything else is a YAML file path."""
     if name_or_path is None or str(name_or_path) == "silica":
         return SILICA
-    if isinstance(name_or_path, str) and shipped_material(name_or_path):
-        return load_material(shipped_material(name_or_path))
-    return load_material(name_or_path)
+    shipped = shipped_material(name_or_path) if isinstance(name_or_path, str) else None
+    return load_material(shipped or name_or_path)
