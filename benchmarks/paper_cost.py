@@ -1,7 +1,8 @@
 """The cost of the paper's whole study (450 runs) on this machine, and the accuracy the default protocol pays for it.
 
     nice python benchmarks/paper_cost.py [--sets all|3..9] [--orientations 1] [--scale 1] [--workers W]
-                                         [--paper-timestep 50e-12] [--store DIR] [--output PATH]
+                                         [--paper-timestep 50e-12] [--store DIR] [--paper-store DIR]
+                                         [--output PATH]
 
 Runs one orientation (seed 0) of each of the 45 (N, v, A) sets of campaigns/paper.yaml under the default
 protocol (DEFAULT_PROTOCOL: the campaigns' numerics, with early stop), and the stratified subset
@@ -15,6 +16,12 @@ under both. Writes benchmarks/results/paper_cost.json:
 - sets: per stratified set n_grains, velocity, damping_ratio, dNs and dX (default minus paper protocol,
   final N_s and X, mean over its orientations), core_seconds and paper_core_seconds (mean per run);
 - mean and max of |dNs| and |dX| over the sets, the largest |energy closure error| of all runs.
+
+`--paper-store DIR` takes the paper protocol's runs from another store where they are finished (matched by
+N, v, A, orientation and numerics, whatever code version ran them; the JSON names their engine versions), so
+that a change of code that leaves the physics alone (tests/test_force_regression.py) does not cost their hours
+again. The early stop only ends a run's loop, so a default run is the paper run up to its stop: `replay_exact`
+says per set whether the default run's N1, N2 at its stop equal the paper run's at the same step.
 
 A run's core-seconds are its worker's wall time (engine and run.h5) times its MPI ranks; the
 aggregates, built once per size, are not counted. `--sets K` runs only the first K stratified sets
@@ -41,6 +48,7 @@ from dustcampaign.engine import engine_version
 from dustcampaign.results import campaign_table
 from dustcampaign.runner import TIMING_FILE
 from dustcampaign.store import Store
+from dustcampaign.sweep import Numerics
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SIZES = (1250, 2500, 3750)
@@ -54,13 +62,18 @@ STRATIFIED = [
     (1250, 20.0, 0.5), (2500, 25.0, 1.0), (3750, 30.0, 0.5),
     (1250, 30.0, 0.75), (2500, 10.0, 0.5), (3750, 15.0, 0.75),
 ]
+# the early stop of the default protocol (dustcampaign.settle), as chosen in benchmarks/early_stop.py
+EARLY_STOP = {"settle_time": 3e-6, "check_interval": 0.25e-6, "outcome_tolerance": 0.01, "min_time": 3e-6}
 # the protocols as sweep `numerics`; the levers of the study's cost (early stop, grains that leave the
 # integration, ...) change DEFAULT_PROTOCOL
 DEFAULT_PROTOCOL = {"timestep": 50e-12, "duration": 60e-6, "thermo_interval": 10e-9, "dump_interval": 0.25e-6,
-                    "early_stop": {"enabled": True, "settle_time": 2e-6, "check_interval": 0.25e-6,
-                                   "kinetic_tolerance": 0.01, "min_time": 4e-6}}
-PAPER_PROTOCOL = {"timestep": 50e-12, "duration": 60e-6, "thermo_interval": 10e-9, "dump_interval": 0.5e-6,
-                  "early_stop": {"enabled": False}}
+                    "early_stop": {"enabled": True, **EARLY_STOP}}
+# frames at the checks' interval, so that benchmarks/early_stop.py can replay any rule on these runs
+# and the default's check interval: a run proceeds in chunks of it, and each chunk's start rebuilds the
+# neighbour lists, which orders the force sums; with the same chunks a default run is its paper run, bit for bit,
+# up to its stop
+PAPER_PROTOCOL = {"timestep": 50e-12, "duration": 60e-6, "thermo_interval": 10e-9, "dump_interval": 0.25e-6,
+                  "early_stop": {"enabled": False, "check_interval": EARLY_STOP["check_interval"]}}
 SCALED_TIMES = ("duration", "dump_interval", "settle_time", "check_interval", "min_time")
 
 
@@ -99,13 +112,54 @@ def run_sweeps(store: Store, prefix: str, sets, seeds, numerics: dict, workers: 
         if status["done"] != status["total"]:
             raise SystemExit(f"{name}: only {status['done']} of {status['total']} runs done; the first failure: "
                              f"{status['first_failure']}")
-        for row in campaign_table(store, run_ids).itertuples():
-            timing = json.loads((store.run_dir(row.run_id) / TIMING_FILE).read_text())
-            rows.append({"set": (int(row.n_grains), float(row.velocity), float(row.damping_ratio)),
-                         "seed": int(row.orientation_seed), "Ns": float(row.final_Ns), "X": float(row.final_X),
-                         "closure": float(row.closure_error),
-                         "core_seconds": timing["wall_time"] * timing["mpi_ranks"]})
+        rows += table_rows(store, run_ids)
     return rows
+
+
+def table_rows(store: Store, run_ids: list[str]) -> list[dict]:
+    """One row per run: its set and seed, final N_s, X, N1, N2 and time, energy closure error, core-seconds."""
+    rows = []
+    for row in campaign_table(store, run_ids).itertuples():
+        timing = json.loads((store.run_dir(row.run_id) / TIMING_FILE).read_text())
+        rows.append({"set": (int(row.n_grains), float(row.velocity), float(row.damping_ratio)),
+                     "seed": int(row.orientation_seed), "Ns": float(row.final_Ns), "X": float(row.final_X),
+                     "N1": int(row.N1), "N2": int(row.N2), "final_time": float(row.final_time_s),
+                     "closure": float(row.closure_error), "core_seconds": timing["wall_time"] * timing["mpi_ranks"],
+                     "run_dir": str(store.run_dir(row.run_id)),
+                     "engine": json.loads((store.run_dir(row.run_id) / "spec.json").read_text()).get("versions", {})
+                     .get("engine")})
+    return rows
+
+
+def finished_elsewhere(store: Store, sets, seeds, numerics: dict) -> list[dict]:
+    """Rows of the finished runs in `store` of `sets` x `seeds` under `numerics` (every numerics key as the sweep
+    schema expands it, early stop off), whichever code version ran them; the first match of each."""
+    wanted = Numerics(**numerics).model_dump()
+    found = {}
+    for run_id in store.done_runs():
+        spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
+        key = ((spec["n_grains"], spec["velocity"], spec["damping_ratio"]), spec["orientation_seed"])
+        num = spec["numerics"]
+        same = all(num.get(k) == v for k, v in wanted.items() if k != "early_stop")
+        if key[0] in sets and key[1] in seeds and same and not num["early_stop"]["enabled"] and key not in found:
+            found[key] = run_id
+    return table_rows(store, list(found.values()))
+
+
+def replay_exact(default_row: dict, paper_row: dict) -> bool:
+    """Whether the default run's N1, N2 at its stop equal the paper run's at the same time (its frame there)."""
+    from dustcampaign.fragments import fragment_labels, fragment_summary
+    from dustcampaign.runfile import RunFile
+
+    with RunFile(Path(paper_row["run_dir"]) / "run.h5") as rf:
+        times = rf.times
+        i = int(np.argmin(np.abs(times - default_row["final_time"])))
+        if abs(times[i] - default_row["final_time"]) > 0.5 * rf.dt:
+            return False
+        frame = rf.frame(i, extra=[])
+        radius = json.loads(rf.h5.attrs["spec"])["material"]["grain_radius"]
+        got = fragment_summary(fragment_labels(frame.positions[frame.present], radius))
+    return (got["N1"], got["N2"]) == (default_row["N1"], default_row["N2"])
 
 
 def core_hours_450(rows: list[dict], sizes: list[int]) -> float:
@@ -121,6 +175,8 @@ def compare(default: list[dict], paper: list[dict], sets) -> list[dict]:
         paired = {r["seed"]: r for r in paper if r["set"] == key}
         mine = [r for r in default if r["set"] == key and r["seed"] in paired]
         out.append({"n_grains": key[0], "velocity": key[1], "damping_ratio": key[2], "orientations": len(mine),
+                    "stop_time": fmean(r["final_time"] for r in mine),
+                    "replay_exact": all(replay_exact(r, paired[r["seed"]]) for r in mine),
                     "dNs": fmean(r["Ns"] - paired[r["seed"]]["Ns"] for r in mine),
                     "dX": fmean(r["X"] - paired[r["seed"]]["X"] for r in mine),
                     "core_seconds": fmean(r["core_seconds"] for r in mine),
@@ -138,6 +194,8 @@ def main() -> None:
                     help="the paper protocol's (converged) timestep [s]")
     ap.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     ap.add_argument("--store", default=None, help="store directory to keep and reuse (default: temporary)")
+    ap.add_argument("--paper-store", default=None, help="a store whose finished paper-protocol runs are used "
+                    "instead of running them again")
     ap.add_argument("--output", default=str(RESULTS / "paper_cost.json"))
     args = ap.parse_args()
     if args.sets != "all" and not (args.sets.isdigit() and 3 <= int(args.sets) <= len(STRATIFIED)):
@@ -163,7 +221,11 @@ def main() -> None:
         if len(seeds) > 1:
             default += run_sweeps(store, "paper_cost_default_more", compared, seeds[1:], default_numerics,
                                   args.workers)
-        paper = run_sweeps(store, "paper_cost_paper", compared, seeds, paper_numerics, args.workers)
+        paper = finished_elsewhere(Store(args.paper_store), compared, seeds, paper_numerics) if args.paper_store else []
+        missing = [key for key in compared if any((key, seed) not in {(r["set"], r["seed"]) for r in paper}
+                                                   for seed in seeds)]
+        if missing:
+            paper += run_sweeps(store, "paper_cost_paper", missing, seeds, paper_numerics, args.workers)
 
     sizes = sorted({n for n, _, _ in default_sets})
     sets = compare(default, paper, compared)
@@ -176,6 +238,7 @@ def main() -> None:
         "scale": args.scale,
         "protocols": {"default": default_numerics, "paper": paper_numerics},
         "runs": {"default": len(default), "paper": len(paper)},
+        "paper_protocol_engines": sorted({str(r["engine"]) for r in paper}),
         "core_hours_450": default_hours,
         "paper_protocol_core_hours_450": paper_hours,
         "speedup": paper_hours / default_hours,
@@ -184,6 +247,8 @@ def main() -> None:
         "max_abs_closure_error": float(max(abs(r["closure"]) for r in default + paper)),
         "sets": sets,
     }
+    for row in default + paper:
+        del row["run_dir"]
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=1))

@@ -51,7 +51,7 @@ numerics:
   friction_mode: {friction}
   neighbor_skin: {skin}
   channels: {{sliding: true, rolling: {rolling}, twisting: {rolling}}}
-  early_stop: {{enabled: {early}, settle_time: 2.0e-6, check_interval: 0.25e-6, kinetic_tolerance: 0.01,
+  early_stop: {{enabled: {early}, settle_time: 2.0e-6, check_interval: 0.25e-6, outcome_tolerance: 0.01,
                min_time: 4.0e-6}}
 """
 

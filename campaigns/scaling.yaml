@@ -21,5 +21,5 @@ numerics:
     enabled: true
     settle_time: 2.0e-6
     check_interval: 0.25e-6
-    kinetic_tolerance: 0.01
+    outcome_tolerance: 0.01
     min_time: 4.0e-6

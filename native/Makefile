@@ -17,8 +17,8 @@ DUST_FLAGS := -std=c++11 -Wall -Wno-unused-parameter -ffp-contract=off -I$(LIGGG
 LDLIBS := -lliggghts
 
 OUT ?= .
-SOURCES := main.cpp pair_gran_dust.cpp
-HEADERS := pair_gran_dust.h dust_contact.h
+SOURCES := main.cpp pair_gran_dust.cpp compute_dust_fragments.cpp contact_graph.cpp
+HEADERS := pair_gran_dust.h dust_contact.h compute_dust_fragments.h contact_graph.h
 BUILD := $(OUT)/build
 OBJECTS := $(SOURCES:%.cpp=$(BUILD)/%.o)
 # the engine version string: a digest of the sources that make up the contact model

@@ -3,7 +3,8 @@
    Same command line as `liggghts` (-in, -log, -echo, -screen, ..., MPI-capable). Before the
    deck is read, the dust pair style is registered under the name "gran" in Force::pair_map
    (this LIGGGHTS's fix contacthistory looks its pair style up by that exact name), so in
-   this binary `pair_style gran` means `pair_style gran model dust ...`.
+   this binary `pair_style gran` means `pair_style gran model dust ...`; and compute
+   dust/fragments (the fragment count and the two largest fragments) is registered.
    `liggghts-dust --dust-version` prints the engine version string and exits. */
 
 #include <mpi.h>
@@ -12,14 +13,28 @@
 #include <cstring>
 
 #include "force.h"
+#include "compute_dust_fragments.h"
 #include "input.h"
 #include "lammps.h"
+#include "modify.h"
 #include "pair_gran_dust.h"
 #include "version.h"
 
 #ifndef DUST_VERSION
 #define DUST_VERSION "unknown"
 #endif
+
+namespace LAMMPS_NS {
+// This LIGGGHTS keeps Modify's table of compute styles private and has no public way to add one;
+// Modify befriends class Info (the `info` command). The driver's own Info holds only this one
+// registration and is never used as the library's Info (it shares no member with it).
+class Info {
+ public:
+  static void register_dust_compute(Modify *modify) {
+    (*modify->compute_map)["dust/fragments"] = &ComputeDustFragments::creator;
+  }
+};
+}  // namespace LAMMPS_NS
 
 using namespace LAMMPS_NS;
 
@@ -32,6 +47,7 @@ int main(int argc, char **argv)
   MPI_Init(&argc, &argv);
   LAMMPS *lmp = new LAMMPS(argc, argv, MPI_COMM_WORLD);
   (*lmp->force->pair_map)["gran"] = &PairGranDust::creator;
+  Info::register_dust_compute(lmp->modify);
   lmp->input->file();
   delete lmp;
   MPI_Finalize();

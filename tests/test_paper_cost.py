@@ -32,6 +32,9 @@ def test_tiny_paper_cost_writes_the_measured_numbers(repo_root, tmp_path):
     assert result["max_abs_dNs"] == max(abs(s["dNs"]) for s in sets) <= 1
     assert result["mean_abs_dX"] == pytest.approx(sum(abs(s["dX"]) for s in sets) / 3, rel=1e-12)
     assert result["max_abs_closure_error"] <= 1e-3
+    # the early stop only ends the loop: each default run is its paper run up to the stop, grain for grain
+    assert all(s["replay_exact"] for s in sets)
+    assert all(0 < s["stop_time"] <= result["protocols"]["default"]["duration"] * (1 + 1e-9) for s in sets)
     # the core-seconds are the store's: the paper protocol's run of N = 12, from its timing.json
     store = Store(tmp_path / "store")
     (run_id,) = store.manifest("paper_cost_paper_N12")["run_ids"]

@@ -30,6 +30,7 @@ RUN_TEMPLATES = ("collision.lmp.j2", "relax.lmp.j2")
 RUN_MODULES = (
     "aggregate", "relax",  # the aggregate: construction and relaxation
     "scene", "datafile", "runner",  # the collision set-up and the deck's numbers
+    "settle", "fragments",  # the early stop's tolerance in grains, the contact criterion of the deck's fragments
     "decks", "contact_model", "materials", "sweep",  # deck rendering, contact parameters, derived quantities
     "dumps", "runfile",  # engine output into run.h5
 )

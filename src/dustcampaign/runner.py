@@ -23,9 +23,11 @@ from .decks import render_deck
 from .engine import EngineTimeout, describe_exit, first_error, last_line, run_deck
 from .errors import DustError
 from .executors import time_left
+from .fragments import DEFAULT_TOL
 from .runfile import write_run
 from .runlock import HOST
 from .scene import collision_setup
+from .settle import tolerance_grains
 from .store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store, write_json_atomic
 from .sweep import RunSpec
 
@@ -92,10 +94,10 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
         "early_stop": num.early_stop.enabled,
         "check_every": check_every,
         "n_checks": math.ceil(steps / check_every),
-        "settle_checks": max(1, round(num.early_stop.settle_time / (check_every * dt))),
+        "settle_steps": check_every * max(1, round(num.early_stop.settle_time / (check_every * dt))),
         "min_steps": round(num.early_stop.min_time / dt),
-        "kinetic_tolerance": num.early_stop.kinetic_tolerance,
-        "fragment_cutoff": 2.0 * r * (1.0 - 1e-9),  # touching grains; compute cluster/atom allows <= 2r
+        "tolerance_grains": tolerance_grains(num.early_stop.outcome_tolerance, n_atoms),
+        "fragment_cutoff": 2.0 * r * (1.0 + DEFAULT_TOL),  # the analysis' contact criterion (fragments.py)
     }
 
 

@@ -44,12 +44,12 @@ class Channels(_Strict):
 
 
 class EarlyStop(_Strict):
-    """End a run once fragments are unchanged for `settle_time` and E_kin stopped falling."""
+    """End a run once N_s and X have stayed within `outcome_tolerance` for `settle_time` (dustcampaign.settle)."""
 
     enabled: bool = False
-    settle_time: PositiveFloat = 2e-6  # [s] fragment count unchanged this long
+    settle_time: PositiveFloat = 2e-6  # [s] the outcome unchanged (within the tolerance) this long
     check_interval: PositiveFloat = 0.25e-6  # [s] between checks
-    kinetic_tolerance: PositiveFloat = 0.01  # relative fall of E_kin per settle_time that counts as stopped
+    outcome_tolerance: PositiveFloat = 0.01  # largest change of N_s or X that counts as unchanged
     min_time: NonNegativeFloat = 3e-6  # [s] never stop before this
 
 
