@@ -200,8 +200,9 @@ def run_campaign(
         say(console, f"  damaged {run_id}: {reason}; running it again")
     reported: dict[str, str] = {}
     if todo:
-        # longest runs first: the last run to start is then a short one, so workers finish together
-        todo.sort(key=lambda item: full_particle_steps(item[0]), reverse=True)
+        # orientation by orientation (a campaign stopped part-way is a balanced design: sweep.expand), and
+        # within one the longest runs first: the last run to start is then a short one, so workers finish together
+        todo.sort(key=lambda item: (item[0].orientation_seed, -full_particle_steps(item[0])))
         agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
         tasks = []
         for spec, run_id in todo:  # absolute paths: workers may start in any directory

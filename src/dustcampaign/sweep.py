@@ -313,7 +313,7 @@ def sweep_material(sweep: Sweep, sweep_path: Path) -> Material:
 
 
 def expand(sweep: Sweep, material: Material) -> list[RunSpec]:
-    """The Cartesian product of the axes, with each zip group varying together."""
+    """The Cartesian product of the axes, with each zip group varying together, in the order they are run."""
     zipped = {name for group in sweep.zip for name in group}
     factors: list[list[dict]] = []
     for group in sweep.zip:
@@ -343,6 +343,8 @@ def expand(sweep: Sweep, material: Material) -> list[RunSpec]:
                 numerics=sweep.numerics,
             )
         )
-    runs.sort(key=lambda r: (r.n_grains, r.filling_factor, r.velocity, r.damping_ratio, r.impact_parameter,
-                             r.orientation_seed))
+    # orientation first: a campaign stopped part-way has run every set of the design equally often
+    # (each orientation of every set before the next orientation of any), a balanced design
+    runs.sort(key=lambda r: (r.orientation_seed, r.n_grains, r.filling_factor, r.velocity, r.damping_ratio,
+                             r.impact_parameter))
     return runs
