@@ -1,7 +1,8 @@
 # The study of Umstätter & Urbassek (2021): 3 sizes x 5 velocities x 3 dampings x 10 orientations = 450 runs,
-# each 1.2e6 steps of 50 ps (60 us), no early stop, with the default reading of the model (README "Model").
-# About 80 core-hours at the throughput measured here (15, 10.5, 7.6 M particle-steps/s for N = 1250, 2500, 3750);
-# `campaign run --dry-run` measures it on your machine.
+# with the default reading of the model (README "Model") and the default protocol: 50 ps steps, at most 60 us,
+# ended once N_s and X have settled (README "Sweep files", early stop; benchmarks/paper_cost.py measures what
+# that costs in N_s and X against the paper's full 60 us). Runs go orientation by orientation, so a part of
+# the campaign is a balanced design; `campaign run --dry-run` says what it costs on your machine.
 name: paper
 description: Umstaetter & Urbassek 2021, silica, phi = 0.28, head-on
 material: silica
@@ -15,7 +16,10 @@ numerics:
   timestep: 50.0e-12
   duration: 60.0e-6
   thermo_interval: 10.0e-9
-  dump_interval: 0.5e-6
-  friction_mode: static
+  dump_interval: 0.25e-6
   early_stop:
-    enabled: false
+    enabled: true
+    settle_time: 3.0e-6
+    check_interval: 0.25e-6
+    outcome_tolerance: 0.01
+    min_time: 3.0e-6

@@ -49,3 +49,22 @@ def test_paper_cost_refuses_too_few_sets(repo_root, tmp_path):
                            "--output", str(tmp_path / "out.json")], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "--sets must be 'all' or a number from 3 to 9, got '2'" in proc.stderr
     assert not (tmp_path / "out.json").exists()
+
+
+def test_the_benchmark_measures_the_protocol_of_campaigns_paper(repo_root):
+    # the default protocol of benchmarks/paper_cost.py is campaigns/paper.yaml's numerics, key for key, so its
+    # runs are the campaign's own (run ids do not depend on the sweep's name)
+    import importlib.util
+
+    import yaml
+
+    from dustcampaign.sweep import Numerics
+
+    spec = importlib.util.spec_from_file_location("paper_cost", repo_root / "benchmarks" / "paper_cost.py")
+    paper_cost = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(paper_cost)
+    campaign = yaml.safe_load((repo_root / "campaigns" / "paper.yaml").read_text())
+    assert Numerics(**campaign["numerics"]).model_dump() == Numerics(**paper_cost.DEFAULT_PROTOCOL).model_dump()
+    assert campaign["axes"]["n_grains"] == list(paper_cost.SIZES)
+    assert campaign["axes"]["velocity"] == list(paper_cost.VELOCITIES)
+    assert campaign["axes"]["damping_ratio"] == list(paper_cost.DAMPINGS)
