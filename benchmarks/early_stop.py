@@ -25,40 +25,49 @@ import numpy as np
 from dustcampaign.fragments import fragment_labels, fragment_summary
 from dustcampaign.materials import material_from_dict
 from dustcampaign.runfile import RunFile
-from dustcampaign.settle import stop_index
+from dustcampaign.settle import internal_energy, stop_index
 from dustcampaign.store import Store
 
 # the default protocol's rule (campaigns' numerics, benchmarks/paper_cost.py DEFAULT_PROTOCOL) and variants
-DEFAULT_RULE = {"outcome_tolerance": 0.01, "settle_time": 2e-6, "min_time": 3e-6}
-GRID = [{"outcome_tolerance": tol, "settle_time": window, "min_time": 3e-6}
-        for tol in (0.005, 0.01, 0.02) for window in (1e-6, 2e-6, 3e-6, 4e-6)]
+DEFAULT_RULE = {"outcome_tolerance": 0.01, "settle_time": 3e-6, "min_time": 3e-6, "internal_energy_limit": 1.0}
+GRID = [{"outcome_tolerance": tol, "settle_time": window, "min_time": 3e-6, "internal_energy_limit": limit}
+        for limit in (None, 4.0, 2.0, 1.0) for tol in (0.005, 0.01, 0.02) for window in (1e-6, 2e-6, 3e-6)]
 CHECK_INTERVAL = 0.25e-6
 
 
 def outcome_series(run_dir: Path) -> dict:
-    """Times, N1, N2 of every frame of a run, its 2N, and its cumulative engine time per chunk."""
+    """Times, N1, N2 and the internal energies E_int of the two largest fragments of every frame of a run, its
+    2N and E_break, and its cumulative engine time per chunk."""
     with RunFile(run_dir / "run.h5") as rf:
         spec = rf.spec
-        radius = material_from_dict(spec["material"]).grain_radius
-        times, n1, n2 = [], [], []
+        material = material_from_dict(spec["material"])
+        radius = material.grain_radius
+        times, n1, n2, e1, e2 = [], [], [], [], []
         for i in range(rf.n_frames):
             frame = rf.frame(i, extra=[])
-            summary = fragment_summary(fragment_labels(frame.positions[frame.present], radius))
+            ok = frame.present
+            labels = fragment_labels(frame.positions[ok], radius)
+            summary = fragment_summary(labels)
+            energy = internal_energy(labels, frame.positions[ok], frame.velocities[ok], frame.omegas[ok], radius,
+                                     material.grain_mass)
             times.append(frame.time)
             n1.append(summary["N1"])
             n2.append(summary["N2"])
+            e1.append(energy[0])
+            e2.append(energy[1] if len(energy) > 1 else 0.0)
         n_total = int(rf.frame(0, extra=[]).present.sum())
     # chunk k of the deck's loop ends at step (k + 1) x check_every; its "Loop time" is its engine time
     log = (run_dir / "log.liggghts").read_text(errors="replace")
     chunks = [float(x) for x in re.findall(r"^Loop time of (\S+) on", log, flags=re.M)][1:]  # [0] is run 0
-    return {"spec": spec, "times": np.array(times), "n1": np.array(n1), "n2": np.array(n2), "n_total": n_total,
-            "chunk_seconds": np.array(chunks)}
+    return {"spec": spec, "times": np.array(times), "n1": np.array(n1), "n2": np.array(n2), "e_int1": np.array(e1),
+            "e_int2": np.array(e2), "e_break": material.e_break, "n_total": n_total, "chunk_seconds": np.array(chunks)}
 
 
 def replay(series: dict, rule: dict) -> dict:
     """The rule on one run: stop time, engine-time fraction before it, and the outcome errors."""
     t, n1, n2, total = series["times"], series["n1"], series["n2"], series["n_total"]
-    k = stop_index(t, n1, n2, total, **rule)
+    k = stop_index(t, n1, n2, total, e_int1=series["e_int1"], e_int2=series["e_int2"], e_break=series["e_break"],
+                   **rule)
     k = len(t) - 1 if k is None else k
     ns = 1.0 - (n1 + n2) / total
     x = (n1 - n2) / total
@@ -102,8 +111,9 @@ def main() -> None:
                  "mean_abs_dX": fmean(abs(r["dX"]) for r in rows), "max_abs_dX": max(abs(r["dX"]) for r in rows),
                  "runs": rows}
         table.append(entry)
-        print(f"tol {rule['outcome_tolerance']:<5g} window {rule['settle_time'] * 1e6:3.1f} us  min {rule['min_time'] * 1e6:3.1f} "
-              f"us: speed-up {speedup:5.2f}  |dNs| mean {entry['mean_abs_dNs']:.4f} max {entry['max_abs_dNs']:.4f}  "
+        limit = rule["internal_energy_limit"]
+        print(f"E_int < {'-' if limit is None else f'{limit:g}':>3} E_break/grain, tol {rule['outcome_tolerance']:<5g} "
+              f"window {rule['settle_time'] * 1e6:3.1f} us: speed-up {speedup:5.2f}  |dNs| mean {entry['mean_abs_dNs']:.4f} max {entry['max_abs_dNs']:.4f}  "
               f"|dX| mean {entry['mean_abs_dX']:.4f} max {entry['max_abs_dX']:.4f}  ({len(rows)} runs)")
     if args.rules == "default" or len(rules) == 1:
         for r in table[0]["runs"]:

@@ -30,34 +30,47 @@ ComputeDustFragments::ComputeDustFragments(LAMMPS *lmp, int &iarg, int narg, cha
   }
   if (!(cutoff_ > 0.0)) error->all(FLERR, "compute dust/fragments: 'cutoff D' is required");
   vector_flag = 1;
-  size_vector = 3;
+  size_vector = 5;
   extvector = 0;
   vector = values_;
-  values_[0] = values_[1] = values_[2] = 0.0;
+  for (double &value : values_) value = 0.0;
 }
 
 ComputeDustFragments::~ComputeDustFragments() {}
 
+namespace {
+const int FIELDS = 11;  // x (3), v (3), omega (3), radius, mass
+}
+
 void ComputeDustFragments::compute_vector() {
   invoked_vector = update->ntimestep;
   const int nlocal = atom->nlocal;
-  double **x = atom->x;
-  local_x_.resize(3 * static_cast<size_t>(nlocal));
-  for (int i = 0; i < nlocal; ++i)
-    for (int k = 0; k < 3; ++k) local_x_[3 * i + k] = x[i][k];
+  local_.resize(FIELDS * static_cast<size_t>(nlocal));
+  for (int i = 0; i < nlocal; ++i) {
+    double *row = &local_[FIELDS * static_cast<size_t>(i)];
+    for (int k = 0; k < 3; ++k) {
+      row[k] = atom->x[i][k];
+      row[3 + k] = atom->v[i][k];
+      row[6 + k] = atom->omega[i][k];
+    }
+    row[9] = atom->radius[i];
+    row[10] = atom->rmass[i];
+  }
 
-  // every rank gathers every position (the fragments of a few thousand grains are cheap to find)
+  // every rank gathers every grain (the fragments of a few thousand grains are cheap to find)
   const int nprocs = comm->nprocs;
   counts_.assign(nprocs, 0);
   offsets_.assign(nprocs, 0);
-  const int mine = 3 * nlocal;
+  const int mine = FIELDS * nlocal;
   MPI_Allgather(&mine, 1, MPI_INT, counts_.data(), 1, MPI_INT, world);
   int total = 0;
   for (int p = 0; p < nprocs; ++p) { offsets_[p] = total; total += counts_[p]; }
-  all_x_.resize(static_cast<size_t>(total));
-  MPI_Allgatherv(local_x_.data(), mine, MPI_DOUBLE, all_x_.data(), counts_.data(), offsets_.data(), MPI_DOUBLE,
-                 world);
-  const int64_t n = total / 3;
+  all_.resize(static_cast<size_t>(total));
+  MPI_Allgatherv(local_.data(), mine, MPI_DOUBLE, all_.data(), counts_.data(), offsets_.data(), MPI_DOUBLE, world);
+  const int64_t n = total / FIELDS;
+  all_x_.resize(3 * static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) all_x_[3 * i + k] = all_[FIELDS * i + k];
 
   int64_t found = dust_contact_pairs(n, all_x_.data(), cutoff_, 0, nullptr);
   if (found < 0) error->all(FLERR, "compute dust/fragments: a coordinate is not finite, or the grains span "
@@ -67,14 +80,70 @@ void ComputeDustFragments::compute_vector() {
   labels_.resize(static_cast<size_t>(n));
   const int64_t n_fragments = n > 0 ? dust_components(n, found, pairs_.data(), labels_.data()) : 0;
 
+  // the two largest fragments (the first of equal sizes, in label order)
   sizes_.assign(static_cast<size_t>(n_fragments), 0);
   for (int64_t i = 0; i < n; ++i) ++sizes_[labels_[i]];
-  int64_t n1 = 0, n2 = 0;
-  for (int64_t s : sizes_) {
-    if (s > n1) { n2 = n1; n1 = s; }
-    else if (s > n2) n2 = s;
+  int64_t first = -1, second = -1;
+  for (int64_t f = 0; f < n_fragments; ++f) {
+    if (first < 0 || sizes_[f] > sizes_[first]) { second = first; first = f; }
+    else if (second < 0 || sizes_[f] > sizes_[second]) second = f;
   }
   values_[0] = static_cast<double>(n_fragments);
-  values_[1] = static_cast<double>(n1);
-  values_[2] = static_cast<double>(n2);
+  values_[1] = first >= 0 ? static_cast<double>(sizes_[first]) : 0.0;
+  values_[2] = second >= 0 ? static_cast<double>(sizes_[second]) : 0.0;
+  values_[3] = first >= 0 ? internal_energy(first) : 0.0;
+  values_[4] = second >= 0 ? internal_energy(second) : 0.0;
+}
+
+double ComputeDustFragments::internal_energy(int64_t label) const {
+  const int64_t n = static_cast<int64_t>(labels_.size());
+  // centre of mass and its velocity
+  double mass = 0.0, centre[3] = {0.0, 0.0, 0.0}, velocity[3] = {0.0, 0.0, 0.0};
+  for (int64_t i = 0; i < n; ++i) {
+    if (labels_[i] != label) continue;
+    const double *row = &all_[FIELDS * i];
+    mass += row[10];
+    for (int k = 0; k < 3; ++k) {
+      centre[k] += row[10] * row[k];
+      velocity[k] += row[10] * row[3 + k];
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    centre[k] /= mass;
+    velocity[k] /= mass;
+  }
+  // kinetic energy in the centre-of-mass frame, angular momentum L and inertia tensor J about the centre
+  // (solid spheres: I = 2/5 m r^2 each, J = sum m (|d|^2 1 - d d^T) + I 1)
+  double kinetic = 0.0, L[3] = {0.0, 0.0, 0.0}, J[3][3] = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
+  for (int64_t i = 0; i < n; ++i) {
+    if (labels_[i] != label) continue;
+    const double *row = &all_[FIELDS * i];
+    const double m = row[10], inertia = 0.4 * m * row[9] * row[9];
+    double d[3], u[3];
+    for (int k = 0; k < 3; ++k) {
+      d[k] = row[k] - centre[k];
+      u[k] = row[3 + k] - velocity[k];
+    }
+    const double *w = &row[6];
+    kinetic += 0.5 * m * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) + 0.5 * inertia * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    L[0] += m * (d[1] * u[2] - d[2] * u[1]) + inertia * w[0];
+    L[1] += m * (d[2] * u[0] - d[0] * u[2]) + inertia * w[1];
+    L[2] += m * (d[0] * u[1] - d[1] * u[0]) + inertia * w[2];
+    const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) J[a][b] += (a == b ? m * d2 + inertia : 0.0) - m * d[a] * d[b];
+  }
+  // Omega = J^-1 L by Cramer's rule (J is symmetric positive definite: every grain adds I 1)
+  const double det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) - J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
+                     J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
+  double omega[3];
+  for (int c = 0; c < 3; ++c) {
+    double M[3][3];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) M[a][b] = b == c ? L[a] : J[a][b];
+    omega[c] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+                M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+  }
+  const double rigid = 0.5 * (L[0] * omega[0] + L[1] * omega[1] + L[2] * omega[2]);
+  return kinetic > rigid ? kinetic - rigid : 0.0;
 }

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from conftest import run_sweep
-from dustcampaign.settle import stop_index
+from dustcampaign.settle import internal_energy, stop_index
 
 RULE = {"outcome_tolerance": 0.01, "settle_time": 1.0, "min_time": 2.0}
 
@@ -50,6 +50,40 @@ def test_an_outcome_that_never_settles_never_stops():
     assert stop_index(times, n1, np.zeros(times.size, dtype=int), 1000, **RULE) is None
 
 
+def test_a_rigidly_moving_and_turning_fragment_has_no_internal_energy():
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(40, 3)) * 1e-6
+    spin = np.array([2e5, -1e5, 3e5])  # [1/s]
+    v = np.array([3.0, -1.0, 0.5]) + np.cross(spin, x - x.mean(axis=0))
+    w = np.tile(spin, (40, 1))  # every grain turns with the body
+    e = internal_energy(np.zeros(40, dtype=int), x, v, w, 0.7e-6, 3e-15)
+    rigid = 0.5 * 3e-15 * np.einsum("ij,ij->", v, v) + 0.5 * 0.4 * 3e-15 * 0.49e-12 * 40 * spin @ spin
+    assert e[0] < 1e-12 * rigid
+
+
+def test_two_grains_flying_apart_hold_their_relative_kinetic_energy():
+    # two grains of mass m at +-u along x from their centre: E_int = 2 x m u^2 / 2, nothing of it rigid rotation;
+    # a third grain is a fragment of its own (E_int = 0 whatever it does)
+    m, u = 2e-15, 1.5
+    x = np.array([[-1e-6, 0, 0], [1e-6, 0, 0], [5e-6, 5e-6, 0]])
+    v = np.array([[-u, 0, 0], [u, 0, 0], [7.0, 0, 0]]) + np.array([0.3, 0.2, 0.1])
+    w = np.array([[0, 0, 0], [0, 0, 0], [0, 1e6, 0]], dtype=float)
+    e = internal_energy(np.array([0, 0, 1]), x, v, w, 0.7e-6, m)
+    assert e == pytest.approx([m * u * u, 0.0], abs=1e-12 * m * u * u)
+
+
+def test_a_hot_largest_fragment_holds_back_the_stop():
+    times = np.arange(0.0, 10.0, 0.5)
+    n1, n2 = np.full(times.size, 600), np.full(times.size, 300)
+    e_break = 1e-16
+    # the largest fragment cools from 10 to 0 E_break per grain, below 2 at t = 8.5
+    e1 = np.maximum(10.0 - times, 0.0) * e_break * 600
+    e2 = np.zeros(times.size)
+    k = stop_index(times, n1, n2, 1000, e_int1=e1, e_int2=e2, e_break=e_break, internal_energy_limit=2.0, **RULE)
+    assert times[k] == 8.5
+    assert times[stop_index(times, n1, n2, 1000, **RULE)] == 2.0  # without the energy condition
+
+
 SWEEP = """
 name: settle
 material: silica
@@ -62,8 +96,17 @@ axes:
 numerics:
   duration: 4.0e-6
   dump_interval: 0.1e-6
-  early_stop: {enabled: true, settle_time: 0.5e-6, check_interval: 0.1e-6, outcome_tolerance: 0.01, min_time: 1.0e-6}
+  early_stop: {enabled: true, settle_time: 0.5e-6, check_interval: 0.1e-6, outcome_tolerance: 0.01, min_time: 1.0e-6,
+               internal_energy_limit: 2.0}
 """
+
+
+def run_spec_material(run_dir):
+    import json
+
+    from dustcampaign.materials import material_from_dict
+
+    return material_from_dict(json.loads((run_dir / "spec.json").read_text())["spec"]["material"])
 
 
 @pytest.mark.engine
@@ -78,8 +121,10 @@ def test_the_deck_stops_where_the_replay_of_its_own_fragments_says(tmp_path):
         thermo = read_thermo(run_dir / "log.liggghts")
         steps, n1, n2 = thermo["Step"], thermo["n1"], thermo["n2"]
         checks = steps % 2000 == 0  # 0.1 us of 50 ps steps
+        e_break = run_spec_material(run_dir).e_break
         k = stop_index(steps[checks] * 50e-12, n1[checks], n2[checks], 200, outcome_tolerance=0.01,
-                       settle_time=0.5e-6, min_time=1e-6)
+                       settle_time=0.5e-6, min_time=1e-6, e_int1=thermo["e_int1"][checks],
+                       e_int2=thermo["e_int2"][checks], e_break=e_break, internal_energy_limit=2.0)
         assert k is not None
         assert steps[-1] == steps[checks][k] < 80000  # stopped early, exactly where the replay stops
         # the engine's fragments are the analysis' fragments (the same contact criterion), frame by frame
@@ -90,4 +135,10 @@ def test_the_deck_stops_where_the_replay_of_its_own_fragments_says(tmp_path):
                 row = np.flatnonzero(steps == frame.step)[0]
                 got = fragment_summary(labels)
                 assert (got["n_fragments"], got["N1"], got["N2"]) == (thermo["n_fragme"][row], n1[row], n2[row])
+                if got["N1"] != got["N2"]:  # (equal sizes: either may come first)
+                    ok = frame.present
+                    energy = internal_energy(labels, frame.positions[ok], frame.velocities[ok], frame.omegas[ok],
+                                             radius, resolve_material("silica").grain_mass)
+                    assert thermo["e_int1"][row] == pytest.approx(energy[0], rel=1e-6, abs=1e-24)
+                    assert thermo["e_int2"][row] == pytest.approx(energy[1], rel=1e-6, abs=1e-24)
         assert summary["final_time"] == pytest.approx(steps[-1] * 50e-12)

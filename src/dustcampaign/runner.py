@@ -97,6 +97,8 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
         "settle_steps": check_every * max(1, round(num.early_stop.settle_time / (check_every * dt))),
         "min_steps": round(num.early_stop.min_time / dt),
         "tolerance_grains": tolerance_grains(num.early_stop.outcome_tolerance, n_atoms),
+        # per grain [J]; the simulated material's E_break: the energy that breaks one contact in this run
+        "energy_limit": num.early_stop.internal_energy_limit * material.e_break,
         "fragment_cutoff": 2.0 * r * (1.0 + DEFAULT_TOL),  # the analysis' contact criterion (fragments.py)
     }
 

@@ -44,13 +44,16 @@ class Channels(_Strict):
 
 
 class EarlyStop(_Strict):
-    """End a run once N_s and X have stayed within `outcome_tolerance` for `settle_time` (dustcampaign.settle)."""
+    """End a run once N_s and X have stayed within `outcome_tolerance` for `settle_time` and the largest two
+    fragments are cold (dustcampaign.settle)."""
 
     enabled: bool = False
     settle_time: PositiveFloat = 2e-6  # [s] the outcome unchanged (within the tolerance) this long
     check_interval: PositiveFloat = 0.25e-6  # [s] between checks
     outcome_tolerance: PositiveFloat = 0.01  # largest change of N_s or X that counts as unchanged
     min_time: NonNegativeFloat = 3e-6  # [s] never stop before this
+    # the two largest fragments' internal energy per grain must be below this, in units of E_break (Eq. 14)
+    internal_energy_limit: PositiveFloat = 1.0
 
 
 class Numerics(_Strict):
