@@ -29,7 +29,7 @@ from dustcampaign.settle import internal_energy, stop_index
 from dustcampaign.store import Store
 
 # the default protocol's rule (campaigns' numerics, benchmarks/paper_cost.py DEFAULT_PROTOCOL) and variants
-DEFAULT_RULE = {"outcome_tolerance": 0.01, "settle_time": 3e-6, "min_time": 3e-6, "internal_energy_limit": 1.0}
+DEFAULT_RULE = {"outcome_tolerance": 0.01, "settle_time": 1e-6, "min_time": 3e-6, "internal_energy_limit": 2.0}
 GRID = [{"outcome_tolerance": tol, "settle_time": window, "min_time": 3e-6, "internal_energy_limit": limit}
         for limit in (None, 4.0, 2.0, 1.0) for tol in (0.005, 0.01, 0.02) for window in (1e-6, 2e-6, 3e-6)]
 CHECK_INTERVAL = 0.25e-6

@@ -19,7 +19,8 @@ numerics:
   dump_interval: 0.25e-6
   early_stop:
     enabled: true
-    settle_time: 3.0e-6
+    settle_time: 1.0e-6
     check_interval: 0.25e-6
     outcome_tolerance: 0.01
+    internal_energy_limit: 2.0
     min_time: 3.0e-6

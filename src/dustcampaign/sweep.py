@@ -48,12 +48,12 @@ class EarlyStop(_Strict):
     fragments are cold (dustcampaign.settle)."""
 
     enabled: bool = False
-    settle_time: PositiveFloat = 2e-6  # [s] the outcome unchanged (within the tolerance) this long
+    settle_time: PositiveFloat = 1e-6  # [s] the outcome unchanged (within the tolerance) this long
     check_interval: PositiveFloat = 0.25e-6  # [s] between checks
     outcome_tolerance: PositiveFloat = 0.01  # largest change of N_s or X that counts as unchanged
     min_time: NonNegativeFloat = 3e-6  # [s] never stop before this
     # the two largest fragments' internal energy per grain must be below this, in units of E_break (Eq. 14)
-    internal_energy_limit: PositiveFloat = 1.0
+    internal_energy_limit: PositiveFloat = 2.0
 
 
 class Numerics(_Strict):
