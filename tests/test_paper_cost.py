@@ -43,6 +43,19 @@ def test_tiny_paper_cost_writes_the_measured_numbers(repo_root, tmp_path):
     assert result["protocols"]["paper"]["duration"] == pytest.approx(0.6e-6, rel=1e-12)
     assert "450 runs:" in proc.stdout and "speed-up" in proc.stdout
 
+    # again into a new store, taking the paper protocol's runs from the first: none of them runs again
+    again = tmp_path / "again.json"
+    proc = subprocess.run([sys.executable, str(repo_root / "benchmarks" / "paper_cost.py"), "--sets", "3",
+                           "--scale", "0.01", "--output", str(again), "--store", str(tmp_path / "store2"),
+                           "--paper-store", str(tmp_path / "store"), "--workers", "2"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    second = json.loads(again.read_text())
+    assert second["runs"] == {"default": 3, "paper": 3}
+    assert not any(name.startswith("paper_cost_paper") for name in Store(tmp_path / "store2").campaign_names())
+    assert [s["paper_core_seconds"] for s in second["sets"]] == [s["paper_core_seconds"] for s in sets]
+    assert all(s["replay_exact"] for s in second["sets"])
+
 
 def test_paper_cost_refuses_too_few_sets(repo_root, tmp_path):
     proc = subprocess.run([sys.executable, str(repo_root / "benchmarks" / "paper_cost.py"), "--sets", "2",
