@@ -23,8 +23,9 @@ that a change of code that leaves the physics alone (tests/test_force_regression
 again. The early stop only ends a run's loop, so a default run is the paper run up to its stop: `replay_exact`
 says per set whether the default run's N1, N2 at its stop equal the paper run's at the same step.
 
-A run's core-seconds are its worker's wall time (engine and run.h5) times its MPI ranks; the
-aggregates, built once per size, are not counted. `--sets K` runs only the first K stratified sets
+A run's core-seconds are its engine's CPU time, all ranks (timing.json's engine_cpu_time; runs from before it
+was recorded: wall time times ranks), which cores shared with other work do not inflate; writing run.h5 and
+the aggregates, built once per size, are not counted. `--sets K` runs only the first K stratified sets
 (under both protocols) and `--scale F` multiplies N (at least 12 grains) and every protocol time by F:
 `--sets 3 --scale 0.01` is a smoke test of seconds. The full benchmark takes hours: pass --store to
 keep its runs, and a rerun carries on where it stopped.
@@ -44,6 +45,7 @@ import numpy as np
 import yaml
 
 from dustcampaign.campaign import run_program_sweep
+from dustcampaign.cost import core_seconds_of
 from dustcampaign.engine import engine_version
 from dustcampaign.results import campaign_table
 from dustcampaign.runner import TIMING_FILE
@@ -125,7 +127,7 @@ def table_rows(store: Store, run_ids: list[str]) -> list[dict]:
         rows.append({"set": (int(row.n_grains), float(row.velocity), float(row.damping_ratio)),
                      "seed": int(row.orientation_seed), "Ns": float(row.final_Ns), "X": float(row.final_X),
                      "N1": int(row.N1), "N2": int(row.N2), "final_time": float(row.final_time_s),
-                     "closure": float(row.closure_error), "core_seconds": timing["wall_time"] * timing["mpi_ranks"],
+                     "closure": float(row.closure_error), "core_seconds": core_seconds_of(timing),
                      "run_dir": str(store.run_dir(row.run_id)),
                      "engine": json.loads((store.run_dir(row.run_id) / "spec.json").read_text()).get("versions", {})
                      .get("engine")})

@@ -145,3 +145,12 @@ def test_probe_measures_the_engine_once_and_is_kept_in_the_store(tmp_path, store
     (again,) = estimate_cost(specs, store, engine)  # kept: not probed again
     assert len(json.loads((store.root / PROBE_FILE).read_text())) == 1
     assert again.core_seconds == size.core_seconds and "(kept in the store" in again.throughput.source
+
+
+def test_core_seconds_are_the_engines_cpu_time_where_it_was_recorded():
+    from dustcampaign.cost import core_seconds_of
+
+    # two ranks sharing cores with other work: 100 s of wall time each, 120 CPU seconds between them
+    assert core_seconds_of({"engine_time": 100.0, "mpi_ranks": 2, "engine_cpu_time": 120.0}) == 120.0
+    # a run from before CPU time was recorded: wall time times ranks
+    assert core_seconds_of({"engine_time": 100.0, "mpi_ranks": 2}) == 200.0

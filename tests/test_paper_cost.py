@@ -39,7 +39,9 @@ def test_tiny_paper_cost_writes_the_measured_numbers(repo_root, tmp_path):
     store = Store(tmp_path / "store")
     (run_id,) = store.manifest("paper_cost_paper_N12")["run_ids"]
     timing = json.loads((store.run_dir(run_id) / "timing.json").read_text())
-    assert sets[0]["paper_core_seconds"] == timing["wall_time"] * timing["mpi_ranks"] > 0
+    # its engine's CPU time: of the order of its wall time (one rank), never more than that plus start-up
+    assert sets[0]["paper_core_seconds"] == timing["engine_cpu_time"] > 0
+    assert timing["engine_cpu_time"] <= timing["engine_time"] * timing["mpi_ranks"] + 0.05
     assert result["protocols"]["paper"]["duration"] == pytest.approx(0.6e-6, rel=1e-12)
     assert "450 runs:" in proc.stdout and "speed-up" in proc.stdout
 

@@ -98,6 +98,14 @@ class FinishedRun:
     timing: dict  # its timing.json
 
 
+def core_seconds_of(timing: dict) -> float:
+    """The engine's core-seconds of one run: its CPU time where timing.json has it (runs since it is
+    recorded), else its wall time times its ranks."""
+    if timing.get("engine_cpu_time", 0.0) > 0.0:
+        return timing["engine_cpu_time"]
+    return timing["engine_time"] * timing.get("mpi_ranks", 1)
+
+
 def finished_runs(store: Store) -> list[FinishedRun]:
     """The done runs of the store that recorded their timing (runs of older formats are left out)."""
     runs = []
@@ -126,7 +134,7 @@ def measured_throughput(runs: Iterable[FinishedRun], spec: RunSpec, engine: str 
     if not same:
         return None
     work = sum(run.timing["particle_steps"] for run in same)
-    core_seconds = sum(run.timing["engine_time"] * run.timing.get("mpi_ranks", 1) for run in same)
+    core_seconds = sum(core_seconds_of(run.timing) for run in same)
     hosts = sorted({run.timing["host"] for run in same if "host" in run.timing})
     where = f" on {', '.join(hosts)}" if hosts else ""
     return Throughput(work / core_seconds, f"measured from {len(same)} finished runs of N = {spec.n_grains} "

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import os
+import resource
 import re
 import shutil
 import signal
@@ -70,6 +71,7 @@ class EngineRun:
     log_path: Path
     screen_path: Path
     workdir: Path
+    cpu_time: float = 0.0  # [s] user + system time of the engine's processes (all ranks, mpirun)
 
     @property
     def ok(self) -> bool:
@@ -164,6 +166,7 @@ def run_deck(
     env = dict(os.environ)
     env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")  # containers without CMA
     env.setdefault("OMP_NUM_THREADS", "1")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     try:
         proc = subprocess.run(cmd, cwd=workdir, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                               text=True, timeout=timeout)
@@ -171,6 +174,10 @@ def run_deck(
         raise EngineTimeout(f"engine run in {workdir} exceeded {timeout} s (deck {deck_path})") from None
     except OSError as exc:
         raise DustError(f"cannot start the engine {binary} ({exc.strerror}): rebuild it with `campaign engine build`") from None
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    # the CPU time of the children that ended meanwhile: the engine, or mpirun and its ranks (a pool worker
+    # runs one engine at a time), which oversubscribed cores do not inflate as they do wall time
+    cpu_time = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if proc.stderr:
         (workdir / "stderr.txt").write_text(proc.stderr)
-    return EngineRun(proc.returncode, log_path, screen_path, workdir)
+    return EngineRun(proc.returncode, log_path, screen_path, workdir, cpu_time)

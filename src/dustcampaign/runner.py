@@ -186,6 +186,8 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
         (scratch / DUMP_FILE).unlink(missing_ok=True)  # its content is in run.h5
         write_json_atomic(scratch / TIMING_FILE, {
             "engine_time": engine_time, "wall_time": time.monotonic() - start, "mpi_ranks": task.mpi_ranks,
+            # CPU seconds of the engine, all its ranks: its core-seconds even on oversubscribed cores
+            "engine_cpu_time": result.cpu_time,
             "host": HOST, "simulated_time": simulated,
             "particle_steps": 2 * spec.n_grains * simulated / spec.numerics.timestep,
         })
