@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import functools
 import os
-import resource
 import re
+import resource
 import shutil
 import signal
 import subprocess
