@@ -1,8 +1,8 @@
 """What the early stop gains and costs, replayed on runs that ran the paper's full protocol (60 us).
 
-    python benchmarks/early_stop.py STORE [--rules default|grid] [--output PATH]
+    python benchmarks/early_stop.py STORE [STORE ...] [--rules default|grid] [--output PATH]
 
-Every finished run in STORE without early stop whose frames are at most `check_interval` apart is
+Every finished run in the STOREs without early stop whose frames are at most `check_interval` apart is
 replayed: its N1, N2 at each check (the analysis of its frames, the same contact criterion as the
 deck's compute dust/fragments) go through dustcampaign.settle.stop_index for each rule. A run that
 had stopped there would have been identical up to that step (the stop only ends the loop), so the
@@ -81,20 +81,20 @@ def replay(series: dict, rule: dict) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("store")
+    ap.add_argument("stores", nargs="+")
     ap.add_argument("--rules", choices=["default", "grid"], default="grid")
     ap.add_argument("--output", default=None)
     args = ap.parse_args()
-    store = Store(args.store)
     runs = []
-    for run_id in store.done_runs():
-        spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
-        num = spec["numerics"]
-        if num["early_stop"]["enabled"] or num["dump_interval"] > CHECK_INTERVAL * (1 + 1e-9):
-            continue
-        runs.append((run_id, outcome_series(store.run_dir(run_id))))
+    for store in map(Store, args.stores):
+        for run_id in store.done_runs():
+            spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
+            num = spec["numerics"]
+            if num["early_stop"]["enabled"] or num["dump_interval"] > CHECK_INTERVAL * (1 + 1e-9):
+                continue
+            runs.append((run_id, outcome_series(store.run_dir(run_id))))
     if not runs:
-        raise SystemExit(f"{args.store}: no finished run without early stop and with frames every "
+        raise SystemExit(f"{', '.join(args.stores)}: no finished run without early stop and with frames every "
                          f"{CHECK_INTERVAL:g} s or closer")
     rules = [DEFAULT_RULE] if args.rules == "default" else GRID
     table = []
