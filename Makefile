@@ -3,6 +3,9 @@ SHELL := /bin/bash
 PYTHON ?= python3
 PIP ?= $(PYTHON) -m pip
 APT_PACKAGES := liggghts libliggghts-dev libopenmpi-dev openmpi-bin g++ make
+# for OVITO (the [snapshot] extra: `campaign snapshot` renders spheres headless with its Tachyon renderer);
+# best effort: without them, or without OVITO, `campaign snapshot` draws with matplotlib
+SNAPSHOT_APT_PACKAGES := libvulkan1 mesa-vulkan-drivers libegl1 libgl1 libopengl0 libfontconfig1 libxkbcommon0 libglib2.0-0
 SETUP_STAMP := .setup.stamp
 STORE ?= store
 PYTEST_ARGS ?=
@@ -29,7 +32,16 @@ $(SETUP_STAMP): pyproject.toml
 	  SUDO=""; [ "$$(id -u)" -ne 0 ] && SUDO=sudo; \
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
 	fi
+	@missing=""; for p in $(SNAPSHOT_APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages for OVITO (optional):$$missing"; \
+	  SUDO=""; [ "$$(id -u)" -ne 0 ] && SUDO=sudo; \
+	  { $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; } \
+	    || echo "warning: could not install$$missing; campaign snapshot will draw with matplotlib"; \
+	fi
 	$(PIP) install -q -e '.[dev,dask,slurm]'
+	@$(PIP) install -q -e '.[dev,dask,slurm,snapshot]' \
+	  || echo "warning: OVITO (the [snapshot] extra) did not install; campaign snapshot will draw with matplotlib"
 	@touch $@
 
 setup: $(SETUP_STAMP)

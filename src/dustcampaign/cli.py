@@ -252,6 +252,41 @@ def plot_cmd(run_dir, out_dir, times):
 
 
 # ---------------------------------------------------------------------------
+# campaign snapshot
+# ---------------------------------------------------------------------------
+@main.command("snapshot")
+@click.argument("run_dir", type=click.Path())
+@click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="directory for the PNGs (default: RUN_DIR/snapshots)")
+@click.option("--times", default=None, metavar="T1,T2,...", help="times after the first frame [s], each drawn "
+              "from the nearest frame (default: those of Fig. 2's 0,2e-6,4e-6,1e-5,5e-5 in the run, and its end)")
+@click.option("--color", type=click.Choice(["speed", "home", "fragment"]), default="speed", show_default=True,
+              help="grain colour: speed |v|, home aggregate, or fragment in that frame")
+@click.option("--movie", type=click.Path(dir_okay=False), default=None,
+              help="also write every frame as a movie (.gif; .mp4 needs ffmpeg)")
+@click.option("--renderer", type=click.Choice(["auto", "ovito", "matplotlib"]), default="auto", show_default=True,
+              help="OVITO's spheres, or a matplotlib slab through the collision axis (auto: OVITO if installed)")
+@user_errors
+def snapshot_cmd(run_dir, out_dir, times, color, movie, renderer):
+    """Pictures of one run's grains at given times (paper Fig. 2), from its run.h5."""
+    from .plots import parse_times
+    from .snapshot import snapshot_run
+    from .store import verify_run_dir
+
+    verify_run_dir(Path(run_dir))
+    result = snapshot_run(run_dir, out_dir, parse_times(times) if times is not None else None, color=color,
+                          renderer=renderer, movie=movie)
+    if result["note"]:
+        warn(result["note"])
+    for p in result["panels"]:
+        click.echo(f"t = {p['requested'] * 1e6:.4g} us: frame {p['index']} at {p['time'] * 1e6:.4g} us -> {p['path']}")
+    for key in ("row", "movie"):
+        if result[key] is not None:
+            click.echo(f"wrote {result[key]}")
+    click.echo(f"renderer {result['renderer']}, {result['seconds']:.1f} s")
+
+
+# ---------------------------------------------------------------------------
 # campaign run | status
 # ---------------------------------------------------------------------------
 @main.command("run")
@@ -446,7 +481,8 @@ def figures_cmd(store_dir, out_dir, names, samples, records_dir):
             click.echo(f"{name}: no finished runs yet; skipped")
             continue
         files = campaign_figures(table, Path(out_dir) / name, name, samples=samples,
-                                 series=run_series(store, list(table["run_id"])))
+                                 series=run_series(store, list(table["run_id"])),
+                                 run_dirs={run_id: store.run_dir(run_id) for run_id in table["run_id"]})
         _report_figures(name, table, files, Path(out_dir))
 
 

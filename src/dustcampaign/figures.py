@@ -203,9 +203,10 @@ def _fit_summary(fits: dict, runs: int, samples: int) -> tuple[dict, str]:
 
 
 def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int = 200,
-                     series: dict[str, dict] | None = None) -> dict[str, Path]:
+                     series: dict[str, dict] | None = None, run_dirs: dict[str, Path] | None = None) -> dict[str, Path]:
     """Every figure and table of one campaign's table into out_dir; returns name -> path. With the
-    runs' time series (results.run_series), also N_s(t) and E_kin(t)/E (Figs. 9 and 11)."""
+    runs' time series (results.run_series), also N_s(t) and E_kin(t)/E (Figs. 9 and 11); with the runs'
+    directories, Fig. 2 (snapshots of one run of the paper's or Table 1's set; snapshot.figure2)."""
     if table.empty:
         raise DustError(f"campaign {name!r}: no finished runs in the store yet (run `campaign run` first)")
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -226,6 +227,12 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
                                           out_dir / "fig9_Ns_vs_time.png")
         files["fig11"] = _time_series_plot(table, series, "E_kin", "$E_{kin} / E$", True,
                                            f"{name}: Fig. 11, mean over orientations", out_dir / "fig11_Ekin_vs_time.png")
+    if run_dirs:
+        from .snapshot import figure2
+
+        fig2 = figure2(table, run_dirs, out_dir / "fig2_snapshots.png")
+        if fig2 is not None:
+            files["fig2"] = fig2
     files["fig6"] = _panels(table, [(0.0, 0.0, "against $E/E_{sep}$")], f"{name}: Fig. 6",
                             out_dir / "fig6_vs_E_over_Esep.png")
     try:
