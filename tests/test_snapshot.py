@@ -120,12 +120,12 @@ def test_speed_colours_pixel_for_pixel(run_dir):
     snapshot._draw(ax, shots[0], key, view, "matplotlib")
     fig.canvas.draw()
     image = np.asarray(fig.canvas.buffer_rgba())[..., :3] / 255.0
-    label = ax.texts[0].get_window_extent()
+    labels = [(text.get_bbox_patch() or text).get_window_extent() for text in ax.texts]  # time, slab width
     checked = 0
     for x, rgba in zip(shots[0].positions * 1e6, expected, strict=True):
         px, py = ax.transData.transform((x[0], x[2]))
-        if label.contains(px, py):
-            continue  # under the time label
+        if any(label.contains(px, py) for label in labels):
+            continue  # under a label
         pixel = image[image.shape[0] - int(round(py)), int(round(px))]
         np.testing.assert_allclose(pixel, rgba[:3], atol=0.02)
         checked += 1

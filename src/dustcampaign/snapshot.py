@@ -251,7 +251,8 @@ def ovito_image(shot: Shot, colors: np.ndarray, view: View, size_px: int, qualit
     data.objects.append(particles)
     pipeline = pipeline_mod.Pipeline(source=pipeline_mod.StaticSource(data=data))
     cx, cy, cz = view.center
-    depth = float(np.ptp(shot.positions[:, 1])) + 4 * view.half_x + 1e-6 if len(shot.positions) else 1e-3
+    # orthographic: the camera's distance only has to put every grain in front of it
+    depth = float(np.max(np.abs(shot.positions[:, 1] - cy), initial=0.0)) + 4 * max(view.half_x, view.half_z)
     viewport = vis.Viewport(type=vis.Viewport.Type.Ortho, camera_pos=(cx, cy - depth, cz), camera_dir=(0, 1, 0),
                             camera_up=(0, 0, 1), fov=view.half_z)
     scale = size_px / max(view.half_x, view.half_z)
@@ -296,8 +297,9 @@ def _draw(ax, shot: Shot, key: Key, view: View, renderer: str, size_px: int = 80
     ax.set_xlim(x0, x1)
     ax.set_ylim(z0, z1)
     ax.set_aspect("equal")
-    ax.text(0.03, 0.96, f"t = {shot.time * _US:.3g} µs", transform=ax.transAxes, ha="left", va="top",
-            fontsize=11, fontweight="bold", bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"})
+    ax.annotate(f"t = {shot.time * _US:.3g} µs", (0, 1), xycoords="axes fraction", xytext=(6, -6),
+                textcoords="offset points", ha="left", va="top", fontsize=10, fontweight="bold",
+                bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1.5})
 
 
 def _legend(fig_or_ax, key: Key, **kw) -> None:
@@ -321,12 +323,13 @@ def _describe(rf: RunFile) -> str:
 def _panel_figure(shot: Shot, key: Key, view: View, renderer: str, title: str, size_px: int = 800,
                   quality: bool = True):
     """One panel with its axes in um, the time, the colour bar (or legend) and the run in the title."""
-    fig = new_figure(5.6, 4.4)
+    aspect = view.half_z / view.half_x
+    fig = new_figure(min(max(3.6 / aspect + 1.8, 4.4), 8.5), 4.4 + 0.3 * bool(key.entries))
     ax = fig.subplots()
     _draw(ax, shot, key, view, renderer, size_px, quality)
     ax.set_xlabel("x [µm] (collision axis)")
     ax.set_ylabel("z [µm]")
-    ax.set_title(title, fontsize=8)
+    fig.suptitle(title, fontsize=7)
     key.colorbar(fig, ax)
     _legend(fig, key, loc="outside lower center", ncol=min(len(key.entries), 3) or 1)
     return fig
@@ -361,7 +364,8 @@ def _check_movie(movie: Path | None) -> None:
 
 def _movie(rf: RunFile, radius, home, key_mode: str, view: View, renderer: str, title: str, path: Path,
            fps: float = 10.0) -> tuple[Path, int]:
-    """Every frame of the run (at most _MAX_MOVIE_FRAMES, evenly strided) as a GIF or mp4."""
+    """Every frame of the run (at most _MAX_MOVIE_FRAMES, evenly strided) as a GIF or mp4, in the panels'
+    view; the speed scale is that of the movie's frames."""
     from PIL import Image
 
     t0 = float(rf.times[0])
