@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from dustcampaign.aggregate import build_aggregate
+from dustcampaign.assembly.aggregate import build_aggregate
 
 SIZES = (1250, 2500, 3750)
 BUDGET_S = 10.0

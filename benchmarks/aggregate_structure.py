@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from dustcampaign.aggregate import get_aggregate
-from dustcampaign.materials import SILICA
+from dustcampaign.assembly.cache import get_aggregate
+from dustcampaign.model.materials import SILICA
 
 RESULTS = Path(__file__).resolve().parent / "results"
 PAPER_CONTACTS = {1250: 1251, 2500: 2506, 3750: 3754}

@@ -26,12 +26,12 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests"))
 
 from _synthetic import MASS, R, binary_frame, two_clusters, write_log  # noqa: E402
-from dustcampaign import fragments  # noqa: E402
-from dustcampaign.aggregate import build_aggregate  # noqa: E402
-from dustcampaign.density import contact_midpoints, density_map  # noqa: E402
-from dustcampaign.dumps import read_binary_dump  # noqa: E402
-from dustcampaign.fragments import contact_pairs, fragment_labels  # noqa: E402
-from dustcampaign.scene import collision_setup  # noqa: E402
+from dustcampaign.analysis import fragments  # noqa: E402
+from dustcampaign.analysis.density import contact_midpoints, density_map  # noqa: E402
+from dustcampaign.analysis.fragments import contact_pairs, fragment_labels  # noqa: E402
+from dustcampaign.assembly.aggregate import build_aggregate  # noqa: E402
+from dustcampaign.assembly.scene import collision_setup  # noqa: E402
+from dustcampaign.io.dumps import read_binary_dump  # noqa: E402
 
 COLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
         "f_dust_energy[1]", "f_dust_energy[2]", "f_dust_energy[3]", "f_dust_energy[4]", "f_dust_energy[5]",
@@ -84,7 +84,7 @@ def peak_rss_mb() -> float:
 
 def stage_write(args) -> None:
     """Subprocess: parse a dump into run.h5, print peak RSS."""
-    from dustcampaign.runfile import write_run
+    from dustcampaign.io.runfile import write_run
 
     home = np.load(args.home)
     t0 = time.perf_counter()
@@ -94,7 +94,7 @@ def stage_write(args) -> None:
 
 def stage_analyze(args) -> None:
     """Subprocess: analyze_run on a run.h5, print peak RSS."""
-    from dustcampaign.analysis import analyze_run
+    from dustcampaign.analysis.summary import analyze_run
 
     t0 = time.perf_counter()
     res = analyze_run(args.out)

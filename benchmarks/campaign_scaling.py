@@ -17,9 +17,9 @@ from pathlib import Path
 
 from rich.console import Console
 
-from dustcampaign.aggregate import get_aggregate
-from dustcampaign.campaign import run_campaign
-from dustcampaign.materials import SILICA
+from dustcampaign.assembly.cache import get_aggregate
+from dustcampaign.model.materials import SILICA
+from dustcampaign.workflow.campaign import run_campaign
 
 SWEEP = """\
 name: scaling

@@ -17,13 +17,13 @@ import re
 import tempfile
 from pathlib import Path
 
-from dustcampaign.aggregate import build_aggregate
-from dustcampaign.contact_model import contact_params
-from dustcampaign.datafile import write_data_file
-from dustcampaign.decks import render_deck
-from dustcampaign.engine import engine_path, run_deck, stock_engine_path
-from dustcampaign.materials import SILICA
-from dustcampaign.scene import collision_setup
+from dustcampaign.assembly.aggregate import build_aggregate
+from dustcampaign.assembly.datafile import write_data_file
+from dustcampaign.assembly.scene import collision_setup
+from dustcampaign.engine.decks import render_deck
+from dustcampaign.engine.launch import engine_path, run_deck, stock_engine_path
+from dustcampaign.model.contact_model import contact_params
+from dustcampaign.model.materials import SILICA
 
 BUILTIN = {
     "youngs_modulus": SILICA.youngs_modulus,

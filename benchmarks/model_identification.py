@@ -30,10 +30,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from dustcampaign.campaign import run_program_sweep
-from dustcampaign.figures import PAPER_TABLE1
-from dustcampaign.results import run_summary
-from dustcampaign.store import Store
+from dustcampaign.report.figures import PAPER_TABLE1
+from dustcampaign.store.store import Store
+from dustcampaign.store.summaries import run_summary
+from dustcampaign.workflow.campaign import run_program_sweep
 
 RESULTS = Path(__file__).resolve().parent / "results"
 

@@ -36,11 +36,11 @@ from statistics import fmean
 import numpy as np
 import yaml
 
-from dustcampaign.campaign import run_program_sweep
-from dustcampaign.engine import engine_version
-from dustcampaign.results import campaign_table
-from dustcampaign.runner import TIMING_FILE
-from dustcampaign.store import Store
+from dustcampaign.engine.launch import engine_version
+from dustcampaign.report.results import campaign_table
+from dustcampaign.store.store import Store
+from dustcampaign.workflow.campaign import run_program_sweep
+from dustcampaign.workflow.runner import TIMING_FILE
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SIZES = (1250, 2500, 3750)

@@ -31,10 +31,10 @@ from pathlib import Path
 
 import numpy as np
 
-from dustcampaign.campaign import run_program_sweep
-from dustcampaign.materials import SILICA
-from dustcampaign.results import campaign_table
-from dustcampaign.store import Store
+from dustcampaign.model.materials import SILICA
+from dustcampaign.report.results import campaign_table
+from dustcampaign.store.store import Store
+from dustcampaign.workflow.campaign import run_program_sweep
 
 SWEEP = """\
 name: {name}

@@ -21,9 +21,9 @@ import math
 import tempfile
 from pathlib import Path
 
-from dustcampaign.contact_check import _grain, _Runner, damped_restitution_reference, hertz_contact_time
-from dustcampaign.contact_model import contact_params
-from dustcampaign.materials import resolve_material
+from dustcampaign.model.contact_check import _grain, _Runner, damped_restitution_reference, hertz_contact_time
+from dustcampaign.model.contact_model import contact_params
+from dustcampaign.model.materials import resolve_material
 
 
 def engine_outcome(run: _Runner, contact: dict, speed: float, dt: float, tag: str,

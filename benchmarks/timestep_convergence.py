@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from dustcampaign.campaign import run_program_sweep
-from dustcampaign.results import campaign_table
-from dustcampaign.store import Store
+from dustcampaign.report.results import campaign_table
+from dustcampaign.store.store import Store
+from dustcampaign.workflow.campaign import run_program_sweep
 
 RESULTS = Path(__file__).resolve().parent / "results"
 

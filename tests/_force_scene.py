@@ -21,12 +21,12 @@ from pathlib import Path
 
 import numpy as np
 
-from dustcampaign import engine
-from dustcampaign.contact_model import contact_params
-from dustcampaign.datafile import write_data_file
-from dustcampaign.decks import render_deck
-from dustcampaign.dumps import read_binary_dump
-from dustcampaign.materials import SILICA
+from dustcampaign.assembly.datafile import write_data_file
+from dustcampaign.engine import launch as engine
+from dustcampaign.engine.decks import render_deck
+from dustcampaign.io.dumps import read_binary_dump
+from dustcampaign.model.contact_model import contact_params
+from dustcampaign.model.materials import SILICA
 
 DATA = Path(__file__).parent / "data"
 SCENE_FILE = DATA / "force_scene.data"

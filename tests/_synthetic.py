@@ -96,7 +96,7 @@ def write_collision_run(workdir: Path, run_h5: Path, spec: dict, versions: dict,
     """run.h5 of two clusters of spec["n_grains"] grains approaching at spec["velocity"], their speed
     decaying as exp(-t/tau); the lost kinetic energy goes 60/40 into w_fn and w_fs (thermo every
     thermo_every steps), so the balance closes; one cluster scatters after 1 us. Dump and log in workdir."""
-    from dustcampaign.runfile import write_run
+    from dustcampaign.io.runfile import write_run
 
     x0, home = two_clusters(spec["n_grains"], seed=seed)
     n = len(x0)
@@ -135,8 +135,8 @@ VERSIONS = {"engine": "synthetic", "code": "test"}
 
 def run_spec(n_grains: int = 20, velocity: float = 10.0, seed: int = 0):
     """A RunSpec of silica at the default numerics."""
-    from dustcampaign.materials import SILICA
-    from dustcampaign.sweep import Numerics, RunSpec
+    from dustcampaign.model.materials import SILICA
+    from dustcampaign.workflow.sweep import Numerics, RunSpec
 
     return RunSpec(sweep="synthetic", material=SILICA.to_dict(), n_grains=n_grains, filling_factor=0.28,
                    aggregate_seed=0, velocity=velocity, damping_ratio=1.0, orientation_seed=seed,
@@ -148,7 +148,7 @@ def committed_run(store, n_grains: int = 20, velocity: float = 10.0, seed: int =
     """A finished run in `store` as the runner leaves it (spec.json, run.h5 of write_collision_run, a
     log, and `timing` as its timing.json if given), committed under its run id; returns the id.
     `spec` (a RunSpec) replaces the one of n_grains, velocity and seed."""
-    from dustcampaign.store import SPEC_FILE, write_json_atomic
+    from dustcampaign.store.store import SPEC_FILE, write_json_atomic
 
     spec = run_spec(n_grains, velocity, seed) if spec is None else spec
     run_id = spec.run_id(versions)

@@ -15,8 +15,8 @@ def fake_engine_env(tmp_path: Path, script: str, base: dict | None = None, **ext
     """`base` (default: this environment) whose engine directory (DUSTCAMPAIGN_ENGINE) is one in tmp_path
     holding tests/<script> as liggghts-dust, a test double that runs the real engine
     ($DUSTCAMPAIGN_REAL_ENGINE), and the built libdustgraph.so."""
-    from dustcampaign.engine import engine_path
-    from dustcampaign.engine_build import ENGINE_NAME, GRAPH_LIBRARY
+    from dustcampaign.engine.launch import engine_path
+    from dustcampaign.engine.native import ENGINE_NAME, GRAPH_LIBRARY
 
     real = engine_path()
     engine_dir = tmp_path / f"engine-{Path(script).stem}"
@@ -34,7 +34,7 @@ def run_sweep(tmp_path: Path, text: str, name: str = "sweep", timeout: float = 9
     import subprocess
     import sys
 
-    from dustcampaign.store import Store
+    from dustcampaign.store.store import Store
 
     sweep = tmp_path / f"{name}.yaml"
     sweep.write_text(text)

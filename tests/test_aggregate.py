@@ -12,22 +12,23 @@ import pytest
 from click.testing import CliRunner
 from scipy import stats
 
-from dustcampaign import aggregate as agg_mod
-from dustcampaign.aggregate import (
+from dustcampaign.assembly import aggregate as agg_mod
+from dustcampaign.assembly import cache
+from dustcampaign.assembly.aggregate import (
     build_aggregate,
     build_positions,
     find_contacts,
-    get_aggregate,
     lens_volume,
     load_aggregate,
     radial_profile,
     save_aggregate,
 )
+from dustcampaign.assembly.cache import get_aggregate
+from dustcampaign.assembly.datafile import read_data_file, write_data_file
+from dustcampaign.assembly.scene import collision_setup, random_rotation
 from dustcampaign.cli import main
-from dustcampaign.datafile import read_data_file, write_data_file
 from dustcampaign.errors import DustError
-from dustcampaign.materials import SILICA
-from dustcampaign.scene import collision_setup, random_rotation
+from dustcampaign.model.materials import SILICA
 
 R_GRAIN = SILICA.grain_radius
 
@@ -150,7 +151,7 @@ def test_cache_builds_once(tmp_path, monkeypatch):
     def boom(*args, **kwargs):
         raise AssertionError("built again")
 
-    monkeypatch.setattr(agg_mod, "build_aggregate", boom)
+    monkeypatch.setattr(cache, "build_aggregate", boom)
     b = get_aggregate(150, 0.28, seed=2, cache_dir=tmp_path, relax=False)
     assert b.path == a.path and np.array_equal(a.positions, b.positions)
     with pytest.raises(AssertionError, match="built again"):  # another seed is another key
@@ -337,7 +338,7 @@ def test_cli_errors_are_one_line(tmp_path):
 # relaxation in the engine
 # ---------------------------------------------------------------------------
 def _engine_missing() -> bool:
-    from dustcampaign.engine import engine_path
+    from dustcampaign.engine.launch import engine_path
 
     try:
         engine_path()
@@ -352,7 +353,7 @@ needs_engine = pytest.mark.skipif(_engine_missing(), reason="liggghts-dust not b
 @pytest.mark.engine
 @needs_engine
 def test_relax_keeps_a_built_aggregate_at_equilibrium(tmp_path):
-    from dustcampaign.relax import relax_aggregate
+    from dustcampaign.assembly.relax import relax_aggregate
 
     a = build_aggregate(150, 0.28, seed=4)
     b = relax_aggregate(a, workdir=tmp_path / "relax")
@@ -372,7 +373,7 @@ def test_relax_keeps_a_built_aggregate_at_equilibrium(tmp_path):
 def test_relax_damps_a_perturbed_aggregate_to_delta0(tmp_path):
     import dataclasses
 
-    from dustcampaign.relax import relax_aggregate
+    from dustcampaign.assembly.relax import relax_aggregate
 
     a = build_aggregate(150, 0.28, seed=4)
     rng = np.random.default_rng(0)
@@ -389,8 +390,6 @@ def test_relax_damps_a_perturbed_aggregate_to_delta0(tmp_path):
 @pytest.mark.engine
 @needs_engine
 def test_get_aggregate_relaxed_is_cached(tmp_path, monkeypatch):
-    from dustcampaign import relax as relax_mod
-
     a = get_aggregate(100, 0.28, seed=1, cache_dir=tmp_path, relax=True)
     assert a.relaxed and a.path.name.endswith("-relaxed.h5")
     assert len(list(tmp_path.glob("*.h5"))) == 2  # the built one and the relaxed one
@@ -398,7 +397,7 @@ def test_get_aggregate_relaxed_is_cached(tmp_path, monkeypatch):
     def boom(*args, **kwargs):
         raise AssertionError("relaxed again")
 
-    monkeypatch.setattr(relax_mod, "relax_aggregate", boom)
+    monkeypatch.setattr(cache, "relax_aggregate", boom)
     b = get_aggregate(100, 0.28, seed=1, cache_dir=tmp_path, relax=True)
     assert b.path == a.path and np.array_equal(a.positions, b.positions)
 

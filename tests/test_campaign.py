@@ -12,8 +12,8 @@ import time
 import pytest
 
 from conftest import fake_engine_env
-from dustcampaign.materials import SILICA
-from dustcampaign.store import Store
+from dustcampaign.model.materials import SILICA
+from dustcampaign.store.store import Store
 
 pytestmark = pytest.mark.engine
 

@@ -14,7 +14,7 @@ from click.testing import CliRunner
 
 from _synthetic import committed_run
 from dustcampaign.cli import main
-from dustcampaign.store import Store
+from dustcampaign.store.store import Store
 
 
 @pytest.fixture

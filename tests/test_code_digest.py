@@ -8,32 +8,36 @@ import shutil
 import pytest
 
 from _synthetic import committed_run
-from dustcampaign import aggregate, code_digest, results
-from dustcampaign.campaign import plan_campaign
-from dustcampaign.code_digest import (
+from dustcampaign.assembly import aggregate
+from dustcampaign.engine import code_digest
+from dustcampaign.engine.code_digest import (
     ANALYSIS_MODULES,
     RUN_MODULES,
     RUN_TEMPLATES,
+    module_file,
     module_path,
     template_closure,
 )
-from dustcampaign.materials import SILICA
+from dustcampaign.model.materials import SILICA
 from dustcampaign.paths import TEMPLATE_DIR
-from dustcampaign.store import Store
+from dustcampaign.store import summaries
+from dustcampaign.store.store import Store
+from dustcampaign.workflow.campaign import plan_campaign
 
 # Modules that run-shaping or analysis code imports but that shape no result, and why.
 SHAPES_NO_RESULT = {
     "errors": "exception classes",
     "paths": "where files are",
-    "engine": "launches the engine; the engine itself is keyed by its version",
-    "engine_build": "where the engine is",
-    "code_digest": "these digests",
-    "executors": "scheduling",
-    "store": "the store's layout and integrity records",
-    "runlock": "the lock a worker holds on a run, and its host name",
-    "yamlfile": "reading YAML safely (a bad file is an error, never a different result)",
+    "engine.launch": "launches the engine; the engine itself is keyed by its version",
+    "engine.native": "where the engine is",
+    "engine.code_digest": "these digests",
+    "workflow.executors": "scheduling",
+    "workflow.deadline": "how long a worker may take; a run past it fails, never gives a different result",
+    "store.store": "the store's layout and integrity records",
+    "store.runlock": "the lock a worker holds on a run, and its host name",
+    "io.yamlfile": "reading YAML safely (a bad file is an error, never a different result)",
     "limits": "bounds on input",
-    "timestep_limits": "refuses a timestep; never changes one",
+    "model.timestep_limits": "refuses a timestep; never changes one",
 }
 
 SWEEP = """\
@@ -45,12 +49,18 @@ numerics: {duration: 0.4e-6}
 
 
 def _imported_modules(name: str) -> set[str]:
-    """The dustcampaign modules `name` imports (relative imports, at any depth of its code)."""
+    """The dustcampaign modules `name` imports (relative imports, at any depth of its code), named as
+    code_digest names them (dotted below the package)."""
     tree = ast.parse(module_path(name).read_text())
+    package = name.split(".")[:-1]
     found = set()
     for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
-            found |= {node.module} if node.module else {alias.name for alias in node.names}
+        if isinstance(node, ast.ImportFrom) and node.level >= 1:
+            base = package[: len(package) - node.level + 1]
+            if node.module:
+                found.add(".".join([*base, node.module]))
+            else:
+                found |= {".".join([*base, alias.name]) for alias in node.names}
     return found
 
 
@@ -110,10 +120,10 @@ def test_editing_a_template_no_run_uses_keeps_the_run_ids(tmp_path, templates):
 def test_editing_the_set_up_code_changes_the_run_id_and_the_aggregates_cache_key(tmp_path, monkeypatch):
     before = _run_ids(tmp_path)
     build = aggregate.build_spec(12, 0.28, 0, SILICA)
-    package = tmp_path / "dustcampaign"  # a copy of the package, with scene.py edited
-    shutil.copytree(module_path("scene").parent, package, ignore=shutil.ignore_patterns("__pycache__"))
-    (package / "scene.py").write_text((package / "scene.py").read_text() + "# one more comment\n")
-    monkeypatch.setattr(code_digest, "module_path", lambda name: package / f"{name}.py")
+    package = tmp_path / "dustcampaign"  # a copy of the package, with assembly/scene.py edited
+    shutil.copytree(module_path("assembly.scene").parents[1], package, ignore=shutil.ignore_patterns("__pycache__"))
+    (package / "assembly" / "scene.py").write_text((package / "assembly" / "scene.py").read_text() + "# one more comment\n")
+    monkeypatch.setattr(code_digest, "module_path", lambda name: package / module_file(name))
     assert not set(_run_ids(tmp_path)) & set(before)
     assert aggregate.spec_hash(aggregate.build_spec(12, 0.28, 0, SILICA)) != aggregate.spec_hash(build)
 
@@ -122,11 +132,11 @@ def test_a_cached_summary_is_computed_again_when_the_analysis_code_changes(tmp_p
     store = Store(tmp_path / "store")
     run_id = committed_run(store)
     analysed = []
-    real = results.analyze_run
-    monkeypatch.setattr(results, "analyze_run", lambda *a, **k: analysed.append(1) or real(*a, **k))
-    first = results.run_summary(store, run_id)
-    assert results.run_summary(store, run_id) == first and len(analysed) == 1, "read from summary.json"
-    monkeypatch.setattr(results, "analysis_code_digest", lambda: "edited-analysis")
-    assert results.run_summary(store, run_id) == first and len(analysed) == 2
-    kept = json.loads((store.run_dir(run_id) / results.SUMMARY_FILE).read_text())
+    real = summaries.analyze_run
+    monkeypatch.setattr(summaries, "analyze_run", lambda *a, **k: analysed.append(1) or real(*a, **k))
+    first = summaries.run_summary(store, run_id)
+    assert summaries.run_summary(store, run_id) == first and len(analysed) == 1, "read from summary.json"
+    monkeypatch.setattr(summaries, "analysis_code_digest", lambda: "edited-analysis")
+    assert summaries.run_summary(store, run_id) == first and len(analysed) == 2
+    kept = json.loads((store.run_dir(run_id) / summaries.SUMMARY_FILE).read_text())
     assert kept["analysis_code"] == "edited-analysis"

@@ -8,10 +8,10 @@ import pytest
 from click.testing import CliRunner
 
 from _synthetic import committed_run
-from dustcampaign import campaign as campaign_module
 from dustcampaign.cli import main
-from dustcampaign.cost import DEFAULT_THROUGHPUT, PROBE_FILE, estimate_cost
-from dustcampaign.store import Store
+from dustcampaign.store.store import Store
+from dustcampaign.workflow import campaign as campaign_module
+from dustcampaign.workflow.cost import DEFAULT_THROUGHPUT, PROBE_FILE, estimate_cost
 
 ENGINE = "liggghts-dust-test+liggghts-test"
 SWEEP = """\
@@ -129,7 +129,7 @@ def test_dry_run_prints_what_it_assumed(tmp_path, store, monkeypatch):
 
 @pytest.mark.engine
 def test_probe_measures_the_engine_once_and_is_kept_in_the_store(tmp_path, store):
-    from dustcampaign.engine import engine_version
+    from dustcampaign.engine.launch import engine_version
 
     path, specs = sweep_specs(tmp_path, n_grains=12)
     specs = [s.model_copy(update={"numerics": s.numerics.model_copy(update={"duration": 0.4e-6})}) for s in specs]

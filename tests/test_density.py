@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from _synthetic import R, two_clusters
-from dustcampaign.density import contact_midpoints, density_map, gaussian_density, plane_grid
-from dustcampaign.fragments import contact_pairs
+from dustcampaign.analysis.density import contact_midpoints, density_map, gaussian_density, plane_grid
+from dustcampaign.analysis.fragments import contact_pairs
 
 SIGMA = 2 * R
 

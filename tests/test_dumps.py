@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from _synthetic import binary_frame, write_binary_dump
-from dustcampaign.dumps import (
+from dustcampaign.errors import DustError
+from dustcampaign.io.dumps import (
     dump_columns_from_log,
     read_binary_dump,
     read_dump,
@@ -19,7 +20,6 @@ from dustcampaign.dumps import (
     scan_binary_dump,
     timestep_from_log,
 )
-from dustcampaign.errors import DustError
 
 COLS = ("id", "type", "x", "y", "z", "vx", "vy", "vz")
 
@@ -234,7 +234,7 @@ def test_real_binary_dump_equals_full_precision_text(engine_run):
 
 @pytest.mark.engine
 def test_real_dump_shows_the_collision(engine_run):
-    from dustcampaign.fragments import fragment_labels, fragment_summary
+    from dustcampaign.analysis.fragments import fragment_labels, fragment_summary
 
     frames = list(read_binary_dump(engine_run / "dump.bin", ENGINE_COLS.split()))
     n1 = [fragment_summary(fragment_labels(f.vector(("x", "y", "z")), 0.76e-6))["N1"] for f in frames]
@@ -244,8 +244,8 @@ def test_real_dump_shows_the_collision(engine_run):
 
 @pytest.mark.engine
 def test_real_run_into_run_h5_and_energies_match_engine(engine_run, tmp_path):
-    from dustcampaign.analysis import analyze_run
-    from dustcampaign.runfile import RunFile, write_run
+    from dustcampaign.analysis.summary import analyze_run
+    from dustcampaign.io.runfile import RunFile, write_run
 
     d = engine_run
     out = write_run(tmp_path / "run.h5", d / "dump.bin", d / "log.liggghts", {"scene": "three grains"},

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dustcampaign.energy import (
+from dustcampaign.analysis.energy import (
     CHANNELS,
     cumulative_work,
     energy_balance,

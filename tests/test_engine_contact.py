@@ -14,10 +14,15 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from dustcampaign import engine, engine_build
+from dustcampaign.assembly.datafile import write_data_file
 from dustcampaign.cli import main
-from dustcampaign.code_digest import engine_source_digest
-from dustcampaign.contact_check import (
+from dustcampaign.engine import launch as engine
+from dustcampaign.engine import native as engine_build
+from dustcampaign.engine.code_digest import engine_source_digest
+from dustcampaign.engine.decks import render_deck
+from dustcampaign.engine.native import ENGINE_ENV, engine_dir
+from dustcampaign.errors import DustError
+from dustcampaign.model.contact_check import (
     DAMPED_SPEED_FACTOR,
     SCENES,
     contact_check,
@@ -25,12 +30,8 @@ from dustcampaign.contact_check import (
     hertz_contact_time,
     sticking_velocity,
 )
-from dustcampaign.contact_model import contact_params
-from dustcampaign.datafile import write_data_file
-from dustcampaign.decks import render_deck
-from dustcampaign.engine_build import ENGINE_ENV, engine_dir
-from dustcampaign.errors import DustError
-from dustcampaign.materials import SILICA, load_material
+from dustcampaign.model.contact_model import contact_params
+from dustcampaign.model.materials import SILICA, load_material
 
 DATA = Path(__file__).parent / "data"
 SMALL = DATA / "small_grain.yaml"

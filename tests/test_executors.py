@@ -12,13 +12,13 @@ from pathlib import Path
 
 import pytest
 
-from dustcampaign.runlock import pid_alive
+from dustcampaign.store.runlock import pid_alive
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
 
 MAIN = """
 import subprocess
-from dustcampaign.executors import run_local
+from dustcampaign.workflow.executors import run_local
 for _ in run_local(subprocess.run, [["sleep", "120"], ["sleep", "120"], ["sleep", "120"]], 2):
     pass
 """

@@ -9,15 +9,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dustcampaign.figures import (
+from dustcampaign.report.figures import (
     PAPER_TABLE1,
     _set_mean_series,
     campaign_figures,
     energy_balance_table,
     paper_table1_comparison,
 )
-from dustcampaign.results import TABLE1_COLUMNS, TABLE_COLUMNS
-from dustcampaign.scaling import fit_scaling
+from dustcampaign.report.results import TABLE1_COLUMNS, TABLE_COLUMNS
+from dustcampaign.report.scaling import fit_scaling
 from test_scaling import synthetic_table
 
 

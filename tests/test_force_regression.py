@@ -29,7 +29,7 @@ from _force_scene import (
     run_scene,
     run_variant,
 )
-from dustcampaign.contact_model import contact_params
+from dustcampaign.model.contact_model import contact_params
 
 RTOL = 1e-12
 GROUPS = {"force": slice(0, 3), "torque": slice(3, 6)}

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from _synthetic import DELTA0, R, random_cluster, two_clusters
-from dustcampaign import fragments
-from dustcampaign.fragments import (
+from dustcampaign.analysis import fragments
+from dustcampaign.analysis.fragments import (
     contact_pairs,
     fragment_labels,
     fragment_sizes,

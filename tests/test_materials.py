@@ -8,7 +8,7 @@ from click.testing import CliRunner
 from scipy.integrate import quad
 
 from dustcampaign.cli import main
-from dustcampaign.materials import E_BREAK_PREFACTOR, SILICA, Material, load_material
+from dustcampaign.model.materials import E_BREAK_PREFACTOR, SILICA, Material, load_material
 
 
 def test_prefactor_k():

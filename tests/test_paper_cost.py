@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from dustcampaign.store import Store
+from dustcampaign.store.store import Store
 
 pytestmark = [pytest.mark.engine, pytest.mark.slow]
 

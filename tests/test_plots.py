@@ -13,7 +13,7 @@ from click.testing import CliRunner
 from _synthetic import R, write_collision_run
 from dustcampaign.cli import main
 from dustcampaign.errors import DustError
-from dustcampaign.plots import FIGURES, parse_times, plot_run
+from dustcampaign.report.plots import FIGURES, parse_times, plot_run
 
 SPEC = {"material": {"grain_radius": R, "density": 2000.0}, "n_grains": 30, "velocity": 10.0, "damping_ratio": 0.75}
 VERSIONS = {"liggghts": "3.8.0", "dustcampaign": "0.1.0"}

@@ -9,10 +9,10 @@ from pathlib import Path
 
 from rich.console import Console
 
-from dustcampaign import campaign
-from dustcampaign.campaign import Plan
-from dustcampaign.runner import RunResult, RunTask
-from dustcampaign.store import Store
+from dustcampaign.store.store import Store
+from dustcampaign.workflow import campaign
+from dustcampaign.workflow.campaign import Plan
+from dustcampaign.workflow.runner import RunResult, RunTask
 
 ENGINE_ERROR = "ERROR: Cannot open file [/data/in.file] :smile: (../read_data.cpp:42)"
 RUN_IDS = ["abcdef0123456789", "bead0123456789ab", "0123456789abcdef"]

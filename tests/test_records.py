@@ -10,10 +10,11 @@ import pytest
 from click.testing import CliRunner
 
 from _synthetic import committed_run
-from dustcampaign import records
 from dustcampaign.cli import main
-from dustcampaign.results import run_summary, table_and_skipped
-from dustcampaign.store import Store
+from dustcampaign.report.results import records_table, table_and_skipped
+from dustcampaign.store import records
+from dustcampaign.store.store import Store
+from dustcampaign.store.summaries import run_summary
 
 
 @pytest.fixture
@@ -52,7 +53,7 @@ def test_records_round_trip_within_their_precision_and_give_the_stores_table(sto
         assert record["thermo_stride"] == 1
         assert record["versions"] == json.loads((store.run_dir(run_id) / "spec.json").read_text())["versions"]
     table, _ = table_and_skipped(store, store.ids)
-    pd.testing.assert_frame_equal(records.records_table(loaded), table)
+    pd.testing.assert_frame_equal(records_table(loaded), table)
 
 
 def test_a_long_run_keeps_every_kth_thermo_line_to_stay_under_the_bound(store):

@@ -8,7 +8,7 @@ import subprocess
 import sys
 import time
 
-from dustcampaign.runlock import HOST, Holder, RunLock, holder
+from dustcampaign.store.runlock import HOST, Holder, RunLock, holder
 
 
 def dead_pid() -> int:
@@ -48,7 +48,7 @@ def test_a_lock_naming_no_holder_is_not_broken(tmp_path):
 
 RACER = """
 import sys, time
-from dustcampaign.runlock import RunLock
+from dustcampaign.store.runlock import RunLock
 lock = RunLock(sys.argv[1])
 time.sleep(max(0.0, float(sys.argv[2]) - time.time()))
 print(int(lock.acquire()))

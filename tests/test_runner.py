@@ -9,11 +9,11 @@ import os
 import pytest
 
 from _synthetic import VERSIONS, committed_run, run_spec
-from dustcampaign import runner
 from dustcampaign.errors import DustError
-from dustcampaign.executors import run_tasks
-from dustcampaign.runner import RunTask, execute_run
-from dustcampaign.store import FAILURE_FILE, Store
+from dustcampaign.store.store import FAILURE_FILE, Store
+from dustcampaign.workflow import runner
+from dustcampaign.workflow.executors import run_tasks
+from dustcampaign.workflow.runner import RunTask, execute_run
 
 
 def task_for(store: Store, seed: int = 0, expected_state: str = "pending") -> RunTask:

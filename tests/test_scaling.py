@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 from dustcampaign.errors import DustError
-from dustcampaign.materials import resolve_material
-from dustcampaign.scaling import (
+from dustcampaign.model.materials import resolve_material
+from dustcampaign.report.scaling import (
     collapse_quality,
     curve_points,
     fit_alpha,

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from _slurm import install_slurm, single_node_slurm
-from dustcampaign.store import Store
+from dustcampaign.store.store import Store
 from test_campaign import (
     campaign,
     campaign_in_background,

@@ -14,8 +14,8 @@ import pytest
 
 from _synthetic import committed_run
 from dustcampaign.errors import DustError
-from dustcampaign.runlock import HOST
-from dustcampaign.store import Store, verify_run_dir
+from dustcampaign.store.runlock import HOST
+from dustcampaign.store.store import Store, verify_run_dir
 
 
 @pytest.fixture

@@ -4,10 +4,10 @@ import textwrap
 
 import pytest
 
-from dustcampaign.decks import render_deck
+from dustcampaign.engine.decks import render_deck
 from dustcampaign.errors import DustError
-from dustcampaign.materials import SILICA
-from dustcampaign.sweep import expand, load_sweep
+from dustcampaign.model.materials import SILICA
+from dustcampaign.workflow.sweep import expand, load_sweep
 
 BASE = """\
 name: test
@@ -168,7 +168,7 @@ def test_every_problem_on_one_line(tmp_path):
 
 
 def test_cluster_block_gives_defaults_that_options_override(tmp_path):
-    from dustcampaign.sweep import cluster_options
+    from dustcampaign.workflow.sweep import cluster_options
 
     sweep = load_sweep(write(tmp_path, BASE + "cluster:\n  jobs: 8\n  walltime: 1-02:00:00\n  mpi_ranks: 2\n"))
     options = cluster_options(sweep, jobs=None, walltime="00:30:00", memory=None, partition="short", mpi_ranks=None)
@@ -206,7 +206,7 @@ def test_cluster_block_errors_name_key_and_line(tmp_path, block, key, line, deta
 def test_the_default_reading_halves_y_in_the_contact_law_but_quotes_e_sep_with_the_measured_y(tmp_path):
     """The paper's implementation used half of Y (§2.2): runs simulate Y/2 (aggregates included), while E_sep
     of the scaling variable is the paper's, 68.46 aJ per contact for silica."""
-    from dustcampaign.materials import Material
+    from dustcampaign.model.materials import Material
 
     path = tmp_path / "s.yaml"
     path.write_text("name: s\naxes:\n  n_grains: [1250]\n  velocity: [20.0]\n")

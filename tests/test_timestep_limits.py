@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import pytest
 
-from dustcampaign.campaign import plan_campaign
 from dustcampaign.errors import DustError
-from dustcampaign.materials import SILICA
-from dustcampaign.timestep_limits import MAX_TIME_FRACTION, hertz_time, timestep_problem
+from dustcampaign.model.materials import SILICA
+from dustcampaign.model.timestep_limits import MAX_TIME_FRACTION, hertz_time, timestep_problem
+from dustcampaign.workflow.campaign import plan_campaign
 
 SKIN = 0.3 * SILICA.grain_radius
 SWEEP = """\

@@ -8,9 +8,9 @@ import time
 import pytest
 
 from dustcampaign.errors import DustError
-from dustcampaign.materials import load_material
-from dustcampaign.sweep import load_sweep
-from dustcampaign.yamlfile import read_yaml
+from dustcampaign.io.yamlfile import read_yaml
+from dustcampaign.model.materials import load_material
+from dustcampaign.workflow.sweep import load_sweep
 
 SWEEP = "name: t\naxes:\n  n_grains: [12]\n  velocity: [5.0]\n"
 

@@ -15,7 +15,7 @@ import click
 
 from .errors import DustError
 from .limits import MAX_GRAINS
-from .materials import resolve_material
+from .model.materials import resolve_material
 
 
 def user_errors(func):
@@ -142,12 +142,12 @@ def aggregate_group() -> None:
 @user_errors
 def aggregate_build_cmd(n_grains, filling_factor, seed, material_path, no_relax, output):
     """Build an aggregate of N grains and write it to an HDF5 file."""
-    from .aggregate import build_aggregate, save_aggregate
+    from .assembly.aggregate import build_aggregate, save_aggregate
 
     material = resolve_material(material_path)
     agg = build_aggregate(n_grains, filling_factor, seed, material)
     if not no_relax:
-        from .relax import relax_aggregate
+        from .assembly.relax import relax_aggregate
 
         agg = relax_aggregate(agg)
     save_aggregate(agg, output)
@@ -179,7 +179,7 @@ _AGGREGATE_ROWS = [
 @user_errors
 def aggregate_inspect_cmd(path, as_json):
     """Print an aggregate file's size, filling factor, contacts and connectivity."""
-    from .aggregate import load_aggregate
+    from .assembly.aggregate import load_aggregate
 
     s = load_aggregate(path).summary()
     if as_json:
@@ -205,8 +205,8 @@ def aggregate_inspect_cmd(path, as_json):
 @user_errors
 def analyze_cmd(run_dir, at_time, channels, as_json):
     """Fragments (X, N_s, N1, N2), energy channels and the Table 1 balance of one run."""
-    from .analysis import analyze_run, channel_names_from_options
-    from .store import verify_run_dir
+    from .analysis.summary import analyze_run, channel_names_from_options
+    from .store.store import verify_run_dir
 
     path = Path(run_dir)
     verify_run_dir(path)
@@ -242,8 +242,8 @@ def analyze_cmd(run_dir, at_time, channels, as_json):
 @user_errors
 def plot_cmd(run_dir, out_dir, times):
     """Write fragments.png, energy.png and density.png of one run (paper Figs. 3-5, 9, 10)."""
-    from .plots import parse_times, plot_run
-    from .store import verify_run_dir
+    from .report.plots import parse_times, plot_run
+    from .store.store import verify_run_dir
 
     verify_run_dir(Path(run_dir))
     result = plot_run(run_dir, out_dir, parse_times(times) if times is not None else None)
@@ -283,7 +283,7 @@ def plot_cmd(run_dir, out_dir, times):
 def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, walltime, memory, mpi_ranks,
             retry_failed, dry_run, no_probe, as_json, verbose, records_dir):
     """Expand SWEEP (YAML) into runs and carry out those not yet in the store (or in --records)."""
-    from .campaign import dry_run_report, plan_campaign, run_campaign
+    from .workflow.campaign import dry_run_report, plan_campaign, run_campaign
 
     if dry_run:
         report = dry_run_report(plan_campaign(sweep, store_dir, need_engine=False, records_dir=records_dir),
@@ -323,13 +323,13 @@ def status_cmd(store_dir, as_json, records_dir):
     in --records), and those running now."""
     from pathlib import Path
 
-    from .campaign import status_line
-    from .store import Store
+    from .store.store import Store
+    from .workflow.campaign import status_line
 
     store = Store(store_dir)
     if records_dir is not None:
-        from .records import damaged_records
-        from .records import status as records_status
+        from .store.records import damaged_records
+        from .store.records import status as records_status
 
         status = records_status(Path(records_dir), store)
         for run_id, reason in damaged_records(Path(records_dir)).items():
@@ -359,13 +359,14 @@ def table_cmd(store_dir, output, as_json, records_dir):
     """Analyse every finished run in the store (or every record) into one table (one row per run)."""
     from pathlib import Path
 
-    from .results import table_and_skipped, table_records, write_table
-    from .store import Store
+    from .report.results import table_and_skipped, table_records, write_table
+    from .store.store import Store
 
     if records_dir is not None:
         import pandas as pd
 
-        from .records import Records, campaign_records, records_table
+        from .report.results import records_table
+        from .store.records import Records, campaign_records
 
         records = Records(records_dir)
         if not records.campaign_names():
@@ -420,9 +421,9 @@ def figures_cmd(store_dir, out_dir, names, samples, records_dir):
     Figs. 6-8, S(alpha), Table 1 and the scaling fit."""
     from pathlib import Path
 
-    from .figures import campaign_figures
-    from .results import run_series, table_and_skipped
-    from .store import Store
+    from .report.figures import campaign_figures
+    from .report.results import run_series, table_and_skipped
+    from .store.store import Store
 
     if records_dir is not None:
         _figures_from_records(Path(records_dir), Path(out_dir), list(names), samples)
@@ -459,8 +460,9 @@ def _report_figures(name, table, files, out_dir) -> None:
 
 
 def _figures_from_records(records_dir, out_dir, names, samples) -> None:
-    from .figures import campaign_figures
-    from .records import Records, campaign_records, records_series, records_table
+    from .report.figures import campaign_figures
+    from .report.results import records_series, records_table
+    from .store.records import Records, campaign_records
 
     records = Records(records_dir)
     names = names or records.campaign_names()
@@ -489,11 +491,11 @@ def export_cmd(source, records_dir, names):
     TO/<campaign>/runs/<run-id>.json.gz; a run that already has a valid record keeps it."""
     from pathlib import Path
 
-    from .records import export_campaign
-    from .store import Store
+    from .store.records import export_campaign
+    from .store.store import Store
 
     if Path(source).is_file():
-        from .campaign import plan_campaign
+        from .workflow.campaign import plan_campaign
 
         plan = plan_campaign(source)
         store, names = plan.store, list(names) or [plan.name]
@@ -523,7 +525,7 @@ def export_cmd(source, records_dir, names):
 @user_errors
 def contact_check_cmd(material_path, mode, workdir, as_json):
     """Run the two-grain validation scenes through the engine; exit 0 only if all pass."""
-    from .contact_check import contact_check
+    from .model.contact_check import contact_check
 
     results = contact_check(resolve_material(material_path), mode, workdir=workdir)
     if as_json:
@@ -550,8 +552,8 @@ def engine_group() -> None:
 def engine_build_cmd():
     """Compile liggghts-dust and libdustgraph.so into the engine directory: $DUSTCAMPAIGN_ENGINE, else
     native/ of a source checkout, else the user cache (see `campaign engine info`)."""
-    from .engine import engine_version
-    from .engine_build import ENGINE_NAME, build_engine
+    from .engine.launch import engine_version
+    from .engine.native import ENGINE_NAME, build_engine
 
     target = build_engine()
     click.echo(f"built {target / ENGINE_NAME} ({engine_version(target / ENGINE_NAME)})")
@@ -561,8 +563,8 @@ def engine_build_cmd():
 @user_errors
 def engine_info_cmd():
     """Print where the engine is looked for, its sources, and its version once built."""
-    from .engine import engine_path, engine_version
-    from .engine_build import engine_dir
+    from .engine.launch import engine_path, engine_version
+    from .engine.native import engine_dir
     from .paths import NATIVE_SOURCE_DIR
 
     click.echo(f"engine directory: {engine_dir()}")

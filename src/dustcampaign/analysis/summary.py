@@ -1,0 +1,260 @@
+"""Per-run summary from run.h5: fragments over time (X, N_s, N1, N2, outcome), energies and the
+Table 1 balance with its closure error. Reads one run.h5, streaming frames; it must not parse dumps,
+run the engine or write anything.
+
+Where the channels are is configurable (`ChannelNames`); the defaults follow native/README.md and
+liggghts_templates/contact_model.j2: thermo columns w_fn w_fs w_tr w_ts w_tt (cumulative work done, J)
+and e_pot (stored elastic + adhesive energy, J), which LIGGGHTS prints for `v_w_fn` etc. (it drops
+the v_ prefix); failing those, the per-atom dump columns f_dust_energy[1..5] and f_dust_energy[6]
+summed over atoms.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DustError
+from ..io.runfile import RunFile
+from .energy import (
+    CHANNELS,
+    energy_balance,
+    relative_translational_energy,
+    rotational_energy,
+    translational_energy,
+)
+from .fragments import DEFAULT_TOL, fragment_labels, fragment_sizes, fragment_summary, outcome_class
+
+__all__ = ["ChannelNames", "DEFAULT_CHANNEL_NAMES", "channel_names_from_options", "analyze_run"]
+
+
+def _default_thermo() -> dict[str, str]:
+    return {c: "w_" + c.replace("_", "") for c in CHANNELS}
+
+
+def _default_per_atom() -> dict[str, str]:
+    return {c: f"f_dust_energy[{k}]" for k, c in enumerate(CHANNELS, start=1)}
+
+
+@dataclass(frozen=True)
+class ChannelNames:
+    """Where analysis finds the channel work and the potential energy (thermo first, then per-atom)."""
+
+    thermo: Mapping[str, str] = field(default_factory=_default_thermo)
+    potential_thermo: str = "e_pot"
+    per_atom: Mapping[str, str] = field(default_factory=_default_per_atom)
+    potential_per_atom: str = "f_dust_energy[6]"
+
+    def as_dict(self) -> dict:
+        return {"thermo": dict(self.thermo), "potential_thermo": self.potential_thermo,
+                "per_atom": dict(self.per_atom), "potential_per_atom": self.potential_per_atom}
+
+
+DEFAULT_CHANNEL_NAMES = ChannelNames()
+
+
+def channel_names_from_options(options: list[str] | tuple[str, ...]) -> ChannelNames:
+    """ChannelNames with thermo names overridden by "CH=NAME" strings (CH in f_n..t_t or E_pot)."""
+    thermo = _default_thermo()
+    potential = DEFAULT_CHANNEL_NAMES.potential_thermo
+    for opt in options:
+        key, sep, value = opt.partition("=")
+        key, value = key.strip(), value.strip()
+        if not sep or not value or (key not in CHANNELS and key != "E_pot"):
+            raise DustError(f"--channel {opt!r}: expected CH=NAME with CH one of {list(CHANNELS)} or E_pot")
+        if key == "E_pot":
+            potential = value
+        else:
+            thermo[key] = value
+    return ChannelNames(thermo=thermo, potential_thermo=potential)
+
+
+def _clean(obj):
+    """NaN/inf -> None, numpy scalars -> Python, so the summary is strict JSON."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if np.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+def _grain_constants(rf: RunFile, radius: float | None, mass: float | None) -> tuple[np.ndarray, np.ndarray]:
+    n = len(rf.ids)
+    r = rf.atoms("radius")
+    m = rf.atoms("mass")
+    spec = rf.spec
+    mat = spec.get("material") if isinstance(spec.get("material"), Mapping) else {}
+    if radius is not None:
+        r = np.full(n, float(radius))
+    elif r is None and "grain_radius" in mat:
+        r = np.full(n, float(mat["grain_radius"]))
+    if mass is not None:
+        m = np.full(n, float(mass))
+    elif m is None and r is not None and "density" in mat:
+        m = 4.0 / 3.0 * np.pi * r**3 * float(mat["density"])
+    if r is None or m is None:
+        raise DustError(f"{rf.path}: no grain radius/mass: dump the 'radius' and 'mass' columns, or put "
+                        "material.grain_radius and material.density in the spec")
+    return np.asarray(r, dtype=np.float64), np.asarray(m, dtype=np.float64)
+
+
+def _interp(t: np.ndarray, v: np.ndarray, at: np.ndarray | float) -> np.ndarray:
+    ok = np.isfinite(v)
+    return np.interp(at, t[ok], v[ok])
+
+
+def analyze_run(
+    run_h5_path: str | Path,
+    time: float = 2e-6,
+    *,
+    names: ChannelNames = DEFAULT_CHANNEL_NAMES,
+    n_per_aggregate: float | None = None,
+    tol: float = DEFAULT_TOL,
+    radius: float | None = None,
+    mass: float | None = None,
+    series: bool = False,
+) -> dict:
+    """Summarise one run. `time` is the Table 1 time after the first frame [s] (clamped to the run's
+    end, with a note). N defaults to (atoms in the first frame) / 2. Values are SI (J, s); quantities
+    that the file cannot provide are None, and `notes` says why."""
+    notes: list[str] = []
+    with RunFile(run_h5_path) as rf:
+        r, m = _grain_constants(rf, radius, mass)
+        home = rf.atoms("home")
+        n_atoms = len(rf.ids)
+        n_agg = float(n_per_aggregate) if n_per_aggregate is not None else n_atoms / 2.0
+        times = rf.times
+        nf = len(times)
+        if nf == 0:
+            raise DustError(f"{rf.path}: run.h5 holds no frame")
+        per_atom_cols = [names.per_atom[c] for c in CHANNELS]
+        have_per_atom = all(c in rf.extra_names for c in per_atom_cols)
+        have_pot_atom = names.potential_per_atom in rf.extra_names
+        wanted = (per_atom_cols if have_per_atom else []) + ([names.potential_per_atom] if have_pot_atom else [])
+        keys = ("N1", "N2", "X", "Ns", "n_fragments", "E_kin", "E_rot", "E_kin_rel")
+        s = {k: np.full(nf, np.nan) for k in keys}
+        s_ch = {c: np.full(nf, np.nan) for c in CHANNELS}
+        s_pot = np.full(nf, np.nan)
+        last = None
+        for fr in rf.frames(extra=wanted):
+            i = fr.index
+            ok = fr.present
+            x = fr.positions[ok]
+            labels = fragment_labels(x, r[ok], tol)
+            summ = fragment_summary(labels, n_agg)
+            for k in ("N1", "N2", "X", "Ns", "n_fragments"):
+                s[k][i] = summ[k]
+            if fr.velocities is not None:
+                s["E_kin"][i] = translational_energy(fr.velocities[ok], m[ok]).sum()
+                if home is not None:
+                    s["E_kin_rel"][i] = relative_translational_energy(fr.velocities[ok], m[ok], home[ok]).sum()
+            s["E_rot"][i] = rotational_energy(fr.omegas[ok], m[ok], r[ok]).sum() if fr.omegas is not None else 0.0
+            if have_per_atom:
+                for c, col in zip(CHANNELS, per_atom_cols, strict=True):
+                    s_ch[c][i] = np.nansum(fr.extra[col])
+            if have_pot_atom:
+                s_pot[i] = np.nansum(fr.extra[names.potential_per_atom])
+            last = (summ, labels, m[ok])
+        if fr.omegas is None:
+            notes.append("no omega columns in the dump: E_rot taken as 0")
+
+        # channels and potential: thermo first, per-atom sums second
+        thermo = rf.thermo()
+        lower = {k.lower(): k for k in thermo}
+        t_th = None
+        if "step" in lower:
+            t_th = thermo[lower["step"]] * rf.dt
+        elif "time" in lower:
+            t_th = thermo[lower["time"]]
+        channel_source = None
+        ch_t, ch_v = None, None
+        if t_th is not None and len(t_th) and all(names.thermo[c] in thermo for c in CHANNELS):
+            channel_source = "thermo"
+            ch_t, ch_v = t_th, {c: thermo[names.thermo[c]] for c in CHANNELS}
+        elif have_per_atom:
+            channel_source = "per_atom"
+            ch_t, ch_v = times, s_ch
+        else:
+            notes.append(f"no energy channels found (thermo {sorted(names.thermo.values())} or per-atom "
+                         f"{per_atom_cols}); table1 channels and closure are None")
+        pot_source = None
+        pot_t, pot_v = None, None
+        if t_th is not None and len(t_th) and names.potential_thermo in thermo:
+            pot_source, pot_t, pot_v = "thermo", t_th, thermo[names.potential_thermo]
+        elif have_pot_atom:
+            pot_source, pot_t, pot_v = "per_atom", times, s_pot
+        else:
+            notes.append(f"no stored potential energy found (thermo {names.potential_thermo!r} or per-atom "
+                         f"{names.potential_per_atom!r}); E_pot taken as 0 in the closure")
+
+        t0 = float(times[0])
+        t_eval = t0 + float(time)
+        if t_eval > times[-1]:
+            notes.append(f"run ends {times[-1] - t0:.4g} s after its first frame, before the requested "
+                         f"{time:.4g} s; table1 is evaluated at the last frame")
+            t_eval = float(times[-1])
+
+        def channels_at(t):
+            return {c: _interp(ch_t, ch_v[c], t) for c in CHANNELS}
+
+        def pot_at(t):
+            return _interp(pot_t, pot_v, t) if pot_v is not None else np.zeros_like(np.asarray(t, dtype=float))
+
+        e_kin_t = float(np.interp(t_eval, times, s["E_kin"]))
+        e_rot_t = float(np.interp(t_eval, times, s["E_rot"]))
+        e_kin0, e_rot0 = float(s["E_kin"][0]), float(s["E_rot"][0])
+        table1: dict[str, float | None]
+        closure_max = None
+        if channel_source is not None:
+            c0 = channels_at(t0)
+            e0 = e_kin0 + e_rot0 + float(pot_at(t0)) - sum(float(v) for v in c0.values())  # E_diss = -sum W
+            table1 = energy_balance({c: float(v) for c, v in channels_at(t_eval).items()}, e_kin_t, e_rot_t,
+                                    float(pot_at(t_eval)), e0, collision_energy=e_kin0 + e_rot0)
+            chf = channels_at(times)
+            tot = s["E_kin"] + s["E_rot"] + pot_at(times) - sum(chf.values())
+            closure_series = (tot - e0) / e0
+            closure_max = float(np.nanmax(np.abs(closure_series)))
+        else:
+            table1 = {c: None for c in CHANNELS}
+            table1.update({"sum": None, "E": e_kin0 + e_rot0, "E0": None, "E_kin": e_kin_t, "E_rot": e_rot_t,
+                           "E_pot": float(pot_at(t_eval)) if pot_v is not None else None, "E_diss": None,
+                           "E_fin": None, "closure_error": None})
+        table1["time"] = t_eval - t0
+
+        summ, labels, m_present = last
+        mass_sizes = fragment_sizes(labels, m_present)
+        agg_mass = float(m.sum()) / 2.0 if n_per_aggregate is None else float(n_per_aggregate * m.mean())
+        outcome = outcome_class(float(mass_sizes[0]) if len(mass_sizes) else 0.0,
+                                float(mass_sizes[1]) if len(mass_sizes) > 1 else 0.0, agg_mass)
+        out = {
+            "run": str(rf.path),
+            "n_frames": nf,
+            "n_atoms": n_atoms,
+            "N": n_agg,
+            "contact_tol": tol,
+            "final_time": float(times[-1] - t0),
+            "final_X": float(summ["X"]),
+            "final_Ns": float(summ["Ns"]),
+            "N1": int(summ["N1"]),
+            "N2": int(summ["N2"]),
+            "n_fragments": int(summ["n_fragments"]),
+            "outcome": outcome,
+            "size_distribution": summ["size_distribution"],
+            "closure_error": table1["closure_error"],
+            "closure_error_max": closure_max,
+            "table1": table1,
+            "channel_source": channel_source,
+            "potential_source": pot_source,
+            "channel_names": names.as_dict(),
+            "notes": notes,
+        }
+        if series:
+            out["series"] = {"time": (times - t0).tolist(), **{k: v.tolist() for k, v in s.items()}}
+    return _clean(out)

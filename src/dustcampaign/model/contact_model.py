@@ -1,0 +1,72 @@
+"""Typed parameters for the dust contact model, as liggghts_templates/contact_model.j2 expects them.
+
+Turns a Material plus the run's contact choices into a dict of numbers, booleans and enum
+words; it renders no deck and runs no engine.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import DustError
+from .materials import Material
+
+FRICTION_MODES = ("static", "kinetic")
+SPRING_RESETS = ("total", "elastic")  # what a slipping static spring keeps (native/README.md)
+# Columns of the per-atom fix dust_energy, 1-based as a deck writes f_dust_energy[k].
+ENERGY_COLUMNS = ("w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_pot", "e_spring")
+# The work channels (paper Eqs. 20-21, Table 1 order); negative = dissipated.
+WORK_CHANNELS = ENERGY_COLUMNS[:5]
+# Thermo variables cm.energy_thermo() prints, in order.
+THERMO_VARIABLES = ("e_kin", "e_rot", "e_pot", "w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_spring", "e_total")
+
+
+def contact_params(
+    material: Material,
+    damping_a: float | None = None,
+    friction: str = "static",
+    *,
+    sliding: bool = True,
+    rolling: bool = True,
+    twisting: bool = True,
+    surface_energy: float | None = None,
+    spring_damping: float | None = None,
+    kinetic_reg: float = 2.0,
+    spring_reset: str = "elastic",
+    tangential_youngs_factor: float = 1.0,
+    energy: bool = True,
+) -> dict:
+    """The `contact` mapping for cm.pair(); damping_a defaults to the material's A_orig.
+
+    `surface_energy` overrides the material's gamma (the elastic validation scenes use 0).
+    """
+    if friction not in FRICTION_MODES:
+        raise DustError(f"friction mode {friction!r} is not one of {list(FRICTION_MODES)}")
+    damping = material.damping_a_orig if damping_a is None else float(damping_a)
+    gamma = material.surface_energy if surface_energy is None else float(surface_energy)
+    for key, value in (("damping_a", damping), ("surface_energy", gamma), ("kinetic_reg", kinetic_reg)):
+        if not math.isfinite(value) or value < 0:
+            raise DustError(f"contact parameter '{key}' must be a finite number >= 0, got {value!r}")
+    if spring_reset not in SPRING_RESETS:
+        raise DustError(f"spring reset {spring_reset!r} is not one of {list(SPRING_RESETS)}")
+    if not math.isfinite(tangential_youngs_factor) or tangential_youngs_factor <= 0:
+        raise DustError(f"contact parameter 'tangential_youngs_factor' must be > 0, got {tangential_youngs_factor!r}")
+    if spring_damping is not None and (not math.isfinite(spring_damping) or spring_damping < 0):
+        raise DustError(f"contact parameter 'spring_damping' must be >= 0, got {spring_damping!r}")
+    return {
+        "youngs_modulus": float(material.youngs_modulus),
+        "youngs_modulus_factor": float(material.youngs_modulus_factor),
+        "poisson_ratio": float(material.poisson_ratio),
+        "surface_energy": gamma,
+        "rolling_yield_length": float(material.rolling_yield_length),
+        "damping_a": damping,
+        "friction": friction,
+        "sliding": bool(sliding),
+        "rolling": bool(rolling),
+        "twisting": bool(twisting),
+        "spring_damping": None if spring_damping is None else float(spring_damping),
+        "kinetic_reg": float(kinetic_reg),
+        "spring_reset": spring_reset,
+        "tangential_youngs_factor": float(tangential_youngs_factor),
+        "energy": bool(energy),
+    }

@@ -1,0 +1,257 @@
+"""A campaign's figures and tables from its table: Figs. 6-8 (X and N_s against E/E_sep and the scaled
+energies), the collapse quality S(alpha) and S(beta), Table 1 (energy balance) and the fitted exponents.
+It draws and writes what results and scaling compute; it must not run the engine or analyse runs itself.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pandas as pd
+from matplotlib.ticker import FuncFormatter
+
+from ..errors import DustError
+from .plots import new_figure, save_figure
+from .results import READING_COLUMNS, TABLE1_COLUMNS, write_table
+from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling, scaling_variable
+
+__all__ = ["campaign_figures", "energy_balance_table", "paper_table1_comparison"]
+
+_MARKERS = "osD^v<>pP*X"
+_QUANTITIES = (("final_X", "X (Eq. 16)"), ("final_Ns", "$N_s$ (Eq. 17)"))
+_PJ = 1e12
+# Table 1 of the paper [pJ]: N = 1250, v = 20 m/s, at 2 us, per A / A_orig (mean of its collisions)
+PAPER_TABLE1_SET = {"n_grains": 1250, "velocity": 20.0}
+PAPER_TABLE1 = {
+    1.0: {"W_f_n_pJ": -192.83, "W_f_s_pJ": -190.28, "W_t_r_pJ": -4.03, "W_t_s_pJ": 28.63, "W_t_t_pJ": -20.48,
+          "collision_energy_pJ": 459.69, "E_kin_pJ": 78.67, "E_rot_pJ": 3.20, "E_diss_pJ": 378.99, "E_fin_pJ": 460.86},
+    0.5: {"W_f_n_pJ": -147.11, "W_f_s_pJ": -215.04, "W_t_r_pJ": -2.22, "W_t_s_pJ": 25.60, "W_t_t_pJ": -18.64,
+          "collision_energy_pJ": 459.69, "E_kin_pJ": 98.76, "E_rot_pJ": 4.04, "E_diss_pJ": 357.40, "E_fin_pJ": 460.20},
+}
+
+
+def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
+    """Set means with their standard errors, one marker per N and one colour per A."""
+    sizes = sorted(points["n_grains"].unique())
+    dampings = sorted(points["damping_ratio"].unique())
+    palette = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
+    colors = {a: palette[k % len(palette)] for k, a in enumerate(dampings)}
+    for i, n in enumerate(sizes):
+        for a in dampings:
+            curve = points[(points.n_grains == n) & (points.damping_ratio == a)].sort_values("E_over_Esep")
+            if curve.empty:
+                continue
+            ax.errorbar(scaling_variable(curve, alpha, beta), curve["mean"], yerr=curve["sigma"], fmt=_MARKERS[i % len(_MARKERS)] + "-", ms=4, lw=0.8,
+                        capsize=2, color=colors[a], label=f"N = {n}, A = {a:g} $A_{{orig}}$")
+    ax.set_xscale("log")
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label))
+
+
+def _minor_label(value: float, _pos) -> str:
+    """Minor ticks of a log axis labelled at 2 and 5 times a power of ten only."""
+    if value <= 0:
+        return ""
+    mantissa = round(value / 10 ** math.floor(math.log10(value)), 6)
+    return f"{value:g}" if mantissa in (2.0, 5.0) else ""
+
+
+def _axis_label(alpha: float, beta: float) -> str:
+    if alpha == 0 and beta == 0:
+        return "$E / E_{sep}$"
+    text = f"$E / [E_{{sep}} (2N)^{{{alpha:.3g}}}"
+    if beta != 0:
+        text += f" (A/A_{{orig}})^{{{beta:.3g}}}"
+    return text + "]$"
+
+
+def _panels(table: pd.DataFrame, columns: list[tuple[float, float, str]], title: str, path: Path) -> Path:
+    """Rows X and N_s, one column per (alpha, beta, heading)."""
+    fig = new_figure(5.2 * len(columns), 7.2)
+    axes = fig.subplots(2, len(columns), squeeze=False)
+    for row, (quantity, label) in enumerate(_QUANTITIES):
+        points = curve_points(table, quantity)
+        for col, (alpha, beta, heading) in enumerate(columns):
+            ax = axes[row][col]
+            _scatter_sets(ax, points, alpha, beta)
+            ax.set_xlabel(_axis_label(alpha, beta))
+            ax.set_ylabel(label)
+            if row == 0:
+                ax.set_title(heading, fontsize=10)
+    axes[0][0].legend(fontsize=7, ncol=2)
+    fig.suptitle(title, fontsize=11)
+    return save_figure(fig, path)
+
+
+def _quality_plot(fits: dict[str, ExponentFit], paper: dict[str, float], path: Path) -> Path:
+    fig = new_figure(5.0 * len(fits), 3.8)
+    axes = fig.subplots(1, len(fits), squeeze=False)[0]
+    for ax, (key, fit) in zip(axes, fits.items(), strict=True):
+        finite = np.isfinite(fit.scan_quality)
+        ax.semilogy(fit.scan_x[finite], fit.scan_quality[finite], "k-", lw=1)
+        ax.axvline(fit.value, color="tab:red", label=f"fit {fit.value:.3f} ± {fit.stderr:.3f}")
+        if np.isfinite(fit.stderr):
+            ax.axvspan(fit.value - fit.stderr, fit.value + fit.stderr, color="tab:red", alpha=0.2)
+        ax.axvline(paper[fit.name], color="tab:blue", ls="--", label=f"paper {paper[fit.name]:.3g}")
+        ax.set_xlabel(f"$\\{fit.name}$")
+        ax.set_ylabel("collapse quality S")
+        ax.set_title(key.replace("_", " "), fontsize=10)
+        ax.legend(fontsize=8)
+    return save_figure(fig, path)
+
+
+def _set_mean_series(runs: pd.DataFrame, series: dict, key: str, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean over a set's runs of series[key] / scale on the longest run's frame times; a run that
+    stopped early (its fragments and kinetic energy had settled) keeps its last value."""
+    traces = [(np.asarray(series[r]["time"]), np.asarray(series[r][key], dtype=float) / e)
+              for r, e in zip(runs["run_id"], scale, strict=True) if r in series]
+    times = max((t for t, _ in traces), key=len)
+    return times, np.mean([np.interp(times, t, y) for t, y in traces], axis=0)
+
+
+def _time_series_plot(table: pd.DataFrame, series: dict, key: str, ylabel: str, relative: bool, title: str,
+                      path: Path) -> Path:
+    """One panel per N; a line per (v, A), the mean over orientations (Figs. 9 and 11)."""
+    sizes = sorted(table["n_grains"].unique())
+    velocities = sorted(table["velocity"].unique())
+    dampings = sorted(table["damping_ratio"].unique())
+    cols = min(len(sizes), 4)
+    rows = -(-len(sizes) // cols)
+    fig = new_figure(4.2 * cols, 3.4 * rows)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
+    cmap = matplotlib.colormaps["viridis"]
+    styles = ["-", "--", ":", "-."]
+    for ax, n in zip(axes, sizes, strict=False):
+        for i, v in enumerate(velocities):
+            for j, a in enumerate(dampings):
+                runs = table[(table.n_grains == n) & (table.velocity == v) & (table.damping_ratio == a)]
+                if runs.empty or not any(r in series for r in runs["run_id"]):
+                    continue
+                scale = runs["collision_energy_J"].to_numpy() if relative else np.ones(len(runs))
+                t, y = _set_mean_series(runs, series, key, scale)
+                ax.plot(t * 1e6, y, styles[j % len(styles)], color=cmap(i / max(len(velocities) - 1, 1)), lw=1,
+                        label=f"{v:g} m/s, A = {a:g}")
+        ax.set_title(f"N = {n}", fontsize=10)
+        ax.set_xlabel("t [µs]")
+        ax.set_ylabel(ylabel)
+    for ax in axes[len(sizes):]:
+        ax.set_visible(False)
+    axes[0].legend(fontsize=6, ncol=2)
+    fig.suptitle(title, fontsize=11)
+    return save_figure(fig, path)
+
+
+def energy_balance_table(table: pd.DataFrame) -> pd.DataFrame:
+    """Table 1 per set (N, v, A) and model reading: the mean over orientations of the energies [pJ] and
+    its standard error (`<quantity>_se`), with E and the relative closure error."""
+    columns = ["collision_energy_J", *TABLE1_COLUMNS, "closure_error"]
+    sets = table.groupby(["n_grains", "velocity", "damping_ratio", *READING_COLUMNS], sort=True)
+    out = sets[columns].mean()
+    errors = sets[list(TABLE1_COLUMNS)].sem()
+    for column in TABLE1_COLUMNS:
+        out[f"{column}_se"] = errors[column]
+    out.insert(0, "runs", sets.size())
+    for column in ["collision_energy_J", *TABLE1_COLUMNS, *(f"{c}_se" for c in TABLE1_COLUMNS)]:
+        out[column] = out[column] * _PJ
+    out = out.rename(columns={c: c.replace("_J", "_pJ") for c in out.columns})
+    out.insert(1, "time_us", sets["table1_time_s"].first() * 1e6)
+    return out.reset_index()
+
+
+def paper_table1_comparison(balance: pd.DataFrame) -> pd.DataFrame:
+    """Our Table 1 next to the paper's for the sets the paper reports (N = 1250, v = 20 m/s): one row
+    per (A, model reading, quantity) with ours and its standard error, the paper's, and ours / paper.
+    Empty if the campaign has no such set."""
+    rows = []
+    for a, paper in PAPER_TABLE1.items():
+        match = balance[(balance.n_grains == PAPER_TABLE1_SET["n_grains"])
+                        & np.isclose(balance.velocity, PAPER_TABLE1_SET["velocity"])
+                        & np.isclose(balance.damping_ratio, a)]
+        for _, ours in match.iterrows():
+            reading = {c: ours[c] for c in READING_COLUMNS if c in ours}
+            for quantity, value in paper.items():
+                se = ours.get(quantity.replace("_pJ", "_pJ_se"), np.nan)
+                rows.append({"damping_ratio": a, **reading, "runs": int(ours["runs"]), "quantity": quantity,
+                             "ours_pJ": ours[quantity], "ours_se_pJ": se, "paper_pJ": value,
+                             "ours_over_paper": ours[quantity] / value})
+    return pd.DataFrame(rows, columns=["damping_ratio", *READING_COLUMNS, "runs", "quantity", "ours_pJ",
+                                       "ours_se_pJ", "paper_pJ", "ours_over_paper"])
+
+
+def _markdown(frame: pd.DataFrame, digits: int = 4) -> str:
+    head = "| " + " | ".join(frame.columns) + " |"
+    rule = "|" + "---|" * len(frame.columns)
+    rows = ["| " + " | ".join(f"{v:.{digits}g}" if isinstance(v, float) else str(v) for v in row) + " |"
+            for row in frame.itertuples(index=False)]
+    return "\n".join([head, rule, *rows]) + "\n"
+
+
+def _fit_summary(fits: dict, runs: int, samples: int) -> tuple[dict, str]:
+    data = {"runs": runs, "bootstrap_samples": samples, "paper": {"alpha": PAPER_ALPHA, "beta": PAPER_BETA}}
+    lines = [f"# Scaling fit ({runs} runs, {samples} bootstrap resamples of the orientations)", ""]
+    for key, fit in fits.items():
+        data[key] = fit.as_dict()
+        lines.append(f"- {key.replace('_', ' ')}: {fit.value:.3f} ± {fit.stderr:.3f} (16-84 %: "
+                     f"{fit.interval[0]:.3f} to {fit.interval[1]:.3f}); collapse quality S = {fit.quality:.3g}, "
+                     f"{fit.n_curves} curves, overlap {100 * fit.overlap_fraction:.0f} % of possible")
+    lines.append(f"- paper: alpha = {PAPER_ALPHA:.3f} (0.6-0.7), beta = {PAPER_BETA}")
+    return data, "\n".join(lines) + "\n"
+
+
+def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int = 200,
+                     series: dict[str, dict] | None = None) -> dict[str, Path]:
+    """Every figure and table of one campaign's table into out_dir; returns name -> path. With the
+    runs' time series (results.run_series), also N_s(t) and E_kin(t)/E (Figs. 9 and 11)."""
+    if table.empty:
+        raise DustError(f"campaign {name!r}: no finished runs in the store yet (run `campaign run` first)")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files: dict[str, Path] = {"table": write_table(table, out_dir / "campaign.csv")}
+
+    balance = energy_balance_table(table)
+    files["table1_csv"] = write_table(balance, out_dir / "table1_energy_balance.csv")
+    files["table1_md"] = out_dir / "table1_energy_balance.md"
+    files["table1_md"].write_text(f"# Table 1: energy balance per set, mean over orientations [pJ]\n\n{_markdown(balance)}")
+    versus = paper_table1_comparison(balance)
+    if not versus.empty:
+        files["table1_paper"] = out_dir / "table1_vs_paper.md"
+        files["table1_paper"].write_text("# Table 1 against the paper (N = 1250, v = 20 m/s, 2 us) [pJ]\n\n"
+                                         f"{_markdown(versus)}")
+
+    if series:
+        files["fig9"] = _time_series_plot(table, series, "Ns", "$N_s$", False, f"{name}: Fig. 9, mean over orientations",
+                                          out_dir / "fig9_Ns_vs_time.png")
+        files["fig11"] = _time_series_plot(table, series, "E_kin", "$E_{kin} / E$", True,
+                                           f"{name}: Fig. 11, mean over orientations", out_dir / "fig11_Ekin_vs_time.png")
+    files["fig6"] = _panels(table, [(0.0, 0.0, "against $E/E_{sep}$")], f"{name}: Fig. 6",
+                            out_dir / "fig6_vs_E_over_Esep.png")
+    try:
+        fits = fit_scaling(table, samples=samples)
+    except DustError as exc:
+        fits = {}
+        (out_dir / "scaling_fit.md").write_text(f"# Scaling fit\n\nnot determined: {exc}\n")
+        files["fit_md"] = out_dir / "scaling_fit.md"
+    alpha = fits["alpha"].value if "alpha" in fits else None
+    fig7 = [(PAPER_ALPHA, 0.0, "paper: $\\alpha$ = 2/3")]
+    if alpha is not None:
+        fig7.append((alpha, 0.0, f"fitted: $\\alpha$ = {alpha:.3f} ± {fits['alpha'].stderr:.3f}"))
+    files["fig7"] = _panels(table, fig7, f"{name}: Fig. 7", out_dir / "fig7_vs_scaled_alpha.png")
+    if table["damping_ratio"].nunique() > 1:
+        fig8 = [(PAPER_ALPHA, PAPER_BETA, "paper: $\\alpha$ = 2/3, $\\beta$ = 0.8")]
+        if "beta" in fits:
+            beta = fits["beta"]
+            fig8.append((alpha, beta.value, f"fitted: $\\alpha$ = {alpha:.3f}, $\\beta$ = {beta.value:.2f} ± "
+                                             f"{beta.stderr:.2f}"))
+        files["fig8"] = _panels(table, fig8, f"{name}: Fig. 8", out_dir / "fig8_vs_scaled_alpha_beta.png")
+    if fits:
+        files["quality"] = _quality_plot(fits, {"alpha": PAPER_ALPHA, "beta": PAPER_BETA},
+                                         out_dir / "collapse_quality.png")
+        data, text = _fit_summary(fits, len(table), samples)
+        files["fit_json"] = out_dir / "scaling_fit.json"
+        files["fit_json"].write_text(json.dumps(data, indent=1))
+        files["fit_md"] = out_dir / "scaling_fit.md"
+        files["fit_md"].write_text(text)
+    return files

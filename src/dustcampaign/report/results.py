@@ -1,0 +1,145 @@
+"""The campaign table: one row per finished run, its spec next to its analysed outcome.
+
+It reads the store (run.h5 through `analysis.summary.analyze_run`, cached as summary.json beside it
+by `store.summaries`) or run records, and writes CSV; it never runs the engine and never fits (the
+scaling fit reads this table). A damaged run is left out of the table and reported, never read.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from ..errors import DustError
+from ..model.materials import Material
+from ..store.store import SPEC_FILE, Store
+from ..store.summaries import run_summary
+
+READING_COLUMNS = ["material", "youngs_modulus_factor", "friction_mode", "spring_reset"]
+TABLE_COLUMNS = [
+    "run_id", "n_grains", "filling_factor", "velocity", "damping_ratio", "orientation_seed", "impact_parameter",
+    "timestep", "early_stop",
+    # the reading of the paper's contact model (README "Model"): material, the factor the contact law takes
+    # on its Y, the friction law, what a slipping static spring keeps
+    *READING_COLUMNS,
+    "collision_energy_J", "separation_energy_J", "E_over_Esep", "final_time_s", "final_X", "final_Ns",
+    "N1", "N2", "n_fragments", "outcome", "closure_error",
+    # Table 1 of the paper, at table1_time_s (default 2 us): work per channel (negative: dissipated),
+    # kinetic, rotational and stored potential energy, dissipated and final energy [J]
+    "table1_time_s", "W_f_n_J", "W_f_s_J", "W_t_r_J", "W_t_s_J", "W_t_t_J",
+    "E_kin_J", "E_rot_J", "E_pot_J", "E_diss_J", "E_fin_J",
+]
+TABLE1_COLUMNS = {"W_f_n_J": "f_n", "W_f_s_J": "f_s", "W_t_r_J": "t_r", "W_t_s_J": "t_s", "W_t_t_J": "t_t",
+                  "E_kin_J": "E_kin", "E_rot_J": "E_rot", "E_pot_J": "E_pot", "E_diss_J": "E_diss", "E_fin_J": "E_fin"}
+
+
+def table_row(store: Store, run_id: str) -> dict:
+    spec = json.loads((store.run_dir(run_id) / SPEC_FILE).read_text())["spec"]
+    return row_of(run_id, spec, run_summary(store, run_id))
+
+
+def row_of(run_id: str, spec: dict, summary: dict) -> dict:
+    """The table row of run `run_id` from its spec and its summary (run_summary, or a run record's)."""
+    material = Material(**spec["material"])
+    n = spec["n_grains"]
+    energy = material.collision_energy(n, spec["velocity"])
+    e_sep = material.separation_energy(n)  # N_c = N (paper §2.3)
+    table1 = summary.get("table1") or {}
+    return {
+        "run_id": run_id,
+        "n_grains": n,
+        "filling_factor": spec["filling_factor"],
+        "velocity": spec["velocity"],
+        "damping_ratio": spec["damping_ratio"],
+        "orientation_seed": spec["orientation_seed"],
+        "impact_parameter": spec["impact_parameter"],
+        "timestep": spec["numerics"]["timestep"],
+        "material": spec["material"]["name"],
+        "youngs_modulus_factor": spec["material"].get("youngs_modulus_factor", 1.0),
+        "friction_mode": spec["numerics"]["friction_mode"],
+        "spring_reset": spec["numerics"].get("spring_reset", "total"),  # runs from before the key had total
+        "early_stop": spec["numerics"]["early_stop"]["enabled"],
+        "collision_energy_J": energy,
+        "separation_energy_J": e_sep,
+        "E_over_Esep": energy / e_sep,
+        "final_time_s": summary.get("final_time"),
+        "final_X": summary.get("final_X"),
+        "final_Ns": summary.get("final_Ns"),
+        "N1": summary.get("N1"),
+        "N2": summary.get("N2"),
+        "n_fragments": summary.get("n_fragments"),
+        "outcome": summary.get("outcome"),
+        "closure_error": summary.get("closure_error"),
+        "table1_time_s": table1.get("time"),
+        **{column: table1.get(key) for column, key in TABLE1_COLUMNS.items()},
+    }
+
+
+def campaign_table(store: Store, run_ids: list[str] | None = None) -> pd.DataFrame:
+    """One row per done run among `run_ids` (default: every run of every campaign in the store);
+    damaged runs are left out (`table_and_skipped` says which)."""
+    return table_and_skipped(store, run_ids)[0]
+
+
+def table_and_skipped(store: Store, run_ids: list[str] | None = None) -> tuple[pd.DataFrame, dict[str, str]]:
+    """(campaign_table, run id -> why it was left out, for each damaged run among `run_ids`)."""
+    ids = store.campaign_run_ids() if run_ids is None else run_ids
+    rows, skipped = [], {}
+    for run_id in dict.fromkeys(ids):
+        state = store.inspect(run_id)
+        if state.state == "damaged":
+            skipped[run_id] = state.reason
+        elif state.state == "done":
+            try:
+                rows.append(table_row(store, run_id))
+            except DustError as exc:  # damaged since the look at its state, or unreadable by the analysis
+                skipped[run_id] = str(exc)
+    return table_of(rows), skipped
+
+
+def table_of(rows: list[dict]) -> pd.DataFrame:
+    """Table rows (row_of) as the campaign table, in its order."""
+    table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
+    order = ["n_grains", "velocity", "damping_ratio", "impact_parameter", "orientation_seed", "timestep"]
+    return table.sort_values(order).reset_index(drop=True)
+
+
+def run_series(store: Store, run_ids: list[str]) -> dict[str, dict[str, list]]:
+    """The time series of each finished run among run_ids (from the cached summaries)."""
+    return {run_id: run_summary(store, run_id)["series"] for run_id in run_ids if store.state(run_id) == "done"}
+
+
+def write_table(table: pd.DataFrame, path: Path) -> Path:
+    """The table as CSV at full precision (each float as the shortest text that reads back to it)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    table.to_csv(tmp, index=False)
+    tmp.replace(path)
+    return path
+
+
+def table_records(table: pd.DataFrame) -> list[dict]:
+    """The rows as JSON-ready dicts at full precision (NaN as None; numpy scalars as Python numbers)."""
+    records = []
+    for row in table.to_dict(orient="records"):
+        record = {}
+        for column, value in row.items():
+            value = value.item() if hasattr(value, "item") else value
+            record[column] = None if isinstance(value, float) and not math.isfinite(value) else value
+        records.append(record)
+    return records
+
+
+def records_table(records: list[dict]):
+    """The campaign table (TABLE_COLUMNS) of these records."""
+    from ..report.results import row_of, table_of
+
+    return table_of([row_of(r["run_id"], r["spec"], r["summary"]) for r in records])
+
+
+def records_series(records: list[dict]) -> dict[str, dict[str, list]]:
+    """Run id -> its frame series (as run_series gives them), for the figures."""
+    return {r["run_id"]: r["series"] for r in records}

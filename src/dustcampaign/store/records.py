@@ -1,0 +1,307 @@
+"""Run records: the compact results of a finished run, small enough to keep in the repository.
+
+A campaign's records live in `RECORDS/<campaign>/`: `campaign.json` (the sweep and the run ids it
+expanded to) and `runs/<run-id>.json.gz`, one gzipped JSON file per run, at most 100 kB. One file a
+run lets parts of a campaign, run on different machines and days, be merged by copying files; its
+name is the run id, the hash of the run's spec and versions; JSON is read by any language.
+
+A record holds `{"format", "format_version", "sha256", "record"}`; `sha256` is the digest of
+`record` as canonical JSON (integrity.json_digest), checked whenever a record is read: a record
+that does not match, or cannot be read, is damaged and is never trusted. `record` holds:
+
+- `run_id`, `campaign`, `spec` (the run's fully resolved spec), `versions` (package and engine),
+  `timing` (the run's timing.json);
+- `summary`: the run's analysis (analysis.summary.analyze_run via summaries.run_summary: final X, N_s, N1,
+  N2, fragment sizes at the end, the Table 1 balance, closure) at full precision, so the campaign
+  table from records is the table from the store;
+- `series`: X, N_s, N1, N2, fragment count, E_kin, E_rot, E_kin_rel at every frame (the dump cadence);
+- `thermo`: every thermo column of the engine (time, energies, the work of each channel, fragment
+  count) at the thermo cadence, `thermo_stride` lines apart: 1 (every line) unless the record would
+  exceed 100 kB, in which case the smallest power of two that fits. The last line is always kept.
+  Measured: a run of the paper's protocol (60 us, thermo every 10 ns: 6001 lines; N = 200, 20 m/s)
+  keeps every line in 63 kB; the smoke runs (4 us, 401 lines) take 15-18 kB.
+
+Series are rounded to 6 significant digits (a relative error of at most 5e-6); `summary` is exact.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import DustError
+from ..io.runfile import RunFile
+from .integrity import json_digest
+from .store import RUN_FILE, SPEC_FILE, Store, write_json_atomic
+from .summaries import run_summary
+
+RECORD_FORMAT = "dustcampaign-run-record"
+RECORD_VERSION = 1
+RECORD_SUFFIX = ".json.gz"
+MANIFEST_FILE = "campaign.json"
+MAX_RECORD_BYTES = 100_000
+SIGNIFICANT_DIGITS = 6
+THERMO_LEFT_OUT = ("Step", "Atoms")  # time says when; the atom count is the spec's
+TIMING_FILE = "timing.json"
+
+
+class DamagedRecord(DustError):
+    """A record file that cannot be read or does not match its digest."""
+
+
+def _round(values: list, digits: int = SIGNIFICANT_DIGITS) -> list:
+    return [None if v is None or not math.isfinite(v) else float(f"{v:.{digits}g}") for v in values]
+
+
+def _every(values: list, stride: int) -> list:
+    """values[::stride], and the last one always."""
+    kept = values[::stride]
+    if values and (len(values) - 1) % stride:
+        kept.append(values[-1])
+    return kept
+
+
+# ---------------------------------------------------------------------------
+# writing
+# ---------------------------------------------------------------------------
+def build_record(store: Store, run_id: str, campaign: str) -> dict:
+    """The record of done run `run_id` of `campaign` (its files verified by run_summary)."""
+    run_dir = store.run_dir(run_id)
+    summary = run_summary(store, run_id)
+    committed = json.loads((run_dir / SPEC_FILE).read_text())
+    with RunFile(run_dir / RUN_FILE) as rf:
+        thermo = {name: values.tolist() for name, values in rf.thermo().items() if name not in THERMO_LEFT_OUT}
+    try:
+        timing = json.loads((run_dir / TIMING_FILE).read_text())
+    except (OSError, ValueError):
+        timing = None
+    series = summary["series"]
+    return {
+        "run_id": run_id,
+        "campaign": campaign,
+        "spec": committed["spec"],
+        "versions": committed["versions"],
+        "timing": timing,
+        "summary": {key: value for key, value in summary.items() if key not in ("series", "run")},
+        "series": {key: _round(values) for key, values in series.items()},
+        "thermo_full": {name: _round(values) for name, values in thermo.items()},
+    }
+
+
+def _sized(record: dict) -> tuple[dict, bytes]:
+    """The record at the smallest thermo stride that fits MAX_RECORD_BYTES, and its file's bytes."""
+    full = record.pop("thermo_full")
+    rows = max((len(v) for v in full.values()), default=0)
+    stride = 1
+    while True:
+        record["thermo_stride"] = stride
+        record["thermo"] = {name: _every(values, stride) for name, values in full.items()}
+        data = _envelope(record)
+        blob = gzip.compress(json.dumps(data, sort_keys=True, separators=(",", ":")).encode(), 9, mtime=0)
+        if len(blob) <= MAX_RECORD_BYTES:
+            return data, blob
+        if stride >= rows:
+            raise DustError(f"run {record['run_id']}: its record takes {len(blob)} bytes even without its "
+                            f"thermo series, more than {MAX_RECORD_BYTES}")
+        stride *= 2
+
+
+def _envelope(record: dict) -> dict:
+    return {"format": RECORD_FORMAT, "format_version": RECORD_VERSION, "sha256": json_digest(record),
+            "record": record}
+
+
+def record_path(records_dir: Path, campaign: str, run_id: str) -> Path:
+    return Path(records_dir) / campaign / "runs" / f"{run_id}{RECORD_SUFFIX}"
+
+
+def write_record(store: Store, run_id: str, campaign: str, records_dir: Path) -> Path:
+    """Write the record of done run `run_id` atomically; return its path."""
+    data, _ = _sized(build_record(store, run_id, campaign))
+    path = record_path(records_dir, campaign, run_id)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(path, data, compress=True)
+    return path
+
+
+def write_manifest(records_dir: Path, manifest: dict) -> None:
+    """RECORDS/<campaign>/campaign.json: the campaign's name, sweep and run ids (not where it ran)."""
+    kept = {key: manifest[key] for key in ("name", "run_ids", "sweep") if key in manifest}
+    path = Path(records_dir) / kept["name"] / MANIFEST_FILE
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(path, kept)
+
+
+# ---------------------------------------------------------------------------
+# reading
+# ---------------------------------------------------------------------------
+def read_record(path: Path) -> dict:
+    """The record in `path` (its `record` part); DamagedRecord unless it reads and matches its digest."""
+    path = Path(path)
+    try:
+        data = json.loads(gzip.decompress(path.read_bytes()))
+    except FileNotFoundError:
+        raise DamagedRecord(f"{path}: no such record") from None
+    except (OSError, EOFError, zlib.error, UnicodeDecodeError, ValueError) as exc:
+        raise DamagedRecord(f"{path}: damaged run record, unreadable ({exc})") from None
+    if not isinstance(data, dict) or data.get("format") != RECORD_FORMAT:
+        raise DamagedRecord(f"{path}: not a dustcampaign run record")
+    if data.get("format_version") != RECORD_VERSION:
+        raise DamagedRecord(f"{path}: run record of format version {data.get('format_version')}, "
+                            f"this dustcampaign reads {RECORD_VERSION}")
+    record = data.get("record")
+    if not isinstance(record, dict) or data.get("sha256") != json_digest(record):
+        raise DamagedRecord(f"{path}: damaged run record (its content does not match its SHA-256)")
+    if f"{record.get('run_id')}{RECORD_SUFFIX}" != path.name:
+        raise DamagedRecord(f"{path}: holds the record of run {record.get('run_id')}, not of its file name")
+    return record
+
+
+@dataclass(frozen=True)
+class RecordState:
+    run_id: str
+    state: str  # "done" (a valid record) or "damaged"
+    reason: str = ""
+    path: Path | None = None
+
+
+class Records:
+    """A directory of campaigns' records (RECORDS/<campaign>/runs/*.json.gz)."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+        self._states: dict[str, RecordState] = {}
+        self._paths: dict[str, dict[str, Path]] = {}
+
+    def campaign_names(self) -> list[str]:
+        if not self.root.is_dir():
+            return []
+        return sorted(p.name for p in self.root.iterdir()
+                      if (p / MANIFEST_FILE).is_file() or (p / "runs").is_dir())
+
+    def manifest(self, name: str) -> dict | None:
+        try:
+            manifest = json.loads((self.root / name / MANIFEST_FILE).read_text())
+            return manifest if isinstance(manifest.get("run_ids"), list) else None
+        except (OSError, ValueError, AttributeError):
+            return None
+
+    def paths(self, name: str) -> dict[str, Path]:
+        """Run id -> record file of campaign `name` (as the directory was when first asked)."""
+        if name not in self._paths:
+            runs = self.root / name / "runs"
+            found = sorted(runs.glob(f"*{RECORD_SUFFIX}")) if runs.is_dir() else []
+            self._paths[name] = {p.name[:-len(RECORD_SUFFIX)]: p for p in found if not p.name.startswith(".")}
+        return self._paths[name]
+
+    def run_ids(self, name: str) -> list[str]:
+        """The campaign's runs: those its manifest names, then any other it has a record of."""
+        manifest = self.manifest(name) or {}
+        return list(dict.fromkeys([*manifest.get("run_ids", []), *self.paths(name)]))
+
+    def inspect(self, run_id: str) -> RecordState | None:
+        """The state of the record of run `run_id` in any campaign (a valid one first), None if none."""
+        if run_id in self._states:
+            return self._states[run_id]
+        found = None
+        for name in self.campaign_names():
+            path = self.paths(name).get(run_id)
+            if path is None:
+                continue
+            try:
+                read_record(path)
+                found = RecordState(run_id, "done", path=path)
+                break
+            except DamagedRecord as exc:
+                found = found or RecordState(run_id, "damaged", str(exc), path)
+        self._states[run_id] = found
+        return found
+
+    def is_done(self, run_id: str) -> bool:
+        state = self.inspect(run_id)
+        return state is not None and state.state == "done"
+
+    def forget(self, run_id: str) -> None:
+        """Look at the record of `run_id` afresh next time (it was just written)."""
+        self._states.pop(run_id, None)
+        self._paths.clear()
+
+
+# ---------------------------------------------------------------------------
+# export, status, table
+# ---------------------------------------------------------------------------
+def export_campaign(store: Store, name: str, records_dir: Path) -> dict[str, list]:
+    """Write the record of every done run of campaign `name` that has no valid record in records_dir
+    yet, and the campaign's manifest. Returns {"written", "kept", "skipped": [(run id, why)]}."""
+    records = Records(records_dir)
+    manifest = store.manifest(name)
+    write_manifest(records_dir, manifest)
+    out: dict[str, list] = {"written": [], "kept": [], "skipped": []}
+    for run_id in dict.fromkeys(manifest["run_ids"]):
+        if records.is_done(run_id):
+            out["kept"].append(run_id)
+            continue
+        state = store.inspect(run_id)
+        if state.state != "done":
+            if state.state == "damaged":
+                out["skipped"].append((run_id, state.reason))
+            continue
+        try:
+            write_record(store, run_id, name, records_dir)
+            records.forget(run_id)
+            out["written"].append(run_id)
+        except DustError as exc:
+            out["skipped"].append((run_id, str(exc)))
+    return out
+
+
+def status(records_dir: Path, store: Store | None = None, run_ids: list[str] | None = None) -> dict[str, int]:
+    """Store.status counts in which a run with a valid record counts as done (whatever the store
+    says, with or without a store). The runs: `run_ids`, else every campaign of the store and of the
+    records. Without a store a run is damaged if its only record is, else pending."""
+    records = Records(records_dir)
+    if run_ids is None:
+        run_ids = []
+        if store is not None and store.root.is_dir():
+            run_ids.extend(store.campaign_run_ids())
+        for name in records.campaign_names():
+            run_ids.extend(records.run_ids(name))
+    run_ids = list(dict.fromkeys(run_ids))
+    counts = {"done": 0, "failed": 0, "pending": 0, "damaged": 0}
+    for run_id in run_ids:
+        if records.is_done(run_id):
+            counts["done"] += 1
+        elif store is not None and store.root.is_dir():
+            counts[store.state(run_id)] += 1
+        else:
+            counts["damaged" if records.inspect(run_id) else "pending"] += 1
+    counts["total"] = len(run_ids)
+    counts["running"] = store.running(run_ids) if store is not None else 0
+    return counts
+
+
+def damaged_records(records_dir: Path) -> dict[str, str]:
+    """Run id -> why, for every record in records_dir that has no valid copy."""
+    records = Records(records_dir)
+    found = {}
+    for name in records.campaign_names():
+        for run_id in records.paths(name):
+            state = records.inspect(run_id)
+            if state.state == "damaged":
+                found[run_id] = state.reason
+    return found
+
+
+def campaign_records(records_dir: Path, name: str) -> tuple[list[dict], dict[str, str]]:
+    """(the valid records of campaign `name`, run id -> why, for each damaged one)."""
+    loaded, skipped = [], {}
+    for run_id, path in Records(records_dir).paths(name).items():
+        try:
+            loaded.append(read_record(path))
+        except DamagedRecord as exc:
+            skipped[run_id] = str(exc)
+    return loaded, skipped

@@ -1,0 +1,302 @@
+"""Turn a sweep into runs in the store: expand, skip what is done, build aggregates, execute, report.
+
+It decides which runs to do and shows progress; the physics of a run lives in `runner.py` and the
+scheduling in `executors.py`. The campaign's state is always read back from the store.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+from ..engine.code_digest import run_code_digest
+from ..errors import DustError
+from ..model.timestep_limits import check_timestep
+from ..store.store import Store
+from .cost import PROBE_SECONDS, estimate_cost, full_particle_steps
+from .executors import TaskLost, run_tasks
+from .runner import RunResult, RunTask, execute_run, record_lost_run
+from .sweep import RunSpec, cluster_options, expand, load_sweep, sweep_material
+
+SLURM_LOG_DIR = "slurm"  # in the store: the Slurm worker job's script and each job's output
+
+
+@dataclass
+class Plan:
+    sweep_path: Path
+    name: str
+    store: Store
+    specs: list[RunSpec]
+    run_ids: list[str]
+    versions: dict
+    states: dict[str, str] = field(default_factory=dict)
+    recorded: set[str] = field(default_factory=set)  # runs with a valid record (plan_campaign's records_dir)
+
+    def todo(self, retry_failed: bool) -> list[tuple[RunSpec, str]]:
+        wanted = {"pending", "damaged", "failed"} if retry_failed else {"pending", "damaged"}
+        seen: set[str] = set()
+        out = []
+        for spec, run_id in zip(self.specs, self.run_ids, strict=True):
+            if self.states[run_id] in wanted and run_id not in seen:
+                seen.add(run_id)
+                out.append((spec, run_id))
+        return out
+
+
+def versions() -> dict:
+    """What a run's id covers besides its spec: the digest of the code that shapes it, and the engine."""
+    from ..engine.launch import engine_version
+
+    return {"code": run_code_digest(), "engine": engine_version()}
+
+
+def store_for(sweep_path: Path, store_option: str | None, sweep_store: str | None) -> Store:
+    if store_option:
+        return Store(store_option)
+    if sweep_store:
+        p = Path(sweep_store)
+        return Store(p if p.is_absolute() else sweep_path.parent / p)
+    return Store(sweep_path.parent / "store")
+
+
+def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_engine: bool = True,
+                  records_dir: str | Path | None = None) -> Plan:
+    """Expand the sweep and read each run's state from the store; with `records_dir`, a run with a
+    valid record there (records.py) is done whatever the store says.
+
+    Run ids include the code digest and the engine version; with `need_engine=False` (a dry run on a
+    machine without the built engine) every run counts as pending and `versions["engine"]` says why.
+    """
+    sweep_path = Path(sweep_path)
+    sweep = load_sweep(sweep_path)
+    material = sweep_material(sweep, sweep_path)
+    check_timestep(material, sweep.numerics.timestep, sweep.axes.velocity, sweep.numerics.neighbor_skin, sweep_path)
+    specs = expand(sweep, material)
+    try:
+        vers = versions()
+    except DustError:
+        if need_engine:
+            raise
+        vers = {"code": run_code_digest(), "engine": None}
+    store = store_for(sweep_path, store_option, sweep.store)
+    run_ids = [spec.run_id(vers) for spec in specs]
+    plan = Plan(sweep_path, sweep.name, store, specs, run_ids, vers)
+    plan.states = {run_id: store.state(run_id) if vers["engine"] else "pending" for run_id in run_ids}
+    if records_dir is not None and vers["engine"]:
+        from ..store.records import Records
+
+        records = Records(records_dir)
+        plan.recorded = {run_id for run_id in run_ids if records.is_done(run_id)}
+        plan.states.update(dict.fromkeys(plan.recorded, "done"))
+    return plan
+
+
+# ---------------------------------------------------------------------------
+# cost estimate
+# ---------------------------------------------------------------------------
+def dry_run_report(plan: Plan, retry_failed: bool, probe: bool = True, probe_seconds: float = PROBE_SECONDS) -> dict:
+    """The runs to do and their expected cost (cost.py): per size, the throughput and simulated time
+    assumed and where they come from. With `probe`, a size nothing has measured yet is probed."""
+    todo = plan.todo(retry_failed)
+    sizes = estimate_cost([spec for spec, _ in todo], plan.store, plan.versions["engine"], probe, probe_seconds)
+    return {
+        "runs": len(set(plan.run_ids)),
+        "to_run": len(todo),
+        "sizes": {str(size.n_grains): size.to_dict() for size in sizes},
+        "core_seconds_per_run": {str(size.n_grains): size.core_seconds / size.runs for size in sizes},
+        "total_core_hours": sum(size.core_seconds for size in sizes) / 3600.0,
+        "engine_built": plan.versions["engine"] is not None,
+    }
+
+
+# ---------------------------------------------------------------------------
+# aggregates
+# ---------------------------------------------------------------------------
+def aggregate_key(spec: RunSpec) -> tuple:
+    """What determines a run's aggregate: (N, phi, aggregate seed, material as JSON)."""
+    return spec.n_grains, spec.filling_factor, spec.aggregate_seed, json.dumps(spec.material, sort_keys=True)
+
+
+def aggregate_keys(specs: list[RunSpec]) -> list[tuple]:
+    return sorted({aggregate_key(s) for s in specs})
+
+
+def prepare_aggregates(specs: list[RunSpec], store: Store, console: Console) -> dict[tuple, Path]:
+    """Build (and relax) each distinct aggregate once; return the cached file of each key."""
+    from ..assembly.cache import get_aggregate
+    from ..model.materials import Material
+
+    paths: dict[tuple, Path] = {}
+    for key in aggregate_keys(specs):
+        n, phi, seed, material_json = key
+        material = Material(**json.loads(material_json))
+        with console.status(f"aggregate N={n} phi={phi:g} seed={seed}: building / relaxing"):
+            paths[key] = get_aggregate(n, phi, seed, material, cache_dir=store.aggregates_dir, relax=True).path
+    return paths
+
+
+# ---------------------------------------------------------------------------
+# running
+# ---------------------------------------------------------------------------
+def run_program_sweep(store_dir: str | Path, name: str, text: str, workers: int | None = None) -> tuple[list[str], dict]:
+    """Run, quietly, a sweep that a program wrote (`text`, YAML, named `name`) into the store at `store_dir`;
+    return its run ids and run_campaign's counts. The file is kept beside the store (STORE/sweeps/NAME.yaml),
+    so that running it again finds the campaign recorded from the same file (the store refuses a second
+    file of a recorded name)."""
+    folder = Path(store_dir) / "sweeps"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.yaml"
+    path.write_text(text)
+    status = run_campaign(path, str(store_dir), workers=workers, console=Console(quiet=True))
+    return Store(store_dir).manifest(name)["run_ids"], status
+
+
+def run_campaign(
+    sweep_path: str | Path,
+    store_option: str | None = None,
+    executor: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    mpi_ranks: int | None = None,
+    retry_failed: bool = False,
+    verbose: bool = False,
+    console: Console | None = None,
+    cluster: dict | None = None,
+    records_dir: str | Path | None = None,
+) -> dict:
+    """Carry out the sweep's runs not yet in the store; return the store's counts of its runs and, as
+    `first_failure`, the first failed run's message (None when none failed).
+
+    `mpi_ranks` and `cluster` (jobs, partition, walltime, memory: the Slurm options) override the
+    sweep's `cluster:` block. Raises a DustError when runs the workers finished are not in the store.
+    With `records_dir`, a run with a valid record there is not run, and every done run of the campaign
+    without one gets its record (records.py) at the end; the counts then include the records.
+    """
+    console = console or Console(stderr=True)
+    plan = plan_campaign(sweep_path, store_option, records_dir=records_dir)
+    options = cluster_options(load_sweep(plan.sweep_path), mpi_ranks=mpi_ranks, **(cluster or {}))
+    store = plan.store
+    store.create()
+    store.clean_stale_scratch()
+    store.record_campaign(plan.name, plan.run_ids, plan.sweep_path.read_text(), plan.sweep_path)
+    todo = plan.todo(retry_failed)
+    n_total = len(set(plan.run_ids))
+    damaged = store.damaged(run_id for _, run_id in todo)
+    where = f"{store.root}" + (f" or {records_dir}" if records_dir is not None else "")
+    say(console, f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
+                 f"{where}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
+    for run_id, reason in damaged.items():
+        say(console, f"  damaged {run_id}: {reason}; running it again")
+    reported: dict[str, str] = {}
+    if todo:
+        # longest runs first: the last run to start is then a short one, so workers finish together
+        todo.sort(key=lambda item: full_particle_steps(item[0]), reverse=True)
+        agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
+        tasks = []
+        for spec, run_id in todo:  # absolute paths: workers may start in any directory
+            tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root.absolute()),
+                                 str(agg_paths[aggregate_key(spec)].absolute()), options.mpi_ranks, plan.versions,
+                                 plan.states[run_id]))
+        labels = {run_id: spec.label() for spec, run_id in todo}
+        reported = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options)
+    if records_dir is not None:
+        from ..store.records import export_campaign
+        from ..store.records import status as records_status
+
+        exported = export_campaign(store, plan.name, Path(records_dir))
+        say(console, f"records: {len(exported['written'])} written to {records_dir}, {len(exported['kept'])} kept")
+        for run_id, reason in exported["skipped"]:
+            say(console, f"  no record of {run_id}: {reason}")
+        status = records_status(Path(records_dir), store, plan.run_ids)
+    else:
+        status = store.status(plan.run_ids)
+    _print_summary(plan, status, console)
+    unrecorded = [(run_id, message) for run_id, message in reported.items() if store.state(run_id) == "pending"]
+    if unrecorded:
+        run_id, message = unrecorded[0]
+        raise DustError(f"{len(unrecorded)} of the runs the workers carried out are not recorded in "
+                        f"{store.root.absolute()} (the first, {run_id}: {first_line(message) or 'done'}): the "
+                        "workers must see the store at this path, on a shared file system with room to write",
+                        exit_code=1)
+    failed = [run_id for run_id in dict.fromkeys(plan.run_ids)
+              if run_id not in plan.recorded and store.state(run_id) == "failed"]
+    return {**status, "first_failure": first_line(store.failure(failed[0])["message"]) if failed else None}
+
+
+def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options=None) -> dict[str, str]:
+    """Carry out the tasks, showing progress (`options`: the jobs' resources, for Slurm); return the
+    message of each run a worker reported done or failed (not skipped)."""
+    reported: dict[str, str] = {}
+    counts = {"done": 0, "failed": 0, "skipped": 0, "running": 0}
+    columns = [TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("done {task.fields[done]} · failed {task.fields[failed]} · running {task.fields[running]}"
+                          " · skipped {task.fields[skipped]}", markup=False),
+               TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn()]
+    with Progress(*columns, console=console, transient=False) as progress:
+        bar = progress.add_task("runs", total=len(tasks), **counts)
+
+        def started(task: RunTask) -> None:
+            counts["running"] += 1
+            progress.update(bar, **counts)
+
+        def look_at_store() -> None:  # Dask: a run is running while its scratch directory exists
+            counts["running"] = store.running(unfinished)
+            progress.update(bar, **counts)
+
+        unfinished = {task.run_id for task in tasks}
+        for task, result in run_tasks(execute_run, tasks, executor, workers, scheduler, on_start=started,
+                                      on_wait=look_at_store, slurm=options,
+                                      log_dir=store.root.absolute() / SLURM_LOG_DIR):
+            if isinstance(result, TaskLost):
+                result = record_lost_run(task, result.message)
+            result: RunResult
+            unfinished.discard(task.run_id)
+            if result.state != "skipped":
+                reported[task.run_id] = result.message
+            counts["running"] = max(0, counts["running"] - 1)
+            counts[result.state] += 1
+            progress.update(bar, advance=1, **counts)
+            if verbose or result.state != "done":
+                detail = {"done": f"simulated {result.simulated_time * 1e6:.2f} us in {result.wall_time:.1f} s",
+                          "failed": f"FAILED: {first_line(result.message)}",
+                          "skipped": f"skipped: {first_line(result.message)}"}[result.state]
+                say(progress.console, f"  {labels[task.run_id]} [{task.run_id}]: {detail}")
+    return reported
+
+
+def _print_summary(plan: Plan, status: dict, console: Console) -> None:
+    say(console, f"summary: {status_line(status)} (store: {plan.store.root})")
+    for run_id in dict.fromkeys(plan.run_ids):
+        if run_id not in plan.recorded and plan.store.state(run_id) == "failed":
+            failure = plan.store.failure(run_id)
+            say(console, f"  failed {run_id}: {first_line(failure['message'])} "
+                         f"(exit code {failure.get('exit_code')}; log in {plan.store.run_dir(run_id)})")
+
+
+def status_line(status: dict) -> str:
+    """'3 done, 1 failed, 2 pending (1 running), 0 damaged of 6' from Store.status()."""
+    running = f" ({status['running']} running)" if status.get("running") else ""
+    return (f"{status['done']} done, {status['failed']} failed, {status['pending']} pending{running}, "
+            f"{status['damaged']} damaged of {status['total']}")
+
+
+def first_line(text: str) -> str:
+    return text.splitlines()[0] if text else ""
+
+
+def say(console: Console, text: str) -> None:
+    """Print text as it is: store paths, run ids and engine messages hold brackets and colons that
+    rich would otherwise read as markup ('[/data/in.file]') or emoji codes, and a long line stays one."""
+    console.print(text, markup=False, emoji=False, highlight=False, soft_wrap=True)
+

@@ -1,0 +1,178 @@
+"""Executors: run independent tasks on a local process pool, a Dask cluster, or Slurm jobs.
+
+They only schedule: a task is a picklable function and argument, and its result comes back
+as it finishes. Nothing here knows about runs, stores or the engine.
+
+A worker may have a deadline (a Slurm job's walltime less a margin) in $DUSTCAMPAIGN_DEADLINE, as
+Unix time: the task itself must stop by then (`time_left`), and a Dask worker past it takes no task.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..errors import DustError
+from . import poolworker
+from .deadline import time_left
+
+if TYPE_CHECKING:
+    from .sweep import Cluster
+
+@dataclass(frozen=True)
+class TaskLost:
+    """The result of a task the cluster could not carry out: its workers died, or it raised."""
+
+    message: str
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+def run_local(
+    func: Callable[[Any], Any],
+    tasks: Iterable[Any],
+    workers: int,
+    on_start: Callable[[Any], None] | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, result) as tasks finish on a pool of `workers` processes.
+
+    At most `workers` tasks are in flight, so `on_start` is called when a task really starts.
+    """
+    pending = list(tasks)
+    pending.reverse()
+    with ProcessPoolExecutor(max_workers=workers, initializer=poolworker.die_with_parent,
+                             initargs=(os.getpid(),)) as pool:
+        running: dict = {}
+        while pending or running:
+            while pending and len(running) < workers:
+                task = pending.pop()
+                if on_start:
+                    on_start(task)
+                running[pool.submit(poolworker.call, func, task)] = task
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in done:
+                task = running.pop(future)
+                yield task, future.result()
+
+
+def _before_deadline(func: Callable[[Any], Any], task: Any) -> Any:
+    """`func(task)` on a Dask worker; past the worker's deadline, hand the task back and leave the cluster."""
+    left = time_left()
+    if left is not None and left <= 0:
+        from distributed import Reschedule, get_worker
+
+        worker = get_worker()
+        worker.loop.add_callback(worker.close_gracefully, reason="its job's deadline has passed")
+        raise Reschedule()
+    return func(task)
+
+
+def run_dask(
+    func: Callable[[Any], Any],
+    tasks: Iterable[Any],
+    scheduler: Any,
+    on_wait: Callable[[], None] | None = None,
+    poll_seconds: float = 1.0,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, result) as tasks finish on the Dask cluster at `scheduler` (tcp://HOST:PORT, or a
+    cluster object); a task the cluster gives up on (its workers died too often, or it raised) yields
+    (task, TaskLost). A worker lost mid-task is Dask's to handle: it runs the task again elsewhere.
+
+    Dask does not tell the client when a task starts, so `on_wait` is called every `poll_seconds`
+    while nothing has finished, for the caller to look at the work some other way.
+    """
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise DustError("the dask executor needs `distributed`: pip install 'dustcampaign[dask]'") from None
+    try:
+        client = Client(scheduler, timeout="20s")
+    except OSError as exc:
+        raise DustError(f"cannot reach the Dask scheduler at {scheduler} ({exc})") from None
+    try:
+        futures = {}
+        for task in tasks:
+            # pure=False: a retried run must run again, not be served from Dask's cache
+            futures[client.submit(_before_deadline, func, task, pure=False)] = task
+        finished = as_completed(futures)
+        while not finished.is_empty():
+            if not finished.has_ready():
+                if on_wait:
+                    on_wait()
+                time.sleep(poll_seconds)
+                continue
+            future = next(finished)
+            task = futures.pop(future)
+            if future.status == "finished":
+                yield task, future.result()
+            elif future.status == "error":
+                exc = future.exception()
+                yield task, TaskLost(f"the Dask cluster gave up on it: {type(exc).__name__}: {exc}")
+            else:
+                yield task, TaskLost(f"the Dask cluster dropped it ({future.status})")
+            future.release()
+    finally:
+        client.close()
+
+
+def run_slurm(
+    func: Callable[[Any], Any],
+    tasks: list[Any],
+    slurm: Cluster,
+    log_dir: Path,
+    on_wait: Callable[[], None] | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, result) as tasks finish on Slurm jobs started for them, one worker a job, as many
+    jobs as tasks up to `slurm.jobs`; the jobs are cancelled at the end."""
+    from .slurm import JobWatch, slurm_cluster
+
+    cluster = slurm_cluster(slurm, log_dir)
+    jobs = min(slurm.jobs, len(tasks))
+    watch = JobWatch(cluster, log_dir)
+
+    def keep_jobs() -> None:  # a job that ended (its walltime, a lost node) is submitted again
+        cluster.scale(jobs=jobs)
+        watch.check()
+        if on_wait:
+            on_wait()
+
+    try:
+        cluster.scale(jobs=jobs)
+        yield from run_dask(func, tasks, cluster, on_wait=keep_jobs)
+    finally:
+        cluster.close()
+
+
+def run_tasks(
+    func: Callable[[Any], Any],
+    tasks: Iterable[Any],
+    executor: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    on_start: Callable[[Any], None] | None = None,
+    on_wait: Callable[[], None] | None = None,
+    slurm: Cluster | None = None,
+    log_dir: Path | None = None,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield (task, result) as tasks finish. Locally `on_start` is called as a task starts; on Dask
+    and Slurm, where starts are not reported, `on_wait` is called about once a second instead.
+    Slurm needs `slurm` (the jobs' resources) and `log_dir` (for the job script and the jobs' output)."""
+    tasks = list(tasks)
+    if not tasks:
+        return iter(())
+    if executor == "local":
+        return run_local(func, tasks, workers or default_workers(), on_start)
+    if executor == "dask":
+        if not scheduler:
+            raise DustError("--executor dask needs --scheduler tcp://HOST:PORT")
+        return run_dask(func, tasks, scheduler, on_wait=on_wait)
+    if executor == "slurm":
+        return run_slurm(func, tasks, slurm, log_dir, on_wait=on_wait)
+    raise DustError(f"unknown executor {executor!r} (choose local, dask or slurm)")

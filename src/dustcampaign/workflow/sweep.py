@@ -1,0 +1,348 @@
+"""Read a sweep YAML file, validate it, and expand it into fully resolved run specs.
+
+Validation only: nothing here builds aggregates, renders decks or touches the store.
+Every error names the file, the key and its line, and nothing runs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import re
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from ..errors import DustError
+from ..io.yamlfile import read_yaml
+from ..limits import MAX_GRAINS, MAX_REPEATS, MAX_RUNS
+from ..model.materials import Material, resolve_material, shipped_material
+from ..store.store import campaign_name_problem
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+AXIS_NAMES = ("n_grains", "filling_factor", "velocity", "damping_ratio", "repeats", "impact_parameter")
+WALLTIME_PATTERN = re.compile(r"^(?:(\d+)-)?(\d+):([0-5]\d):([0-5]\d)$")  # [D-]HH:MM:SS
+MEMORY_PATTERN = re.compile(r"^\d+(?:\.\d+)?\s*[KMGT]i?B$")
+
+
+class _Strict(BaseModel):
+    # strict: a quoted "50" is not a number and `true` not 1 (YAML's own numbers and booleans pass)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class Channels(_Strict):
+    """Which friction channels the contact model computes (normal force is always on)."""
+
+    sliding: bool = True
+    rolling: bool = True
+    twisting: bool = True
+
+
+class EarlyStop(_Strict):
+    """End a run once fragments are unchanged for `settle_time` and E_kin stopped falling."""
+
+    enabled: bool = False
+    settle_time: PositiveFloat = 2e-6  # [s] fragment count unchanged this long
+    check_interval: PositiveFloat = 0.25e-6  # [s] between checks
+    kinetic_tolerance: PositiveFloat = 0.01  # relative fall of E_kin per settle_time that counts as stopped
+    min_time: NonNegativeFloat = 3e-6  # [s] never stop before this
+
+
+class Numerics(_Strict):
+    timestep: PositiveFloat = 50e-12  # [s]
+    duration: PositiveFloat = 60e-6  # [s] the paper: 1.2e6 steps of 50 ps
+    thermo_interval: PositiveFloat = 10e-9  # [s] between thermo (energy channel) lines
+    dump_interval: PositiveFloat = 0.1e-6  # [s] between binary snapshots
+    friction_mode: Literal["static", "kinetic"] = "static"
+    channels: Channels = Channels()
+    early_stop: EarlyStop = EarlyStop()
+    neighbor_skin: PositiveFloat = 0.3  # in grain radii
+    gap: NonNegativeFloat = 0.2  # initial surface gap between aggregates, in grain radii
+    # readings of the paper's model that it leaves open (README "Model"); the defaults are ours:
+    # the paper's implementation used half of Y (its §2.2): a factor on the material's Y in the
+    # contact law, aggregates included (E_sep is still quoted with the measured Y, as the paper does)
+    youngs_modulus_factor: PositiveFloat = 0.5
+    spring_damping: NonNegativeFloat = 1.0  # static springs' own viscoelastic time, in units of A
+    spring_reset: Literal["total", "elastic"] = "elastic"  # what a slipping static spring keeps
+    tangential_youngs_factor: PositiveFloat = 1.0  # extra factor on Y in the yield values of Eqs. 9, 12
+    kinetic_reg: PositiveFloat = 2.0  # kinetic friction only: regularisation speed / its stability bound
+
+    @model_validator(mode="after")
+    def _intervals_fit(self) -> Numerics:
+        for key in ("thermo_interval", "dump_interval"):
+            if getattr(self, key) < self.timestep:
+                raise ValueError(f"{key} ({getattr(self, key)}) is shorter than the timestep ({self.timestep})")
+        if self.duration < self.timestep:
+            raise ValueError("duration is shorter than one timestep")
+        return self
+
+
+def _nonempty(values: list) -> list:
+    if len(values) == 0:
+        raise ValueError("an axis needs at least one value")
+    if len(set(values)) != len(values):
+        raise ValueError("an axis lists a value twice")
+    return values
+
+
+class Axes(_Strict):
+    n_grains: list[Annotated[int, Field(ge=2, le=MAX_GRAINS)]]
+    filling_factor: list[Annotated[float, Field(gt=0, lt=0.74)]] = [0.28]
+    velocity: list[PositiveFloat]
+    damping_ratio: list[NonNegativeFloat] = [1.0]  # A / A_orig
+    repeats: Annotated[Annotated[int, Field(ge=1, le=MAX_REPEATS)] | list[Annotated[int, Field(ge=0)]],
+                       Field(validate_default=True)] = 1
+    impact_parameter: list[Annotated[float, Field(ge=0, lt=1)]] = [0.0]  # b / (R_1 + R_2)
+
+    _check = field_validator("n_grains", "filling_factor", "velocity", "damping_ratio", "impact_parameter")(
+        classmethod(lambda cls, v: _nonempty(v))
+    )
+
+    @field_validator("repeats")
+    @classmethod
+    def _seeds(cls, v):
+        if isinstance(v, int):
+            return list(range(v))
+        if len(v) > MAX_REPEATS:
+            raise ValueError(f"more than {MAX_REPEATS} seeds")
+        return _nonempty(v)
+
+
+class Cluster(_Strict):
+    """How `campaign run` asks for resources: defaults of its options of the same name (which win)."""
+
+    jobs: Annotated[int, Field(ge=1)] = 4  # Slurm jobs, each one worker running one run at a time
+    partition: str | None = None  # Slurm partition (default: the cluster's)
+    walltime: str = "01:00:00"  # of each Slurm job
+    memory: str = "2GB"  # of each Slurm job
+    mpi_ranks: Annotated[int, Field(ge=1)] = 1  # MPI ranks per run (Slurm: tasks per job)
+
+    @field_validator("walltime", mode="before")
+    @classmethod
+    def _walltime(cls, v: object) -> str:
+        if isinstance(v, int):  # YAML reads 12:00:00 unquoted as a number of seconds
+            raise ValueError(f"walltime must be quoted, e.g. walltime: '12:00:00' (YAML read it as the number {v})")
+        if not WALLTIME_PATTERN.match(v) or walltime_seconds(v) == 0:
+            raise ValueError(f"walltime {v!r} is not HH:MM:SS (or D-HH:MM:SS), e.g. 04:00:00")
+        return v
+
+    @field_validator("memory")
+    @classmethod
+    def _memory(cls, v: str) -> str:
+        if not MEMORY_PATTERN.match(v):
+            raise ValueError(f"memory {v!r} is not a size such as 2GB or 500MB")
+        return v
+
+    @property
+    def walltime_seconds(self) -> int:
+        return walltime_seconds(self.walltime)
+
+
+def walltime_seconds(walltime: str) -> int:
+    """Seconds of a Slurm time limit [D-]HH:MM:SS."""
+    days, hours, minutes, seconds = WALLTIME_PATTERN.match(walltime).groups()
+    return ((int(days or 0) * 24 + int(hours)) * 60 + int(minutes)) * 60 + int(seconds)
+
+
+class Sweep(_Strict):
+    name: str
+    description: str = ""
+    store: str | None = None
+    material: str = "silica"
+    aggregate_seed: Annotated[int, Field(ge=0)] = 0
+    axes: Axes
+    zip: list[list[Literal[AXIS_NAMES]]] = []  # type: ignore[valid-type]
+    numerics: Numerics = Numerics()
+    cluster: Cluster = Cluster()
+
+    @field_validator("name")
+    @classmethod
+    def _file_name(cls, v: str) -> str:
+        problem = campaign_name_problem(v)
+        if problem:
+            raise ValueError(problem)
+        return v
+
+    @model_validator(mode="after")
+    def _zip_groups(self) -> Sweep:
+        seen: set[str] = set()
+        for group in self.zip:
+            if len(group) < 2:
+                raise ValueError("a zip group needs at least two axes")
+            lengths = {name: len(getattr(self.axes, name)) for name in group}
+            if len(set(lengths.values())) != 1:
+                raise ValueError(f"axes zipped together need equal lengths, got {lengths}")
+            if seen & set(group):
+                raise ValueError(f"an axis appears in two zip groups: {sorted(seen & set(group))}")
+            seen |= set(group)
+        return self
+
+
+def run_count(sweep: Sweep) -> int:
+    """How many runs `expand` makes of the sweep (its zip groups vary together)."""
+    zipped = {name for group in sweep.zip for name in group}
+    count = math.prod(len(getattr(sweep.axes, group[0])) for group in sweep.zip)
+    return count * math.prod(len(getattr(sweep.axes, name)) for name in AXIS_NAMES if name not in zipped)
+
+
+class RunSpec(BaseModel):
+    """One fully resolved run: everything that determines its result."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    sweep: str
+    material: dict
+    n_grains: int
+    filling_factor: float
+    aggregate_seed: int
+    velocity: float
+    damping_ratio: float
+    orientation_seed: int
+    impact_parameter: float
+    numerics: Numerics
+
+    @property
+    def damping_a(self) -> float:
+        """A = damping_ratio * A_orig [s] (Eq. 6)."""
+        return self.damping_ratio * self.material["damping_a_orig"]
+
+    def material_obj(self) -> Material:
+        return Material(**self.material)
+
+    def identity(self) -> dict:
+        """What determines the result: the spec without the sweep's name."""
+        data = self.model_dump(mode="json")
+        data.pop("sweep")
+        return data
+
+    def run_id(self, versions: dict[str, str]) -> str:
+        """Hash of the resolved spec plus `versions` (the code digest and engine version, `campaign.versions`)."""
+        payload = json.dumps({"spec": self.identity(), "versions": versions}, sort_keys=True)
+        return hashlib.sha256(payload.encode()).hexdigest()[:16]
+
+    def label(self) -> str:
+        return (
+            f"N={self.n_grains} v={self.velocity:g} A/Ao={self.damping_ratio:g} "
+            f"seed={self.orientation_seed}" + (f" b={self.impact_parameter:g}" if self.impact_parameter else "")
+        )
+
+
+# ---------------------------------------------------------------------------
+# YAML with line numbers
+# ---------------------------------------------------------------------------
+def _key_lines(node: yaml.Node, path: tuple = ()) -> dict[tuple, int]:
+    """Map each key path (as pydantic reports it) to its 1-based line in the file."""
+    lines: dict[tuple, int] = {}
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key_path = path + (key_node.value,)
+            lines[key_path] = key_node.start_mark.line + 1
+            lines.update(_key_lines(value_node, key_path))
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            lines[path + (i,)] = item.start_mark.line + 1
+            lines.update(_key_lines(item, path + (i,)))
+    return lines
+
+
+def _is_union_tag(part: object) -> bool:
+    """pydantic names the member of a union it tried ('int', 'constrained-int', 'list[int]') in the
+    error's location; that is not a key of the file."""
+    return isinstance(part, str) and ("[" in part or part in ("int", "constrained-int"))
+
+
+def _line_for(loc: tuple, lines: dict[tuple, int]) -> int | None:
+    while loc:
+        if loc in lines:
+            return lines[loc]
+        loc = loc[:-1]
+    return None
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Parse and validate a sweep file; raise one DustError naming the file, key and line of each problem."""
+    path = Path(path)
+    node, data = read_yaml(path, "sweep")
+    if not isinstance(data, dict):
+        raise DustError(f"{path}: a sweep file must be a mapping with keys 'name', 'axes', ...")
+    try:
+        sweep = Sweep.model_validate(data)
+    except ValidationError as exc:
+        lines = _key_lines(node)
+        messages = []
+        for err in exc.errors():
+            loc = tuple(p for p in err["loc"] if not _is_union_tag(p))
+            key = ".".join(str(p) for p in loc) or "(top level)"
+            line = _line_for(loc, lines)
+            where = f"line {line}" if line else "top level"
+            msg = str(err["ctx"]["error"]) if err["type"] == "value_error" else err["msg"]
+            if err["type"] == "extra_forbidden":
+                msg = "unknown key"
+            messages.append(f"{path}:{where}: key '{key}': {msg}")
+        raise DustError("; ".join(dict.fromkeys(messages))) from None
+    if run_count(sweep) > MAX_RUNS:
+        raise DustError(f"{path}:line {_key_lines(node)[('axes',)]}: key 'axes': the axes expand to "
+                        f"{run_count(sweep)} runs, more than {MAX_RUNS}; split the sweep")
+    return sweep
+
+
+def cluster_options(sweep: Sweep, **options) -> Cluster:
+    """The sweep's `cluster:` block with the command line's options (those not None) in their place."""
+    given = {key: value for key, value in options.items() if value is not None}
+    try:
+        return Cluster.model_validate({**sweep.cluster.model_dump(exclude_unset=True), **given})
+    except ValidationError as exc:  # the block itself was checked with the file: it is an option
+        err = exc.errors()[0]
+        option = "--" + str(err["loc"][0]).replace("_", "-")
+        raise DustError(f"{option}: {err['msg'].removeprefix('Value error, ')}") from None
+
+
+def sweep_material(sweep: Sweep, sweep_path: Path) -> Material:
+    """`material:` of a sweep: silica, a shipped material by name (ice), or a file relative to the sweep's."""
+    if sweep.material == "silica" or shipped_material(sweep.material):
+        return resolve_material(sweep.material)
+    candidate = Path(sweep.material)
+    if not candidate.is_absolute():
+        candidate = sweep_path.parent / candidate
+    return resolve_material(candidate)
+
+
+def expand(sweep: Sweep, material: Material) -> list[RunSpec]:
+    """The Cartesian product of the axes, with each zip group varying together."""
+    zipped = {name for group in sweep.zip for name in group}
+    factors: list[list[dict]] = []
+    for group in sweep.zip:
+        columns = [getattr(sweep.axes, name) for name in group]
+        factors.append([dict(zip(group, values, strict=True)) for values in zip(*columns, strict=True)])
+    for name in AXIS_NAMES:
+        if name not in zipped:
+            factors.append([{name: value} for value in getattr(sweep.axes, name)])
+    # the material as the contact law sees it: the sweep's reading of the paper's Y on top of the file's
+    simulated = material.with_factor(material.youngs_modulus_factor * sweep.numerics.youngs_modulus_factor)
+    runs = []
+    for combination in itertools.product(*factors):
+        point: dict = {}
+        for part in combination:
+            point.update(part)
+        runs.append(
+            RunSpec(
+                sweep=sweep.name,
+                material=simulated.to_dict(),
+                n_grains=point["n_grains"],
+                filling_factor=point["filling_factor"],
+                aggregate_seed=sweep.aggregate_seed,
+                velocity=point["velocity"],
+                damping_ratio=point["damping_ratio"],
+                orientation_seed=point["repeats"],
+                impact_parameter=point["impact_parameter"],
+                numerics=sweep.numerics,
+            )
+        )
+    runs.sort(key=lambda r: (r.n_grains, r.filling_factor, r.velocity, r.damping_ratio, r.impact_parameter,
+                             r.orientation_seed))
+    return runs
