@@ -6,7 +6,7 @@ freud, a 200 x 200 density map, and peak memory of parsing and analysing a many-
 Targets (issue 6): parsing >= 100 MB/s; fragments <= 20 ms/frame and not slower than freud;
 density map <= 1 s; peak memory of a 1000-frame analysis < 1 GB. The fragment timing uses two of the
 paper's aggregates (the builder, N = 3750, phi = 0.28) placed for a collision; for parsing and memory,
-synthetic hit-and-stick clusters (tests/_synthetic.py) stand in; dumps use the LIGGGHTS 3.8 binary layout.
+synthetic hit-and-stick clusters (dustcampaign.testing) stand in; dumps use the LIGGGHTS 3.8 binary layout.
 """
 
 from __future__ import annotations
@@ -22,17 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
+from dustcampaign.analysis.density import contact_midpoints, density_map
+from dustcampaign.analysis.fragments import contact_pairs, fragment_labels
+from dustcampaign.assembly.aggregate import build_aggregate
+from dustcampaign.assembly.scene import collision_setup
+from dustcampaign.io.dumps import read_binary_dump
+from dustcampaign.model import contact_graph
+from dustcampaign.testing import MASS, R, binary_frame, two_clusters, write_log
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "tests"))
-
-from _synthetic import MASS, R, binary_frame, two_clusters, write_log  # noqa: E402
-from dustcampaign.analysis import fragments  # noqa: E402
-from dustcampaign.analysis.density import contact_midpoints, density_map  # noqa: E402
-from dustcampaign.analysis.fragments import contact_pairs, fragment_labels  # noqa: E402
-from dustcampaign.assembly.aggregate import build_aggregate  # noqa: E402
-from dustcampaign.assembly.scene import collision_setup  # noqa: E402
-from dustcampaign.io.dumps import read_binary_dump  # noqa: E402
-
 COLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
         "f_dust_energy[1]", "f_dust_energy[2]", "f_dust_energy[3]", "f_dust_energy[4]", "f_dust_energy[5]",
         "f_dust_energy[6]"]
@@ -161,13 +159,13 @@ def main() -> None:
                     lambda: cl.compute((box, x), neighbors={"r_max": 2 * R * (1 + 5e-4)}), repeat=10))
     ours = best["ours"]
     results["fragments_ms"] = ours * 1e3
-    if fragments.BACKEND == "native":  # the fallback a process uses when native/ is not built
-        native, fragments._NATIVE = fragments._NATIVE, None
+    if contact_graph.BACKEND == "native":  # the fallback a process uses when native/ is not built
+        native, contact_graph._NATIVE = contact_graph._NATIVE, None
         results["fragments_kdtree_ms"] = best_of(lambda: fragment_labels(x, R), repeat=10) * 1e3
-        fragments._NATIVE = native
+        contact_graph._NATIVE = native
         print(f"fragments (kdtree fallback): {results['fragments_kdtree_ms']:.2f} ms/frame, "
               f"{results['fragments_kdtree_ms'] / results['fragments_ms']:.2f}x the native time")
-    line = f"fragments ({fragments.BACKEND}): {ours * 1e3:.2f} ms/frame (target <= 20)"
+    line = f"fragments ({contact_graph.BACKEND}): {ours * 1e3:.2f} ms/frame (target <= 20)"
     if freud is not None:
         freud.parallel.set_num_threads(0)
         fr, fr1 = best["freud"], best["freud_1"]

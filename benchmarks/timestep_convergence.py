@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from dustcampaign.channels import WORK_CHANNELS
 from dustcampaign.report.results import campaign_table
 from dustcampaign.store.store import Store
 from dustcampaign.workflow.campaign import run_program_sweep
@@ -43,7 +44,7 @@ VARIANTS: dict[str, dict] = {
     "kinetic": {"friction_mode": "kinetic"},
     "no-friction": {"channels": {"sliding": False, "rolling": False, "twisting": False}},
 }
-CHANNEL_COLUMNS = ("W_f_n_J", "W_f_s_J", "W_t_r_J", "W_t_s_J", "W_t_t_J")
+CHANNEL_COLUMNS = tuple(c.table_column for c in WORK_CHANNELS)  # W_f_n_J ... W_t_t_J
 
 
 def sweep_text(name: str, args, dt: float, changes: dict) -> str:

@@ -12,9 +12,9 @@ import math
 import pytest
 from click.testing import CliRunner
 
-from _synthetic import committed_run
 from dustcampaign.cli import main
 from dustcampaign.store.store import Store
+from dustcampaign.testing import committed_run
 
 
 @pytest.fixture

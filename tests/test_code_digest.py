@@ -7,7 +7,6 @@ import shutil
 
 import pytest
 
-from _synthetic import committed_run
 from dustcampaign.assembly import aggregate
 from dustcampaign.engine import code_digest
 from dustcampaign.engine.code_digest import (
@@ -22,6 +21,7 @@ from dustcampaign.model.materials import SILICA
 from dustcampaign.paths import TEMPLATE_DIR
 from dustcampaign.store import summaries
 from dustcampaign.store.store import Store
+from dustcampaign.testing import committed_run
 from dustcampaign.workflow.campaign import plan_campaign
 
 # Modules that run-shaping or analysis code imports but that shape no result, and why.
@@ -36,6 +36,7 @@ SHAPES_NO_RESULT = {
     "store.store": "the store's layout and integrity records",
     "store.runlock": "the lock a worker holds on a run, and its host name",
     "io.yamlfile": "reading YAML safely (a bad file is an error, never a different result)",
+    "io.atomic": "writes a file whole by a rename; never changes its bytes",
     "limits": "bounds on input",
     "model.timestep_limits": "refuses a timestep; never changes one",
 }

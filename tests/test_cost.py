@@ -7,9 +7,9 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from _synthetic import committed_run
 from dustcampaign.cli import main
 from dustcampaign.store.store import Store
+from dustcampaign.testing import committed_run
 from dustcampaign.workflow import campaign as campaign_module
 from dustcampaign.workflow.cost import DEFAULT_THROUGHPUT, PROBE_FILE, estimate_cost
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from _synthetic import R, two_clusters
 from dustcampaign.analysis.density import contact_midpoints, density_map, gaussian_density, plane_grid
 from dustcampaign.analysis.fragments import contact_pairs
+from dustcampaign.testing import R, two_clusters
 
 SIGMA = 2 * R
 

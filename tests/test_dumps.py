@@ -9,7 +9,6 @@ import subprocess
 import numpy as np
 import pytest
 
-from _synthetic import binary_frame, write_binary_dump
 from dustcampaign.errors import DustError
 from dustcampaign.io.dumps import (
     dump_columns_from_log,
@@ -20,6 +19,7 @@ from dustcampaign.io.dumps import (
     scan_binary_dump,
     timestep_from_log,
 )
+from dustcampaign.testing import binary_frame, write_binary_dump
 
 COLS = ("id", "type", "x", "y", "z", "vx", "vy", "vz")
 

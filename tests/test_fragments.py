@@ -7,8 +7,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from _synthetic import DELTA0, R, random_cluster, two_clusters
-from dustcampaign.analysis import fragments
 from dustcampaign.analysis.fragments import (
     contact_pairs,
     fragment_labels,
@@ -17,8 +15,10 @@ from dustcampaign.analysis.fragments import (
     outcome_class,
     size_distribution,
 )
+from dustcampaign.model import contact_graph
+from dustcampaign.testing import DELTA0, R, random_cluster, two_clusters
 
-NATIVE = fragments._NATIVE
+NATIVE = contact_graph._NATIVE
 
 
 @pytest.fixture(autouse=True, params=["native", "kdtree"])
@@ -27,9 +27,9 @@ def backend(request, monkeypatch):
     if request.param == "native":
         if NATIVE is None:
             pytest.skip("native/libdustgraph.so not built (make native)")
-        monkeypatch.setattr(fragments, "_NATIVE", NATIVE)
+        monkeypatch.setattr(contact_graph, "_NATIVE", NATIVE)
     else:
-        monkeypatch.setattr(fragments, "_NATIVE", None)
+        monkeypatch.setattr(contact_graph, "_NATIVE", None)
     return request.param
 
 
@@ -172,11 +172,11 @@ def test_backends_find_the_same_pairs_on_a_large_frame():
     far = x + np.where(home[:, None] == 1, 1e4 * R, 0.0)
     for frame in (x, x * (1 + 0.02 * rng.random((len(x), 1))), far):
         native = contact_pairs(frame, R)
-        fragments._NATIVE = None
+        contact_graph._NATIVE = None
         try:
             tree = contact_pairs(frame, R)
         finally:
-            fragments._NATIVE = NATIVE
+            contact_graph._NATIVE = NATIVE
         assert native.tolist() == tree.tolist()
         assert len(native) > 0
 
@@ -203,7 +203,7 @@ def test_non_finite_positions_are_refused():
 def test_a_broken_native_library_names_the_fix(tmp_path, monkeypatch):
     (tmp_path / "libdustgraph.so").write_bytes(b"not a shared object")
     monkeypatch.setenv("DUSTCAMPAIGN_ENGINE", str(tmp_path))
-    with pytest.raises(fragments.DustError, match="campaign engine build"):
-        fragments._load_native()
+    with pytest.raises(contact_graph.DustError, match="campaign engine build"):
+        contact_graph._load_native()
     (tmp_path / "libdustgraph.so").unlink()
-    assert fragments._load_native() is None
+    assert contact_graph._load_native() is None

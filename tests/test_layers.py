@@ -17,7 +17,8 @@ PACKAGE = "dustcampaign"
 
 # bottom to top; a subpackage (its name) is one layer, a top-level module is listed by its own name
 LAYERS: list[tuple[str, set[str]]] = [
-    ("foundation", {"__init__", "errors", "paths", "limits"}),  # exceptions, where files are, input bounds
+    # exceptions, where files are, input bounds, the names of the energy channels
+    ("foundation", {"__init__", "errors", "paths", "limits", "channels"}),
     ("io", {"io"}),  # file formats: YAML, dumps, thermo, run.h5
     ("engine", {"engine"}),  # build and launch liggghts-dust, render decks, code digests
     ("model", {"model"}),  # materials, contact parameters, two-grain checks

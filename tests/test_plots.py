@@ -10,17 +10,17 @@ import sys
 import pytest
 from click.testing import CliRunner
 
-from _synthetic import R, write_collision_run
 from dustcampaign.cli import main
 from dustcampaign.errors import DustError
 from dustcampaign.report.plots import FIGURES, parse_times, plot_run
+from dustcampaign.testing import R, write_collision_run
 
 SPEC = {"material": {"grain_radius": R, "density": 2000.0}, "n_grains": 30, "velocity": 10.0, "damping_ratio": 0.75}
 VERSIONS = {"liggghts": "3.8.0", "dustcampaign": "0.1.0"}
 
 
 def _run(tmp_path, channels=True):
-    """The synthetic collision of _synthetic.write_collision_run (2 us, frames every 0.2 us), in
+    """The synthetic collision of dustcampaign.testing.write_collision_run (2 us, frames every 0.2 us), in
     tmp_path/runs/abc123/run.h5; returns the run directory."""
     run_dir = tmp_path / "runs" / "abc123"
     write_collision_run(tmp_path, run_dir / "run.h5", SPEC, VERSIONS, channels=channels)

@@ -9,12 +9,12 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 
-from _synthetic import committed_run
 from dustcampaign.cli import main
 from dustcampaign.report.results import records_table, table_and_skipped
 from dustcampaign.store import records
 from dustcampaign.store.store import Store
 from dustcampaign.store.summaries import run_summary
+from dustcampaign.testing import committed_run
 
 
 @pytest.fixture

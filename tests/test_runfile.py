@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from _synthetic import MASS, R, two_clusters, write_binary_dump, write_log
 from dustcampaign.analysis.summary import analyze_run, channel_names_from_options
 from dustcampaign.cli import main
 from dustcampaign.errors import DustError
 from dustcampaign.io.runfile import RunFile, iter_frames, write_run
+from dustcampaign.testing import MASS, R, two_clusters, write_binary_dump, write_log
 
 COLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass",
         "f_dust_energy[1]", "f_dust_energy[2]", "f_dust_energy[3]", "f_dust_energy[4]", "f_dust_energy[5]",

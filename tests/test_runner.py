@@ -8,9 +8,9 @@ import os
 
 import pytest
 
-from _synthetic import VERSIONS, committed_run, run_spec
 from dustcampaign.errors import DustError
 from dustcampaign.store.store import FAILURE_FILE, Store
+from dustcampaign.testing import VERSIONS, committed_run, run_spec
 from dustcampaign.workflow import runner
 from dustcampaign.workflow.executors import run_tasks
 from dustcampaign.workflow.runner import RunTask, execute_run

@@ -12,10 +12,10 @@ import sys
 import h5py
 import pytest
 
-from _synthetic import committed_run
 from dustcampaign.errors import DustError
 from dustcampaign.store.runlock import HOST
 from dustcampaign.store.store import Store, verify_run_dir
+from dustcampaign.testing import committed_run
 
 
 @pytest.fixture

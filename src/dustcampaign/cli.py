@@ -13,9 +13,10 @@ from pathlib import Path
 
 import click
 
+from .channels import CHANNELS
 from .errors import DustError
 from .limits import MAX_GRAINS
-from .model.materials import resolve_material
+from .model.materials import derived_quantities, resolve_material
 
 
 def user_errors(func):
@@ -50,6 +51,50 @@ def warn(message: str) -> None:
     click.echo(f"warning: {message}", err=True)
 
 
+# ---------------------------------------------------------------------------
+# options several commands take, declared once
+# ---------------------------------------------------------------------------
+def json_option(help: str = "print a JSON object in SI units"):
+    return click.option("--json", "as_json", is_flag=True, help=help)
+
+
+def store_option(default: str | None = "store", help: str = "store directory"):
+    return click.option("--store", "store_dir", default=default, show_default=default is not None, help=help)
+
+
+def records_option(help: str):
+    return click.option("--records", "records_dir", type=click.Path(file_okay=False), default=None, help=help)
+
+
+def campaign_option(help: str):
+    return click.option("--campaign", "names", multiple=True, help=help)
+
+
+material_option = click.option("--material", "material_path", default=None,
+                               help="silica (default), ice, or a material YAML file")
+
+
+def echo_json(data: object, indent: int | None = 2) -> None:
+    click.echo(json.dumps(data, indent=indent))
+
+
+def echo_rows(title: str, rows: list[tuple[str, ...]], justify: str = "lrl") -> None:
+    """A title line, then the rows as a borderless table (rich), indented, one column a field;
+    `justify`: l or r for each column (the last letter for the columns beyond)."""
+    from rich.console import Console
+    from rich.padding import Padding
+    from rich.table import Table
+
+    table = Table(show_header=False, box=None, pad_edge=False, padding=(0, 1))
+    for k in range(max((len(row) for row in rows), default=0)):
+        table.add_column(justify="right" if justify[min(k, len(justify) - 1)] == "r" else "left")
+    for row in rows:
+        table.add_row(*row)
+    console = Console(file=click.get_text_stream("stdout"), highlight=False, soft_wrap=False)
+    console.print(title, markup=False)
+    console.print(Padding(table, (0, 0, 0, 2), expand=False))
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="dustcampaign")
 @click.option("--debug", is_flag=True, help="on an error, print its traceback too")
@@ -72,6 +117,8 @@ _MATERIAL_ROWS = [
     ("rolling_torque_Nm", "rolling yield torque (Eq. 11)", "fN m", 1e15),
     ("twisting_torque_Nm", "twisting yield torque (Eq. 12)", "fN m", 1e15),
     ("rayleigh_time_s", "Rayleigh time T_R", "ns", 1e9),
+]
+_COLLISION_ROWS = [  # with --n (and --velocity)
     ("aggregate_radius_m", "aggregate radius R", "um", 1e6),
     ("collision_energy_J", "collision energy E (Eq. 13)", "pJ", 1e12),
     ("separation_energy_J", "separation energy E_sep, N_c = N (Eq. 15)", "fJ", 1e15),
@@ -79,48 +126,24 @@ _MATERIAL_ROWS = [
 ]
 
 
-def material_summary(material, n_grains=None, velocity=None, filling_factor=0.28) -> dict:
-    out = {
-        "material": material.name,
-        "indentation_modulus_Pa": material.indentation_modulus,
-        "grain_mass_kg": material.grain_mass,
-        "e_break_J": material.e_break,
-        "equilibrium_overlap_m": material.equilibrium_overlap,
-        "contact_radius_m": material.contact_radius,
-        "adhesive_force_N": material.adhesive_force,
-        "sliding_force_N": material.sliding_force,
-        "rolling_torque_Nm": material.rolling_torque,
-        "twisting_torque_Nm": material.twisting_torque,
-        "rayleigh_time_s": material.rayleigh_time,
-    }
-    if n_grains is not None:
-        out["aggregate_radius_m"] = material.aggregate_radius(n_grains, filling_factor)
-        out["separation_energy_J"] = material.separation_energy(n_grains)
-    if n_grains is not None and velocity is not None:
-        out["collision_energy_J"] = material.collision_energy(n_grains, velocity)
-        out["passage_time_s"] = material.passage_time(n_grains, velocity, filling_factor)
-    return out
-
-
 @main.command("materials")
-@click.option("--material", "material_path", default=None, help="silica (default), ice, or a material YAML file")
+@material_option
 @click.option("--n", "n_grains", type=click.IntRange(min=1), default=None, help="grains per aggregate")
 @click.option("--velocity", type=click.FloatRange(min=0, min_open=True), default=None, help="relative velocity [m/s]")
 @click.option("--phi", "filling_factor", type=click.FloatRange(0, 0.74, min_open=True), default=0.28,
               show_default=True, help="filling factor")
-@click.option("--json", "as_json", is_flag=True, help="print a JSON object in SI units")
+@json_option()
 @user_errors
 def materials_cmd(material_path, n_grains, velocity, filling_factor, as_json):
     """Print a material's derived quantities (paper Eqs. 2, 6, 9-15, 19)."""
     material = resolve_material(material_path)
-    summary = material_summary(material, n_grains, velocity, filling_factor)
+    summary = derived_quantities(material, n_grains, velocity, filling_factor)
     if as_json:
-        click.echo(json.dumps(summary, indent=2))
+        echo_json(summary)
         return
-    click.echo(f"material: {material.name} (Y factor {material.youngs_modulus_factor:g})")
-    for key, label, unit, scale in _MATERIAL_ROWS:
-        if key in summary:
-            click.echo(f"  {label:<45s} {summary[key] * scale:12.5g} {unit}")
+    echo_rows(f"material: {material.name} (Y factor {material.youngs_modulus_factor:g})",
+              [(label, f"{summary[key] * scale:.5g}", unit) for key, label, unit, scale in _MATERIAL_ROWS + _COLLISION_ROWS
+               if key in summary])
 
 
 # ---------------------------------------------------------------------------
@@ -136,7 +159,7 @@ def aggregate_group() -> None:
               help="number of grains N (>= 2)")
 @click.option("--phi", "filling_factor", type=float, default=0.28, show_default=True, help="filling factor")
 @click.option("--seed", type=int, default=0, show_default=True, help="random seed of the construction")
-@click.option("--material", "material_path", default=None, help="silica (default), ice, or a material YAML file")
+@material_option
 @click.option("--no-relax", is_flag=True, help="skip the relaxation in the engine")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="aggregate file (.h5)")
 @user_errors
@@ -157,16 +180,16 @@ def aggregate_build_cmd(n_grains, filling_factor, seed, material_path, no_relax,
 
 
 _AGGREGATE_ROWS = [
-    # key, label, unit, scale
-    ("n_grains", "grains N", "", 1),
+    # key, label[, unit, scale]: without a unit, a count or a ratio
+    ("n_grains", "grains N"),
     ("grain_radius_m", "grain radius r", "um", 1e6),
     ("radius_m", "construction radius R", "um", 1e6),
-    ("target_filling_factor", "filling factor (target)", "", 1),
-    ("filling_factor", "filling factor (measured in 0.8 R)", "", 1),
-    ("n_contacts", "contacts", "", 1),
-    ("contacts_per_grain", "contacts / N", "", 1),
-    ("mean_coordination", "mean coordination", "", 1),
-    ("n_components", "connected components", "", 1),
+    ("target_filling_factor", "filling factor (target)"),
+    ("filling_factor", "filling factor (measured in 0.8 R)"),
+    ("n_contacts", "contacts"),
+    ("contacts_per_grain", "contacts / N"),
+    ("mean_coordination", "mean coordination"),
+    ("n_components", "connected components"),
     ("max_overlap_m", "max overlap", "nm", 1e9),
     ("mean_overlap_m", "mean overlap", "nm", 1e9),
     ("equilibrium_overlap_m", "equilibrium overlap delta_0", "nm", 1e9),
@@ -175,7 +198,7 @@ _AGGREGATE_ROWS = [
 
 @aggregate_group.command("inspect")
 @click.argument("path", type=click.Path(dir_okay=False))
-@click.option("--json", "as_json", is_flag=True, help="print a JSON object in SI units")
+@json_option()
 @user_errors
 def aggregate_inspect_cmd(path, as_json):
     """Print an aggregate file's size, filling factor, contacts and connectivity."""
@@ -183,14 +206,13 @@ def aggregate_inspect_cmd(path, as_json):
 
     s = load_aggregate(path).summary()
     if as_json:
-        click.echo(json.dumps(s, indent=2))
+        echo_json(s)
         return
-    click.echo(f"aggregate {path} ({s['builder']}, seed {s['seed']}, material {s['material']}, "
-               f"relaxed: {'yes' if s['relaxed'] else 'no'})")
-    for key, label, unit, scale in _AGGREGATE_ROWS:
-        click.echo(f"  {label:<40s} {s[key] * scale:12.6g} {unit}")
-    shells = ", ".join(f"{v:.3f}" for v in s["radial_shell_filling"])
-    click.echo(f"  {'filling in shells 0.2R..0.8R (0.1R)':<40s} {shells}")
+    rows = [(label, f"{s[key] * scale:.6g}", unit) for key, label, unit, scale in
+            ((*row, "", 1) if len(row) == 2 else row for row in _AGGREGATE_ROWS)]
+    rows.append(("filling in shells 0.2R..0.8R (0.1R)", ", ".join(f"{v:.3f}" for v in s["radial_shell_filling"]), ""))
+    echo_rows(f"aggregate {path} ({s['builder']}, seed {s['seed']}, material {s['material']}, "
+              f"relaxed: {'yes' if s['relaxed'] else 'no'})", rows)
 
 
 # ---------------------------------------------------------------------------
@@ -200,8 +222,8 @@ def aggregate_inspect_cmd(path, as_json):
 @click.argument("run_dir", type=click.Path(exists=True))
 @click.option("--time", "at_time", type=float, default=2e-6, show_default=True, help="Table 1 time [s]")
 @click.option("--channel", "channels", multiple=True, metavar="CH=NAME",
-              help="thermo column of a channel (f_n f_s t_r t_s t_t), or E_pot=NAME; repeatable")
-@click.option("--json", "as_json", is_flag=True, help="print a JSON object in SI units")
+              help=f"thermo column of a channel ({' '.join(CHANNELS)}), or E_pot=NAME; repeatable")
+@json_option()
 @user_errors
 def analyze_cmd(run_dir, at_time, channels, as_json):
     """Fragments (X, N_s, N1, N2), energy channels and the Table 1 balance of one run."""
@@ -213,17 +235,16 @@ def analyze_cmd(run_dir, at_time, channels, as_json):
     result = analyze_run(path / "run.h5" if path.is_dir() else path, at_time,
                          names=channel_names_from_options(channels))
     if as_json:
-        click.echo(json.dumps(result, indent=2))
+        echo_json(result)
         return
     click.echo(f"{result['run']}: {result['n_frames']} frames, {result['n_atoms']} grains, "
                f"t_end = {result['final_time'] * 1e6:.4g} us, outcome {result['outcome']}")
     click.echo(f"  X = {result['final_X']:.4f}  N_s = {result['final_Ns']:.4f}  "
                f"N1 = {result['N1']}  N2 = {result['N2']}  fragments = {result['n_fragments']}")
     t1 = result["table1"]
-    click.echo(f"  Table 1 at {t1['time'] * 1e6:.4g} us (pJ):")
-    for key in ("f_n", "f_s", "t_r", "t_s", "t_t", "sum", "E", "E_kin", "E_rot", "E_pot", "E_diss", "E_fin"):
-        value = t1.get(key)
-        click.echo(f"    {key:<7s} {'n/a' if value is None else f'{value * 1e12:12.5g}'}")
+    echo_rows(f"  Table 1 at {t1['time'] * 1e6:.4g} us (pJ):",
+              [(f"  {key}", "n/a" if t1.get(key) is None else f"{t1[key] * 1e12:.5g}")
+               for key in (*CHANNELS, "sum", "E", "E_kin", "E_rot", "E_pot", "E_diss", "E_fin")])
     ce = result["closure_error"]
     click.echo(f"  closure error {'n/a' if ce is None else f'{ce:.3e}'}")
     for note in result["notes"]:
@@ -256,8 +277,7 @@ def plot_cmd(run_dir, out_dir, times):
 # ---------------------------------------------------------------------------
 @main.command("run")
 @click.argument("sweep", type=click.Path(dir_okay=False))
-@click.option("--store", "store_dir", default=None, help="store directory (default: `store:` in the sweep, "
-              "else store/ beside the sweep file)")
+@store_option(default=None, help="store directory (default: `store:` in the sweep, else store/ beside the sweep file)")
 @click.option("--executor", type=click.Choice(["local", "dask", "slurm"]), default="local", show_default=True)
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="local processes (default: cores)")
 @click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT (with --executor dask)")
@@ -274,11 +294,10 @@ def plot_cmd(run_dir, out_dir, times):
               "measured in the store (a size nothing has measured gets a ~10 s engine probe, kept in the store); "
               "run nothing else")
 @click.option("--no-probe", is_flag=True, help="with --dry-run: assume a throughput where nothing measured one")
-@click.option("--json", "as_json", is_flag=True, help="with --dry-run: print a JSON object")
+@json_option("with --dry-run: print a JSON object")
 @click.option("-v", "--verbose", is_flag=True, help="print each run's simulated time")
-@click.option("--records", "records_dir", type=click.Path(file_okay=False), default=None,
-              help="run records (RECORDS/<campaign>/runs/): a run with a valid record is not run, "
-              "and every done run gets its record")
+@records_option("run records (RECORDS/<campaign>/runs/): a run with a valid record is not run, "
+                "and every done run gets its record")
 @user_errors
 def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, walltime, memory, mpi_ranks,
             retry_failed, dry_run, no_probe, as_json, verbose, records_dir):
@@ -289,7 +308,7 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
         report = dry_run_report(plan_campaign(sweep, store_dir, need_engine=False, records_dir=records_dir),
                                 retry_failed, probe=not no_probe)
         if as_json:
-            click.echo(json.dumps(report, indent=2))
+            echo_json(report)
             return
         if report["engine_built"]:
             click.echo(f"{report['runs']} runs ({report['to_run']} not yet in the store)")
@@ -312,11 +331,10 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
 
 
 @main.command("status")
-@click.option("--store", "store_dir", default="store", show_default=True, help="store directory")
-@click.option("--json", "as_json", is_flag=True, help="print a JSON object")
-@click.option("--records", "records_dir", type=click.Path(file_okay=False), default=None,
-              help="run records: a run with a valid record counts as done; their campaigns are counted "
-              "too, with or without a store")
+@store_option()
+@json_option("print a JSON object")
+@records_option("run records: a run with a valid record counts as done; their campaigns are counted "
+                "too, with or without a store")
 @user_errors
 def status_cmd(store_dir, as_json, records_dir):
     """Count the done, failed, pending and damaged runs of every campaign recorded in the store (and
@@ -339,7 +357,7 @@ def status_cmd(store_dir, as_json, records_dir):
     for problem in store.damaged_campaigns().values():
         warn(f"{problem}; its runs are not counted")
     if as_json:
-        click.echo(json.dumps(status))
+        echo_json(status, indent=None)
         return
     click.echo(f"{status_line(status)} runs in {store_dir}" + (f" and {records_dir}" if records_dir else ""))
     for run_id, reason in (store.damaged(store.campaign_run_ids()) if store.root.is_dir() else {}).items():
@@ -347,13 +365,12 @@ def status_cmd(store_dir, as_json, records_dir):
 
 
 @main.command("table")
-@click.option("--store", "store_dir", default="store", show_default=True, help="store directory")
+@store_option()
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="CSV file (default: STORE/tables/campaign.csv)")
-@click.option("--json", "as_json", is_flag=True, help="print the rows as JSON instead of a table")
-@click.option("--records", "records_dir", type=click.Path(file_okay=False), default=None,
-              help="read run records (RECORDS/<campaign>/runs/) instead of a store; "
-              "the CSV goes to RECORDS/tables/campaign.csv by default")
+@json_option("print the rows as JSON instead of a table")
+@records_option("read run records (RECORDS/<campaign>/runs/) instead of a store; "
+                "the CSV goes to RECORDS/tables/campaign.csv by default")
 @user_errors
 def table_cmd(store_dir, output, as_json, records_dir):
     """Analyse every finished run in the store (or every record) into one table (one row per run)."""
@@ -390,7 +407,7 @@ def table_cmd(store_dir, output, as_json, records_dir):
         warn_skipped(skipped)
         path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
     if as_json:
-        click.echo(json.dumps(table_records(table), indent=1))
+        echo_json(table_records(table), indent=1)
         return
     shown = ["n_grains", "velocity", "damping_ratio", "orientation_seed", "E_over_Esep", "final_X", "final_Ns",
              "n_fragments", "outcome", "closure_error"]
@@ -407,14 +424,13 @@ def warn_skipped(skipped: dict[str, str], campaign: str | None = None) -> None:
 
 
 @main.command("figures")
-@click.option("--store", "store_dir", default="store", show_default=True, help="store directory")
+@store_option()
 @click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False), default="figures", show_default=True,
               help="directory; each campaign gets OUT/<campaign>/")
-@click.option("--campaign", "names", multiple=True, help="campaign name (repeatable; default: every one in the store)")
+@campaign_option("campaign name (repeatable; default: every one in the store)")
 @click.option("--samples", type=click.IntRange(min=0), default=200, show_default=True,
               help="bootstrap resamples for the uncertainties of alpha and beta")
-@click.option("--records", "records_dir", type=click.Path(file_okay=False), default=None,
-              help="read run records (RECORDS/<campaign>/runs/) instead of a store")
+@records_option("read run records (RECORDS/<campaign>/runs/) instead of a store")
 @user_errors
 def figures_cmd(store_dir, out_dir, names, samples, records_dir):
     """Regenerate every figure and table of each campaign from the store (or from run records):
@@ -483,8 +499,7 @@ def _figures_from_records(records_dir, out_dir, names, samples) -> None:
 @click.argument("source", type=click.Path(exists=True))
 @click.option("--to", "records_dir", type=click.Path(file_okay=False), required=True,
               help="records directory (each campaign gets TO/<campaign>/)")
-@click.option("--campaign", "names", multiple=True,
-              help="campaign name (repeatable; default: the sweep's, or every one in the store)")
+@campaign_option("campaign name (repeatable; default: the sweep's, or every one in the store)")
 @user_errors
 def export_cmd(source, records_dir, names):
     """Write the run record of every done run of a campaign (SOURCE: a sweep file, or a store) to
@@ -516,12 +531,12 @@ def export_cmd(source, records_dir, names):
 # campaign contact-check
 # ---------------------------------------------------------------------------
 @main.command("contact-check")
-@click.option("--material", "material_path", default=None, help="silica (default), ice, or a material YAML file")
+@material_option
 @click.option("--mode", type=click.Choice(["static", "kinetic"]), default="static", show_default=True,
               help="friction mode of the contact model")
 @click.option("--workdir", type=click.Path(file_okay=False), default=None,
               help="keep the scenes' decks and logs here (default: a temporary directory)")
-@click.option("--json", "as_json", is_flag=True, help="print the JSON list of scene results")
+@json_option("print the JSON list of scene results")
 @user_errors
 def contact_check_cmd(material_path, mode, workdir, as_json):
     """Run the two-grain validation scenes through the engine; exit 0 only if all pass."""
@@ -529,12 +544,12 @@ def contact_check_cmd(material_path, mode, workdir, as_json):
 
     results = contact_check(resolve_material(material_path), mode, workdir=workdir)
     if as_json:
-        click.echo(json.dumps([res.to_dict() for res in results], indent=2))
+        echo_json([res.to_dict() for res in results])
     else:
-        for res in results:
-            flag = "ok  " if res.passed else "FAIL"
-            click.echo(f"{flag} {res.name:<20s} measured {res.measured:12.6g}  expected {res.expected:12.6g}  "
-                       f"error {res.rel_error:9.3g} (tolerance {res.tolerance:g}) {res.note}")
+        echo_rows(f"contact check ({mode} friction): {sum(res.passed for res in results)} of {len(results)} passed",
+                  [("ok" if res.passed else "FAIL", res.name, f"measured {res.measured:.6g}",
+                    f"expected {res.expected:.6g}", f"error {res.rel_error:.3g}", f"(tolerance {res.tolerance:g})",
+                    res.note) for res in results], justify="llrrrll")
     if not all(res.passed for res in results):
         sys.exit(1)
 

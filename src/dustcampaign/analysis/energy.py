@@ -16,6 +16,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.special import ndtr
 
+from ..channels import CHANNELS  # paper Eqs. 20-21, Table 1 order
+
 __all__ = [
     "CHANNELS",
     "POWER_SMOOTHING_S",
@@ -29,7 +31,6 @@ __all__ = [
     "energy_balance",
 ]
 
-CHANNELS = ("f_n", "f_s", "t_r", "t_s", "t_t")  # paper Eqs. 20-21, Table 1 order
 POWER_SMOOTHING_S = 15e-9  # Gaussian width of Fig. 10
 
 

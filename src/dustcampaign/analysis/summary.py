@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..channels import POTENTIAL, WORK_CHANNELS
 from ..errors import DustError
 from ..io.runfile import RunFile
 from .energy import (
@@ -32,11 +33,11 @@ __all__ = ["ChannelNames", "DEFAULT_CHANNEL_NAMES", "channel_names_from_options"
 
 
 def _default_thermo() -> dict[str, str]:
-    return {c: "w_" + c.replace("_", "") for c in CHANNELS}
+    return {c.key: c.engine for c in WORK_CHANNELS}
 
 
 def _default_per_atom() -> dict[str, str]:
-    return {c: f"f_dust_energy[{k}]" for k, c in enumerate(CHANNELS, start=1)}
+    return {c.key: c.per_atom for c in WORK_CHANNELS}
 
 
 @dataclass(frozen=True)
@@ -44,9 +45,9 @@ class ChannelNames:
     """Where analysis finds the channel work and the potential energy (thermo first, then per-atom)."""
 
     thermo: Mapping[str, str] = field(default_factory=_default_thermo)
-    potential_thermo: str = "e_pot"
+    potential_thermo: str = POTENTIAL.engine
     per_atom: Mapping[str, str] = field(default_factory=_default_per_atom)
-    potential_per_atom: str = "f_dust_energy[6]"
+    potential_per_atom: str = POTENTIAL.per_atom
 
     def as_dict(self) -> dict:
         return {"thermo": dict(self.thermo), "potential_thermo": self.potential_thermo,

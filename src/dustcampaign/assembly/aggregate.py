@@ -48,19 +48,17 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import h5py
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..engine.code_digest import run_code_digest
 from ..errors import DustError
+from ..io.atomic import atomic_path
+from ..model.contact_graph import components, contact_pairs
 from ..model.materials import SILICA, Material, material_from_dict
 
 BUILDER = "ringl2012"
@@ -285,20 +283,11 @@ def build_positions(
 # measurements
 # ---------------------------------------------------------------------------
 def find_contacts(positions: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
-    """Pairs (i < j, sorted) of grains closer than 2r, and their overlaps 2r - |x_i - x_j| [m]."""
-    pairs = cKDTree(positions).query_pairs(2.0 * radius, output_type="ndarray")
-    pairs = np.sort(pairs.astype(np.int64), axis=1)
-    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
-    pairs = pairs[order].reshape(-1, 2)
+    """Pairs (i < j, sorted) of grains closer than 2r (contact_graph.contact_pairs with tol = 0), and
+    their overlaps 2r - |x_i - x_j| [m]."""
+    pairs = contact_pairs(positions, radius, tol=0.0)
     overlaps = 2.0 * radius - np.linalg.norm(positions[pairs[:, 0]] - positions[pairs[:, 1]], axis=1)
     return pairs, overlaps
-
-
-def count_components(n_grains: int, contacts: np.ndarray) -> tuple[int, np.ndarray]:
-    """Connected components of the contact graph: (count, label per grain)."""
-    m = len(contacts)
-    graph = coo_matrix((np.ones(m), (contacts[:, 0], contacts[:, 1])), shape=(n_grains, n_grains))
-    return connected_components(graph, directed=False)
 
 
 def filling_inside(positions: np.ndarray, radius: float, center: np.ndarray, sphere_radius: float) -> float:
@@ -366,7 +355,7 @@ class Aggregate:
     def summary(self) -> dict:
         """The numbers `campaign aggregate inspect` prints (SI units)."""
         pairs, overlaps = self.contacts()
-        n_comp, _ = count_components(self.n_grains, pairs)
+        n_comp = len(np.unique(components(self.n_grains, pairs)))
         com = self.center_of_mass
         big_r = self.radius
         edges = np.linspace(0.2, 0.8, 7) * big_r
@@ -444,11 +433,8 @@ def save_aggregate(agg: Aggregate, path: str | Path) -> Path:
     root attributes as in `load_aggregate`.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     pairs, overlaps = agg.contacts()
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         with h5py.File(tmp, "w", libver=_H5_LIBVER, track_order=False) as f:
             common = {"track_times": False, "chunks": None}
             ds = f.create_dataset("positions", data=np.ascontiguousarray(agg.positions, dtype="<f8"), **common)
@@ -473,13 +459,6 @@ def save_aggregate(agg: Aggregate, path: str | Path) -> Path:
             a["build_stats_json"] = _canonical_json(agg.build_stats)
             a["relax_json"] = _canonical_json(agg.relax_info)
             a["build_key"] = spec_hash(agg.build_spec)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file ordinary permissions
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     agg.path = path
     return path
 

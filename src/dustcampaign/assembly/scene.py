@@ -6,6 +6,7 @@ data file are made from its arrays by the campaign runner (`datafile.write_data_
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,9 +19,17 @@ from .aggregate import Aggregate
 DEFAULT_GAP_RADII = 0.1  # default surface-to-surface gap, in grain radii
 
 
+def random_rotations(seed: int) -> Iterator[Rotation]:
+    """The uniformly random (Haar) rotations of `seed`, one after another: scipy's Rotation.random
+    drawing from one numpy Generator."""
+    rng = np.random.default_rng(seed)
+    while True:
+        yield Rotation.random(random_state=rng)
+
+
 def random_rotation(seed: int) -> Rotation:
-    """The uniformly random (Haar) rotation of `seed`: scipy's Rotation.random with a numpy Generator."""
-    return Rotation.random(random_state=np.random.default_rng(seed))
+    """The first of `random_rotations(seed)`."""
+    return next(random_rotations(seed))
 
 
 @dataclass
@@ -87,9 +96,9 @@ def collision_setup(
     if not np.isfinite(impact_parameter):
         raise DustError(f"collision: impact parameter must be finite, got {impact_parameter!r}")
 
-    rng = np.random.default_rng(seed)
-    rot = Rotation.random(random_state=rng)  # == random_rotation(seed)
-    rot_t = Rotation.random(random_state=rng) if rotate_target else Rotation.identity()
+    rotations = random_rotations(seed)
+    rot = next(rotations)  # == random_rotation(seed)
+    rot_t = next(rotations) if rotate_target else Rotation.identity()
     a = rot_t.apply(target.positions - target.center_of_mass)
     b = rot.apply(projectile.positions - projectile.center_of_mass)
     n0, n1 = len(a), len(b)

@@ -31,10 +31,11 @@ RUN_MODULES = (
     "assembly.aggregate", "assembly.relax", "assembly.cache",  # the aggregate: construction, relaxation, its cache
     "assembly.scene", "assembly.datafile", "workflow.runner",  # the collision set-up and the deck's numbers
     # deck rendering, contact parameters, derived quantities
-    "engine.decks", "model.contact_model", "model.materials", "workflow.sweep",
-    "io.dumps", "io.runfile",  # engine output into run.h5
+    "engine.decks", "model.contact_model", "model.materials", "model.contact_graph", "workflow.sweep",
+    "io.dumps", "io.runfile", "channels",  # engine output into run.h5, the names of its energy columns
 )
-ANALYSIS_MODULES = ("analysis.summary", "analysis.energy", "analysis.fragments", "io.runfile", "io.dumps")
+ANALYSIS_MODULES = ("analysis.summary", "analysis.energy", "analysis.fragments", "model.contact_graph", "io.runfile",
+                    "io.dumps", "channels")
 PACKAGE = __name__.partition(".")[0]
 
 

@@ -355,8 +355,9 @@ def _unique_header(header: list[str]) -> list[str]:
     return out
 
 
-def read_thermo(log_path: str | Path) -> dict[str, np.ndarray]:
-    """The thermo sections of a LIGGGHTS log as {column name: float64 array}, runs concatenated.
+def read_thermo(log_path: str | Path, last_run: bool = False) -> dict[str, np.ndarray]:
+    """The thermo sections of a LIGGGHTS log as {column name: float64 array}, runs concatenated
+    (with `last_run`, the section of the last `run` alone).
 
     A section is the header line after "Memory usage per processor" up to "Loop time of"; lines in
     between that are not numeric rows of the right width (warnings) are skipped. When a run starts at
@@ -390,6 +391,8 @@ def read_thermo(log_path: str | Path) -> dict[str, np.ndarray]:
             i = k
         else:
             i += 1
+    if last_run:
+        sections = sections[-1:]
     names: list[str] = []
     for header, _ in sections:
         for n in header:

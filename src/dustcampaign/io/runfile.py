@@ -45,8 +45,6 @@ from __future__ import annotations
 
 import importlib.metadata
 import json
-import os
-import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,7 +53,9 @@ import h5py
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..channels import ENERGY_COLUMNS
 from ..errors import DustError
+from .atomic import atomic_path
 from .dumps import (
     DumpFrame,
     dump_columns_from_log,
@@ -70,8 +70,7 @@ __all__ = ["FORMAT", "FORMAT_VERSION", "write_run", "RunFile", "RunFrame", "iter
 FORMAT = "dustcampaign-run"
 FORMAT_VERSION = 2  # 2: with the H5MD view
 H5MD_VERSION = (1, 1)
-CHANNEL_COLUMNS = {f"f_dust_energy[{k}]": name  # the per-atom energy channels (native/README.md)
-                   for k, name in enumerate(("w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_pot", "e_spring"), 1)}
+CHANNEL_COLUMNS = {c.per_atom: c.engine for c in ENERGY_COLUMNS}  # the per-atom energy channels (channels.py)
 # /frames datasets and their H5MD elements and units
 _H5MD_ELEMENTS = {"positions": ("position", "m"), "velocities": ("velocity", "m s-1"),
                   "omegas": ("angular_velocity", "rad s-1"), "ids": ("id", None)}
@@ -242,14 +241,7 @@ def write_run(
     # a binary dump is checked end to end (headers and sizes) before anything is written
     n_frames = len(scan_binary_dump(dump_path)) if dump_path.name.endswith(".bin") else 0
     home_arr = None if home is None else np.asarray(home)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{out_path.name}.", suffix=".tmp", dir=out_path.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the mode a plain open would
-    try:
+    with atomic_path(out_path, fsync=True) as tmp:
         with h5py.File(tmp, "w") as h5:
             h5.attrs["format"] = FORMAT
             h5.attrs["format_version"] = FORMAT_VERSION
@@ -271,12 +263,6 @@ def write_run(
             for name, values in thermo.items():
                 gt.create_dataset(name, data=values, track_times=False)
             _write_h5md(h5, step_dt)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, out_path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     return out_path
 
 

@@ -5,21 +5,25 @@ more than MAX_YAML_NODES nodes once aliases are expanded (an alias bomb), an ali
 itself, and a key given twice in one mapping. Plain scalars such as 50e-12 or 5e9 are numbers
 (YAML 1.2; YAML 1.1 reads them as strings), so that a quoted "50" stays a string.
 
-Reading only: what the data must contain is checked by the caller (materials, sweeps).
+What the data must contain is the caller's pydantic model (materials, sweeps); `validated` checks
+data against it and names the file, each key and its line in the one DustError.
 """
 
 from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import TypeVar
 
 import yaml
+from pydantic import BaseModel, ValidationError
 
 from ..errors import DustError
 from ..limits import MAX_YAML_BYTES, MAX_YAML_NODES
 
 _BASE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _MERGE_TAG = "tag:yaml.org,2002:merge"
+M = TypeVar("M", bound=BaseModel)
 
 
 class _Loader(_BASE_LOADER):  # type: ignore[misc, valid-type]
@@ -116,3 +120,55 @@ def _check_unique_keys(node: yaml.MappingNode, path: Path) -> None:
             raise DustError(f"{path}:line {line}: key '{key_node.value}' given twice (first on line "
                             f"{first_line[key]}); keep one")
         first_line[key] = line
+
+
+# ---------------------------------------------------------------------------
+# validation with line numbers (sweeps, materials)
+# ---------------------------------------------------------------------------
+def key_lines(node: yaml.Node, path: tuple = ()) -> dict[tuple, int]:
+    """Map each key path (as pydantic reports it) to its 1-based line in the file."""
+    lines: dict[tuple, int] = {}
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key_path = path + (key_node.value,)
+            lines[key_path] = key_node.start_mark.line + 1
+            lines.update(key_lines(value_node, key_path))
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            lines[path + (i,)] = item.start_mark.line + 1
+            lines.update(key_lines(item, path + (i,)))
+    return lines
+
+
+def _is_union_tag(part: object) -> bool:
+    """pydantic names the member of a union it tried ('int', 'constrained-int', 'list[int]') in the
+    error's location; that is not a key of the file."""
+    return isinstance(part, str) and ("[" in part or part in ("int", "constrained-int"))
+
+
+def _line_for(loc: tuple, lines: dict[tuple, int]) -> int | None:
+    while loc:
+        if loc in lines:
+            return lines[loc]
+        loc = loc[:-1]
+    return None
+
+
+def validated(model: type[M], data: object, source: str | Path, node: yaml.Node | None = None) -> M:
+    """`model.model_validate(data)`; its errors become one DustError naming `source` (a file), each
+    key and, with the YAML `node` the data came from, the key's line."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        lines = key_lines(node) if node is not None else {}
+        messages = []
+        for err in exc.errors():
+            loc = tuple(p for p in err["loc"] if not _is_union_tag(p))
+            key = ".".join(str(p) for p in loc) or "(top level)"
+            line = _line_for(loc, lines)
+            where = (f":line {line}" if line else ":top level") if node is not None else ""
+            msg = str(err["ctx"]["error"]) if err["type"] == "value_error" else err["msg"]
+            if err["type"] == "extra_forbidden":
+                msg = "unknown key"
+            messages.append(f"{source}{where}: key '{key}': {msg}")
+        raise DustError("; ".join(dict.fromkeys(messages))) from None

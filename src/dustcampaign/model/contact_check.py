@@ -16,9 +16,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.special import beta
 
+from ..channels import BY_KEY
 from ..engine.decks import render_deck
 from ..engine.launch import first_error, run_deck
 from ..errors import DustError
+from ..io.dumps import read_thermo
 from .contact_model import WORK_CHANNELS, contact_params
 from .materials import Material
 
@@ -56,27 +58,13 @@ class SceneResult:
 # ---------------------------------------------------------------------------
 # reading a LIGGGHTS log
 # ---------------------------------------------------------------------------
-def read_thermo(log_path: Path) -> dict[str, np.ndarray]:
-    """Columns of the last thermo block (the last `run`) in a log, keyed by header word (e.g. 'e_kin')."""
-    blocks: list[tuple[list[str], list[list[float]]]] = []
-    names: list[str] | None = None
-    for line in Path(log_path).read_text(errors="replace").splitlines():
-        words = line.split()
-        if words and words[0] == "Step":
-            names = words
-            blocks.append((names, []))
-        elif line.startswith("Loop time"):
-            names = None
-        elif names is not None and len(words) == len(names):
-            try:
-                blocks[-1][1].append([float(w) for w in words])
-            except ValueError:
-                continue
-    if not blocks or not blocks[-1][1]:
+def read_scene_thermo(log_path: Path) -> dict[str, np.ndarray]:
+    """Columns of the last thermo section (the last `run`) of a scene's log (dumps.read_thermo), keyed
+    by header word in lower case (e.g. 'e_kin', 'step')."""
+    thermo = read_thermo(log_path, last_run=True)
+    if not thermo or not len(next(iter(thermo.values()))):
         raise DustError(f"{log_path}: no thermo output found (did the engine run?)")
-    header, rows = blocks[-1]
-    data = np.array(rows)
-    return {name.lower(): data[:, k] for k, name in enumerate(header)}
+    return {name.lower(): values for name, values in thermo.items()}
 
 
 # ---------------------------------------------------------------------------
@@ -188,7 +176,7 @@ class _Runner:
         if run.returncode != 0 or err:
             raise DustError(f"scene {name}: the engine failed ({err or 'exit code ' + str(run.returncode)}); "
                             f"see {run.log_path}")
-        return read_thermo(run.log_path)
+        return read_scene_thermo(run.log_path)
 
 
 def _result(name: str, measured: float, expected: float, tolerance: float, passed: bool | None = None,
@@ -300,7 +288,7 @@ def damped_restitution(run: _Runner, mode: str) -> SceneResult:
     th, _ = _head_on(run, "damped_restitution", c, speed, duration=t_contact)
     v_rel = th["vx2"] - th["vx1"]
     e = -v_rel[-1] / v_rel[0]
-    w_fn = th["w_fn"]
+    w_fn = th[BY_KEY["f_n"].engine]
     gain = float(np.max(np.diff(w_fn), initial=0.0))
     scale = max(abs(float(w_fn[-1])), 1e-300)
     monotone = gain <= 1e-9 * scale

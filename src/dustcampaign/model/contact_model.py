@@ -8,17 +8,18 @@ from __future__ import annotations
 
 import math
 
+from .. import channels
 from ..errors import DustError
 from .materials import Material
 
 FRICTION_MODES = ("static", "kinetic")
 SPRING_RESETS = ("total", "elastic")  # what a slipping static spring keeps (native/README.md)
-# Columns of the per-atom fix dust_energy, 1-based as a deck writes f_dust_energy[k].
-ENERGY_COLUMNS = ("w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_pot", "e_spring")
-# The work channels (paper Eqs. 20-21, Table 1 order); negative = dissipated.
-WORK_CHANNELS = ENERGY_COLUMNS[:5]
+# The engine's names (channels.py) of the columns of the per-atom fix dust_energy, 1-based as a deck
+# writes f_dust_energy[k], and of the work channels (paper Eqs. 20-21, Table 1 order; negative = dissipated).
+ENERGY_COLUMNS = tuple(c.engine for c in channels.ENERGY_COLUMNS)
+WORK_CHANNELS = tuple(c.engine for c in channels.WORK_CHANNELS)
 # Thermo variables cm.energy_thermo() prints, in order.
-THERMO_VARIABLES = ("e_kin", "e_rot", "e_pot", "w_fn", "w_fs", "w_tr", "w_ts", "w_tt", "e_spring", "e_total")
+THERMO_VARIABLES = ("e_kin", "e_rot", channels.POTENTIAL.engine, *WORK_CHANNELS, channels.SPRING.engine, "e_total")
 
 
 def contact_params(

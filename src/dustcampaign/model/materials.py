@@ -7,11 +7,15 @@ this module computes numbers only: it runs no engine and reads no file but a mat
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
+from typing import Annotated
+
+import yaml
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
 
 from ..errors import DustError
-from ..io.yamlfile import read_yaml
+from ..io.yamlfile import read_yaml, validated
 from ..paths import MATERIALS_DIR
 
 # K = (12/5) (3/2)^(2/3) pi^(5/3) = 21.19, the prefactor of Eq. 14.
@@ -167,87 +171,83 @@ class Material:
         return replace(self, youngs_modulus_factor=youngs_modulus_factor)
 
 
-_REQUIRED_KEYS = (
-    "grain_radius",
-    "density",
-    "youngs_modulus",
-    "poisson_ratio",
-    "surface_energy",
-    "damping_a_orig",
-    "rolling_yield_length",
-)
-_OPTIONAL_KEYS = ("name", "youngs_modulus_factor")
-_POSITIVE_KEYS = (
-    "grain_radius",
-    "density",
-    "youngs_modulus",
-    "surface_energy",
-    "rolling_yield_length",
-    "youngs_modulus_factor",
-)
+def _a_number(value: object) -> object:
+    if isinstance(value, bool):  # YAML's true/false: pydantic would take them as 1 and 0
+        raise ValueError(f"must be a number, got {value!r}")
+    return value
+
+
+_Number = Annotated[float, BeforeValidator(_a_number)]
+
+
+class MaterialFile(BaseModel):
+    """The keys of a material (a YAML file, or an aggregate file's material_json), in SI units, checked
+    by the route a sweep takes (yamlfile.validated: the file, the key and its line in every error)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+    name: str | None = Field(default=None, min_length=1)  # default: the file's stem
+    grain_radius: _Number = Field(gt=0)
+    density: _Number = Field(gt=0)
+    youngs_modulus: _Number = Field(gt=0)
+    poisson_ratio: _Number = Field(gt=-1.0, lt=0.5)
+    surface_energy: _Number = Field(gt=0)
+    damping_a_orig: _Number = Field(ge=0)
+    rolling_yield_length: _Number = Field(gt=0)
+    youngs_modulus_factor: _Number = Field(default=1.0, gt=0)
 
 
 def validate_material(material: Material, source: str = "material") -> None:
-    """Raise DustError naming `source` and the key for any unphysical value."""
-    for f in fields(material):
-        value = getattr(material, f.name)
-        if f.name == "name":
-            if not isinstance(value, str) or not value:
-                raise DustError(f"{source}: key 'name' must be a non-empty string")
-            continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise DustError(f"{source}: key '{f.name}' must be a finite number, got {value!r}")
-    for key in _POSITIVE_KEYS:
-        if getattr(material, key) <= 0:
-            raise DustError(f"{source}: key '{key}' must be > 0, got {getattr(material, key)!r}")
-    if material.damping_a_orig < 0:
-        raise DustError(f"{source}: key 'damping_a_orig' must be >= 0, got {material.damping_a_orig!r}")
-    if not -1.0 < material.poisson_ratio < 0.5:
-        raise DustError(
-            f"{source}: key 'poisson_ratio' must lie in (-1, 0.5), got {material.poisson_ratio!r}"
-        )
+    """Raise DustError naming `source` and the key for any unphysical value (MaterialFile's checks)."""
+    validated(MaterialFile, asdict(material), source)
 
 
 SILICA = Material()
 
 
-def material_from_dict(data: object, source: str = "material") -> Material:
-    """Build a Material from a mapping of the YAML keys; every error names `source` and the key."""
+def derived_quantities(material: Material, n_grains: int | None = None, velocity: float | None = None,
+                       filling_factor: float = 0.28) -> dict:
+    """The material's derived quantities (Eqs. 2, 6, 9-12, 14, the Rayleigh time) in SI units, keyed by
+    name and unit; with `n_grains` also the aggregate's radius and E_sep (N_c = N, Eq. 15), and with
+    `velocity` too the collision energy (Eq. 13) and the passage time (Eq. 19)."""
+    out = {
+        "material": material.name,
+        "indentation_modulus_Pa": material.indentation_modulus,
+        "grain_mass_kg": material.grain_mass,
+        "e_break_J": material.e_break,
+        "equilibrium_overlap_m": material.equilibrium_overlap,
+        "contact_radius_m": material.contact_radius,
+        "adhesive_force_N": material.adhesive_force,
+        "sliding_force_N": material.sliding_force,
+        "rolling_torque_Nm": material.rolling_torque,
+        "twisting_torque_Nm": material.twisting_torque,
+        "rayleigh_time_s": material.rayleigh_time,
+    }
+    if n_grains is not None:
+        out["aggregate_radius_m"] = material.aggregate_radius(n_grains, filling_factor)
+        out["separation_energy_J"] = material.separation_energy(n_grains)
+    if n_grains is not None and velocity is not None:
+        out["collision_energy_J"] = material.collision_energy(n_grains, velocity)
+        out["passage_time_s"] = material.passage_time(n_grains, velocity, filling_factor)
+    return out
+
+
+def material_from_dict(data: object, source: str = "material", node: yaml.Node | None = None) -> Material:
+    """Build a Material from a mapping of the keys of MaterialFile; every error names `source`, the key
+    and, with the YAML `node` the mapping came from, its line."""
     if not isinstance(data, dict):
         raise DustError(f"{source}: a material must be a mapping of keys to values")
-    unknown = sorted(set(data) - set(_REQUIRED_KEYS) - set(_OPTIONAL_KEYS))
-    if unknown:
-        allowed = ", ".join(_REQUIRED_KEYS + _OPTIONAL_KEYS)
-        raise DustError(f"{source}: unknown key '{unknown[0]}' (allowed: {allowed})")
-    missing = [k for k in _REQUIRED_KEYS if k not in data]
-    if missing:
-        raise DustError(f"{source}: missing key '{missing[0]}' (SI units, see materials/silica.yaml)")
-    values = dict(data)
-    for key, value in values.items():
-        if key == "name":
-            continue
-        if isinstance(value, str):  # YAML reads 54e9 (no dot) as a string
-            try:
-                values[key] = float(value)
-            except ValueError:
-                raise DustError(f"{source}: key '{key}' must be a number, got {value!r}") from None
-        if isinstance(values[key], bool) or not isinstance(values[key], (int, float)):
-            raise DustError(f"{source}: key '{key}' must be a number, got {value!r}")
-        values[key] = float(values[key])
-    values.setdefault("name", Path(source).stem if source != "material" else "custom")
-    values["name"] = str(values["name"])
-    material = Material.__new__(Material)
-    for f in fields(Material):
-        object.__setattr__(material, f.name, values.get(f.name, getattr(SILICA, f.name)))
-    validate_material(material, source)
-    return material
+    values = validated(MaterialFile, data, source, node).model_dump()
+    if values["name"] is None:
+        values["name"] = Path(source).stem if source != "material" else "custom"
+    return Material(**values)
 
 
 def load_material(path: str | Path) -> Material:
-    """Read a material YAML file (keys as in Material, SI units)."""
+    """Read a material YAML file (keys as in MaterialFile, SI units)."""
     path = Path(path)
-    _, data = read_yaml(path, "material")
-    return material_from_dict(data, str(path))
+    node, data = read_yaml(path, "material")
+    return material_from_dict(data, str(path), node)
 
 
 def shipped_material(name: str) -> Path | None:

@@ -15,6 +15,7 @@ import pandas as pd
 from matplotlib.ticker import FuncFormatter
 
 from ..errors import DustError
+from ..io.atomic import write_text_atomic
 from .plots import new_figure, save_figure
 from .results import READING_COLUMNS, TABLE1_COLUMNS, write_table
 from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling, scaling_variable
@@ -213,13 +214,14 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
 
     balance = energy_balance_table(table)
     files["table1_csv"] = write_table(balance, out_dir / "table1_energy_balance.csv")
-    files["table1_md"] = out_dir / "table1_energy_balance.md"
-    files["table1_md"].write_text(f"# Table 1: energy balance per set, mean over orientations [pJ]\n\n{_markdown(balance)}")
+    files["table1_md"] = write_text_atomic(out_dir / "table1_energy_balance.md",
+                                           f"# Table 1: energy balance per set, mean over orientations [pJ]\n\n"
+                                           f"{_markdown(balance)}")
     versus = paper_table1_comparison(balance)
     if not versus.empty:
-        files["table1_paper"] = out_dir / "table1_vs_paper.md"
-        files["table1_paper"].write_text("# Table 1 against the paper (N = 1250, v = 20 m/s, 2 us) [pJ]\n\n"
-                                         f"{_markdown(versus)}")
+        files["table1_paper"] = write_text_atomic(out_dir / "table1_vs_paper.md",
+                                                  "# Table 1 against the paper (N = 1250, v = 20 m/s, 2 us) [pJ]\n\n"
+                                                  f"{_markdown(versus)}")
 
     if series:
         files["fig9"] = _time_series_plot(table, series, "Ns", "$N_s$", False, f"{name}: Fig. 9, mean over orientations",
@@ -232,8 +234,7 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
         fits = fit_scaling(table, samples=samples)
     except DustError as exc:
         fits = {}
-        (out_dir / "scaling_fit.md").write_text(f"# Scaling fit\n\nnot determined: {exc}\n")
-        files["fit_md"] = out_dir / "scaling_fit.md"
+        files["fit_md"] = write_text_atomic(out_dir / "scaling_fit.md", f"# Scaling fit\n\nnot determined: {exc}\n")
     alpha = fits["alpha"].value if "alpha" in fits else None
     fig7 = [(PAPER_ALPHA, 0.0, "paper: $\\alpha$ = 2/3")]
     if alpha is not None:
@@ -250,8 +251,6 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
         files["quality"] = _quality_plot(fits, {"alpha": PAPER_ALPHA, "beta": PAPER_BETA},
                                          out_dir / "collapse_quality.png")
         data, text = _fit_summary(fits, len(table), samples)
-        files["fit_json"] = out_dir / "scaling_fit.json"
-        files["fit_json"].write_text(json.dumps(data, indent=1))
-        files["fit_md"] = out_dir / "scaling_fit.md"
-        files["fit_md"].write_text(text)
+        files["fit_json"] = write_text_atomic(out_dir / "scaling_fit.json", json.dumps(data, indent=1))
+        files["fit_md"] = write_text_atomic(out_dir / "scaling_fit.md", text)
     return files

@@ -22,7 +22,9 @@ from ..analysis.energy import (
 )
 from ..analysis.fragments import DEFAULT_TOL, contact_pairs
 from ..analysis.summary import DEFAULT_CHANNEL_NAMES, ChannelNames, _grain_constants, analyze_run
+from ..channels import BY_KEY
 from ..errors import DustError
+from ..io.atomic import atomic_path
 from ..io.runfile import RunFile
 
 __all__ = ["DEFAULT_TIMES", "FIGURES", "parse_times", "resolve_run_file", "plot_run", "new_figure", "save_figure"]
@@ -33,13 +35,6 @@ RUN_FILE = "run.h5"
 
 # thermo columns of the kinetic energies (liggghts_templates/contact_model.j2: v_e_kin, v_e_rot)
 _THERMO_KIN, _THERMO_ROT = "e_kin", "e_rot"
-_CHANNEL_LABEL = {
-    "f_n": "normal force",
-    "f_s": "sliding force",
-    "t_r": "rolling torque",
-    "t_s": "sliding torque",
-    "t_t": "twisting torque",
-}
 _CHANNEL_COLOR = {"f_n": "tab:blue", "f_s": "tab:orange", "t_r": "tab:green", "t_s": "tab:red", "t_t": "tab:purple"}
 _PJ, _UW, _US, _UM = 1e12, 1e6, 1e6, 1e6  # J -> pJ, W -> uW, s -> us, m -> um
 _DPI = 120
@@ -96,10 +91,8 @@ def new_figure(width: float, height: float) -> Figure:
 
 
 def save_figure(fig: Figure, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    fig.savefig(tmp, format="png", dpi=_DPI)
-    tmp.replace(path)  # a half-written PNG never appears under its name
+    with atomic_path(path) as tmp:  # a half-written PNG never appears under its name
+        fig.savefig(tmp, format="png", dpi=_DPI)
     return path
 
 
@@ -192,7 +185,7 @@ def _plot_energy(rf: RunFile, names: ChannelNames, series: dict, t0: float, titl
         work = {c: th[names.thermo[c]] for c in CHANNELS}
         for c in CHANNELS:
             ax1.plot(t * _US, -work[c] * _PJ, color=_CHANNEL_COLOR[c], lw=1.5,
-                     label=f"$-W_{{\\mathrm{{{c.replace('_', '')}}}}}$ ({_CHANNEL_LABEL[c]})")
+                     label=f"$-W_{{\\mathrm{{{BY_KEY[c].subscript}}}}}$ ({BY_KEY[c].label})")
         if source == "thermo":
             closure = e_kin + e_rot + (e_pot if e_pot is not None else 0.0) - sum(work.values())
             label = "closure $E_\\mathrm{kin} + E_\\mathrm{rot} + E_\\mathrm{pot} - \\Sigma W$"
@@ -204,7 +197,7 @@ def _plot_energy(rf: RunFile, names: ChannelNames, series: dict, t0: float, titl
         powers = {c: smoothed_power(t, work[c], POWER_SMOOTHING_S) for c in CHANNELS}
         for c in CHANNELS:
             ax2.plot(t * _US, powers[c] * _UW, color=_CHANNEL_COLOR[c], lw=1.5,
-                     label=f"$P_{{\\mathrm{{{c.replace('_', '')}}}}}$ ({_CHANNEL_LABEL[c]})")
+                     label=f"$P_{{\\mathrm{{{BY_KEY[c].subscript}}}}}$ ({BY_KEY[c].label})")
         ax2.plot(t * _US, sum(powers.values()) * _UW, color="k", lw=1, alpha=0.6, label="sum")
         ax2.axhline(0.0, color="0.6", lw=0.8)
         ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")

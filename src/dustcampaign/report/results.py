@@ -13,7 +13,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..channels import WORK_CHANNELS
 from ..errors import DustError
+from ..io.atomic import atomic_path
 from ..model.materials import Material
 from ..store.store import SPEC_FILE, Store
 from ..store.summaries import run_summary
@@ -29,10 +31,10 @@ TABLE_COLUMNS = [
     "N1", "N2", "n_fragments", "outcome", "closure_error",
     # Table 1 of the paper, at table1_time_s (default 2 us): work per channel (negative: dissipated),
     # kinetic, rotational and stored potential energy, dissipated and final energy [J]
-    "table1_time_s", "W_f_n_J", "W_f_s_J", "W_t_r_J", "W_t_s_J", "W_t_t_J",
+    "table1_time_s", *(c.table_column for c in WORK_CHANNELS),
     "E_kin_J", "E_rot_J", "E_pot_J", "E_diss_J", "E_fin_J",
 ]
-TABLE1_COLUMNS = {"W_f_n_J": "f_n", "W_f_s_J": "f_s", "W_t_r_J": "t_r", "W_t_s_J": "t_s", "W_t_t_J": "t_t",
+TABLE1_COLUMNS = {**{c.table_column: c.key for c in WORK_CHANNELS},
                   "E_kin_J": "E_kin", "E_rot_J": "E_rot", "E_pot_J": "E_pot", "E_diss_J": "E_diss", "E_fin_J": "E_fin"}
 
 
@@ -114,10 +116,8 @@ def run_series(store: Store, run_ids: list[str]) -> dict[str, dict[str, list]]:
 
 def write_table(table: pd.DataFrame, path: Path) -> Path:
     """The table as CSV at full precision (each float as the shortest text that reads back to it)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    table.to_csv(tmp, index=False)
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        table.to_csv(tmp, index=False)
     return path
 
 

@@ -34,9 +34,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import DustError
+from ..io.atomic import gzipped_json, write_bytes_atomic, write_json_atomic
 from ..io.runfile import RunFile
 from .integrity import json_digest
-from .store import RUN_FILE, SPEC_FILE, Store, write_json_atomic
+from .store import RUN_FILE, SPEC_FILE, Store
 from .summaries import run_summary
 
 RECORD_FORMAT = "dustcampaign-run-record"
@@ -101,7 +102,7 @@ def _sized(record: dict) -> tuple[dict, bytes]:
         record["thermo_stride"] = stride
         record["thermo"] = {name: _every(values, stride) for name, values in full.items()}
         data = _envelope(record)
-        blob = gzip.compress(json.dumps(data, sort_keys=True, separators=(",", ":")).encode(), 9, mtime=0)
+        blob = gzipped_json(data)
         if len(blob) <= MAX_RECORD_BYTES:
             return data, blob
         if stride >= rows:
@@ -121,19 +122,14 @@ def record_path(records_dir: Path, campaign: str, run_id: str) -> Path:
 
 def write_record(store: Store, run_id: str, campaign: str, records_dir: Path) -> Path:
     """Write the record of done run `run_id` atomically; return its path."""
-    data, _ = _sized(build_record(store, run_id, campaign))
-    path = record_path(records_dir, campaign, run_id)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(path, data, compress=True)
-    return path
+    _, blob = _sized(build_record(store, run_id, campaign))
+    return write_bytes_atomic(record_path(records_dir, campaign, run_id), blob)
 
 
 def write_manifest(records_dir: Path, manifest: dict) -> None:
     """RECORDS/<campaign>/campaign.json: the campaign's name, sweep and run ids (not where it ran)."""
     kept = {key: manifest[key] for key in ("name", "run_ids", "sweep") if key in manifest}
-    path = Path(records_dir) / kept["name"] / MANIFEST_FILE
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(path, kept)
+    write_json_atomic(Path(records_dir) / kept["name"] / MANIFEST_FILE, kept)
 
 
 # ---------------------------------------------------------------------------

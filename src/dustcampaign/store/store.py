@@ -8,7 +8,6 @@ The campaign's state is read from here, never kept elsewhere.
 
 from __future__ import annotations
 
-import gzip
 import json
 import os
 import re
@@ -18,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import DustError
+from ..io.atomic import write_json_atomic
 from .integrity import file_damage, json_digest, seal
 from .runlock import HOST, RunLock, pid_alive
 
@@ -288,18 +288,3 @@ def run_damage(run_dir: Path, full: bool) -> str | None:
 
 def _record_digest(record: dict) -> str:
     return json_digest({key: record.get(key) for key in ("run_id", "spec", "versions")})
-
-
-def write_json_atomic(path: Path, data: object, compress: bool = False) -> None:
-    """Write JSON to `path` by a rename (its temporary name is this process's own). `compress`: compact
-    JSON, gzipped (with no time stamp, so the same data give the same bytes)."""
-    tmp = path.with_name(f".{path.name}.{HOST}.{os.getpid()}.tmp")
-    try:
-        if compress:
-            text = json.dumps(data, sort_keys=True, separators=(",", ":"))
-            tmp.write_bytes(gzip.compress(text.encode(), compresslevel=9, mtime=0))
-        else:
-            tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)

@@ -11,7 +11,8 @@ from pathlib import Path
 
 from ..analysis.summary import analyze_run
 from ..engine.code_digest import analysis_code_digest
-from .store import FILES_KEY, RUN_FILE, SPEC_FILE, Store, verify_run_dir, write_json_atomic
+from ..io.atomic import write_json_atomic
+from .store import FILES_KEY, RUN_FILE, SPEC_FILE, Store, verify_run_dir
 
 SUMMARY_FILE = "summary.json"
 

@@ -25,8 +25,9 @@ from statistics import fmean
 from ..assembly.aggregate import build_aggregate, save_aggregate
 from ..engine.launch import EngineTimeout, first_error, run_deck
 from ..errors import DustError
+from ..io.atomic import write_json_atomic
 from ..store.runlock import HOST
-from ..store.store import DECK_FILE, SPEC_FILE, Store, write_json_atomic
+from ..store.store import DECK_FILE, SPEC_FILE, Store
 from .runner import TIMING_FILE, prepare_run
 from .sweep import EarlyStop, RunSpec
 

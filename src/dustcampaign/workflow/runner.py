@@ -22,10 +22,11 @@ from ..assembly.scene import collision_setup
 from ..engine.decks import render_deck
 from ..engine.launch import EngineTimeout, describe_exit, first_error, last_line, run_deck
 from ..errors import DustError
+from ..io.atomic import write_json_atomic
 from ..io.runfile import write_run
 from ..model.contact_model import contact_params
 from ..store.runlock import HOST
-from ..store.store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store, write_json_atomic
+from ..store.store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store
 from .deadline import time_left
 from .sweep import RunSpec
 

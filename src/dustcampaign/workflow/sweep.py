@@ -14,11 +14,11 @@ import re
 from pathlib import Path
 from typing import Annotated, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from ..errors import DustError
-from ..io.yamlfile import read_yaml
+from ..io.yamlfile import key_lines as _key_lines
+from ..io.yamlfile import read_yaml, validated
 from ..limits import MAX_GRAINS, MAX_REPEATS, MAX_RUNS
 from ..model.materials import Material, resolve_material, shipped_material
 from ..store.store import campaign_name_problem
@@ -232,59 +232,13 @@ class RunSpec(BaseModel):
         )
 
 
-# ---------------------------------------------------------------------------
-# YAML with line numbers
-# ---------------------------------------------------------------------------
-def _key_lines(node: yaml.Node, path: tuple = ()) -> dict[tuple, int]:
-    """Map each key path (as pydantic reports it) to its 1-based line in the file."""
-    lines: dict[tuple, int] = {}
-    if isinstance(node, yaml.MappingNode):
-        for key_node, value_node in node.value:
-            key_path = path + (key_node.value,)
-            lines[key_path] = key_node.start_mark.line + 1
-            lines.update(_key_lines(value_node, key_path))
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            lines[path + (i,)] = item.start_mark.line + 1
-            lines.update(_key_lines(item, path + (i,)))
-    return lines
-
-
-def _is_union_tag(part: object) -> bool:
-    """pydantic names the member of a union it tried ('int', 'constrained-int', 'list[int]') in the
-    error's location; that is not a key of the file."""
-    return isinstance(part, str) and ("[" in part or part in ("int", "constrained-int"))
-
-
-def _line_for(loc: tuple, lines: dict[tuple, int]) -> int | None:
-    while loc:
-        if loc in lines:
-            return lines[loc]
-        loc = loc[:-1]
-    return None
-
-
 def load_sweep(path: str | Path) -> Sweep:
     """Parse and validate a sweep file; raise one DustError naming the file, key and line of each problem."""
     path = Path(path)
     node, data = read_yaml(path, "sweep")
     if not isinstance(data, dict):
         raise DustError(f"{path}: a sweep file must be a mapping with keys 'name', 'axes', ...")
-    try:
-        sweep = Sweep.model_validate(data)
-    except ValidationError as exc:
-        lines = _key_lines(node)
-        messages = []
-        for err in exc.errors():
-            loc = tuple(p for p in err["loc"] if not _is_union_tag(p))
-            key = ".".join(str(p) for p in loc) or "(top level)"
-            line = _line_for(loc, lines)
-            where = f"line {line}" if line else "top level"
-            msg = str(err["ctx"]["error"]) if err["type"] == "value_error" else err["msg"]
-            if err["type"] == "extra_forbidden":
-                msg = "unknown key"
-            messages.append(f"{path}:{where}: key '{key}': {msg}")
-        raise DustError("; ".join(dict.fromkeys(messages))) from None
+    sweep = validated(Sweep, data, path, node)
     if run_count(sweep) > MAX_RUNS:
         raise DustError(f"{path}:line {_key_lines(node)[('axes',)]}: key 'axes': the axes expand to "
                         f"{run_count(sweep)} runs, more than {MAX_RUNS}; split the sweep")

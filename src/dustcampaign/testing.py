@@ -1,5 +1,5 @@
-"""Synthetic inputs for the analysis tests and benchmarks: packed clusters, LIGGGHTS-layout binary
-dumps and logs. Test helpers only; nothing here is used by the package."""
+"""Synthetic inputs for the tests and the benchmarks: packed clusters, LIGGGHTS-layout binary dumps
+and logs, committed runs. Helpers only: no other module of the package imports this one."""
 
 from __future__ import annotations
 
@@ -148,7 +148,8 @@ def committed_run(store, n_grains: int = 20, velocity: float = 10.0, seed: int =
     """A finished run in `store` as the runner leaves it (spec.json, run.h5 of write_collision_run, a
     log, and `timing` as its timing.json if given), committed under its run id; returns the id.
     `spec` (a RunSpec) replaces the one of n_grains, velocity and seed."""
-    from dustcampaign.store.store import SPEC_FILE, write_json_atomic
+    from dustcampaign.io.atomic import write_json_atomic
+    from dustcampaign.store.store import SPEC_FILE
 
     spec = run_spec(n_grains, velocity, seed) if spec is None else spec
     run_id = spec.run_id(versions)
