@@ -90,8 +90,8 @@ def echo_rows(title: str, rows: list[tuple[str, ...]], justify: str = "lrl") -> 
         table.add_column(justify="right" if justify[min(k, len(justify) - 1)] == "r" else "left")
     for row in rows:
         table.add_row(*row)
-    console = Console(file=click.get_text_stream("stdout"), highlight=False, soft_wrap=False)
-    console.print(title, markup=False)
+    console = Console(file=click.get_text_stream("stdout"), highlight=False, width=1000)  # a pipe: no wrapping
+    click.echo(title)
     console.print(Padding(table, (0, 0, 0, 2), expand=False))
 
 
