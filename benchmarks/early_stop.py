@@ -22,11 +22,11 @@ from statistics import fmean
 
 import numpy as np
 
-from dustcampaign.fragments import fragment_labels, fragment_summary
-from dustcampaign.materials import material_from_dict
-from dustcampaign.runfile import RunFile
-from dustcampaign.settle import internal_energy, stop_index
-from dustcampaign.store import Store
+from dustcampaign.analysis.fragments import fragment_labels, fragment_summary
+from dustcampaign.model.materials import material_from_dict
+from dustcampaign.io.runfile import RunFile
+from dustcampaign.analysis.settle import internal_energy, stop_index
+from dustcampaign.store.store import Store
 
 # the default protocol's rule (campaigns' numerics, benchmarks/paper_cost.py DEFAULT_PROTOCOL) and variants
 DEFAULT_RULE = {"outcome_tolerance": 0.01, "settle_time": 1e-6, "min_time": 3e-6, "internal_energy_limit": 2.0}

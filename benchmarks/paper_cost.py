@@ -44,13 +44,13 @@ from statistics import fmean
 import numpy as np
 import yaml
 
-from dustcampaign.campaign import run_program_sweep
-from dustcampaign.cost import core_seconds_of
-from dustcampaign.engine import engine_version
-from dustcampaign.results import campaign_table
-from dustcampaign.runner import TIMING_FILE
-from dustcampaign.store import Store
-from dustcampaign.sweep import Numerics
+from dustcampaign.engine.launch import engine_version
+from dustcampaign.report.results import campaign_table
+from dustcampaign.store.store import Store
+from dustcampaign.workflow.campaign import run_program_sweep
+from dustcampaign.workflow.cost import core_seconds_of
+from dustcampaign.workflow.runner import TIMING_FILE
+from dustcampaign.workflow.sweep import Numerics
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SIZES = (1250, 2500, 3750)
@@ -151,8 +151,8 @@ def finished_elsewhere(store: Store, sets, seeds, numerics: dict) -> list[dict]:
 
 def replay_exact(default_row: dict, paper_row: dict) -> bool:
     """Whether the default run's N1, N2 at its stop equal the paper run's at the same time (its frame there)."""
-    from dustcampaign.fragments import fragment_labels, fragment_summary
-    from dustcampaign.runfile import RunFile
+    from dustcampaign.analysis.fragments import fragment_labels, fragment_summary
+    from dustcampaign.io.runfile import RunFile
 
     with RunFile(Path(paper_row["run_dir"]) / "run.h5") as rf:
         times = rf.times

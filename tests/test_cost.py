@@ -7,11 +7,11 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from _synthetic import committed_run
-from dustcampaign import campaign as campaign_module
 from dustcampaign.cli import main
-from dustcampaign.cost import DEFAULT_THROUGHPUT, PROBE_FILE, estimate_cost
-from dustcampaign.store import Store
+from dustcampaign.store.store import Store
+from dustcampaign.testing import committed_run
+from dustcampaign.workflow import campaign as campaign_module
+from dustcampaign.workflow.cost import DEFAULT_THROUGHPUT, PROBE_FILE, estimate_cost
 
 ENGINE = "liggghts-dust-test+liggghts-test"
 SWEEP = """\
@@ -129,7 +129,7 @@ def test_dry_run_prints_what_it_assumed(tmp_path, store, monkeypatch):
 
 @pytest.mark.engine
 def test_probe_measures_the_engine_once_and_is_kept_in_the_store(tmp_path, store):
-    from dustcampaign.engine import engine_version
+    from dustcampaign.engine.launch import engine_version
 
     path, specs = sweep_specs(tmp_path, n_grains=12)
     specs = [s.model_copy(update={"numerics": s.numerics.model_copy(update={"duration": 0.4e-6})}) for s in specs]
@@ -148,7 +148,7 @@ def test_probe_measures_the_engine_once_and_is_kept_in_the_store(tmp_path, store
 
 
 def test_core_seconds_are_the_engines_cpu_time_where_it_was_recorded():
-    from dustcampaign.cost import core_seconds_of
+    from dustcampaign.workflow.cost import core_seconds_of
 
     # two ranks sharing cores with other work: 100 s of wall time each, 120 CPU seconds between them
     assert core_seconds_of({"engine_time": 100.0, "mpi_ranks": 2, "engine_cpu_time": 120.0}) == 120.0

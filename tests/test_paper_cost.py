@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from dustcampaign.store import Store
+from dustcampaign.store.store import Store
 
 pytestmark = [pytest.mark.engine, pytest.mark.slow]
 
@@ -73,7 +73,7 @@ def test_the_benchmark_measures_the_protocol_of_campaigns_paper(repo_root):
 
     import yaml
 
-    from dustcampaign.sweep import Numerics
+    from dustcampaign.workflow.sweep import Numerics
 
     spec = importlib.util.spec_from_file_location("paper_cost", repo_root / "benchmarks" / "paper_cost.py")
     paper_cost = importlib.util.module_from_spec(spec)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from conftest import run_sweep
-from dustcampaign.settle import internal_energy, stop_index
+from dustcampaign.analysis.settle import internal_energy, stop_index
 
 RULE = {"outcome_tolerance": 0.01, "settle_time": 1.0, "min_time": 2.0}
 
@@ -104,17 +104,17 @@ numerics:
 def run_spec_material(run_dir):
     import json
 
-    from dustcampaign.materials import material_from_dict
+    from dustcampaign.model.materials import material_from_dict
 
     return material_from_dict(json.loads((run_dir / "spec.json").read_text())["spec"]["material"])
 
 
 @pytest.mark.engine
 def test_the_deck_stops_where_the_replay_of_its_own_fragments_says(tmp_path):
-    from dustcampaign.dumps import read_thermo
-    from dustcampaign.fragments import fragment_labels, fragment_summary
-    from dustcampaign.materials import resolve_material
-    from dustcampaign.runfile import RunFile
+    from dustcampaign.io.dumps import read_thermo
+    from dustcampaign.analysis.fragments import fragment_labels, fragment_summary
+    from dustcampaign.model.materials import resolve_material
+    from dustcampaign.io.runfile import RunFile
 
     radius = resolve_material("silica").grain_radius
     for run_dir, summary in run_sweep(tmp_path, SWEEP):

@@ -4,10 +4,10 @@ import textwrap
 
 import pytest
 
-from dustcampaign.decks import render_deck
+from dustcampaign.engine.decks import render_deck
 from dustcampaign.errors import DustError
-from dustcampaign.materials import SILICA
-from dustcampaign.sweep import expand, load_sweep
+from dustcampaign.model.materials import SILICA
+from dustcampaign.workflow.sweep import expand, load_sweep
 
 BASE = """\
 name: test
@@ -51,7 +51,11 @@ def test_paper_campaign_has_450_runs(repo_root):
     assert sorted({r.velocity for r in runs}) == [10, 15, 20, 25, 30]
     assert sorted({r.damping_ratio for r in runs}) == [0.5, 0.75, 1.0]
     assert runs[0].numerics.duration / runs[0].numerics.timestep == pytest.approx(1.2e6)
-    assert not runs[0].numerics.early_stop.enabled
+    # the default protocol: at most the paper's 60 us, ended once the outcome has settled (benchmarks/paper_cost.py)
+    assert runs[0].numerics.early_stop.enabled
+    # orientation by orientation: the first 45 runs are the whole design at seed 0, a balanced part
+    assert {r.orientation_seed for r in runs[:45]} == {0}
+    assert len({(r.n_grains, r.velocity, r.damping_ratio) for r in runs[:45]}) == 45
 
 
 @pytest.mark.parametrize(
@@ -168,7 +172,7 @@ def test_every_problem_on_one_line(tmp_path):
 
 
 def test_cluster_block_gives_defaults_that_options_override(tmp_path):
-    from dustcampaign.sweep import cluster_options
+    from dustcampaign.workflow.sweep import cluster_options
 
     sweep = load_sweep(write(tmp_path, BASE + "cluster:\n  jobs: 8\n  walltime: 1-02:00:00\n  mpi_ranks: 2\n"))
     options = cluster_options(sweep, jobs=None, walltime="00:30:00", memory=None, partition="short", mpi_ranks=None)
@@ -206,7 +210,7 @@ def test_cluster_block_errors_name_key_and_line(tmp_path, block, key, line, deta
 def test_the_default_reading_halves_y_in_the_contact_law_but_quotes_e_sep_with_the_measured_y(tmp_path):
     """The paper's implementation used half of Y (§2.2): runs simulate Y/2 (aggregates included), while E_sep
     of the scaling variable is the paper's, 68.46 aJ per contact for silica."""
-    from dustcampaign.materials import Material
+    from dustcampaign.model.materials import Material
 
     path = tmp_path / "s.yaml"
     path.write_text("name: s\naxes:\n  n_grains: [1250]\n  velocity: [20.0]\n")
