@@ -23,9 +23,9 @@ from statistics import fmean
 import numpy as np
 
 from dustcampaign.analysis.fragments import fragment_labels, fragment_summary
-from dustcampaign.model.materials import material_from_dict
-from dustcampaign.io.runfile import RunFile
 from dustcampaign.analysis.settle import internal_energy, stop_index
+from dustcampaign.io.runfile import RunFile
+from dustcampaign.model.materials import material_from_dict
 from dustcampaign.store.store import Store
 
 # the default protocol's rule (campaigns' numerics, benchmarks/paper_cost.py DEFAULT_PROTOCOL) and variants

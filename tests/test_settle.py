@@ -111,10 +111,10 @@ def run_spec_material(run_dir):
 
 @pytest.mark.engine
 def test_the_deck_stops_where_the_replay_of_its_own_fragments_says(tmp_path):
-    from dustcampaign.io.dumps import read_thermo
     from dustcampaign.analysis.fragments import fragment_labels, fragment_summary
-    from dustcampaign.model.materials import resolve_material
+    from dustcampaign.io.dumps import read_thermo
     from dustcampaign.io.runfile import RunFile
+    from dustcampaign.model.materials import resolve_material
 
     radius = resolve_material("silica").grain_radius
     for run_dir, summary in run_sweep(tmp_path, SWEEP):

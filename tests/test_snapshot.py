@@ -14,12 +14,12 @@ import pytest
 from click.testing import CliRunner
 from PIL import Image
 
-from dustcampaign.testing import MASS, R, write_binary_dump, write_log
-from dustcampaign.report import snapshot
 from dustcampaign.cli import main
 from dustcampaign.errors import DustError
-from dustcampaign.report.plots import new_figure
 from dustcampaign.io.runfile import RunFile, write_run
+from dustcampaign.report import snapshot
+from dustcampaign.report.plots import new_figure
+from dustcampaign.testing import MASS, R, write_binary_dump, write_log
 
 COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass"]
 SPEC = {"material": {"grain_radius": R, "density": 2000.0}, "n_grains": 20, "velocity": 4.0, "damping_ratio": 1.0,

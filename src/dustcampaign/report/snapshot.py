@@ -40,8 +40,8 @@ from matplotlib.patches import Patch
 from ..analysis.fragments import fragment_labels
 from ..analysis.summary import _grain_constants
 from ..errors import DustError
-from .plots import _frame_indices, new_figure, resolve_run_file, save_figure
 from ..io.runfile import RunFile
+from .plots import _frame_indices, new_figure, resolve_run_file, save_figure
 
 __all__ = ["PAPER_TIMES", "COLOR_MODES", "RENDERERS", "FIG2_SETS", "Shot", "select_frames", "default_times",
            "grain_colors", "ovito_available", "snapshot_run", "figure2"]

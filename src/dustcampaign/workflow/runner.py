@@ -16,9 +16,9 @@ from pathlib import Path
 
 import h5py
 
+from ..analysis.settle import tolerance_grains
 from ..assembly.aggregate import load_aggregate
 from ..assembly.datafile import write_data_file
-from ..analysis.settle import tolerance_grains
 from ..assembly.scene import collision_setup
 from ..engine.decks import render_deck
 from ..engine.launch import EngineTimeout, describe_exit, first_error, last_line, run_deck
