@@ -8,7 +8,7 @@ STORE ?= store
 PYTEST_ARGS ?=
 IDENTIFY_CANDIDATES ?= default,static-Y1-total-reset,static-Y1,static-Y1-tangential-Y0.5,static-Y1-no-spring-damping,static-Y1-half-spring-damping,kinetic-Y1,kinetic-Y1-reg8
 
-.PHONY: help setup native test test-fast smoke figures bench identify paper reduced scaling clean
+.PHONY: help setup native test test-fast smoke figures report bench identify paper reduced scaling clean
 
 help:
 	@echo "make smoke    set up, build the engine, run a tiny campaign end to end"
@@ -16,6 +16,7 @@ help:
 	@echo "make setup    install Debian packages (when missing) and the Python package"
 	@echo "make native   build native/liggghts-dust and libdustgraph.so (campaign engine build)"
 	@echo "make figures  regenerate every figure and table of every campaign in the store (figures/)"
+	@echo "make report   regenerate results/REPORT.md and results/report/ from the run records in results/ (no store, no engine)"
 	@echo "make scaling  run campaigns/scaling.yaml (160 small runs, under an hour on 2 cores), then make figures"
 	@echo "make bench    run the benchmarks (prints ratios)"
 	@echo "make identify run each reading of the paper's model against the paper's statements, and the timestep study (about 2 h on 2 cores)"
@@ -52,6 +53,9 @@ smoke: native
 
 figures: setup
 	campaign figures --store $(STORE) --output figures
+
+report: setup
+	PYTHONPATH=src $(PYTHON) -m dustcampaign report --records results --output results/REPORT.md
 
 bench: native
 	$(PYTHON) benchmarks/engine_throughput.py

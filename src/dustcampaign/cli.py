@@ -477,6 +477,22 @@ def _figures_from_records(records_dir, out_dir, names, samples) -> None:
         _report_figures(name, table, files, out_dir)
 
 
+@main.command("report")
+@click.option("--records", "records_dir", type=click.Path(file_okay=False), default="results", show_default=True,
+              help="run records (RECORDS/<campaign>/runs/); no store is read")
+@click.option("-o", "--output", default=None, help="the report (default: RECORDS/REPORT.md; figures in its folder's report/)")
+@click.option("--samples", type=click.IntRange(min=2), default=200, show_default=True,
+              help="bootstrap resamples for the uncertainties of alpha and beta")
+@user_errors
+def report_cmd(records_dir, output, samples):
+    """Write the paper report (REPORT.md: Figs. 6-11, Table 1, alpha and beta, against the paper) from run records."""
+    from .paper_report import build_report
+
+    out = build_report(records_dir, output, samples=samples)
+    click.echo(f"{out['output']}: {len(out['campaigns'])} campaign(s), {len(out['figures'])} figures in "
+               f"{out['json'].parent}/ ({out['seconds']:.0f} s)")
+
+
 @main.command("export")
 @click.argument("source", type=click.Path(exists=True))
 @click.option("--to", "records_dir", type=click.Path(file_okay=False), required=True,

@@ -1,0 +1,721 @@
+"""results/REPORT.md from the run records alone: per campaign Figs. 6-11, Table 1, the alpha/beta fit with
+bootstrap errors, X and N_s per set, passage times, each next to the paper's statement, and where we differ.
+
+It reads run records (records.campaign_records) and draws with figures/plots/scaling; it must not need a
+store or the engine, and it computes no physics of its own beyond means, peaks and ratios of recorded series.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pandas as pd
+
+from .energy import CHANNELS, POWER_SMOOTHING_S, smoothed_power
+from .errors import DustError
+from .figures import PAPER_TABLE1, PAPER_TABLE1_SET, _set_mean_series, campaign_figures, energy_balance_table
+from .figures import paper_table1_comparison as _table1_versus
+from .materials import Material
+from .plots import new_figure, save_figure
+from .records import Records, campaign_records, records_series, records_table
+from .results import READING_COLUMNS
+from .scaling import PAPER_ALPHA, PAPER_BETA, SET_KEYS, collapse_quality, curve_points
+
+__all__ = ["PAPER_CAMPAIGN", "build_report", "campaign_section", "set_outcomes"]
+
+PAPER_CAMPAIGN = "paper"
+PAPER_DESIGN = {"n_grains": [1250, 2500, 3750], "velocity": [10.0, 15.0, 20.0, 25.0, 30.0],
+                "damping_ratio": [0.5, 0.75, 1.0], "orientations": 10}
+PAPER_ALPHA_RANGE = (0.6, 0.7)  # Sect. 3.2
+FIG9_SETS = (("a", 1250, 20.0, 0.5), ("b", 1250, 20.0, 1.0), ("c", 3750, 10.0, 1.0))
+FIG10_SETS = (("a", 1250, 20.0, 0.5), ("b", 1250, 20.0, 1.0))
+# Fig. 11: (panel, what varies, the fixed N, v, A)
+FIG11_PANELS = (("a", "velocity", {"n_grains": 2500, "damping_ratio": 0.75}),
+                ("b", "n_grains", {"velocity": 20.0, "damping_ratio": 1.0}),
+                ("c", "damping_ratio", {"n_grains": 2500, "velocity": 20.0}))
+PAPER_PASSAGE_20 = {1250: 0.63e-6, 2500: 0.79e-6, 3750: 0.9e-6}  # Sect. 3.4, at 20 m/s
+DISSIPATION_FRACTION = 0.9  # the dissipation time: E_diss reaches this fraction of its value at the end
+SIGMAS = 2.0  # "beyond our error": more than this many standard errors
+_US, _UW, _PJ = 1e6, 1e6, 1e12
+_NAMES = {"n_grains": "N", "velocity": "v", "damping_ratio": "A"}
+_UNITS = {"n_grains": "", "velocity": " m/s", "damping_ratio": " A_orig"}
+
+
+# ---------------------------------------------------------------------------
+# small helpers
+# ---------------------------------------------------------------------------
+def _fmt(value, digits: int = 3) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "n/a"
+    return f"{value:.{digits}g}"
+
+
+def _pm(value: float, err: float, digits: int = 3) -> str:
+    if err is None or not math.isfinite(err):
+        return _fmt(value, digits)
+    return f"{value:.{digits}f} ± {err:.{digits}f}"
+
+
+def _md_table(header: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _set_label(n, v, a) -> str:
+    return f"N = {int(n)}, v = {v:g} m/s, A = {a:g} A_orig"
+
+
+def _sets(table: pd.DataFrame) -> pd.DataFrame:
+    return table[SET_KEYS].drop_duplicates().sort_values(SET_KEYS).reset_index(drop=True)
+
+
+def _nearest_set(table: pd.DataFrame, **wanted) -> tuple[dict | None, bool]:
+    """The set (N, v, A values for the keys in `wanted`) equal to `wanted`, else the nearest one
+    (N by log ratio, v and A by relative difference); (None, False) for an empty table. Second: exact?"""
+    keys = list(wanted)
+    cand = table[keys].drop_duplicates()
+    if cand.empty:
+        return None, False
+    exact = np.ones(len(cand), bool)
+    dist = np.zeros(len(cand))
+    for k in keys:
+        col = cand[k].to_numpy(dtype=float)
+        exact &= np.isclose(col, wanted[k])
+        dist += np.abs(np.log(col / wanted[k])) * (10.0 if k == "damping_ratio" else 1.0)
+    i = int(np.argmax(exact)) if exact.any() else int(np.argmin(dist))
+    return {k: cand.iloc[i][k].item() for k in keys}, bool(exact.any())
+
+
+def _select(table: pd.DataFrame, **values) -> pd.DataFrame:
+    mask = np.ones(len(table), bool)
+    for k, v in values.items():
+        mask &= np.isclose(table[k].to_numpy(dtype=float), v)
+    return table[mask]
+
+
+def _thermo_of(record: dict) -> dict[str, np.ndarray]:
+    """The record's thermo columns, by time, strictly increasing (the newest of equal times kept)."""
+    th = record["thermo"]
+    t = np.asarray(th["Time"], dtype=float)
+    order = np.argsort(t, kind="stable")
+    t = t[order]
+    keep = np.concatenate([np.diff(t) > 0, [True]]) if len(t) else np.zeros(0, bool)
+    return {k: np.asarray([np.nan if x is None else x for x in v], dtype=float)[order][keep] for k, v in th.items()}
+
+
+def _channel_columns(record: dict) -> dict[str, str]:
+    names = (record["summary"].get("channel_names") or {}).get("thermo") or {}
+    return {c: names.get(c, f"w_{c.replace('_', '')}") for c in CHANNELS}
+
+
+# ---------------------------------------------------------------------------
+# numbers
+# ---------------------------------------------------------------------------
+def set_outcomes(table: pd.DataFrame) -> pd.DataFrame:
+    """Per set (N, v, A): runs, E/E_sep, mean and standard error of the mean of final X and N_s."""
+    grouped = table.groupby(SET_KEYS, sort=True)
+    out = grouped.agg(runs=("final_Ns", "size"), E_over_Esep=("E_over_Esep", "first"),
+                      X=("final_X", "mean"), X_std=("final_X", "std"),
+                      Ns=("final_Ns", "mean"), Ns_std=("final_Ns", "std")).reset_index()
+    root = np.sqrt(out["runs"].to_numpy(dtype=float))
+    out["X_se"] = out.pop("X_std").fillna(0.0) / root
+    out["Ns_se"] = out.pop("Ns_std").fillna(0.0) / root
+    return out
+
+
+def _dissipation_time(record: dict) -> float | None:
+    """Time at which E_diss = -sum of the channels first reaches DISSIPATION_FRACTION of its last value."""
+    th = _thermo_of(record)
+    cols = _channel_columns(record)
+    if not all(c in th for c in cols.values()):
+        return None
+    e_diss = -sum(th[c] for c in cols.values())
+    if not len(e_diss) or not np.isfinite(e_diss[-1]) or e_diss[-1] <= 0:
+        return None
+    return float(th["Time"][int(np.argmax(e_diss >= DISSIPATION_FRACTION * e_diss[-1]))])
+
+
+def _mean_power(records: list[dict], until: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Mean over runs of each channel's power (Gaussian 15 ns, energy.smoothed_power) on the first
+    run's thermo times up to `until`."""
+    grid = None
+    acc: dict[str, list] = {c: [] for c in CHANNELS}
+    for rec in records:
+        th = _thermo_of(rec)
+        cols = _channel_columns(rec)
+        t = th["Time"]
+        if grid is None:
+            grid = t[t <= until + 1e-12]
+        for c in CHANNELS:
+            acc[c].append(np.interp(grid, t, smoothed_power(t, th[cols[c]], POWER_SMOOTHING_S)))
+    return grid, {c: np.mean(v, axis=0) for c, v in acc.items()}
+
+
+def _thermo_series(records: list[dict]) -> dict[str, dict]:
+    """Run id -> {"time", "E_kin"} at the thermo cadence, for figures._set_mean_series."""
+    out = {}
+    for rec in records:
+        th = _thermo_of(rec)
+        if "e_kin" in th:
+            out[rec["run_id"]] = {"time": th["Time"], "E_kin": th["e_kin"]}
+    return out
+
+
+# ---------------------------------------------------------------------------
+# the sections of one campaign
+# ---------------------------------------------------------------------------
+class _Section:
+    """Markdown lines, numbers for report.json and the plain differences of one campaign."""
+
+    def __init__(self, name: str, fig_dir: Path, md_root: Path) -> None:
+        self.name, self.fig_dir, self.md_root = name, fig_dir, md_root
+        self.lines: list[str] = []
+        self.data: dict = {"campaign": name}
+        self.differences: list[str] = []
+        self.figures: list[Path] = []
+
+    def add(self, *lines: str) -> None:
+        self.lines.extend(lines)
+
+    def figure(self, path: Path, caption: str) -> None:
+        self.figures.append(path)
+        self.add(f"![{caption}]({os.path.relpath(path, self.md_root)})", "")
+
+
+def _design(sec: _Section, table: pd.DataFrame, damaged: dict) -> None:
+    sets = table.groupby(SET_KEYS).size()
+    per_set = sorted(set(sets.tolist()))
+    seeds = sorted(table["orientation_seed"].unique().tolist())
+    orient = f"{per_set[0]}" if len(per_set) == 1 else f"{per_set[0]}-{per_set[-1]} (unbalanced)"
+    values = {k: sorted(table[k].unique().tolist()) for k in SET_KEYS}
+    sec.data["design"] = {"runs": len(table), "sets": len(sets), "orientations_per_set": per_set,
+                          "orientation_seeds": seeds, "damaged": len(damaged),
+                          **{k: values[k] for k in SET_KEYS}}
+    sec.add(f"{len(table)} run records, {len(sets)} sets (N, v, A), **{orient} orientations per set** "
+            f"(seeds {', '.join(str(s) for s in seeds)}); {len(damaged)} damaged record(s) left out.", "",
+            f"- N = {', '.join(str(int(n)) for n in values['n_grains'])} grains per aggregate",
+            f"- v = {', '.join(f'{v:g}' for v in values['velocity'])} m/s",
+            f"- A = {', '.join(f'{a:g}' for a in values['damping_ratio'])} A_orig", "")
+    if sec.name == PAPER_CAMPAIGN:
+        missing = [f"{_NAMES[k]} = {v:g}" for k in SET_KEYS for v in PAPER_DESIGN[k] if v not in values[k]]
+        full = len(PAPER_DESIGN["n_grains"]) * len(PAPER_DESIGN["velocity"]) * len(PAPER_DESIGN["damping_ratio"])
+        sec.add(f"The paper's design is {full} sets x {PAPER_DESIGN['orientations']} orientations = "
+                f"{full * PAPER_DESIGN['orientations']} runs; here {len(table)} "
+                f"({'every value of the design present' if not missing else 'missing: ' + ', '.join(missing)}). "
+                "A part run orientation by orientation is a balanced design: every set has the same seeds.", "")
+    else:
+        sec.add("Not the paper's sizes: the paper ran N = 1250, 2500, 3750 at v = 10-30 m/s, A = 0.5, 0.75, "
+                "1.0 A_orig, 10 orientations. The paper's sets below are replaced by the nearest set of this "
+                "campaign, named as such.", "")
+
+
+def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
+    keys = {"friction_mode": ("numerics", "friction_mode"), "youngs_modulus_factor": ("numerics", "youngs_modulus_factor"),
+            "spring_reset": ("numerics", "spring_reset"), "spring_damping": ("numerics", "spring_damping"),
+            "tangential_youngs_factor": ("numerics", "tangential_youngs_factor"),
+            "timestep [ps]": ("numerics", "timestep"), "duration [us]": ("numerics", "duration"),
+            "dump interval (X, N_s series) [us]": ("numerics", "dump_interval"),
+            "thermo interval (energies) [ns]": ("numerics", "thermo_interval"),
+            "early stop": ("numerics", "early_stop")}
+    scale = {"timestep [ps]": 1e12, "duration [us]": 1e6, "dump interval (X, N_s series) [us]": 1e6,
+             "thermo interval (energies) [ns]": 1e9}
+    rows, reading = [], {}
+    for label, (part, key) in keys.items():
+        found = []
+        for rec in records:
+            value = rec["spec"][part].get(key)
+            if key == "early_stop":
+                value = "on" if (value or {}).get("enabled") else "off"
+            elif label in scale and value is not None:
+                value = float(f"{value * scale[label]:.6g}")
+            if value not in found:
+                found.append(value)
+        reading[label] = found
+        rows.append([label, ", ".join(str(v) for v in found)])
+    strides = sorted({rec.get("thermo_stride", 1) for rec in records})
+    rows.append(["thermo lines kept in the record (stride)", ", ".join(str(s) for s in strides)])
+    rows.append(["material", ", ".join(sorted(table["material"].unique()))])
+    for label in ("code", "engine"):
+        rows.append([f"version: {label}", ", ".join(sorted({str(r["versions"].get(label)) for r in records}))])
+    ends = table["final_time_s"].to_numpy(dtype=float) * _US
+    rows.append(["simulated time per run [us]", f"{np.nanmin(ends):.3g}-{np.nanmax(ends):.3g}"])
+    closure = np.abs(table["closure_error"].to_numpy(dtype=float))
+    rows.append(["energy closure max abs", f"{np.nanmax(closure):.2g} ({int((closure > 1e-3).sum())} runs above 1e-3)"])
+    wall = [r["timing"].get("wall_time") for r in records if r.get("timing") and r["timing"].get("wall_time")]
+    if wall:
+        rows.append(["engine wall time, all runs [core-h]", f"{sum(wall) / 3600:.2f}"])
+    reading["closure_max"] = float(np.nanmax(closure))
+    sec.data["reading"] = reading
+    sec.add("### Model reading and timestep", "", _md_table(["", "value"], rows))
+    if (closure > 1e-3).any():
+        sec.differences.append(f"{int((closure > 1e-3).sum())} run(s) close their energy balance worse than 1e-3.")
+
+
+def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) -> None:
+    sec.add("### Scaling fit: alpha and beta (Figs. 7, 8)", "")
+    fit_json = files.get("fit_json")
+    fits = json.loads(fit_json.read_text()) if fit_json else {}
+    sec.data["fit"] = {k: fits[k] for k in ("alpha", "beta", "beta_at_paper_alpha") if k in fits}
+    if not sec.data["fit"]:
+        note = files["fit_md"].read_text().splitlines()[-1] if files.get("fit_md") else "no fit"
+        sec.add(f"Not determined: {note}", "")
+        sec.differences.append("alpha and beta could not be fitted from this campaign.")
+        return
+    rows = []
+    paper = {"alpha": f"{PAPER_ALPHA_RANGE[0]}-{PAPER_ALPHA_RANGE[1]} (2/3 used)", "beta": f"{PAPER_BETA}",
+             "beta_at_paper_alpha": f"{PAPER_BETA}"}
+    for key, fit in sec.data["fit"].items():
+        lo, hi = PAPER_ALPHA_RANGE if key == "alpha" else (PAPER_BETA, PAPER_BETA)
+        gap = max(lo - fit["value"], fit["value"] - hi, 0.0)
+        beyond = math.isfinite(fit["stderr"]) and gap > SIGMAS * fit["stderr"]
+        verdict = (f"**differs**: {gap / fit['stderr']:.1f} sigma from the paper's" if beyond
+                   else "agrees within our error")
+        rows.append([key.replace("_", " "), _pm(fit["value"], fit["stderr"]),
+                     f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}", _fmt(fit["quality"]),
+                     f"{100 * fit['overlap_fraction']:.0f} %", paper[key], verdict])
+        if beyond:
+            sec.differences.append(f"{key.replace('_', ' ')} = {_pm(fit['value'], fit['stderr'])} (bootstrap), "
+                                   f"the paper's {paper[key]}: {gap / fit['stderr']:.1f} standard errors apart.")
+    sec.add(f"N_s at the end of the runs; uncertainty: standard deviation over {samples} bootstrap resamples "
+            "of the orientations within each set (scaling.fit_scaling).", "",
+            _md_table(["exponent", "ours ± bootstrap", "16-84 %", "collapse quality S", "overlap", "paper",
+                       "verdict"], rows))
+    if "quality" in files:
+        sec.figure(files["quality"], f"{sec.name}: collapse quality S(alpha), S(beta)")
+        sec.add("The collapse-quality curves S(alpha) at beta = 0 (sizes collapsed at each A) and S(beta) at "
+                "the fitted alpha (all curves into one); S about 1 means curves agree within their scatter.", "")
+
+
+def _scaling_figures(sec: _Section, table: pd.DataFrame, files: dict) -> None:
+    pts = {q: curve_points(table, q) for q in ("final_Ns", "final_X")}
+    fit = sec.data.get("fit", {})
+    alpha = fit.get("alpha", {}).get("value")
+
+    def quality(q, a, b=0.0, strat=True):
+        try:
+            return collapse_quality(pts[q], a, b, strat)
+        except DustError:
+            return float("nan")
+
+    s0, s23 = quality("final_Ns", 0.0), quality("final_Ns", PAPER_ALPHA)
+    sec.data["collapse"] = {"S_Ns_alpha0": s0, "S_Ns_alpha_paper": s23,
+                            "S_X_alpha_paper": quality("final_X", PAPER_ALPHA)}
+    outcomes = set_outcomes(table)
+    frag = {a: float((g["X"] < 0.15).mean()) for a, g in outcomes.groupby("damping_ratio")}
+    sec.add("### Fig. 6: X and N_s against E/E_sep", "",
+            "> Paper: \"this parameter does not allow to collapse all collision data on a single curve\"; "
+            "\"with increasing velocity and decreasing grain numbers, more fragmentation occurs\"; \"by reducing "
+            "the friction coefficient by a factor of 0.5, nearly all collisions [...] become fragmenting\" "
+            "(X < 0.15).", "",
+            f"Ours: collapse quality of N_s over the sizes at alpha = 0: S = {_fmt(s0)} (against "
+            f"{_fmt(s23)} at alpha = 2/3"
+            + (f" and {_fmt(fit['alpha']['quality'])} at the fitted alpha" if alpha is not None else "") + "). "
+            "Sets with X < 0.15 (fragmentation regime): "
+            + ", ".join(f"{100 * f:.0f} % at A = {a:g}" for a, f in frag.items()) + ".", "")
+    sec.data["fragmenting_fraction"] = {str(a): f for a, f in frag.items()}
+    sec.figure(files["fig6"], f"{sec.name}: Fig. 6")
+    sec.add("### Fig. 7: against E/(E_sep (2N)^alpha)", "",
+            "> Paper: \"our data collapse on a single curve for all N [...]; the best results were achieved with "
+            "alpha in the range 0.6-0.7\"; \"Data collapse works better with the fragmentation parameter N_s "
+            "than with the agglomeration parameter X\".", "",
+            "Ours: alpha = " + (_pm(alpha, fit["alpha"]["stderr"]) if alpha is not None else "n/a")
+            + f"; at alpha = 2/3, S(N_s) = {_fmt(s23)} and S(X) = {_fmt(sec.data['collapse']['S_X_alpha_paper'])} "
+            "(same measure, each over its own scatter).", "")
+    sec.figure(files["fig7"], f"{sec.name}: Fig. 7")
+    if "fig8" in files:
+        beta = fit.get("beta")
+        sec.add("### Fig. 8: against E/(E_sep (2N)^alpha (A/A_orig)^beta)", "",
+                "> Paper: \"such a data collapse works well with beta = 0.8\".", "",
+                "Ours: beta = " + (_pm(beta["value"], beta["stderr"]) if beta else "n/a") + " at the fitted alpha"
+                + (f", {_pm(fit['beta_at_paper_alpha']['value'], fit['beta_at_paper_alpha']['stderr'])} at "
+                   "alpha = 2/3" if "beta_at_paper_alpha" in fit else "") + ".", "")
+        sec.figure(files["fig8"], f"{sec.name}: Fig. 8")
+    else:
+        sec.add("### Fig. 8", "", "Not drawn: the campaign has a single damping A.", "")
+
+
+def _sets_table(sec: _Section, table: pd.DataFrame) -> None:
+    out = set_outcomes(table)
+    alpha = sec.data.get("fit", {}).get("alpha", {}).get("value", PAPER_ALPHA)
+    s = out["E_over_Esep"] / (2.0 * out["n_grains"]) ** alpha
+    rows = [[int(r.n_grains), f"{r.velocity:g}", f"{r.damping_ratio:g}", int(r.runs), f"{r.E_over_Esep:.4g}",
+             f"{si:.4g}", _pm(r.X, r.X_se), _pm(r.Ns, r.Ns_se)] for r, si in zip(out.itertuples(), s, strict=True)]
+    sec.data["sets"] = [{k: (v.item() if hasattr(v, "item") else v) for k, v in row.items()}
+                        for row in out.to_dict(orient="records")]
+    sec.add("### X and N_s per set (N, v, A)", "",
+            "Final values, mean ± standard error over the orientations (Figs. 6-8 plot these).", "",
+            _md_table(["N", "v [m/s]", "A/A_orig", "runs", "E/E_sep", f"E/(E_sep (2N)^{alpha:.3f})", "X", "N_s"], rows))
+
+
+def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None:
+    sec.add("### Fig. 9: N_s(t)", "",
+            "> Paper: for N = 1250 at 20 m/s \"N_s goes up to almost 1 at times of 1.5-2.5 us, indicating complete "
+            "fragmentation. However, at later times, N_s decreases again [...]. This process is particularly "
+            "pronounced for the higher value of the friction parameter\" (a: 0.5 A_orig, b: A_orig); (c) N = 3750 "
+            "at 10 m/s, A_orig: at lower velocity contacts can form again.", "")
+    fig = new_figure(12.6, 3.6)
+    axes = fig.subplots(1, 3, squeeze=False)[0]
+    rows, missing, peaks = [], [], {}
+    for ax, (panel, n, v, a) in zip(axes, FIG9_SETS, strict=True):
+        chosen, exact = _nearest_set(table, n_grains=n, velocity=v, damping_ratio=a)
+        runs = _select(table, **chosen) if chosen else table.iloc[:0]
+        if chosen is None or runs.empty or not exact and sec.name == PAPER_CAMPAIGN:
+            missing.append(f"({panel}) {_set_label(n, v, a)}: no runs in this campaign")
+            ax.text(0.5, 0.5, f"({panel}) {_set_label(n, v, a)}\nnot in this campaign", ha="center", va="center",
+                    transform=ax.transAxes, fontsize=8)
+            continue
+        label = _set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"])
+        if not exact:
+            missing.append(f"({panel}) {_set_label(n, v, a)} is not in this campaign; drawn: nearest set {label}")
+        for rid in runs["run_id"]:
+            if rid in series:
+                ax.plot(np.asarray(series[rid]["time"]) * _US, series[rid]["Ns"], color="0.75", lw=0.6)
+        t, y = _set_mean_series(runs, series, "Ns", np.ones(len(runs)))
+        k = int(np.nanargmax(y))
+        each = [(float(np.asarray(series[r]["time"])[int(np.nanargmax(series[r]["Ns"]))]),
+                 float(np.nanmax(series[r]["Ns"]))) for r in runs["run_id"] if r in series]
+        peak = {"set": label, "exact": exact, "runs": len(runs), "t_max_us": float(t[k] * _US),
+                "Ns_max": float(y[k]), "Ns_end": float(y[-1]), "t_end_us": float(t[-1] * _US),
+                "each_t_max_us": float(np.mean([e[0] for e in each]) * _US),
+                "each_Ns_max": float(np.mean([e[1] for e in each])),
+                "frame_interval_us": float(np.median(np.diff(t)) * _US) if len(t) > 1 else float("nan")}
+        peaks[panel] = peak
+        ax.plot(t * _US, y, "k-", lw=1.6, label="mean")
+        ax.plot(t[k] * _US, y[k], "rv", label=f"max {y[k]:.3f} at {t[k] * _US:.2g} µs")
+        ax.set_title(f"({panel}) {label}" + ("" if exact else " (nearest)"), fontsize=8)
+        ax.set_xlabel("t [µs]")
+        ax.set_ylabel("$N_s$")
+        ax.set_ylim(-0.02, 1.02)
+        ax.legend(fontsize=7)
+        rows.append([panel, label + ("" if exact else " (nearest)"), len(runs), f"{peak['Ns_max']:.3f}",
+                     f"{peak['t_max_us']:.2f}", f"{peak['each_Ns_max']:.3f} at {peak['each_t_max_us']:.2f}",
+                     f"{peak['Ns_end']:.3f} at {peak['t_end_us']:.3g}", f"{peak['frame_interval_us']:.2g}"])
+    fig.suptitle(f"{sec.name}: Fig. 9, N_s(t); grey: each orientation, black: mean", fontsize=10)
+    sec.data["fig9"] = peaks
+    sec.figure(save_figure(fig, sec.fig_dir / "fig9_paper_sets.png"), f"{sec.name}: Fig. 9")
+    if rows:
+        sec.add(_md_table(["panel", "set", "runs", "max of mean N_s", "at t [us]", "mean of each run's max, at t [us]",
+                           "N_s at the end, t [us]", "frame interval [us]"], rows))
+    for m in missing:
+        sec.add(f"- {m}")
+    if missing:
+        sec.add("")
+    for panel in ("a", "b"):
+        p = peaks.get(panel)
+        if p and p["exact"] and not (p["Ns_max"] >= 0.9 and 1.5 - p["frame_interval_us"] <= p["t_max_us"]
+                                     <= 2.5 + p["frame_interval_us"]):
+            sec.differences.append(f"Fig. 9{panel}: our N_s peaks at {p['Ns_max']:.3f} at {p['t_max_us']:.2f} us; "
+                                   "the paper: almost 1 at 1.5-2.5 us.")
+    if "a" in peaks and "b" in peaks:
+        da = peaks["a"]["Ns_max"] - peaks["a"]["Ns_end"]
+        db = peaks["b"]["Ns_max"] - peaks["b"]["Ns_end"]
+        sec.add(f"Fall of N_s after its peak: {da:.3f} in (a), {db:.3f} in (b) (the paper: larger in b).", "")
+        if peaks["a"]["exact"] and peaks["b"]["exact"] and db <= da:
+            sec.differences.append(f"Fig. 9: N_s falls after its peak by {db:.3f} at A_orig and {da:.3f} at "
+                                   "0.5 A_orig; the paper has the larger fall at A_orig.")
+    if "fig9" in files:
+        sec.add(f"Every set: [{files['fig9'].name}]({os.path.relpath(files['fig9'], sec.md_root)}).", "")
+        sec.figures.append(files["fig9"])
+
+
+def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
+    sec.add("### Fig. 10: power per channel", "",
+            "> Paper (N = 1250, 20 m/s): \"energy dissipation by forces (P_f) is dominant over energy dissipation by "
+            "torques (P_t). [...] normal-force dissipation (P_fn) and sliding-force dissipation (P_fs) is of similar "
+            "order of magnitude\"; the sliding torque P_ts is positive; \"the time scale for energy dissipation is "
+            "around 2 us\".", "")
+    fig = new_figure(11.0, 3.8)
+    axes = fig.subplots(1, 2, squeeze=False)[0]
+    rows, found = [], {}
+    for ax, (panel, n, v, a) in zip(axes, FIG10_SETS, strict=True):
+        chosen, exact = _nearest_set(table, n_grains=n, velocity=v, damping_ratio=a)
+        runs = _select(table, **chosen) if chosen else table.iloc[:0]
+        if chosen is None or runs.empty or (not exact and sec.name == PAPER_CAMPAIGN):
+            sec.add(f"- ({panel}) {_set_label(n, v, a)}: not in this campaign")
+            continue
+        label = _set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"])
+        recs = [by_id[r] for r in runs["run_id"]]
+        t, power = _mean_power(recs, 6e-6)
+        for c in CHANNELS:
+            ax.plot(t * _US, power[c] * _UW, lw=1.2, label=f"$P_{{{c.replace('_', '')}}}$")
+        ax.axhline(0, color="0.6", lw=0.6)
+        ax.set_title(f"({panel}) {label}" + ("" if exact else " (nearest)"), fontsize=8)
+        ax.set_xlabel("t [µs]")
+        ax.set_ylabel("power [µW] (< 0: dissipated)")
+        ax.legend(fontsize=7)
+        t_diss = [d for d in (_dissipation_time(r) for r in recs) if d is not None]
+        info = {"set": label, "exact": exact, "runs": len(runs), "dissipation_time_us": float(np.mean(t_diss) * _US)}
+        for c in CHANNELS:
+            k = int(np.argmax(np.abs(power[c])))
+            info[f"peak_{c}_uW"] = float(power[c][k] * _UW)
+            info[f"peak_{c}_t_us"] = float(t[k] * _US)
+            info[f"W_{c}_2us_pJ"] = float(runs[f"W_{c}_J"].mean() * _PJ)
+        found[panel] = info
+        for c in CHANNELS:
+            rows.append([panel if c == "f_n" else "", label if c == "f_n" else "", c,
+                         f"{info[f'peak_{c}_uW']:.4g}", f"{info[f'peak_{c}_t_us']:.3f}", f"{info[f'W_{c}_2us_pJ']:.4g}"])
+    fig.suptitle(f"{sec.name}: Fig. 10, power per channel, Gaussian {POWER_SMOOTHING_S * 1e9:g} ns, mean over "
+                 "orientations", fontsize=10)
+    sec.data["fig10"] = found
+    sec.figure(save_figure(fig, sec.fig_dir / "fig10_power.png"), f"{sec.name}: Fig. 10")
+    if rows:
+        sec.add(_md_table(["panel", "set", "channel", "peak power [uW]", "at t [us]", "work by 2 us [pJ]"], rows))
+        for panel, info in found.items():
+            forces = abs(info["W_f_n_2us_pJ"]) + abs(info["W_f_s_2us_pJ"])
+            torques = sum(abs(info[f"W_{c}_2us_pJ"]) for c in ("t_r", "t_s", "t_t"))
+            sec.add(f"- ({panel}) forces/torques by 2 us: {forces / torques:.1f}; f_n/f_s = "
+                    f"{info['W_f_n_2us_pJ'] / info['W_f_s_2us_pJ']:.2f}; t_s work {info['W_t_s_2us_pJ']:+.3g} pJ "
+                    f"(paper: positive); {100 * DISSIPATION_FRACTION:.0f} % of the dissipation done at "
+                    f"{info['dissipation_time_us']:.2f} us (mean over runs).")
+            if info["exact"] and info["W_t_s_2us_pJ"] <= 0:
+                sec.differences.append(f"Fig. 10{panel}: the sliding torque does net negative work ({info['W_t_s_2us_pJ']:.3g} pJ); "
+                                       "the paper has it positive.")
+        sec.add("")
+
+
+def _table1(sec: _Section, table: pd.DataFrame) -> None:
+    sec.add("### Table 1: energy balance at 2 us (N = 1250, v = 20 m/s)", "")
+    balance = energy_balance_table(table)
+    versus = _table1_versus(balance)
+    cells = []
+    if not versus.empty:
+        sec.add("Ours: mean ± standard error over the orientations; ratio ours/paper; **differs** where "
+                f"|ours - paper| > {SIGMAS:g} standard errors.", "")
+        rows = []
+        for r in versus.itertuples():
+            diff = abs(r.ours_pJ - r.paper_pJ)
+            differs = bool(np.isfinite(r.ours_se_pJ) and r.ours_se_pJ > 0 and diff > SIGMAS * r.ours_se_pJ)
+            name = r.quantity.replace("_pJ", "").replace("W_", "")
+            rows.append([f"{r.damping_ratio:g}", name, r.runs, _pm(r.ours_pJ, r.ours_se_pJ, 2), f"{r.paper_pJ:.2f}",
+                         f"{r.ours_over_paper:.3f}", "**differs**" if differs else "within error"])
+            cells.append({"damping_ratio": r.damping_ratio, "quantity": r.quantity, "runs": r.runs,
+                          "ours_pJ": r.ours_pJ, "ours_se_pJ": r.ours_se_pJ, "paper_pJ": r.paper_pJ,
+                          "differs": differs, **{c: getattr(r, c) for c in READING_COLUMNS}})
+            if differs and name != "collision_energy":
+                sec.differences.append(f"Table 1, A = {r.damping_ratio:g} A_orig, {name}: ours {r.ours_pJ:.2f} ± "
+                                       f"{r.ours_se_pJ:.2f} pJ, the paper's {r.paper_pJ:.2f} pJ "
+                                       f"(ratio {r.ours_over_paper:.3f}).")
+        sec.add(_md_table(["A/A_orig", "quantity", "runs", "ours [pJ]", "paper [pJ]", "ours/paper", "verdict"], rows))
+        missing = [a for a in PAPER_TABLE1 if not np.isclose(versus["damping_ratio"], a).any()]
+        for a in missing:
+            sec.add(f"- A = {a:g} A_orig: no N = 1250, 20 m/s runs in this campaign.", "")
+    else:
+        chosen, _ = _nearest_set(table, n_grains=PAPER_TABLE1_SET["n_grains"], velocity=PAPER_TABLE1_SET["velocity"])
+        sec.add(f"The set N = 1250, v = 20 m/s is not in this campaign. Nearest: N = {int(chosen['n_grains'])}, "
+                f"v = {chosen['velocity']:g} m/s; compared as fractions of the collision energy E "
+                "(each quantity / E, ours against the paper's), mean ± standard error.", "")
+        rows = []
+        for a, paper in PAPER_TABLE1.items():
+            runs = _select(table, n_grains=chosen["n_grains"], velocity=chosen["velocity"], damping_ratio=a)
+            if runs.empty:
+                sec.add(f"- A = {a:g} A_orig: no runs of the nearest set.")
+                continue
+            for quantity, value in paper.items():
+                if quantity == "collision_energy_pJ":
+                    continue
+                col = quantity.replace("_pJ", "_J")
+                frac = runs[col].to_numpy(dtype=float) / runs["collision_energy_J"].to_numpy(dtype=float)
+                se = float(frac.std(ddof=1) / np.sqrt(len(frac))) if len(frac) > 1 else float("nan")
+                ref = value / paper["collision_energy_pJ"]
+                rows.append([f"{a:g}", quantity.replace("_pJ", "").replace("W_", ""), len(runs),
+                             _pm(float(frac.mean()), se, 4), f"{ref:.4f}", f"{frac.mean() / ref:.3f}"])
+                cells.append({"damping_ratio": a, "quantity": quantity, "runs": len(runs),
+                              "ours_fraction_of_E": float(frac.mean()), "ours_se": se, "paper_fraction_of_E": ref})
+        sec.add(_md_table(["A/A_orig", "quantity", "runs", "ours / E", "paper / E", "ratio"], rows))
+    sec.data["table1"] = cells
+    sec.add("Every set's balance: " + f"`{os.path.relpath(sec.fig_dir / 'table1_energy_balance.md', sec.md_root)}`.", "")
+
+
+def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
+    sec.add("### Fig. 11: E_kin(t)/E", "",
+            "> Paper: (a) N = 2500, 0.75 A_orig: \"for higher collision velocities, energy will initially be "
+            "dissipated faster [...] but collisions at lower velocities dissipate energy for a longer time and [...] "
+            "at the end of the simulation have dissipated a higher fraction\"; (b) 20 m/s, A_orig: \"large-cluster "
+            "collisions lead to longer-lasting energy dissipation\"; (c) N = 2500, 20 m/s: \"only negligibly "
+            "affected by the dissipation constant A\".", "")
+    thermo = _thermo_series(records)
+    fig = new_figure(12.6, 3.6)
+    axes = fig.subplots(1, 3, squeeze=False)[0]
+    cmap = matplotlib.colormaps["viridis"]
+    rows, found = [], {}
+    for ax, (panel, vary, fixed) in zip(axes, FIG11_PANELS, strict=True):
+        chosen, exact = _nearest_set(table, **fixed)
+        sub = _select(table, **chosen) if chosen else table.iloc[:0]
+        if sub.empty or (not exact and sec.name == PAPER_CAMPAIGN):
+            text = ", ".join(f"{_NAMES[k]} = {v:g}{_UNITS[k]}" for k, v in fixed.items())
+            sec.add(f"- ({panel}) {text}: not in this campaign")
+            ax.text(0.5, 0.5, f"({panel}) not in this campaign", ha="center", va="center", transform=ax.transAxes)
+            continue
+        title = ", ".join(f"{_NAMES[k]} = {v:g}{_UNITS[k]}" for k, v in chosen.items())
+        values = sorted(sub[vary].unique())
+        found[panel] = {"fixed": chosen, "exact": exact, "lines": []}
+        for i, value in enumerate(values):
+            runs = _select(sub, **{vary: value})
+            runs = runs[runs["run_id"].isin(thermo)]
+            if runs.empty:
+                continue
+            t, y = _set_mean_series(runs, thermo, "E_kin", runs["collision_energy_J"].to_numpy())
+            ax.plot(t * _US, y, color=cmap(i / max(len(values) - 1, 1)), lw=1.1,
+                    label=f"{_NAMES[vary]} = {value:g}{_UNITS[vary]}")
+            at2 = float(np.interp(2e-6, t, y))
+            half = float(t[int(np.argmax(y <= 0.5 * y[0]))]) if (y <= 0.5 * y[0]).any() else float("nan")
+            line = {vary: float(value), "runs": len(runs), "Ekin_over_E_2us": at2, "Ekin_over_E_end": float(y[-1]),
+                    "t_end_us": float(t[-1] * _US), "t_half_us": half * _US}
+            found[panel]["lines"].append(line)
+            rows.append([panel, title + ("" if exact else " (nearest)"), f"{_NAMES[vary]} = {value:g}", len(runs),
+                         f"{line['t_half_us']:.3f}", f"{at2:.4f}", f"{line['Ekin_over_E_end']:.4f} at {line['t_end_us']:.3g}"])
+        ax.set_yscale("log")
+        ax.set_xlim(0, min(float(sub["final_time_s"].max()) * _US, 20.0))
+        ax.set_title(f"({panel}) {title}" + ("" if exact else " (nearest)"), fontsize=8)
+        ax.set_xlabel("t [µs]")
+        ax.set_ylabel("$E_{kin}/E$")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{sec.name}: Fig. 11, E_kin(t)/E at the thermo cadence, mean over orientations", fontsize=10)
+    sec.data["fig11"] = found
+    sec.figure(save_figure(fig, sec.fig_dir / "fig11_paper_panels.png"), f"{sec.name}: Fig. 11")
+    if rows:
+        sec.add(_md_table(["panel", "fixed", "line", "runs", "E_kin = E/2 at t [us]", "E_kin/E at 2 us",
+                           "E_kin/E at the end, t [us]"], rows))
+    a = found.get("a")
+    if a and a["exact"] and len(a["lines"]) > 1:
+        ends = [line["Ekin_over_E_end"] for line in a["lines"]]
+        if not all(x <= y for x, y in zip(ends, ends[1:], strict=False)):
+            sec.differences.append("Fig. 11a: the kinetic energy left at the end does not rise with v "
+                                   f"({', '.join(f'{e:.3g}' for e in ends)}); the paper: lower v dissipate a higher fraction.")
+
+
+def _passage(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
+    rows, out = [], []
+    for (n, v), runs in table.groupby(["n_grains", "velocity"], sort=True):
+        material = Material(**by_id[runs["run_id"].iloc[0]]["spec"]["material"])
+        t_pass = material.passage_time(int(n), float(v), float(runs["filling_factor"].iloc[0]))
+        t_diss = [d for d in (_dissipation_time(by_id[r]) for r in runs["run_id"]) if d is not None]
+        mean = float(np.mean(t_diss)) if t_diss else float("nan")
+        paper = PAPER_PASSAGE_20.get(int(n)) if np.isclose(v, 20.0) else None
+        out.append({"n_grains": int(n), "velocity": float(v), "t_pass_us": t_pass * _US, "t_diss_us": mean * _US,
+                    "ratio": mean / t_pass, "paper_t_pass_us": paper * _US if paper else None})
+        rows.append([int(n), f"{v:g}", f"{t_pass * _US:.3f}", f"{paper * _US:.2f}" if paper else "", len(t_diss),
+                     f"{mean * _US:.3f}", f"{mean / t_pass:.2f}"])
+    sec.data["passage"] = out
+    sec.add("### Passage times (Eq. 19)", "",
+            "> Paper: \"t_pass = 0.63 (0.79, 0.9) us for cluster sizes of N = 1250 (2500, 3750) grains\" at 20 m/s; "
+            "\"the collisions are indeed over after around (2-3) t_pass\"; the time scale of dissipation is \"around "
+            "three times the cluster passage time\".", "",
+            f"Ours: t_pass = R/v with R = r (N/phi)^(1/3); t_diss: the time at which the dissipated energy reaches "
+            f"{100 * DISSIPATION_FRACTION:.0f} % of its value at the end of the run (thermo), mean over all runs "
+            "of (N, v).", "",
+            _md_table(["N", "v [m/s]", "t_pass [us]", "paper t_pass [us]", "runs", "t_diss [us]", "t_diss / t_pass"],
+                      rows))
+    for row in out:
+        if row["paper_t_pass_us"] and abs(row["t_pass_us"] - row["paper_t_pass_us"]) > 0.01:
+            sec.differences.append(f"t_pass at N = {row['n_grains']}: ours {row['t_pass_us']:.3f} us, "
+                                   f"the paper's {row['paper_t_pass_us']:.2f} us.")
+
+
+def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path, samples: int = 200) -> dict:
+    """One campaign's report section from its records: {"name", "markdown", "data", "differences",
+    "figures"}, its PNGs (and the tables of figures.campaign_figures) in fig_root/<name>/."""
+    started = time.perf_counter()
+    records, damaged = campaign_records(Path(records_dir), name)
+    sec = _Section(name, Path(fig_root) / name, Path(md_root))
+    sec.add(f"## Campaign `{name}`", "")
+    if not records:
+        sec.add("No readable run records.", "")
+        return {"name": name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": [], "figures": []}
+    table = records_table(records)
+    by_id = {r["run_id"]: r for r in records}
+    series = records_series(records)
+    _design(sec, table, damaged)
+    _reading(sec, records, table)
+    files = campaign_figures(table, sec.fig_dir, name, samples=samples, series=series)
+    _fit_section(sec, table, files, samples)
+    _scaling_figures(sec, table, files)
+    _sets_table(sec, table)
+    _fig9(sec, table, series, files)
+    _fig10(sec, table, by_id)
+    _table1(sec, table)
+    _fig11(sec, table, records)
+    if "fig11" in files:
+        sec.add(f"Every set: [{files['fig11'].name}]({os.path.relpath(files['fig11'], sec.md_root)}).", "")
+        sec.figures.append(files["fig11"])
+    _passage(sec, table, by_id)
+    sec.add("### Figs. 2-5: snapshots and density maps", "",
+            "Not in the report: they need the grains' positions and velocities (dump frames), which run records do "
+            "not keep. `campaign plot STORE/runs/<run-id>` draws them (density.png: Figs. 3-5) from a store.", "")
+    sec.add(f"### Where `{name}` differs from the paper beyond our error", "")
+    sec.add(*(f"- {d}" for d in sec.differences) if sec.differences else ("- nothing found beyond our error",))
+    sec.add("")
+    sec.data["differences"] = sec.differences
+    sec.data["seconds"] = time.perf_counter() - started
+    return {"name": name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": sec.differences,
+            "figures": [str(p) for p in sec.figures]}
+
+
+def _ordered(names: list[str]) -> list[str]:
+    return sorted(names, key=lambda n: (n != PAPER_CAMPAIGN, n))
+
+
+def build_report(records_dir: str | Path = "results", output: str | Path | None = None, samples: int = 200,
+                 jobs: int | None = None) -> dict:
+    """Write OUTPUT (default RECORDS/REPORT.md), its figures in OUTPUT's folder /report/<campaign>/ and
+    report.json beside them; returns {"output", "json", "figures", "campaigns": [section data]}. The paper
+    campaign first, then the others by name; campaigns run in parallel processes (`jobs`, default: one per
+    campaign up to the CPU count)."""
+    records_dir = Path(records_dir)
+    output = Path(output) if output is not None else records_dir / "REPORT.md"
+    names = _ordered(Records(records_dir).campaign_names())
+    if not names:
+        raise DustError(f"{records_dir}: no run records here (`campaign export STORE --to {records_dir}`)")
+    md_root = output.parent
+    fig_root = md_root / "report"
+    started = time.perf_counter()
+    jobs = max(1, min(len(names), jobs or os.cpu_count() or 1))
+    args = [(records_dir, n, fig_root, md_root, samples) for n in names]
+    if jobs == 1:
+        sections = [campaign_section(*a) for a in args]
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            sections = list(pool.map(campaign_section, *zip(*args, strict=True)))
+    lines = ["# Umstätter & Urbassek (2021) reproduced: the report", "",
+             f"Generated by `make report` (`campaign report --records {records_dir}`) from the run records in "
+             f"`{records_dir}/` alone, no store or engine; {samples} bootstrap resamples. Every number below is "
+             "computed from those records; the paper's statements are quoted beside them. "
+             "`tests/test_paper_report.py` recomputes alpha, beta, X and N_s per set by a second route.", "",
+             "| campaign | runs | orientations per set | N | alpha | beta | differences listed |", "|---|---|---|---|---|---|---|"]
+    for s in sections:
+        d = s["data"]
+        if "design" not in d:
+            continue
+        fit = d.get("fit", {})
+        lines.append(f"| [{s['name']}](#campaign-{s['name']}) | {d['design']['runs']} | "
+                     f"{', '.join(str(x) for x in d['design']['orientations_per_set'])} | "
+                     f"{', '.join(str(int(n)) for n in d['design']['n_grains'])} | "
+                     f"{_pm(fit['alpha']['value'], fit['alpha']['stderr']) if 'alpha' in fit else 'n/a'} | "
+                     f"{_pm(fit['beta']['value'], fit['beta']['stderr']) if 'beta' in fit else 'n/a'} | "
+                     f"{len(s['differences'])} |")
+    lines.append(f"\nThe paper: alpha in {PAPER_ALPHA_RANGE[0]}-{PAPER_ALPHA_RANGE[1]} (2/3 used), beta = {PAPER_BETA}.")
+    if PAPER_CAMPAIGN not in names:
+        lines.append(f"\nNo `{PAPER_CAMPAIGN}` campaign in `{records_dir}/` yet: the paper's own sizes (N = 1250, "
+                     "2500, 3750) have not been run; each campaign below stands in with its nearest sets.")
+    lines.append("")
+    for s in sections:
+        lines.append(s["markdown"])
+    output.parent.mkdir(parents=True, exist_ok=True)
+    tmp = output.with_name(f".{output.name}.tmp")
+    tmp.write_text("\n".join(lines).rstrip() + "\n")
+    tmp.replace(output)
+    data = {"records": str(records_dir), "samples": samples, "campaigns": [s["data"] for s in sections]}
+    json_path = fig_root / "report.json"
+    json_path.parent.mkdir(parents=True, exist_ok=True)
+    json_path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    figures = [Path(f) for s in sections for f in s["figures"]]
+    return {"output": output, "json": json_path, "figures": figures, "campaigns": data["campaigns"],
+            "seconds": time.perf_counter() - started}

@@ -1,0 +1,267 @@
+"""`campaign report` (paper_report.build_report) against a second route: the run records read straight from
+their .json.gz files with gzip, json and pandas, E/E_sep from the spec's material by the paper's formulas,
+and the collapse-quality fit and its bootstrap written out again here, without the package's records reader,
+results table or scaling code. The report's alpha, beta (and their bootstrap errors), X and N_s per set and
+Table 1 cells must be those numbers; every figure it lists must be a non-blank PNG.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.image import imread
+from scipy.optimize import minimize_scalar
+
+from dustcampaign.figures import PAPER_TABLE1
+from dustcampaign.integrity import json_digest
+from dustcampaign.paper_report import build_report
+
+RESULTS = Path(__file__).resolve().parent.parent / "results"
+SCALING = RESULTS / "scaling" / "runs"
+SAMPLES = 6
+SET = ["n", "v", "a"]
+
+
+# ---------------------------------------------------------------------------
+# the second route
+# ---------------------------------------------------------------------------
+def _read(path: Path) -> dict:
+    return json.loads(gzip.decompress(path.read_bytes()))["record"]
+
+
+def second_table(campaign_dir: Path) -> pd.DataFrame:
+    """One row per record: set, seed, final X and N_s, E/E_sep = (pi/3) r^3 rho v^2 / E_break (Eqs. 13-15,
+    N_c = N, E_break with the measured Y), in the order (N, v, A, b, seed, dt)."""
+    rows = []
+    for path in sorted((campaign_dir / "runs").glob("*.json.gz")):
+        rec = _read(path)
+        spec, mat, summ = rec["spec"], rec["spec"]["material"], rec["summary"]
+        modulus = mat["youngs_modulus"] / (1.0 - mat["poisson_ratio"] ** 2)
+        k = 12.0 / 5.0 * 1.5 ** (2.0 / 3.0) * math.pi ** (5.0 / 3.0)
+        e_break = k * (mat["surface_energy"] ** 5 * mat["grain_radius"] ** 4 / modulus ** 2) ** (1.0 / 3.0)
+        e_grain = math.pi / 3.0 * mat["grain_radius"] ** 3 * mat["density"] * spec["velocity"] ** 2
+        rows.append({"run_id": rec["run_id"], "n": spec["n_grains"], "v": spec["velocity"], "a": spec["damping_ratio"],
+                     "b": spec["impact_parameter"], "seed": spec["orientation_seed"],
+                     "dt": spec["numerics"]["timestep"], "e": e_grain / e_break, "Ns": summ["final_Ns"],
+                     "X": summ["final_X"], "table1": summ["table1"]})
+    return pd.DataFrame(rows).sort_values(["n", "v", "a", "b", "seed", "dt"]).reset_index(drop=True)
+
+
+def _points(frame: pd.DataFrame, q: str) -> list[tuple]:
+    """[(n, a, log e sorted, mean, sigma)] per curve (n, a): sigma = max(std/sqrt(k), 1/(2n))."""
+    curves = []
+    for (n, a), c in frame.groupby(["n", "a"], sort=True):
+        xs, ys, ss = [], [], []
+        for e, g in sorted(c.groupby("e"), key=lambda item: item[0]):
+            vals = g[q].to_numpy(dtype=float)
+            sd = vals.std(ddof=1) if len(vals) > 1 else 0.0
+            xs.append(math.log(e))
+            ys.append(vals.mean())
+            ss.append(max(sd / math.sqrt(len(vals)), 1.0 / (2.0 * n)))
+        curves.append((n, a, np.array(xs), np.array(ys), np.array(ss)))
+    return curves
+
+
+def _quality(curves, alpha, beta, by_a) -> float:
+    shifted = [(c[1] if by_a else 0.0, c[2] - alpha * math.log(2 * c[0]) - beta * math.log(c[1]), c[3], c[4])
+               for c in curves]
+    num = tot = poss = 0.0
+    for i, (sp, xp, yp, ep) in enumerate(shifted):
+        for sq, xq, yq, eq in shifted[i + 1:]:
+            if sp != sq or len(xp) < 2 or len(xq) < 2:
+                continue
+            poss += min(xp[-1] - xp[0], xq[-1] - xq[0])
+            lo, hi = max(xp[0], xq[0]), min(xp[-1], xq[-1])
+            if hi <= lo:
+                continue
+            u = np.linspace(lo, hi, 33)
+            chi = (np.interp(u, xp, yp) - np.interp(u, xq, yq)) ** 2 / (np.interp(u, xp, ep ** 2)
+                                                                        + np.interp(u, xq, eq ** 2))
+            num += (hi - lo) * chi.mean()
+            tot += hi - lo
+    return num / tot if tot > 0 and tot >= 0.3 * poss else math.inf
+
+
+def _argmin(f, lo, hi, step) -> float | None:
+    grid = np.arange(lo, hi + 0.5 * step, step)
+    vals = np.array([f(x) for x in grid])
+    if not np.isfinite(vals).any():
+        return None
+    k = int(np.argmin(np.where(np.isfinite(vals), vals, np.inf)))
+    left, right = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    res = minimize_scalar(f, bounds=(left, right), method="bounded", options={"xatol": 1e-4})
+    return float(res.x) if res.fun <= vals[k] else float(grid[k])
+
+
+def _alpha(frame):
+    c = _points(frame, "Ns")
+    return _argmin(lambda x: _quality(c, x, 0.0, True), 0.0, 1.5, 0.02)
+
+
+def _beta(frame, alpha=None):
+    alpha = _alpha(frame) if alpha is None else alpha
+    c = _points(frame, "Ns")
+    return None if alpha is None else _argmin(lambda x: _quality(c, alpha, x, False), -1.0, 3.0, 0.04)
+
+
+def second_fit(frame: pd.DataFrame, samples: int) -> dict:
+    """alpha, beta (alpha refitted), beta at 2/3: value, bootstrap std and 16-84 % interval; the bootstrap
+    resamples orientations within each set in set order, drawn from default_rng(0) afresh for each exponent."""
+    keys = sorted(set(map(tuple, frame[SET].to_numpy().tolist())))
+    groups = [np.flatnonzero((frame[SET].to_numpy() == np.array(k)).all(axis=1)) for k in keys]
+    out = {}
+    for name, fit in (("alpha", _alpha), ("beta", _beta), ("beta_at_paper_alpha", lambda f: _beta(f, 2.0 / 3.0))):
+        rng = np.random.default_rng(0)
+        boot = []
+        for _ in range(samples):
+            picks = np.concatenate([rng.choice(g, size=len(g), replace=True) for g in groups])
+            value = fit(frame.iloc[picks])
+            if value is not None:
+                boot.append(value)
+        out[name] = {"value": fit(frame), "stderr": float(np.std(boot, ddof=1)),
+                     "interval": [float(v) for v in np.percentile(boot, [16, 84])]}
+    return out
+
+
+# ---------------------------------------------------------------------------
+# a small records directory: part of results/scaling, and a "paper" campaign of four relabelled records
+# ---------------------------------------------------------------------------
+def _write(path: Path, record: dict) -> None:
+    data = {"format": "dustcampaign-run-record", "format_version": 1, "sha256": json_digest(record), "record": record}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(gzip.compress(json.dumps(data).encode()))
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    if not SCALING.is_dir():
+        pytest.skip("results/scaling/ is not in this checkout")
+    root = tmp_path_factory.mktemp("records")
+    for path in sorted(SCALING.glob("*.json.gz")):
+        spec = _read(path)["spec"]
+        if spec["n_grains"] in (150, 300) and spec["orientation_seed"] < 3:
+            (root / "scaling" / "runs").mkdir(parents=True, exist_ok=True)
+            shutil.copy(path, root / "scaling" / "runs" / path.name)
+        if spec["n_grains"] == 1200 and spec["velocity"] == 20.0 and spec["orientation_seed"] < 2:
+            rec = _read(path)
+            rec["spec"]["n_grains"], rec["campaign"] = 1250, "paper"
+            _write(root / "paper" / "runs" / path.name, rec)
+    out = build_report(root, root / "REPORT.md", samples=SAMPLES, jobs=1)
+    return root, out, json.loads(out["json"].read_text())
+
+
+def test_campaigns_in_order_and_design_named(report):
+    root, out, data = report
+    assert [c["campaign"] for c in data["campaigns"]] == ["paper", "scaling"]
+    text = out["output"].read_text()
+    assert text.index("## Campaign `paper`") < text.index("## Campaign `scaling`")
+    assert data["campaigns"][1]["design"]["orientations_per_set"] == [3]
+    assert data["campaigns"][0]["design"]["orientations_per_set"] == [2]
+    assert "3 orientations per set" in text and "2 orientations per set" in text
+    # the paper campaign lacks Fig. 9c's set (N = 3750 at 10 m/s) and Fig. 11's N = 2500: said, not failed
+    assert "(c) N = 3750, v = 10 m/s, A = 1 A_orig: no runs in this campaign" in text
+    assert "not in this campaign" in text.split("### Fig. 11")[1].split("###")[0]
+    assert "Figs. 2-5" in text
+
+
+def test_fit_agrees_with_the_second_route(report):
+    root, out, data = report
+    scaling = data["campaigns"][1]
+    frame = second_table(root / "scaling")
+    ours = second_fit(frame, SAMPLES)
+    for name in ("alpha", "beta", "beta_at_paper_alpha"):
+        fit = scaling["fit"][name]
+        assert fit["value"] == pytest.approx(ours[name]["value"], abs=1e-9), name
+        assert fit["stderr"] == pytest.approx(ours[name]["stderr"], abs=1e-9), name
+        assert fit["interval"] == pytest.approx(ours[name]["interval"], abs=1e-9), name
+        assert 0.0 < fit["stderr"] < 1.0
+    text = out["output"].read_text()
+    alpha = scaling["fit"]["alpha"]
+    assert f"{alpha['value']:.3f} ± {alpha['stderr']:.3f}" in text
+    # one size only: the paper campaign's fit is not determined, and the report says so
+    assert "fit" not in data["campaigns"][0] or not data["campaigns"][0]["fit"]
+
+
+def test_sets_agree_with_the_second_route(report):
+    root, out, data = report
+    frame = second_table(root / "scaling")
+    means = frame.groupby(SET, sort=True)[["Ns", "X"]].mean().reset_index()
+    sets = data["campaigns"][1]["sets"]
+    assert len(sets) == len(means) == 20
+    for row, ref in zip(sets, means.itertuples(), strict=True):
+        assert (row["n_grains"], row["velocity"], row["damping_ratio"]) == (ref.n, ref.v, ref.a)
+        assert row["runs"] == 3
+        assert row["Ns"] == pytest.approx(ref.Ns, abs=1e-12)
+        assert row["X"] == pytest.approx(ref.X, abs=1e-12)
+        assert row["E_over_Esep"] == pytest.approx(frame[(frame.n == ref.n) & (frame.v == ref.v)]["e"].iloc[0],
+                                                   rel=1e-12)
+    text = out["output"].read_text()
+    first = sets[0]
+    assert f"{first['Ns']:.3f} ± {first['Ns_se']:.3f}" in text
+
+
+def test_table1_cells_are_the_records_means(report):
+    root, out, data = report
+    frame = second_table(root / "paper")
+    cells = data["campaigns"][0]["table1"]
+    assert {c["damping_ratio"] for c in cells} == {0.5, 1.0}
+    assert len(cells) == 2 * len(PAPER_TABLE1[1.0])
+    key = {"W_f_n_pJ": "f_n", "W_f_s_pJ": "f_s", "W_t_r_pJ": "t_r", "W_t_s_pJ": "t_s", "W_t_t_pJ": "t_t",
+           "collision_energy_pJ": None, "E_kin_pJ": "E_kin", "E_rot_pJ": "E_rot", "E_diss_pJ": "E_diss",
+           "E_fin_pJ": "E_fin"}
+    for cell in cells:
+        runs = frame[frame.a == cell["damping_ratio"]]
+        assert cell["runs"] == len(runs) == 2
+        assert cell["paper_pJ"] == PAPER_TABLE1[cell["damping_ratio"]][cell["quantity"]]
+        if key[cell["quantity"]] is None:  # E of Eq. 13 for N = 1250 at 20 m/s
+            assert cell["ours_pJ"] == pytest.approx(459.69, rel=2e-4)
+            continue
+        values = np.array([t[key[cell["quantity"]]] for t in runs["table1"]]) * 1e12
+        assert cell["ours_pJ"] == pytest.approx(values.mean(), rel=1e-12)
+        assert cell["ours_se_pJ"] == pytest.approx(values.std(ddof=1) / np.sqrt(len(values)), rel=1e-9)
+    text = out["output"].read_text()
+    assert "### Table 1" in text and "paper [pJ]" in text
+
+
+def test_every_listed_figure_is_a_nonblank_png(report):
+    root, out, data = report
+    text = out["output"].read_text()
+    links = re.findall(r"\]\(([^)]+\.png)\)", text)
+    assert len(links) >= 12
+    for link in links:
+        path = out["output"].parent / link
+        assert path.is_file(), link
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        image = imread(path)
+        assert image.shape[0] > 200 and image.shape[1] > 200
+        assert float(image[..., :3].std()) > 0.02, link  # not blank
+
+
+def test_committed_report_matches_its_records():
+    """The committed results/REPORT.md: per-set N_s, X and the point values of alpha and beta are those of
+    the second route on the committed records (the bootstrap errors: the test above, on a subset)."""
+    path = RESULTS / "report" / "report.json"
+    if not path.is_file():
+        pytest.skip("no committed report")
+    data = json.loads(path.read_text())
+    for campaign in data["campaigns"]:
+        frame = second_table(RESULTS / campaign["campaign"])
+        assert campaign["design"]["runs"] == len(frame)
+        means = frame.groupby(SET, sort=True)[["Ns", "X"]].mean().reset_index()
+        for row, ref in zip(campaign["sets"], means.itertuples(), strict=True):
+            assert (row["n_grains"], row["velocity"], row["damping_ratio"]) == (ref.n, ref.v, ref.a)
+            assert row["Ns"] == pytest.approx(ref.Ns, abs=1e-12)
+            assert row["X"] == pytest.approx(ref.X, abs=1e-12)
+        if campaign.get("fit", {}).get("alpha"):
+            alpha = _alpha(frame)
+            assert campaign["fit"]["alpha"]["value"] == pytest.approx(alpha, abs=1e-9)
+            if "beta" in campaign["fit"]:
+                assert campaign["fit"]["beta"]["value"] == pytest.approx(_beta(frame, alpha), abs=1e-9)
