@@ -620,9 +620,11 @@ def _passage(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
                                    f"the paper's {row['paper_t_pass_us']:.2f} us.")
 
 
-def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path, samples: int = 200) -> dict:
+def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path, samples: int = 200,
+                     files: dict | None = None) -> dict:
     """One campaign's report section from its records: {"name", "markdown", "data", "differences",
-    "figures"}, its PNGs (and the tables of figures.campaign_figures) in fig_root/<name>/."""
+    "figures"}, its PNGs (and the tables of figures.campaign_figures) in fig_root/<name>/. `files`: what
+    figures.campaign_figures returned for these records, when it has been called already (else it is)."""
     started = time.perf_counter()
     records, damaged = campaign_records(Path(records_dir), name)
     sec = _Section(name, Path(fig_root) / name, Path(md_root))
@@ -635,7 +637,8 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
     series = records_series(records)
     _design(sec, table, damaged)
     _reading(sec, records, table)
-    files = campaign_figures(table, sec.fig_dir, name, samples=samples, series=series)
+    if files is None:
+        files = campaign_figures(table, sec.fig_dir, name, samples=samples, series=series)
     _fit_section(sec, table, files, samples)
     _scaling_figures(sec, table, files)
     _sets_table(sec, table)
