@@ -396,7 +396,7 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
         ax.set_xlabel("t [µs]")
         ax.set_ylabel("$N_s$")
         ax.set_ylim(-0.02, 1.02)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper right")
         rows.append([panel, label + ("" if exact else " (nearest)"), len(runs), f"{peak['Ns_max']:.3f}",
                      f"{peak['t_max_us']:.2f}", f"{peak['each_Ns_max']:.3f} at {peak['each_t_max_us']:.2f}",
                      f"{peak['Ns_end']:.3f} at {peak['t_end_us']:.3g}", f"{peak['frame_interval_us']:.2g}"])
@@ -452,7 +452,7 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
         ax.set_title(f"({panel}) {label}" + ("" if exact else " (nearest)"), fontsize=8)
         ax.set_xlabel("t [µs]")
         ax.set_ylabel("power [µW] (< 0: dissipated)")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper right")
         t_diss = [d for d in (_dissipation_time(r) for r in recs) if d is not None]
         info = {"set": label, "exact": exact, "runs": len(runs), "dissipation_time_us": float(np.mean(t_diss) * _US)}
         for c in CHANNELS:
@@ -579,7 +579,7 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
         ax.set_title(f"({panel}) {title}" + ("" if exact else " (nearest)"), fontsize=8)
         ax.set_xlabel("t [µs]")
         ax.set_ylabel("$E_{kin}/E$")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper right")
     fig.suptitle(f"{sec.name}: Fig. 11, E_kin(t)/E at the thermo cadence, mean over orientations", fontsize=10)
     sec.data["fig11"] = found
     sec.figure(save_figure(fig, sec.fig_dir / "fig11_paper_panels.png"), f"{sec.name}: Fig. 11")
