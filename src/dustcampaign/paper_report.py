@@ -59,7 +59,7 @@ def _fmt(value, digits: int = 3) -> str:
 
 def _pm(value: float, err: float, digits: int = 3) -> str:
     if err is None or not math.isfinite(err):
-        return _fmt(value, digits)
+        return f"{value:.{digits}f}"
     return f"{value:.{digits}f} ± {err:.{digits}f}"
 
 
@@ -268,7 +268,7 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
     sec.data["fit"] = {k: fits[k] for k in ("alpha", "beta", "beta_at_paper_alpha") if k in fits}
     if not sec.data["fit"]:
         note = files["fit_md"].read_text().splitlines()[-1] if files.get("fit_md") else "no fit"
-        sec.add(f"Not determined: {note}", "")
+        sec.add(f"Not determined: {note.removeprefix('not determined: ')}", "")
         sec.differences.append("alpha and beta could not be fitted from this campaign.")
         return
     rows = []
