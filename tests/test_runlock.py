@@ -51,8 +51,8 @@ import sys, time
 from dustcampaign.store.runlock import RunLock
 lock = RunLock(sys.argv[1])
 time.sleep(max(0.0, float(sys.argv[2]) - time.time()))
-print(int(lock.acquire()))
-time.sleep(1.0)  # hold it while the others try
+print(int(lock.acquire()), flush=True)
+sys.stdin.read()  # hold it (alive) until every racer has tried: a winner that died would leave a stale lock
 """
 
 
@@ -61,8 +61,10 @@ def test_racing_breakers_of_one_stale_lock_let_exactly_one_through(tmp_path):
     for _ in range(3):
         path.write_text(f"{HOST} {dead_pid()}\n")
         start = time.time() + 1.5
-        procs = [subprocess.Popen([sys.executable, "-c", RACER, str(path), str(start)], stdout=subprocess.PIPE,
-                                  text=True) for _ in range(6)]
-        won = [int(p.communicate(timeout=60)[0]) for p in procs]
+        procs = [subprocess.Popen([sys.executable, "-c", RACER, str(path), str(start)], stdin=subprocess.PIPE,
+                                  stdout=subprocess.PIPE, text=True) for _ in range(6)]
+        won = [int(p.stdout.readline()) for p in procs]
+        for p in procs:
+            p.communicate(timeout=60)
         assert sum(won) == 1, won
         path.unlink()
