@@ -358,6 +358,16 @@ def _sets_table(sec: _Section, table: pd.DataFrame) -> None:
             _md_table(["N", "v [m/s]", "A/A_orig", "runs", "E/E_sep", f"E/(E_sep (2N)^{alpha:.3f})", "X", "N_s"], rows))
 
 
+def _panels(fig, table: pd.DataFrame, sets):
+    """One axes per (panel, N, v, A) of `sets` in a row of `fig`, each with the set of `table` nearest to it
+    and whether it is that set exactly: (ax, its entry of `sets`, chosen set or None, exact)."""
+    axes = fig.subplots(1, len(sets), squeeze=False)[0]
+    for ax, entry in zip(axes, sets, strict=True):
+        _, n, v, a = entry
+        chosen, exact = _nearest_set(table, n_grains=n, velocity=v, damping_ratio=a)
+        yield ax, entry, chosen, exact
+
+
 def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None:
     sec.add("### Fig. 9: N_s(t)", "",
             "> Paper: for N = 1250 at 20 m/s \"N_s goes up to almost 1 at times of 1.5-2.5 us, indicating complete "
@@ -365,10 +375,8 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
             "pronounced for the higher value of the friction parameter\" (a: 0.5 A_orig, b: A_orig); (c) N = 3750 "
             "at 10 m/s, A_orig: at lower velocity contacts can form again.", "")
     fig = new_figure(12.6, 3.6)
-    axes = fig.subplots(1, 3, squeeze=False)[0]
     rows, missing, peaks = [], [], {}
-    for ax, (panel, n, v, a) in zip(axes, FIG9_SETS, strict=True):
-        chosen, exact = _nearest_set(table, n_grains=n, velocity=v, damping_ratio=a)
+    for ax, (panel, n, v, a), chosen, exact in _panels(fig, table, FIG9_SETS):
         runs = _select(table, **chosen) if chosen else table.iloc[:0]
         if chosen is None or runs.empty or not exact and sec.name == PAPER_CAMPAIGN:
             missing.append(f"({panel}) {_set_label(n, v, a)}: no runs in this campaign")
@@ -436,10 +444,8 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
             "order of magnitude\"; the sliding torque P_ts is positive; \"the time scale for energy dissipation is "
             "around 2 us\".", "")
     fig = new_figure(11.0, 3.8)
-    axes = fig.subplots(1, 2, squeeze=False)[0]
     rows, found = [], {}
-    for ax, (panel, n, v, a) in zip(axes, FIG10_SETS, strict=True):
-        chosen, exact = _nearest_set(table, n_grains=n, velocity=v, damping_ratio=a)
+    for ax, (panel, n, v, a), chosen, exact in _panels(fig, table, FIG10_SETS):
         runs = _select(table, **chosen) if chosen else table.iloc[:0]
         if chosen is None or runs.empty or (not exact and sec.name == PAPER_CAMPAIGN):
             sec.add(f"- ({panel}) {_set_label(n, v, a)}: not in this campaign")
