@@ -19,22 +19,22 @@ namespace LAMMPS_NS {
 class PairGranDust : public PairGran {
  public:
   PairGranDust(class LAMMPS *);
-  ~PairGranDust();
+  ~PairGranDust() override;
 
   static Pair *creator(class LAMMPS *lmp) { return new PairGranDust(lmp); }
 
-  void settings(int narg, char **arg);
-  void init_style();
-  bool contact_match(const std::string mtype, const std::string model);
-  int64_t hashcode();
-  double stressStrainExponent() { return 1.5; }
-  void *extract(const char *str, int &dim);
+  void settings(int narg, char **arg) override;
+  void init_style() override;
+  bool contact_match(const std::string mtype, const std::string model) override;
+  int64_t hashcode() override;
+  double stressStrainExponent() override { return 1.5; }
+  void *extract(const char *str, int &dim) override;
 
   // column (1-based in a deck) of each quantity in the per-atom fix dust_energy
   enum Column { W_FN = 0, W_FS, W_TR, W_TS, W_TT, E_POT, E_SPRING, NCOLUMNS };
 
  protected:
-  void compute_force(int eflag, int vflag, int addflag);
+  void compute_force(int eflag, int vflag, int addflag) override;
 
  private:
   template <int MODE, int ENERGY, int UPDATE>
