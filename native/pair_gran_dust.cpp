@@ -3,8 +3,10 @@
 #include "pair_gran_dust.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "atom.h"
@@ -22,40 +24,216 @@ using namespace LAMMPS_NS;
 namespace {
 
 const char *ENERGY_FIX_ID = "dust_energy";
+const std::string STYLE = "pair_style gran model dust";
 
-// one definition of each keyword, so that an error can name it
-struct Keyword {
+/* ---- the sub-models --------------------------------------------------------------------
+   In the manner of LAMMPS GRANULAR's sub-models, each part of the contact law declares in one
+   entry of SUB_MODELS (below) the deck keywords it reads, with their defaults and checks, and the
+   slots of the contact history it keeps. The parser, its error messages and the registration of
+   the history all read that table. The equations themselves are in dust_contact.h. */
+
+const double INF = std::numeric_limits<double>::infinity();
+const double UNSET = std::numeric_limits<double>::quiet_NaN();  // a required number's default
+
+// the values a number may take: from lo to hi, each end included or not
+struct Range {
+  double lo, hi;
+  bool lo_included, hi_included;
+};
+const Range POSITIVE = {0.0, INF, false, false};
+const Range NON_NEGATIVE = {0.0, INF, true, false};
+const Range POISSON = {-1.0, 0.5, false, false};
+
+struct Choice {
   const char *name;
-  bool required;
+  int value;
 };
 
-double parse_number(Error *error, const char *key, const char *text)
+// one deck keyword: a number (in `range`), an on/off switch or one of `choices`
+struct Keyword {
+  const char *name;
+  const char *meaning;            // what it sets (in the message for a missing keyword)
+  double DustSettings::*number;   // the member it sets, by kind (the other two are null)
+  bool DustSettings::*flag;
+  int DustSettings::*choice;
+  Range range;                    // number: its allowed values
+  bool required;                  // number: the deck must give it
+  std::vector<Choice> choices;    // choice: the names the deck may give
+  double default_value;           // number; switch: 1 or 0; choice: the value
+};
+
+Keyword required_number(const char *name, double DustSettings::*to, Range range, const char *meaning)
 {
-  char *end = NULL;
-  const double value = strtod(text, &end);
-  if (end == text || *end != '\0' || !std::isfinite(value)) {
-    std::string msg = std::string("pair_style gran model dust: keyword '") + key +
-                      "' needs a finite number, got '" + text + "'";
-    error->all(FLERR, msg.c_str());
+  Keyword k = {name, meaning, to, nullptr, nullptr, range, true, {}, UNSET};
+  return k;
+}
+
+Keyword number(const char *name, double DustSettings::*to, Range range, double default_value, const char *meaning)
+{
+  Keyword k = {name, meaning, to, nullptr, nullptr, range, false, {}, default_value};
+  return k;
+}
+
+Keyword on_off(const char *name, bool DustSettings::*to, bool default_value, const char *meaning)
+{
+  Keyword k = {name, meaning, nullptr, to, nullptr, NON_NEGATIVE, false, {}, default_value ? 1.0 : 0.0};
+  return k;
+}
+
+Keyword choice(const char *name, int DustSettings::*to, std::vector<Choice> choices, int default_value,
+               const char *meaning)
+{
+  Keyword k = {name, meaning, nullptr, nullptr, to, NON_NEGATIVE, false, choices, double(default_value)};
+  return k;
+}
+
+// `size` doubles of each pair's history from `slot` on (PairGranDust::Slot), registered with
+// LIGGGHTS as `name` (a vector as name_x, name_y, name_z); newtonflag "1": LIGGGHTS negates the
+// value when it hands the pair's history to the other grain, "0": it keeps it
+struct HistoryValue {
+  const char *name;
+  int slot, size;
+  const char *newtonflag;
+};
+
+struct SubModel {
+  const char *name;
+  std::vector<Keyword> keywords;
+  std::vector<HistoryValue> history;  // the springs, and the channel forces of the last step
+};                                    // (the work trapezoid, README "Energy channels")
+
+typedef DustSettings S;
+typedef PairGranDust P;
+
+const SubModel SUB_MODELS[] = {
+    {"material",
+     {required_number("youngs_modulus", &S::youngs_modulus, POSITIVE, "Young's modulus Y [Pa]"),
+      required_number("poisson_ratio", &S::poisson_ratio, POISSON, "Poisson's ratio"),
+      required_number("surface_energy", &S::surface_energy, NON_NEGATIVE, "surface energy gamma [J/m^2]"),
+      number("youngs_modulus_factor", &S::youngs_modulus_factor, POSITIVE, 1.0, "factor on Y everywhere")},
+     {}},
+    {"normal",
+     {required_number("damping_a", &S::damping_a, NON_NEGATIVE, "viscoelastic time A of Eq. 6 [s]")},
+     {{"fdamp_prev", P::H_FD, 1, "0"}}},
+    {"sliding",
+     {on_off("sliding", &S::sliding, true, "sliding resistance, Eqs. 9-10")},
+     {{"slide", P::H_SLIDE, 3, "1"}, {"fslide_prev", P::H_FS, 3, "1"}, {"nxf_prev", P::H_NXF, 3, "0"}}},
+    {"rolling",
+     {on_off("rolling", &S::rolling, true, "rolling resistance, Eq. 11"),
+      required_number("rolling_yield_length", &S::rolling_yield_length, POSITIVE, "xi_yield of Eq. 11 [m]")},
+     {{"roll", P::H_ROLL, 3, "1"}, {"troll_prev", P::H_TR, 3, "1"}}},
+    {"twisting",
+     {on_off("twisting", &S::twisting, true, "twisting resistance, Eq. 12")},
+     {{"twist", P::H_TWIST, 1, "0"}, {"ttwist_prev", P::H_TT, 1, "0"}}},
+    {"friction (of sliding, rolling and twisting)",
+     {choice("friction", &S::friction, {{"static", dust::STATIC}, {"kinetic", dust::KINETIC}}, dust::STATIC,
+             "springs capped at the yield values, or the kinetic law"),
+      number("spring_damping", &S::spring_damping, NON_NEGATIVE, UNSET,  // not given: = damping_a
+             "viscoelastic time of the static springs [s]"),
+      choice("spring_reset", &S::spring_reset, {{"total", dust::TOTAL_RESET}, {"elastic", dust::ELASTIC_RESET}},
+             dust::ELASTIC_RESET, "what a slipping spring keeps"),
+      number("tangential_youngs_factor", &S::tangential_youngs_factor, POSITIVE, 1.0,
+             "extra factor on Y in the yield values of Eqs. 9 and 12"),
+      number("kinetic_reg", &S::kinetic_reg, POSITIVE, 2.0, "regularisation factor of the kinetic mode")},
+     {}},
+    {"output",
+     {on_off("energy", &S::energy, true, "energy channels in fix dust_energy"),
+      on_off("forces", &S::forces, true, "off: no contact forces at all (the benchmark floor)")},
+     {}},
+};
+const int NSUB_MODELS = sizeof(SUB_MODELS) / sizeof(SUB_MODELS[0]);
+
+/* ---- the parser and its messages, from SUB_MODELS ---- */
+
+[[noreturn]] void stop(Error *error, const std::string &msg)
+{
+  error->all(FLERR, (STYLE + ": " + msg).c_str());
+  std::abort();  // not reached: error->all ends the run
+}
+
+std::string keyword_error(const Keyword &k, const std::string &what)
+{
+  return "keyword '" + std::string(k.name) + "' " + what;
+}
+
+std::string format_number(double x)
+{
+  char text[32];
+  snprintf(text, sizeof(text), "%g", x);
+  return text;
+}
+
+// "must be > 0", "must be >= 0", "must lie in (-1, 0.5)", ...
+std::string range_text(const Range &r)
+{
+  if (r.hi == INF) return std::string("must be ") + (r.lo_included ? ">= " : "> ") + format_number(r.lo);
+  return std::string("must lie in ") + (r.lo_included ? "[" : "(") + format_number(r.lo) + ", " +
+         format_number(r.hi) + (r.hi_included ? "]" : ")");
+}
+
+bool in_range(const Range &r, double x)
+{
+  return (r.lo_included ? x >= r.lo : x > r.lo) && (r.hi_included ? x <= r.hi : x < r.hi);
+}
+
+// "must be static or kinetic"
+std::string choices_text(const Keyword &k)
+{
+  std::string text = "must be ";
+  for (size_t c = 0; c < k.choices.size(); c++)
+    text += std::string(c == 0 ? "" : c + 1 == k.choices.size() ? " or " : ", ") + k.choices[c].name;
+  return text;
+}
+
+// "unknown keyword 'x' (known: material: youngs_modulus ...; normal: damping_a; ...)"
+std::string unknown_text(const char *key)
+{
+  std::string text = std::string("unknown keyword '") + key + "' (known:";
+  for (int m = 0; m < NSUB_MODELS; m++) {
+    text += std::string(m == 0 ? " " : "; ") + SUB_MODELS[m].name + ":";
+    for (const Keyword &k : SUB_MODELS[m].keywords) text += std::string(" ") + k.name;
   }
-  return value;
+  return text + ")";
 }
 
-bool parse_switch(Error *error, const char *key, const char *text)
+const Keyword *find_keyword(const char *key)
 {
-  if (strcmp(text, "on") == 0 || strcmp(text, "yes") == 0) return true;
-  if (strcmp(text, "off") == 0 || strcmp(text, "no") == 0) return false;
-  std::string msg = std::string("pair_style gran model dust: keyword '") + key +
-                    "' must be on or off, got '" + text + "'";
-  error->all(FLERR, msg.c_str());
-  return false;
+  for (int m = 0; m < NSUB_MODELS; m++)
+    for (const Keyword &k : SUB_MODELS[m].keywords)
+      if (strcmp(k.name, key) == 0) return &k;
+  return NULL;
 }
 
-void require(Error *error, bool ok, const char *key, const char *what)
+void set_default(const Keyword &k, DustSettings &s)
 {
-  if (ok) return;
-  std::string msg = std::string("pair_style gran model dust: keyword '") + key + "' " + what;
-  error->all(FLERR, msg.c_str());
+  if (k.number) s.*k.number = k.default_value;
+  if (k.flag) s.*k.flag = k.default_value != 0.0;
+  if (k.choice) s.*k.choice = int(k.default_value);
+}
+
+// the deck's `text` for keyword k into s, or stop with a message that names the keyword
+void parse_value(Error *error, const Keyword &k, const char *text, DustSettings &s)
+{
+  const std::string got = std::string(", got '") + text + "'";
+  if (k.number) {
+    char *end = NULL;
+    const double value = strtod(text, &end);
+    if (end == text || *end != '\0' || !std::isfinite(value))
+      stop(error, keyword_error(k, "needs a finite number" + got));
+    if (!in_range(k.range, value)) stop(error, keyword_error(k, range_text(k.range) + got));
+    s.*k.number = value;
+  } else if (k.flag) {
+    if (strcmp(text, "on") == 0 || strcmp(text, "yes") == 0) s.*k.flag = true;
+    else if (strcmp(text, "off") == 0 || strcmp(text, "no") == 0) s.*k.flag = false;
+    else stop(error, keyword_error(k, "must be on or off" + got));
+  } else {
+    for (const Choice &c : k.choices)
+      if (strcmp(text, c.name) == 0) {
+        s.*k.choice = c.value;
+        return;
+      }
+    stop(error, keyword_error(k, choices_text(k) + got));
+  }
 }
 
 }  // namespace
@@ -64,10 +242,8 @@ void require(Error *error, bool ok, const char *key, const char *what)
 
 PairGranDust::PairGranDust(LAMMPS *lmp) : PairGran(lmp), fix_energy_(NULL), settings_done_(false)
 {
-  mode_ = dust::STATIC;
-  sliding_on_ = rolling_on_ = twisting_on_ = energy_on_ = forces_on_ = true;
-  kinetic_reg_ = 2.0;
-  spring_reset_ = dust::ELASTIC_RESET;
+  for (int m = 0; m < NSUB_MODELS; m++)
+    for (const Keyword &k : SUB_MODELS[m].keywords) set_default(k, set_);
   std::memset(&mat_, 0, sizeof(mat_));
 }
 
@@ -84,105 +260,43 @@ PairGranDust::~PairGranDust()
 
 void PairGranDust::settings(int narg, char **arg)
 {
-  if (settings_done_) error->all(FLERR, "pair_style gran model dust: settings given twice");
+  if (settings_done_) stop(error, "settings given twice");
   if (narg < 2 || strcmp(arg[0], "model") != 0 || strcmp(arg[1], "dust") != 0)
     error->all(FLERR, "this engine's pair_style gran knows only 'model dust' "
                       "(pair_style gran model dust ...); run built-in models with the stock liggghts");
 
-  static const char *required[] = {"youngs_modulus", "poisson_ratio", "surface_energy",
-                                   "damping_a", "rolling_yield_length"};
-  const int nrequired = 5;
-  bool seen[5] = {false, false, false, false, false};
-  double youngs_factor = 1.0;
-  double tangential_factor = 1.0;  // extra factor on Y in the yield values of Eqs. 9 and 12
-  double spring_a = -1.0;  // default: damping_a
-  double values[5] = {0, 0, 0, 0, 0};
-
+  std::vector<const Keyword *> given;
   for (int iarg = 2; iarg < narg; iarg += 2) {
-    const char *key = arg[iarg];
-    if (iarg + 1 >= narg) {
-      std::string msg = std::string("pair_style gran model dust: keyword '") + key + "' needs a value";
-      error->all(FLERR, msg.c_str());
-    }
-    const char *val = arg[iarg + 1];
-    bool known = false;
-    for (int k = 0; k < nrequired; k++)
-      if (strcmp(key, required[k]) == 0) {
-        values[k] = parse_number(error, key, val);
-        seen[k] = known = true;
-      }
-    if (known) continue;
-    if (strcmp(key, "youngs_modulus_factor") == 0) youngs_factor = parse_number(error, key, val);
-    else if (strcmp(key, "spring_damping") == 0) spring_a = parse_number(error, key, val);
-    else if (strcmp(key, "kinetic_reg") == 0) kinetic_reg_ = parse_number(error, key, val);
-    else if (strcmp(key, "tangential_youngs_factor") == 0) tangential_factor = parse_number(error, key, val);
-    else if (strcmp(key, "spring_reset") == 0) {
-      if (strcmp(val, "total") == 0) spring_reset_ = dust::TOTAL_RESET;
-      else if (strcmp(val, "elastic") == 0) spring_reset_ = dust::ELASTIC_RESET;
-      else require(error, false, key, "must be total or elastic");
-    }
-    else if (strcmp(key, "sliding") == 0) sliding_on_ = parse_switch(error, key, val);
-    else if (strcmp(key, "rolling") == 0) rolling_on_ = parse_switch(error, key, val);
-    else if (strcmp(key, "twisting") == 0) twisting_on_ = parse_switch(error, key, val);
-    else if (strcmp(key, "energy") == 0) energy_on_ = parse_switch(error, key, val);
-    else if (strcmp(key, "forces") == 0) forces_on_ = parse_switch(error, key, val);
-    else if (strcmp(key, "friction") == 0) {
-      if (strcmp(val, "static") == 0) mode_ = dust::STATIC;
-      else if (strcmp(val, "kinetic") == 0) mode_ = dust::KINETIC;
-      else require(error, false, key, "must be static or kinetic");
-    } else {
-      std::string msg = std::string("pair_style gran model dust: unknown keyword '") + key +
-                        "' (known: youngs_modulus poisson_ratio surface_energy damping_a "
-                        "rolling_yield_length youngs_modulus_factor friction sliding rolling twisting "
-                        "spring_damping spring_reset tangential_youngs_factor "
-                        "kinetic_reg energy forces)";
-      error->all(FLERR, msg.c_str());
-    }
+    const Keyword *k = find_keyword(arg[iarg]);
+    if (!k) stop(error, unknown_text(arg[iarg]));
+    if (iarg + 1 >= narg) stop(error, keyword_error(*k, "needs a value"));
+    parse_value(error, *k, arg[iarg + 1], set_);
+    given.push_back(k);
   }
-  for (int k = 0; k < nrequired; k++)
-    require(error, seen[k], required[k], "is missing (a material coefficient, SI units)");
+  for (int m = 0; m < NSUB_MODELS; m++)
+    for (const Keyword &k : SUB_MODELS[m].keywords) {
+      bool seen = false;
+      for (const Keyword *g : given) seen = seen || g == &k;
+      if (k.required && !seen)
+        stop(error, keyword_error(k, std::string("is missing (required by the ") + SUB_MODELS[m].name +
+                                         " sub-model: " + k.meaning + ")"));
+    }
 
-  mat_.youngs = values[0];
-  mat_.poisson = values[1];
-  mat_.gamma = values[2];
-  mat_.damping_a = values[3];
-  mat_.xi_yield = values[4];
-  require(error, mat_.youngs > 0.0, "youngs_modulus", "must be > 0");
-  require(error, mat_.poisson > -1.0 && mat_.poisson < 0.5, "poisson_ratio", "must lie in (-1, 0.5)");
-  require(error, mat_.gamma >= 0.0, "surface_energy", "must be >= 0");
-  require(error, mat_.damping_a >= 0.0, "damping_a", "must be >= 0");
-  require(error, mat_.xi_yield > 0.0, "rolling_yield_length", "must be > 0");
-  require(error, youngs_factor > 0.0, "youngs_modulus_factor", "must be > 0");
-  require(error, spring_a == -1.0 || spring_a >= 0.0, "spring_damping", "must be >= 0");
-  require(error, kinetic_reg_ > 0.0, "kinetic_reg", "must be > 0");
-  require(error, tangential_factor > 0.0, "tangential_youngs_factor", "must be > 0");
-  mat_.youngs *= youngs_factor;
-  mat_.spring_a = spring_a < 0.0 ? mat_.damping_a : spring_a;
+  const DustSettings &s = set_;
+  mat_.youngs = s.youngs_modulus;
+  mat_.poisson = s.poisson_ratio;
+  mat_.gamma = s.surface_energy;
+  mat_.damping_a = s.damping_a;
+  mat_.xi_yield = s.rolling_yield_length;
+  mat_.youngs *= s.youngs_modulus_factor;
+  mat_.spring_a = std::isnan(s.spring_damping) ? s.damping_a : s.spring_damping;
   mat_.derive();
-  mat_.sliding_yield_per_a2 *= tangential_factor;   // Eq. 9
-  mat_.twisting_yield_per_a3 *= tangential_factor;  // Eq. 12
+  mat_.sliding_yield_per_a2 *= s.tangential_youngs_factor;   // Eq. 9
+  mat_.twisting_yield_per_a3 *= s.tangential_youngs_factor;  // Eq. 12
 
-  // history: springs and the previous step's channel forces (trapezoidal work, README)
-  add_history_value("slide_x", "1");
-  add_history_value("slide_y", "1");
-  add_history_value("slide_z", "1");
-  add_history_value("roll_x", "1");
-  add_history_value("roll_y", "1");
-  add_history_value("roll_z", "1");
-  add_history_value("twist", "0");
-  add_history_value("fdamp_prev", "0");
-  add_history_value("fslide_prev_x", "1");
-  add_history_value("fslide_prev_y", "1");
-  add_history_value("fslide_prev_z", "1");
-  add_history_value("nxf_prev_x", "0");
-  add_history_value("nxf_prev_y", "0");
-  add_history_value("nxf_prev_z", "0");
-  add_history_value("troll_prev_x", "1");
-  add_history_value("troll_prev_y", "1");
-  add_history_value("troll_prev_z", "1");
-  add_history_value("ttwist_prev", "0");
+  register_history();
 
-  if (energy_on_) {
+  if (set_.energy) {
     Fix *existing = modify->find_fix_id(ENERGY_FIX_ID);
     if (!existing) {
       // columns: w_fn w_fs w_tr w_ts w_tt e_pot e_spring
@@ -192,14 +306,39 @@ void PairGranDust::settings(int narg, char **arg)
       existing = modify->find_fix_id(ENERGY_FIX_ID);
     }
     if (!existing || strcmp(existing->style, "property/atom") != 0)
-      error->all(FLERR, "pair_style gran model dust: fix 'dust_energy' exists but is not a property/atom");
+      stop(error, "fix 'dust_energy' exists but is not a property/atom");
     fix_energy_ = static_cast<FixPropertyAtom *>(existing);
-    if (fix_energy_->size_peratom_cols != NCOLUMNS)
-      error->all(FLERR, "pair_style gran model dust: fix 'dust_energy' must have 7 columns");
+    if (fix_energy_->size_peratom_cols != NCOLUMNS) stop(error, "fix 'dust_energy' must have 7 columns");
   }
   settings_done_ = true;
 }
 
+/* The contact history of SUB_MODELS, slot by slot: LIGGGHTS numbers the values in the order they
+   are added, so each slot is added at its place in the Slot enum, and a table that leaves a slot
+   out, or gives one twice, stops every run at once. */
+void PairGranDust::register_history()
+{
+  const HistoryValue *owner[H_COUNT] = {NULL};
+  for (int m = 0; m < NSUB_MODELS; m++)
+    for (const HistoryValue &hv : SUB_MODELS[m].history)
+      for (int k = 0; k < hv.size; k++) {
+        const int slot = hv.slot + k;
+        if (slot < 0 || slot >= H_COUNT || owner[slot])
+          stop(error, "internal: history slot " + std::to_string(slot) + " of '" + hv.name +
+                          "' is out of range or taken (SUB_MODELS and PairGranDust::Slot disagree)");
+        owner[slot] = &hv;
+      }
+  for (int slot = 0; slot < H_COUNT; slot++) {
+    const HistoryValue *hv = owner[slot];
+    if (!hv)
+      stop(error, "internal: no sub-model declares history slot " + std::to_string(slot) +
+                      " (SUB_MODELS and PairGranDust::Slot disagree)");
+    std::string name = hv->name;
+    if (hv->size > 1) name += std::string("_") + "xyz"[slot - hv->slot];
+    if (add_history_value(name, hv->newtonflag) != slot)
+      stop(error, "internal: history value '" + name + "' was not added at slot " + std::to_string(slot));
+  }
+}
 /* ---------------------------------------------------------------------- */
 
 void PairGranDust::init_style()
@@ -208,7 +347,7 @@ void PairGranDust::init_style()
   if (force->newton_pair) error->all(FLERR, "pair_style gran model dust needs 'newton off'");
   if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
     error->all(FLERR, "pair_style gran model dust needs atom_style sphere");
-  if (energy_on_) {
+  if (set_.energy) {
     fix_energy_ = static_cast<FixPropertyAtom *>(modify->find_fix_id(ENERGY_FIX_ID));
     if (!fix_energy_) error->all(FLERR, "pair_style gran model dust: fix 'dust_energy' was deleted");
   }
@@ -238,7 +377,7 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   if (addflag) error->all(FLERR, "pair_style gran model dust does not support compute pair/gran/local");
   if (eflag || vflag) ev_setup(eflag, vflag);
   else evflag = vflag_fdotr = 0;
-  if (!computeflag_ || !forces_on_) return;  // forces off: the benchmark floor (neighbour lists only)
+  if (!computeflag_ || !set_.forces) return;  // forces off: the benchmark floor (neighbour lists only)
 
   // the contact loop, compiled once per (friction mode, energy channels on, springs updated):
   // the flags are fixed for a whole call, so each variant carries only its own branches
@@ -254,8 +393,8 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   // energy: 0 off; 1 the work columns only; 2 also E_POT and E_SPRING, the energy stored now
   // (not cumulative), evaluated only when something can read them (state_columns_needed())
   int energy = 0;
-  if (energy_on_ && fix_energy_) energy = update && !state_columns_needed() ? 1 : 2;
-  (this->*loops[mode_ == dust::KINETIC ? 1 : 0][energy][update])();
+  if (set_.energy && fix_energy_) energy = update && !state_columns_needed() ? 1 : 2;
+  (this->*loops[set_.friction == dust::KINETIC ? 1 : 0][energy][update])();
 }
 
 /* Whether this step's E_POT and E_SPRING columns can be read by anything: on output steps
@@ -321,9 +460,9 @@ void PairGranDust::compute_impl()
   const dust::Material m = mat_;
   const dust::FrictionMode mode = dust::FrictionMode(MODE);
   const bool kinetic = MODE == dust::KINETIC;
-  const bool sliding_on = sliding_on_, rolling_on = rolling_on_, twisting_on = twisting_on_;
-  const double kinetic_reg = kinetic_reg_;
-  const dust::SpringReset spring_reset = spring_reset_;
+  const bool sliding_on = set_.sliding, rolling_on = set_.rolling, twisting_on = set_.twisting;
+  const double kinetic_reg = set_.kinetic_reg;
+  const dust::SpringReset spring_reset = dust::SpringReset(set_.spring_reset);
 
   double cached_ri = -1.0, cached_rj = -1.0;
   dust::RadiusPair rp = {0.0, 0.0, 0.0, 0.0, 0.0};  // of (cached_ri, cached_rj)

@@ -16,6 +16,27 @@
 
 namespace LAMMPS_NS {
 
+/* What a deck sets with `pair_style gran model dust [keyword value ...]`. Each member is one
+   keyword, declared (name, default, check) with the sub-model that uses it in the table
+   SUB_MODELS of pair_gran_dust.cpp; settings() fills it from there. */
+struct DustSettings {
+  // material, used by every resistance
+  double youngs_modulus, poisson_ratio, surface_energy, youngs_modulus_factor;
+  // normal force (Eq. 6)
+  double damping_a;
+  // sliding (Eqs. 9-10), rolling (Eq. 11), twisting (Eq. 12): each on or off
+  bool sliding, rolling, twisting;
+  double rolling_yield_length;
+  // the friction law of the three resistances
+  int friction;                     // dust::FrictionMode
+  int spring_reset;                 // dust::SpringReset
+  double spring_damping;            // NaN when not given: = damping_a
+  double tangential_youngs_factor;  // extra factor on Y in the yield values of Eqs. 9 and 12
+  double kinetic_reg;               // regularisation factor of the kinetic mode (README)
+  // the pair style's output
+  bool energy, forces;
+};
+
 class PairGranDust : public PairGran {
  public:
   PairGranDust(class LAMMPS *);
@@ -33,6 +54,21 @@ class PairGranDust : public PairGran {
   // column (1-based in a deck) of each quantity in the per-atom fix dust_energy
   enum Column { W_FN = 0, W_FS, W_TR, W_TS, W_TT, E_POT, E_SPRING, NCOLUMNS };
 
+  // offsets into each pair's contact history, by the sub-model that owns them; the sub-model's
+  // entry in SUB_MODELS (pair_gran_dust.cpp) gives each its size and LIGGGHTS name, and
+  // settings() stops unless those entries cover 0 .. H_COUNT - 1 exactly once
+  enum Slot {
+    H_FD = 0,       // normal:   last step's damping force, attractive positive
+    H_SLIDE = 1,    // sliding:  spring displacement (3)
+    H_FS = 4,       //           last step's force on i (3)
+    H_NXF = 7,      //           last step's n x F (3)
+    H_ROLL = 10,    // rolling:  spring angle vector (3)
+    H_TR = 13,      //           last step's torque on i (3)
+    H_TWIST = 16,   // twisting: spring angle
+    H_TT = 17,      //           last step's torque on i along n
+    H_COUNT = 18
+  };
+
  protected:
   void compute_force(int eflag, int vflag, int addflag) override;
 
@@ -40,25 +76,10 @@ class PairGranDust : public PairGran {
   template <int MODE, int ENERGY, int UPDATE>
   void compute_impl();  // the contact loop (compute_force dispatches)
   bool state_columns_needed();  // E_POT, E_SPRING read on this step (compute_impl)
+  void register_history();      // add_history_value for every slot (settings)
 
+  DustSettings set_;
   dust::Material mat_;
-  dust::FrictionMode mode_;
-  bool sliding_on_, rolling_on_, twisting_on_, energy_on_, forces_on_;
-  double kinetic_reg_;   // regularisation factor of the kinetic mode (README)
-  dust::SpringReset spring_reset_;      // what a slipping spring keeps
-
-  // history slots (offsets into each pair's history)
-  enum Slot {
-    H_SLIDE = 0,     // sliding spring displacement (3)
-    H_ROLL = 3,      // rolling spring angle vector (3)
-    H_TWIST = 6,     // twisting spring angle (1)
-    H_FD = 7,        // last step's normal damping force, attractive positive (1)
-    H_FS = 8,        // last step's sliding force on i (3)
-    H_NXF = 11,      // last step's n x F_slid (3)
-    H_TR = 14,       // last step's rolling torque on i (3)
-    H_TT = 17,       // last step's twisting torque on i along n (1)
-    H_COUNT = 18
-  };
 
   // contact loop scratch (compute_impl's pass 1): a pair that needs work this step
   struct WorkPair {
