@@ -370,6 +370,85 @@ void *PairGranDust::extract(const char *str, int &dim)
   return NULL;
 }
 
+namespace {
+
+/* ---- the work of the energy channels (README "Energy channels") ---- */
+
+// the channels' forces and torques of one step, as they act on grain i; the history keeps the last
+// step's (slots H_FD, H_FS, H_NXF, H_TR, H_TT) for the next step's trapezoid
+struct ChannelForces {
+  double f_damp;  // normal damping force, attractive positive (w_fn)
+  double fs[3];   // sliding force (w_fs)
+  double nxf[3];  // n x fs: the sliding torques are -r_i nxf on i and -r_j nxf on j (w_ts)
+  double tr[3];   // rolling torque (w_tr)
+  double tt;      // twisting torque along n (w_tt)
+};
+
+// the relative motion that each channel's force works on
+struct ChannelRates {
+  double v_n;             // (v_i - v_j) . n
+  const double *v_rel;    // v_i - v_j
+  const double *lever_w;  // r_i omega_i + r_j omega_j
+  const double *w_rel;    // omega_i - omega_j
+  double w_twist;         // (omega_i - omega_j) . n
+};
+
+/* Each grain's half of the step's work of every channel, 1/2 (1/2 dt (F_prev + F_now) . rate), with
+   F_prev from the history h and F_now = now (all zero for a contact that broke during the step);
+   quarter_dt = dt / 4. Columns W_FN .. W_TT of w. */
+inline void half_step_work(const double *h, const ChannelForces &now, const ChannelRates &rate,
+                           double quarter_dt, double *w)
+{
+  typedef PairGranDust P;
+  double sum[3];
+  w[P::W_FN] = -quarter_dt * (h[P::H_FD] + now.f_damp) * rate.v_n;
+  for (int k = 0; k < 3; k++) sum[k] = h[P::H_FS + k] + now.fs[k];
+  w[P::W_FS] = quarter_dt * dust::dot3(sum, rate.v_rel);     // paper Eq. 20
+  for (int k = 0; k < 3; k++) sum[k] = h[P::H_TR + k] + now.tr[k];
+  w[P::W_TR] = quarter_dt * dust::dot3(sum, rate.w_rel);
+  for (int k = 0; k < 3; k++) sum[k] = h[P::H_NXF + k] + now.nxf[k];
+  w[P::W_TS] = -quarter_dt * dust::dot3(sum, rate.lever_w);  // paper Eq. 21
+  w[P::W_TT] = quarter_dt * (h[P::H_TT] + now.tt) * rate.w_twist;
+}
+
+// keep this step's channel forces in the history, for the next step's trapezoid
+inline void remember(double *h, const ChannelForces &now)
+{
+  typedef PairGranDust P;
+  h[P::H_FD] = now.f_damp;
+  for (int k = 0; k < 3; k++) {
+    h[P::H_FS + k] = now.fs[k];
+    h[P::H_NXF + k] = now.nxf[k];
+    h[P::H_TR + k] = now.tr[k];
+  }
+  h[P::H_TT] = now.tt;
+}
+
+// add columns c0 .. c1 - 1 of a pair's share to grain i's columns and, unless ej is null, to grain
+// j's (one loop per grain over a local array: the compiler adds the columns as vectors)
+inline void add_share(const double *share, int c0, int c1, double *ei, double *ej)
+{
+  for (int c = c0; c < c1; c++) ei[c] += share[c];
+  if (ej)
+    for (int c = c0; c < c1; c++) ej[c] += share[c];
+}
+
+// kinetic mode: a grain's terms of the regularisation, 3.5/m (sliding: 1/m + r^2/I) and
+// 1/I = 2.5/(m r^2), kept for the last (mass, radius) seen
+struct GrainInertia {
+  double mass, radius, inv_mass, inv_inertia;
+  void update(double m, double r)
+  {
+    if (m == mass && r == radius) return;
+    mass = m;
+    radius = r;
+    inv_mass = 3.5 / m;
+    inv_inertia = 2.5 / (m * r * r);
+  }
+};
+
+}  // namespace
+
 /* ---------------------------------------------------------------------- */
 
 void PairGranDust::compute_force(int eflag, int vflag, int addflag)
@@ -466,9 +545,7 @@ void PairGranDust::compute_impl()
 
   double cached_ri = -1.0, cached_rj = -1.0;
   dust::RadiusPair rp = {0.0, 0.0, 0.0, 0.0, 0.0};  // of (cached_ri, cached_rj)
-  // kinetic mode: each grain's terms of the regularisation, 3.5/m (sliding) and 1/I = 2.5/(m r^2)
-  double cached_mi = -1.0, cached_ri_kin = -1.0, inv_mass_i = 0.0, inv_inertia_i = 0.0;
-  double cached_mj = -1.0, cached_rj_kin = -1.0, inv_mass_j = 0.0, inv_inertia_j = 0.0;
+  GrainInertia in_i = {-1.0, -1.0, 0.0, 0.0}, in_j = {-1.0, -1.0, 0.0, 0.0};  // kinetic mode
 
   // pass 1: the pairs that need work this step, in neighbour-list order -- touching (delta > 0,
   // Eq. 1), or separated with a contact history still to close -- with r = |x_i - x_j| and 1/r.
@@ -517,6 +594,8 @@ void PairGranDust::compute_impl()
     const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
     double *ei = ENERGY ? energy[i] : NULL;
     const bool j_local = j < nlocal;
+    double *ej = ENERGY && j_local ? energy[j] : NULL;
+    double share[NCOLUMNS];  // this pair's share of each of grain i's and grain j's energy columns
 
     if (!w.touching) {
       // no contact (delta <= 0, Eq. 1). A contact that broke during this step still owes
@@ -528,18 +607,11 @@ void PairGranDust::compute_impl()
           lever_w[k] = radi * wi[k] + radj * omega[j][k];
           wrel[k] = wi[k] - omega[j][k];
         }
-        const double r = w.r;
-        const double n[3] = {del[0] / r, del[1] / r, del[2] / r};
-        double w_half[5];  // each grain's half of 1/2 dt (F_prev + 0) . v
-        w_half[W_FN] = -quarter_dt * h[H_FD] * dust::dot3(vrel, n);
-        w_half[W_FS] = quarter_dt * dust::dot3(&h[H_FS], vrel);
-        w_half[W_TR] = quarter_dt * dust::dot3(&h[H_TR], wrel);
-        w_half[W_TS] = -quarter_dt * dust::dot3(&h[H_NXF], lever_w);
-        w_half[W_TT] = quarter_dt * h[H_TT] * dust::dot3(wrel, n);
-        for (int c = 0; c < 5; c++) {
-          ei[c] += w_half[c];
-          if (j_local) energy[j][c] += w_half[c];
-        }
+        const double n[3] = {del[0] / w.r, del[1] / w.r, del[2] / w.r};
+        const ChannelRates rate = {dust::dot3(vrel, n), vrel, lever_w, wrel, dust::dot3(wrel, n)};
+        const ChannelForces none = {};
+        half_step_work(h, none, rate, quarter_dt, share);
+        add_share(share, 0, E_POT, ei, ej);
       }
       *flag = 0;
       std::memset(h, 0, sizeof(double) * H_COUNT);
@@ -555,22 +627,16 @@ void PairGranDust::compute_impl()
     }
     dust::Geometry g;
     dust::contact_geometry(del, r, rinv, radi, radj, rp, vi, v[j], wi, omega[j], g);
-    if (kinetic && (rmass[i] != cached_mi || radi != cached_ri_kin)) {
-      cached_mi = rmass[i];
-      cached_ri_kin = radi;
-      inv_mass_i = 3.5 / rmass[i];
-      inv_inertia_i = 2.5 / (rmass[i] * radi * radi);
+    if (kinetic) {
+      in_i.update(rmass[i], radi);
+      in_j.update(rmass[j], radj);
     }
-    if (kinetic && (rmass[j] != cached_mj || radj != cached_rj_kin)) {
-      cached_mj = rmass[j];
-      cached_rj_kin = radj;
-      inv_mass_j = 3.5 / rmass[j];
-      inv_inertia_j = 2.5 / (rmass[j] * radj * radj);
-    }
+    ChannelForces now;  // this step's channel forces on i (remembered in the history below)
 
     // normal force, Eq. 6; on grain i it acts along -n when attractive
     dust::NormalForce fn;
     dust::normal_force(m, rp, g, fn);
+    now.f_damp = fn.f_damping;
     const double fnormal = fn.f_conservative + fn.f_damping;
     double fi[3], ti[3], tj[3];
     for (int k = 0; k < 3; k++) {
@@ -580,7 +646,7 @@ void PairGranDust::compute_impl()
     double e_spring = 0.0;
 
     // sliding, Eqs. 9-10
-    double fs[3] = {0.0, 0.0, 0.0}, nxf[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < 3; k++) now.fs[k] = now.nxf[k] = 0.0;
     if (sliding_on) {
       const double yield = dust::sliding_yield(m, g);
       const double k = dust::sliding_stiffness(m, g);
@@ -588,50 +654,50 @@ void PairGranDust::compute_impl()
       double reg = 0.0;
       if (kinetic) {
         // stability bound of the viscous branch: yield dt (1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j)
-        const double inv_mass = inv_mass_i + inv_mass_j;
+        const double inv_mass = in_i.inv_mass + in_j.inv_mass;
         reg = kinetic_reg * yield * dt * inv_mass;
       }
       dust::vector_resistance(mode, yield, k, c, spring_reset, reg, g.v_t, g.n, dt, update_springs,
-                              &h[H_SLIDE], fs);
-      dust::cross3(g.n, fs, nxf);
+                              &h[H_SLIDE], now.fs);
+      dust::cross3(g.n, now.fs, now.nxf);
       for (int k3 = 0; k3 < 3; k3++) {
-        fi[k3] += fs[k3];
-        ti[k3] -= radi * nxf[k3];   // Eq. 10 on i: lever arm -r_i n
-        tj[k3] -= radj * nxf[k3];   // on j: lever arm +r_j n, force -F
+        fi[k3] += now.fs[k3];
+        ti[k3] -= radi * now.nxf[k3];   // Eq. 10 on i: lever arm -r_i n
+        tj[k3] -= radj * now.nxf[k3];   // on j: lever arm +r_j n, force -F
       }
       if (ENERGY && !kinetic && state) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
     }
 
     // rolling, Eq. 11 (yield and stiffness depend on the radii only)
-    double tr[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < 3; k++) now.tr[k] = 0.0;
     if (rolling_on) {
       const double yield = rp.rolling_yield;
       const double k = rp.rolling_k;
       const double c = k * m.spring_a;
       double reg = 0.0;
-      if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
+      if (kinetic) reg = kinetic_reg * yield * dt * (in_i.inv_inertia + in_j.inv_inertia);
       dust::vector_resistance(mode, yield, k, c, spring_reset, reg, g.w_roll, g.n, dt, update_springs,
-                              &h[H_ROLL], tr);
+                              &h[H_ROLL], now.tr);
       for (int k3 = 0; k3 < 3; k3++) {
-        ti[k3] += tr[k3];
-        tj[k3] -= tr[k3];
+        ti[k3] += now.tr[k3];
+        tj[k3] -= now.tr[k3];
       }
       if (ENERGY && !kinetic && state) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
     }
 
     // twisting, Eq. 12
-    double tt = 0.0;
+    now.tt = 0.0;
     if (twisting_on) {
       const double yield = dust::twisting_yield(m, g);
       const double k = dust::twisting_stiffness(m, g);
       const double c = k * m.spring_a;
       double reg = 0.0;
-      if (kinetic) reg = kinetic_reg * yield * dt * (inv_inertia_i + inv_inertia_j);
-      tt = dust::scalar_resistance(mode, yield, k, c, spring_reset, reg, g.w_twist, dt, update_springs,
-                                   &h[H_TWIST]);
+      if (kinetic) reg = kinetic_reg * yield * dt * (in_i.inv_inertia + in_j.inv_inertia);
+      now.tt = dust::scalar_resistance(mode, yield, k, c, spring_reset, reg, g.w_twist, dt, update_springs,
+                                       &h[H_TWIST]);
       for (int k3 = 0; k3 < 3; k3++) {
-        ti[k3] += tt * g.n[k3];
-        tj[k3] -= tt * g.n[k3];
+        ti[k3] += now.tt * g.n[k3];
+        tj[k3] -= now.tt * g.n[k3];
       }
       if (ENERGY && !kinetic && state) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
     }
@@ -647,39 +713,18 @@ void PairGranDust::compute_impl()
       }
     }
 
-    // energy channels: trapezoidal work of each channel over the step, with the
-    // half-step velocities LIGGGHTS holds here; half to each grain (README)
+    // energy channels: the work of the step (on real steps only) and, when something can read
+    // them, the energies stored now; half to each grain (README)
     if (ENERGY) {
-      double e_add[NCOLUMNS];  // this pair's share of each of grain i's and grain j's columns
       if (tally) {
-        const double vn_rel = dust::dot3(g.v_rel, g.n);
-        double avg[3];  // each grain's half of W = 1/2 dt (F_prev + F_now) . v
-        e_add[W_FN] = -quarter_dt * (h[H_FD] + fn.f_damping) * vn_rel;
-        for (int k = 0; k < 3; k++) avg[k] = h[H_FS + k] + fs[k];
-        e_add[W_FS] = quarter_dt * dust::dot3(avg, g.v_rel);
-        for (int k = 0; k < 3; k++) avg[k] = h[H_TR + k] + tr[k];
-        e_add[W_TR] = quarter_dt * dust::dot3(avg, g.w_rel);
-        for (int k = 0; k < 3; k++) avg[k] = h[H_NXF + k] + nxf[k];
-        e_add[W_TS] = -quarter_dt * dust::dot3(avg, g.lever_w);
-        e_add[W_TT] = quarter_dt * (h[H_TT] + tt) * g.w_twist;
+        const ChannelRates rate = {dust::dot3(g.v_rel, g.n), g.v_rel, g.lever_w, g.w_rel, g.w_twist};
+        half_step_work(h, now, rate, quarter_dt, share);
       }
-      e_add[E_POT] = 0.5 * fn.potential;
-      e_add[E_SPRING] = 0.5 * e_spring;
-      // one loop per grain over a local array: the compiler adds the columns as vectors
-      const int c0 = tally ? 0 : int(E_POT);        // work is tallied on real steps only
-      const int c1 = state ? int(NCOLUMNS) : int(E_POT);  // the stored energies only when read
-      for (int c = c0; c < c1; c++) ei[c] += e_add[c];
-      if (j_local)
-        for (int c = c0; c < c1; c++) energy[j][c] += e_add[c];
+      share[E_POT] = 0.5 * fn.potential;
+      share[E_SPRING] = 0.5 * e_spring;
+      add_share(share, tally ? 0 : int(E_POT), state ? int(NCOLUMNS) : int(E_POT), ei, ej);
     }
-    // remember this step's channel forces for the next trapezoid
-    h[H_FD] = fn.f_damping;
-    for (int k = 0; k < 3; k++) {
-      h[H_FS + k] = fs[k];
-      h[H_NXF + k] = nxf[k];
-      h[H_TR + k] = tr[k];
-    }
-    h[H_TT] = tt;
+    remember(h, now);
 
     if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fi[0], fi[1], fi[2], del[0], del[1], del[2]);
   }
