@@ -22,6 +22,10 @@
 
 namespace dust {
 
+// the pieces of the contact loop that GCC would otherwise keep out of line in some of its twelve
+// variants (a call per pair, and the pair's forces held in memory across it)
+#define DUST_HOT inline __attribute__((always_inline))
+
 inline double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 inline void cross3(const double *a, const double *b, double *c)
 {
@@ -188,7 +192,7 @@ inline void radius_pair(const Material &m, double rad_i, double rad_j, RadiusPai
    off the contact's chain of dependent operations (n -> h.n -> s -> spring -> force). The normal part
    gained in one step is tiny, so s is the expansion 1 + eps/2 + 3 eps^2/8 whenever eps < 1e-5 (the
    first term left out, 5 eps^3/16 < 3.2e-16, is below rounding) and the exact formula otherwise. */
-inline void rotate_into_plane(double *h, const double *n)
+DUST_HOT void rotate_into_plane(double *h, const double *n)
 {
   const double len2 = dot3(h, h);
   const double inv_len2 = len2 > 0.0 ? 1.0 / len2 : 0.0;  // h = 0 (a new contact): s = 1, h stays 0
@@ -212,9 +216,9 @@ enum SpringReset { TOTAL_RESET = 0, ELASTIC_RESET = 1 };
             on yield the spring is reset (it slips) as `reset` says.
    kinetic: out = -yield * rate / max(|rate|, reg), which is the paper's -yield * unit(rate)
             whenever |rate| >= reg (Eqs. 9, 11 as written) and viscous below. */
-inline void vector_resistance(FrictionMode mode, double yield, double k, double c, SpringReset reset,
-                              double reg, const double *rate, const double *n, double dt, bool update,
-                              double *spring, double *out)
+DUST_HOT void vector_resistance(FrictionMode mode, double yield, double k, double c, SpringReset reset,
+                                double reg, const double *rate, const double *n, double dt, bool update,
+                                double *spring, double *out)
 {
   if (mode == KINETIC) {
     const double speed2 = dot3(rate, rate);
@@ -238,8 +242,8 @@ inline void vector_resistance(FrictionMode mode, double yield, double k, double 
 }
 
 /* The scalar version for twisting (a torque along n). */
-inline double scalar_resistance(FrictionMode mode, double yield, double k, double c, SpringReset reset,
-                                double reg, double rate, double dt, bool update, double *spring)
+DUST_HOT double scalar_resistance(FrictionMode mode, double yield, double k, double c, SpringReset reset,
+                                  double reg, double rate, double dt, bool update, double *spring)
 {
   if (mode == KINETIC) {
     const double speed = std::fabs(rate);

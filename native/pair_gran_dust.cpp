@@ -396,8 +396,8 @@ struct ChannelRates {
 /* Each grain's half of the step's work of every channel, 1/2 (1/2 dt (F_prev + F_now) . rate), with
    F_prev from the history h and F_now = now (all zero for a contact that broke during the step);
    quarter_dt = dt / 4. Columns W_FN .. W_TT of w. */
-inline void half_step_work(const double *h, const ChannelForces &now, const ChannelRates &rate,
-                           double quarter_dt, double *w)
+DUST_HOT void half_step_work(const double *h, const ChannelForces &now, const ChannelRates &rate,
+                             double quarter_dt, double *w)
 {
   typedef PairGranDust P;
   double sum[3];
@@ -412,7 +412,7 @@ inline void half_step_work(const double *h, const ChannelForces &now, const Chan
 }
 
 // keep this step's channel forces in the history, for the next step's trapezoid
-inline void remember(double *h, const ChannelForces &now)
+DUST_HOT void remember(double *h, const ChannelForces &now)
 {
   typedef PairGranDust P;
   h[P::H_FD] = now.f_damp;
@@ -426,7 +426,7 @@ inline void remember(double *h, const ChannelForces &now)
 
 // add columns c0 .. c1 - 1 of a pair's share to grain i's columns and, unless ej is null, to grain
 // j's (one loop per grain over a local array: the compiler adds the columns as vectors)
-inline void add_share(const double *share, int c0, int c1, double *ei, double *ej)
+DUST_HOT void add_share(const double *share, int c0, int c1, double *ei, double *ej)
 {
   for (int c = c0; c < c1; c++) ei[c] += share[c];
   if (ej)
@@ -437,7 +437,7 @@ inline void add_share(const double *share, int c0, int c1, double *ei, double *e
 // 1/I = 2.5/(m r^2), kept for the last (mass, radius) seen
 struct GrainInertia {
   double mass, radius, inv_mass, inv_inertia;
-  void update(double m, double r)
+  DUST_HOT void update(double m, double r)
   {
     if (m == mass && r == radius) return;
     mass = m;
@@ -594,7 +594,6 @@ void PairGranDust::compute_impl()
     const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
     double *ei = ENERGY ? energy[i] : NULL;
     const bool j_local = j < nlocal;
-    double *ej = ENERGY && j_local ? energy[j] : NULL;
     double share[NCOLUMNS];  // this pair's share of each of grain i's and grain j's energy columns
 
     if (!w.touching) {
@@ -611,7 +610,7 @@ void PairGranDust::compute_impl()
         const ChannelRates rate = {dust::dot3(vrel, n), vrel, lever_w, wrel, dust::dot3(wrel, n)};
         const ChannelForces none = {};
         half_step_work(h, none, rate, quarter_dt, share);
-        add_share(share, 0, E_POT, ei, ej);
+        add_share(share, 0, E_POT, ei, j_local ? energy[j] : NULL);
       }
       *flag = 0;
       std::memset(h, 0, sizeof(double) * H_COUNT);
@@ -722,7 +721,8 @@ void PairGranDust::compute_impl()
       }
       share[E_POT] = 0.5 * fn.potential;
       share[E_SPRING] = 0.5 * e_spring;
-      add_share(share, tally ? 0 : int(E_POT), state ? int(NCOLUMNS) : int(E_POT), ei, ej);
+      add_share(share, tally ? 0 : int(E_POT), state ? int(NCOLUMNS) : int(E_POT), ei,
+                j_local ? energy[j] : NULL);
     }
     remember(h, now);
 
