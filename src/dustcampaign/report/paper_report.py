@@ -210,10 +210,17 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict) -> None:
     if sec.name == PAPER_CAMPAIGN:
         missing = [f"{_NAMES[k]} = {v:g}" for k in SET_KEYS for v in PAPER_DESIGN[k] if v not in values[k]]
         full = len(PAPER_DESIGN["n_grains"]) * len(PAPER_DESIGN["velocity"]) * len(PAPER_DESIGN["damping_ratio"])
+        present = {(int(n), float(v), float(a)) for n, v, a in sets.index}
+        absent = [(n, v, a) for n in PAPER_DESIGN["n_grains"] for v in PAPER_DESIGN["velocity"]
+                  for a in PAPER_DESIGN["damping_ratio"] if (int(n), float(v), float(a)) not in present]
+        balance = ("every set of the design has the same seeds: a balanced part of it" if not absent else
+                   f"**not yet a balanced part of the design: {len(absent)} of its {full} sets have no run yet** "
+                   f"({', '.join(f'N = {n}, {v:g} m/s, {a:g} A_orig' for n, v, a in absent)}); the fit and the "
+                   "per-set numbers below are of the sets present only")
         sec.add(f"The paper's design is {full} sets x {PAPER_DESIGN['orientations']} orientations = "
                 f"{full * PAPER_DESIGN['orientations']} runs; here {len(table)} "
-                f"({'every value of the design present' if not missing else 'missing: ' + ', '.join(missing)}). "
-                "A part run orientation by orientation is a balanced design: every set has the same seeds.", "")
+                f"({'every value of N, v and A present' if not missing else 'missing: ' + ', '.join(missing)}); "
+                f"{balance}.", "")
     else:
         sec.add("Not the paper's sizes: the paper ran N = 1250, 2500, 3750 at v = 10-30 m/s, A = 0.5, 0.75, "
                 "1.0 A_orig, 10 orientations. The paper's sets below are replaced by the nearest set of this "
