@@ -285,9 +285,12 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
     for key, fit in sec.data["fit"].items():
         lo, hi = PAPER_ALPHA_RANGE if key == "alpha" else (PAPER_BETA, PAPER_BETA)
         gap = max(lo - fit["value"], fit["value"] - hi, 0.0)
-        beyond = math.isfinite(fit["stderr"]) and gap > SIGMAS * fit["stderr"]
+        # one orientation per set leaves the bootstrap nothing to resample: no error, so no verdict
+        has_error = math.isfinite(fit["stderr"]) and fit["stderr"] > 1e-9 * max(1.0, abs(fit["value"]))
+        beyond = has_error and gap > SIGMAS * fit["stderr"]
         verdict = (f"**differs**: {gap / fit['stderr']:.1f} sigma from the paper's" if beyond
-                   else "agrees within our error")
+                   else "agrees within our error" if has_error
+                   else "no error estimate (one orientation per set)" + (f"; {gap:.3f} outside the paper's" if gap else ""))
         rows.append([key.replace("_", " "), _pm(fit["value"], fit["stderr"]),
                      f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}", _fmt(fit["quality"]),
                      f"{100 * fit['overlap_fraction']:.0f} %", paper[key], verdict])
