@@ -72,11 +72,16 @@ void ComputeDustFragments::compute_vector() {
   for (int64_t i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k) all_x_[3 * i + k] = all_[FIELDS * i + k];
 
-  int64_t found = dust_contact_pairs(n, all_x_.data(), cutoff_, 0, nullptr);
+  // the pair search once per call: into the buffer the last call needed, again only if it has grown
+  if (pairs_.size() < 2 * static_cast<size_t>(n)) pairs_.resize(2 * static_cast<size_t>(n));
+  int64_t capacity = static_cast<int64_t>(pairs_.size() / 2);
+  int64_t found = dust_contact_pairs(n, all_x_.data(), cutoff_, capacity, pairs_.data());
+  if (found > capacity) {
+    pairs_.resize(2 * static_cast<size_t>(found));
+    found = dust_contact_pairs(n, all_x_.data(), cutoff_, found, pairs_.data());
+  }
   if (found < 0) error->all(FLERR, "compute dust/fragments: a coordinate is not finite, or the grains span "
                                    "more than 2^21 cut-offs");
-  pairs_.resize(2 * static_cast<size_t>(found));
-  dust_contact_pairs(n, all_x_.data(), cutoff_, found, pairs_.data());
   labels_.resize(static_cast<size_t>(n));
   const int64_t n_fragments = n > 0 ? dust_components(n, found, pairs_.data(), labels_.data()) : 0;
 
