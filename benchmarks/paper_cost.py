@@ -2,7 +2,7 @@
 
     nice python benchmarks/paper_cost.py [--sets all|3..9] [--orientations 1] [--scale 1] [--workers W]
                                          [--paper-timestep 50e-12] [--store DIR] [--paper-store DIR]
-                                         [--output PATH]
+                                         [--paper-records DIR] [--output PATH]
 
 Runs one orientation (seed 0) of each of the 45 (N, v, A) sets of campaigns/paper.yaml under the default
 protocol (DEFAULT_PROTOCOL: the campaigns' numerics, with early stop), and the stratified subset
@@ -20,7 +20,8 @@ under both. Writes benchmarks/results/paper_cost.json:
 `--paper-store DIR` takes the paper protocol's runs from another store where they are finished (matched by
 N, v, A, orientation and numerics, whatever code version ran them; the JSON names their engine versions), so
 that a change of code that leaves the physics alone (tests/test_force_regression.py) does not cost their hours
-again. The early stop only ends a run's loop, so a default run is the paper run up to its stop: `replay_exact`
+again; `--paper-records DIR` takes them from run records the same way (benchmarks/results/reference_runs
+holds the nine compared sets' seed 0 under the paper protocol). The early stop only ends a run's loop, so a default run is the paper run up to its stop: `replay_exact`
 says per set whether the default run's N1, N2 at its stop equal the paper run's at the same step.
 
 A run's core-seconds are its engine's CPU time, all ranks (timing.json's engine_cpu_time; runs from before it
@@ -134,6 +135,13 @@ def table_rows(store: Store, run_ids: list[str]) -> list[dict]:
     return rows
 
 
+def same_numerics(numerics: dict, wanted: dict) -> bool:
+    """Whether a run's `numerics` (as its spec holds them: keys added since take their defaults) are `wanted`
+    (Numerics.model_dump()), the early stop aside."""
+    full = Numerics(**{k: v for k, v in numerics.items() if k != "early_stop"}).model_dump()
+    return all(full.get(k) == v for k, v in wanted.items() if k != "early_stop")
+
+
 def finished_elsewhere(store: Store, sets, seeds, numerics: dict) -> list[dict]:
     """Rows of the finished runs in `store` of `sets` x `seeds` under `numerics` (every numerics key as the sweep
     schema expands it, early stop off), whichever code version ran them; the first match of each."""
@@ -143,17 +151,49 @@ def finished_elsewhere(store: Store, sets, seeds, numerics: dict) -> list[dict]:
         spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
         key = ((spec["n_grains"], spec["velocity"], spec["damping_ratio"]), spec["orientation_seed"])
         num = spec["numerics"]
-        same = all(num.get(k) == v for k, v in wanted.items() if k != "early_stop")
+        same = same_numerics(num, wanted)
         if key[0] in sets and key[1] in seeds and same and not num["early_stop"]["enabled"] and key not in found:
             found[key] = run_id
     return table_rows(store, list(found.values()))
 
 
+def recorded_elsewhere(records_dir: Path, sets, seeds, numerics: dict) -> list[dict]:
+    """Rows of the run records (store/records.py) under `records_dir` of `sets` x `seeds` under `numerics`,
+    matched as in `finished_elsewhere`; the first match of each. The record's N1(t), N2(t) stand in for the
+    run's frames in `replay_exact`."""
+    from dustcampaign.store.records import read_record
+
+    wanted = Numerics(**numerics).model_dump()
+    found = {}
+    for path in sorted(records_dir.glob("**/runs/*.json.gz")):
+        record = read_record(path)
+        spec, summary = record["spec"], record["summary"]
+        key = ((spec["n_grains"], spec["velocity"], spec["damping_ratio"]), spec["orientation_seed"])
+        num = spec["numerics"]
+        same = same_numerics(num, wanted)
+        if key[0] in sets and key[1] in seeds and same and not num["early_stop"]["enabled"] and key not in found:
+            found[key] = {"set": key[0], "seed": key[1], "Ns": float(summary["final_Ns"]),
+                          "X": float(summary["final_X"]), "N1": int(summary["N1"]), "N2": int(summary["N2"]),
+                          "final_time": float(summary["final_time"]), "closure": float(summary["closure_error"]),
+                          "core_seconds": core_seconds_of(record["timing"]), "run_dir": None,
+                          "series": {k: record["series"][k] for k in ("time", "N1", "N2")},
+                          "engine": record["versions"].get("engine"), "record": str(path)}
+    return list(found.values())
+
+
 def replay_exact(default_row: dict, paper_row: dict) -> bool:
-    """Whether the default run's N1, N2 at its stop equal the paper run's at the same time (its frame there)."""
+    """Whether the default run's N1, N2 at its stop equal the paper run's at the same time (its frame there,
+    or its record's series)."""
     from dustcampaign.analysis.fragments import fragment_labels, fragment_summary
     from dustcampaign.io.runfile import RunFile
 
+    if paper_row.get("series") is not None:
+        series = paper_row["series"]
+        times = np.asarray(series["time"])
+        i = int(np.argmin(np.abs(times - default_row["final_time"])))
+        if abs(times[i] - default_row["final_time"]) > 1e-12:
+            return False
+        return (int(series["N1"][i]), int(series["N2"][i])) == (default_row["N1"], default_row["N2"])
     with RunFile(Path(paper_row["run_dir"]) / "run.h5") as rf:
         times = rf.times
         i = int(np.argmin(np.abs(times - default_row["final_time"])))
@@ -199,6 +239,9 @@ def main() -> None:
     ap.add_argument("--store", default=None, help="store directory to keep and reuse (default: temporary)")
     ap.add_argument("--paper-store", default=None, help="a store whose finished paper-protocol runs are used "
                     "instead of running them again")
+    ap.add_argument("--paper-records", default=None, help="a folder of run records (RECORDS/<campaign>/runs/, "
+                    "e.g. benchmarks/results/reference_runs) whose paper-protocol runs are used instead of running "
+                    "them again")
     ap.add_argument("--output", default=str(RESULTS / "paper_cost.json"))
     args = ap.parse_args()
     if args.sets != "all" and not (args.sets.isdigit() and 3 <= int(args.sets) <= len(STRATIFIED)):
@@ -225,13 +268,17 @@ def main() -> None:
             default += run_sweeps(store, "paper_cost_default_more", compared, seeds[1:], default_numerics,
                                   args.workers)
         paper = finished_elsewhere(Store(args.paper_store), compared, seeds, paper_numerics) if args.paper_store else []
+        if args.paper_records:
+            have = {(r["set"], r["seed"]) for r in paper}
+            paper += [r for r in recorded_elsewhere(Path(args.paper_records), compared, seeds, paper_numerics)
+                      if (r["set"], r["seed"]) not in have]
         missing = [key for key in compared if any((key, seed) not in {(r["set"], r["seed"]) for r in paper}
                                                    for seed in seeds)]
         if missing:
             paper += run_sweeps(store, "paper_cost_paper", missing, seeds, paper_numerics, args.workers)
+        sets = compare(default, paper, compared)  # while the runs' files exist (a temporary store's too)
 
     sizes = sorted({n for n, _, _ in default_sets})
-    sets = compare(default, paper, compared)
     default_hours, paper_hours = core_hours_450(default, sizes), core_hours_450(paper, sizes)
     d_ns = np.abs([s["dNs"] for s in sets])
     d_x = np.abs([s["dX"] for s in sets])
@@ -251,7 +298,8 @@ def main() -> None:
         "sets": sets,
     }
     for row in default + paper:
-        del row["run_dir"]
+        row.pop("run_dir", None)
+        row.pop("series", None)
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=1))

@@ -144,25 +144,41 @@ def analyze_run(
         s_ch = {c: np.full(nf, np.nan) for c in CHANNELS}
         s_pot = np.full(nf, np.nan)
         last = None
+        # every grain is in the first frame; one missing later was deleted by the deck as having left
+        # for good (collision.lmp.j2, remove_departed): a monomer whose state in the last frame that held
+        # it is final, so it stays a fragment of its own with that velocity and spin
+        velocities = np.full((n_atoms, 3), np.nan)
+        omegas = np.full((n_atoms, 3), np.nan)
+        per_atom = {col: np.full(n_atoms, np.nan) for col in wanted}
         for fr in rf.frames(extra=wanted):
             i = fr.index
             ok = fr.present
-            x = fr.positions[ok]
-            labels = fragment_labels(x, r[ok], tol)
+            if i == 0 and not ok.all():
+                raise DustError(f"{rf.path}: the first frame lacks {int((~ok).sum())} of the run's atoms")
+            if fr.velocities is not None:
+                velocities[ok] = fr.velocities[ok]
+            if fr.omegas is not None:
+                omegas[ok] = fr.omegas[ok]
+            labels = fragment_labels(fr.positions[ok], r[ok], tol)
+            left = int((~ok).sum())
+            if left:  # the departed grains, one fragment each
+                labels = np.concatenate([labels, labels.max(initial=-1) + 1 + np.arange(left)])
             summ = fragment_summary(labels, n_agg)
             for k in ("N1", "N2", "X", "Ns", "n_fragments"):
                 s[k][i] = summ[k]
             if fr.velocities is not None:
-                s["E_kin"][i] = translational_energy(fr.velocities[ok], m[ok]).sum()
+                s["E_kin"][i] = translational_energy(velocities, m).sum()
                 if home is not None:
-                    s["E_kin_rel"][i] = relative_translational_energy(fr.velocities[ok], m[ok], home[ok]).sum()
-            s["E_rot"][i] = rotational_energy(fr.omegas[ok], m[ok], r[ok]).sum() if fr.omegas is not None else 0.0
+                    s["E_kin_rel"][i] = relative_translational_energy(velocities, m, home).sum()
+            s["E_rot"][i] = rotational_energy(omegas, m, r).sum() if fr.omegas is not None else 0.0
+            for col in wanted:  # per-atom energies, the departed grains' from their last frame
+                per_atom[col][ok] = fr.extra[col][ok]
             if have_per_atom:
                 for c, col in zip(CHANNELS, per_atom_cols, strict=True):
-                    s_ch[c][i] = np.nansum(fr.extra[col])
+                    s_ch[c][i] = np.nansum(per_atom[col])
             if have_pot_atom:
-                s_pot[i] = np.nansum(fr.extra[names.potential_per_atom])
-            last = (summ, labels, m[ok])
+                s_pot[i] = np.nansum(per_atom[names.potential_per_atom])
+            last = (summ, labels, np.concatenate([m[ok], m[~ok]]))
         if fr.omegas is None:
             notes.append("no omega columns in the dump: E_rot taken as 0")
 

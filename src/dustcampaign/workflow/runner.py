@@ -93,6 +93,7 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
         "dump_file": Path(DUMP_FILE),
         "n_atoms": n_atoms,
         "early_stop": num.early_stop.enabled,
+        "remove_departed": num.remove_departed,
         "check_every": check_every,
         "n_checks": math.ceil(steps / check_every),
         "settle_steps": check_every * max(1, round(num.early_stop.settle_time / (check_every * dt))),
@@ -124,10 +125,12 @@ def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path):
 
 
 def last_frame_summary(run_h5: Path) -> tuple[int, float]:
-    """(atoms present, time [s]) of the last frame in run.h5."""
+    """(atoms accounted for, time [s]) of the last frame in run.h5: those present, and those the deck
+    removed before it as having left for good (thermo n_left, see collision.lmp.j2)."""
     with h5py.File(run_h5, "r") as h5:
         ids = h5["frames/ids"][-1]
-        return int((ids >= 0).sum()), float(h5["frames/time"][-1])
+        removed = h5["thermo/n_left"][-1] if "thermo/n_left" in h5 else 0
+        return int((ids >= 0).sum() + removed), float(h5["frames/time"][-1])
 
 
 def log_tail(log_path: Path, n: int = LOG_TAIL_LINES) -> list[str]:
@@ -183,7 +186,8 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
                   versions=task.versions, home=home)
         n_atoms, simulated = last_frame_summary(scratch / RUN_FILE)
         if n_atoms != 2 * spec.n_grains:
-            raise EngineFailure(f"atoms lost: {n_atoms} of {2 * spec.n_grains} left in the last frame", None)
+            raise EngineFailure(f"atoms lost: {n_atoms} of {2 * spec.n_grains} accounted for in the last frame "
+                                "(present, or removed as having left for good)", None)
         (scratch / DUMP_FILE).unlink(missing_ok=True)  # its content is in run.h5
         write_json_atomic(scratch / TIMING_FILE, {
             "engine_time": engine_time, "wall_time": time.monotonic() - start, "mpi_ranks": task.mpi_ranks,

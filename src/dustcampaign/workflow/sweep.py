@@ -65,6 +65,8 @@ class Numerics(_Strict):
     channels: Channels = Channels()
     early_stop: EarlyStop = EarlyStop()
     neighbor_skin: PositiveFloat = 0.3  # in grain radii
+    # grains that have left for good (compute dust/fragments) leave the integration between checks
+    remove_departed: bool = False
     gap: NonNegativeFloat = 0.2  # initial surface gap between aggregates, in grain radii
     # readings of the paper's model that it leaves open (README "Model"); the defaults are ours:
     # the paper's implementation used half of Y (its §2.2): a factor on the material's Y in the
@@ -82,6 +84,12 @@ class Numerics(_Strict):
                 raise ValueError(f"{key} ({getattr(self, key)}) is shorter than the timestep ({self.timestep})")
         if self.duration < self.timestep:
             raise ValueError("duration is shorter than one timestep")
+        if self.remove_departed:
+            checks, dumps = round(self.early_stop.check_interval / self.timestep), round(self.dump_interval / self.timestep)
+            if checks % max(1, dumps):
+                raise ValueError(f"remove_departed needs early_stop.check_interval ({self.early_stop.check_interval}) to "
+                                 f"be a multiple of dump_interval ({self.dump_interval}): the last frame of a removed "
+                                 "grain must be its state when it left")
         return self
 
 

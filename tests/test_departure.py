@@ -1,0 +1,102 @@
+"""Grains that have left for good leave the integration (analysis.departure, compute dust/fragments,
+collision.lmp.j2 with remove_departed), and the analysis still counts them."""
+
+import numpy as np
+import pytest
+
+from conftest import run_sweep
+from dustcampaign.analysis.departure import departed
+from dustcampaign.analysis.energy import rotational_energy, translational_energy
+
+R, M = 0.76e-6, 4e-15
+D = 2.0 * R * 1.02  # a contact cut-off
+
+
+def test_a_receding_monomer_beyond_reach_has_left_and_an_approaching_one_has_not():
+    # a dimer at rest at the origin, and three monomers 10 grain radii away along +x, +y, -z
+    x = np.array([[-R, 0, 0], [R, 0, 0], [10 * R, 0, 0], [0, 10 * R, 0], [0, 0, -10 * R]])
+    v = np.array([[0, 0, 0], [0, 0, 0], [5.0, 0, 0], [0, -5.0, 0], [1.0, -2.0, -3.0]])
+    labels = np.array([0, 0, 1, 2, 3])
+    got = departed(labels, x, v, R, M, D)
+    # recedes / comes back / recedes although it also moves sideways; the dimer is no monomer
+    assert got.tolist() == [False, False, True, False, True]
+
+
+def test_a_monomer_within_reach_stays_however_fast_it_recedes():
+    x = np.array([[-R, 0, 0], [R, 0, 0], [2 * R + D, 0, 0]])  # the gap to the dimer's bounding sphere < D
+    v = np.array([[0, 0, 0], [0, 0, 0], [100.0, 0, 0]])
+    assert not departed(np.array([0, 0, 1]), x, v, R, M, D)[2]
+
+
+def test_a_fragment_that_spreads_faster_than_the_monomer_recedes_keeps_it():
+    # the dimer's grains move apart at 4 m/s each, faster than the monomer's 3 m/s: it could still be hit
+    x = np.array([[-R, 0, 0], [R, 0, 0], [20 * R, 0, 0]])
+    v = np.array([[-4.0, 0, 0], [4.0, 0, 0], [3.0, 0, 0]])
+    assert not departed(np.array([0, 0, 1]), x, v, R, M, D)[2]
+    v[2, 0] = 4.5
+    assert departed(np.array([0, 0, 1]), x, v, R, M, D)[2]
+
+
+def test_two_monomers_on_a_collision_course_stay():
+    x = np.array([[0, 0, 0], [20 * R, 0, 0]])
+    v = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+    assert departed(np.array([0, 1]), x, v, R, M, D).tolist() == [False, False]
+    assert departed(np.array([0, 1]), x, -v, R, M, D).tolist() == [True, True]
+
+
+SWEEP = """
+name: departure_{flag}
+material: silica
+store: store
+axes:
+  n_grains: [100]
+  velocity: [30.0]
+  damping_ratio: [1.0]
+  repeats: 1
+numerics:
+  duration: 3.0e-6
+  dump_interval: 0.1e-6
+  remove_departed: {flag}
+  early_stop: {{enabled: false, check_interval: 0.1e-6}}
+"""
+
+
+@pytest.mark.engine
+def test_removing_departed_grains_keeps_the_outcome_and_the_energy_balance(tmp_path):
+    from dustcampaign.analysis.fragments import fragment_labels
+    from dustcampaign.io.dumps import read_thermo
+    from dustcampaign.io.runfile import RunFile
+    from dustcampaign.model.contact_graph import DEFAULT_TOL
+    from dustcampaign.model.materials import resolve_material
+
+    silica = resolve_material("silica")
+    r, m = silica.grain_radius, silica.grain_mass
+    (tmp_path / "kept").mkdir()
+    (tmp_path / "gone").mkdir()
+    (kept_dir, kept), = run_sweep(tmp_path / "kept", SWEEP.format(flag="false"))
+    (gone_dir, gone), = run_sweep(tmp_path / "gone", SWEEP.format(flag="true"))
+    thermo = read_thermo(gone_dir / "log.liggghts")
+    n_left = int(thermo["n_left"][-1])
+    assert n_left > 20  # the case does remove grains
+    # the outcome and the balance of the run that kept every grain (round-off aside: deleting reorders the
+    # force sums, so the runs part once the collision is chaotic)
+    assert gone["n_fragments"] == pytest.approx(kept["n_fragments"], abs=3)
+    assert gone["final_Ns"] == pytest.approx(kept["final_Ns"], abs=0.02)
+    assert gone["final_X"] == pytest.approx(kept["final_X"], abs=0.02)
+    assert gone["table1"]["E_diss"] == pytest.approx(kept["table1"]["E_diss"], rel=1e-3)
+    assert gone["closure_error_max"] < 1e-3
+    with RunFile(gone_dir / "run.h5") as rf:
+        frames = [rf.frame(i, extra=[]) for i in range(rf.n_frames)]
+    assert int((~frames[-1].present).sum()) == n_left
+    # the grains missing from a frame are exactly those the rule flags in the frame before (a check is a dump)
+    removed_energy = 0.0
+    for before, after in zip(frames, frames[1:], strict=False):
+        ok = before.present
+        labels = fragment_labels(before.positions[ok], r, DEFAULT_TOL)
+        flagged = departed(labels, before.positions[ok], before.velocities[ok], r, m, 2.0 * r * (1.0 + DEFAULT_TOL))
+        left_now = ok & ~after.present
+        assert np.array_equal(np.flatnonzero(ok)[flagged], np.flatnonzero(left_now))
+        removed_energy += (translational_energy(before.velocities[left_now], m).sum()
+                           + rotational_energy(before.omegas[left_now], m, r).sum())
+    # the kinetic energy the deck banked is that of the grains in their last frame
+    assert thermo["e_left"][-1] == pytest.approx(removed_energy, rel=1e-9)
