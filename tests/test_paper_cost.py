@@ -58,6 +58,24 @@ def test_tiny_paper_cost_writes_the_measured_numbers(repo_root, tmp_path):
     assert [s["paper_core_seconds"] for s in second["sets"]] == [s["paper_core_seconds"] for s in sets]
     assert all(s["replay_exact"] for s in second["sets"])
 
+    # and from the paper runs' records (`campaign export`), as benchmarks/results/reference_runs holds them
+    records = tmp_path / "records"
+    for name in Store(tmp_path / "store").campaign_names():
+        if name.startswith("paper_cost_paper"):
+            subprocess.run([sys.executable, "-m", "dustcampaign.cli", "export", str(tmp_path / "store"), "--to",
+                            str(records), "--campaign", name], check=True, capture_output=True, timeout=300)
+    third_path = tmp_path / "third.json"
+    proc = subprocess.run([sys.executable, str(repo_root / "benchmarks" / "paper_cost.py"), "--sets", "3",
+                           "--scale", "0.01", "--output", str(third_path), "--store", str(tmp_path / "store2"),
+                           "--paper-records", str(records), "--workers", "2"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    third = json.loads(third_path.read_text())
+    assert third["runs"] == {"default": 3, "paper": 3}
+    assert [(s["dNs"], s["dX"], s["paper_core_seconds"]) for s in third["sets"]] == [
+        (s["dNs"], s["dX"], s["paper_core_seconds"]) for s in second["sets"]]
+    assert [s["replay_exact"] for s in third["sets"]] == [s["replay_exact"] for s in second["sets"]]
+
 
 def test_paper_cost_refuses_too_few_sets(repo_root, tmp_path):
     proc = subprocess.run([sys.executable, str(repo_root / "benchmarks" / "paper_cost.py"), "--sets", "2",
