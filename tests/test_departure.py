@@ -10,6 +10,25 @@ from dustcampaign.analysis.energy import rotational_energy, translational_energy
 
 R, M = 0.76e-6, 4e-15
 D = 2.0 * R * 1.02  # a contact cut-off
+BIG = 10  # grains of the two large fragments the cases below add far away, so that the others may leave
+
+
+def with_two_large_fragments(x, v, labels):
+    """The case plus two fragments of BIG grains 1000 R away on either side along z, flying off along z at 100 m/s
+    (they stay, being the largest two)."""
+    x, v, labels = np.asarray(x, float), np.asarray(v, float), np.asarray(labels)
+    line = np.arange(BIG)[:, None] * np.array([2 * R, 0, 0])
+    far = np.concatenate([line + [0, 0, 1000 * R], line + [0, 0, -1000 * R]])
+    top = labels.max() + 1
+    away = np.concatenate([np.tile([0, 0, 100.0], (BIG, 1)), np.tile([0, 0, -100.0], (BIG, 1))])
+    return (np.concatenate([x, far]), np.concatenate([v, away]),
+            np.concatenate([labels, np.full(BIG, top), np.full(BIG, top + 1)]))
+
+
+def rule(x, v, labels, energy=0.0, omegas=None):
+    x, v, labels = with_two_large_fragments(x, v, labels)
+    w = np.zeros_like(x) if omegas is None else np.concatenate([omegas, np.zeros((2 * BIG, 3))])
+    return departed(labels, x, v, w, R, M, D, energy)[:-2 * BIG]
 
 
 def test_a_receding_monomer_beyond_reach_has_left_and_an_approaching_one_has_not():
@@ -17,31 +36,46 @@ def test_a_receding_monomer_beyond_reach_has_left_and_an_approaching_one_has_not
     x = np.array([[-R, 0, 0], [R, 0, 0], [10 * R, 0, 0], [0, 10 * R, 0], [0, 0, -10 * R]])
     v = np.array([[0, 0, 0], [0, 0, 0], [5.0, 0, 0], [0, -5.0, 0], [1.0, -2.0, -3.0]])
     labels = np.array([0, 0, 1, 2, 3])
-    got = departed(labels, x, v, R, M, D)
-    # recedes / comes back / recedes although it also moves sideways; the dimer is no monomer
+    got = rule(x, v, labels)
+    # recedes / comes back / recedes although it also moves sideways; the dimer stays at rest beside the one coming
     assert got.tolist() == [False, False, True, False, True]
 
 
 def test_a_monomer_within_reach_stays_however_fast_it_recedes():
     x = np.array([[-R, 0, 0], [R, 0, 0], [2 * R + D, 0, 0]])  # the gap to the dimer's bounding sphere < D
     v = np.array([[0, 0, 0], [0, 0, 0], [100.0, 0, 0]])
-    assert not departed(np.array([0, 0, 1]), x, v, R, M, D)[2]
+    assert not rule(x, v, np.array([0, 0, 1]))[2]
 
 
 def test_a_fragment_that_spreads_faster_than_the_monomer_recedes_keeps_it():
     # the dimer's grains move apart at 4 m/s each, faster than the monomer's 3 m/s: it could still be hit
     x = np.array([[-R, 0, 0], [R, 0, 0], [20 * R, 0, 0]])
     v = np.array([[-4.0, 0, 0], [4.0, 0, 0], [3.0, 0, 0]])
-    assert not departed(np.array([0, 0, 1]), x, v, R, M, D)[2]
+    assert not rule(x, v, np.array([0, 0, 1]))[2]
     v[2, 0] = 4.5
-    assert departed(np.array([0, 0, 1]), x, v, R, M, D)[2]
+    assert rule(x, v, np.array([0, 0, 1]))[2]
 
 
 def test_two_monomers_on_a_collision_course_stay():
     x = np.array([[0, 0, 0], [20 * R, 0, 0]])
     v = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
-    assert departed(np.array([0, 1]), x, v, R, M, D).tolist() == [False, False]
-    assert departed(np.array([0, 1]), x, -v, R, M, D).tolist() == [True, True]
+    assert rule(x, v, np.array([0, 1])).tolist() == [False, False]
+    assert rule(x, -v, np.array([0, 1])).tolist() == [True, True]
+
+
+def test_a_cold_dimer_leaves_a_hot_one_stays_and_the_two_largest_never_leave():
+    # a dimer 40 R from a monomer at rest, flying off at 5 m/s; its grains vibrate along its axis at +-u
+    x = np.array([[40 * R, 0, 0], [42 * R, 0, 0], [0, 0, 0]])
+    labels = np.array([0, 0, 1])
+    for u, leaves in ((0.01, True), (1.0, False)):
+        v = np.array([[5.0 - u, 0, 0], [5.0 + u, 0, 0], [0, 0, 0]])
+        e_int = M * u * u  # two grains, each m u^2 / 2
+        assert rule(x, v, labels, energy=2 * M * 0.01**2)[:2].tolist() == [leaves, leaves], e_int
+    # alone with a monomer, the dimer is the largest fragment and the monomer the second: neither leaves
+    v = np.array([[5.0, 0, 0], [5.0, 0, 0], [-5.0, 0, 0]])
+    assert not departed(labels, x, v, np.zeros_like(x), R, M, D, 1.0).any()
+    # a spinning monomer is still a monomer: no internal energy
+    assert rule(x[2:], np.array([[0, 0, -5.0]]), np.array([0]), omegas=np.array([[0, 0, 1e7]])).tolist() == [True]
 
 
 SWEEP = """
@@ -64,6 +98,7 @@ numerics:
 @pytest.mark.engine
 def test_removing_departed_grains_keeps_the_outcome_and_the_energy_balance(tmp_path):
     from dustcampaign.analysis.fragments import fragment_labels
+    from dustcampaign.analysis.summary import analyze_run
     from dustcampaign.io.dumps import read_thermo
     from dustcampaign.io.runfile import RunFile
     from dustcampaign.model.contact_graph import DEFAULT_TOL
@@ -93,10 +128,17 @@ def test_removing_departed_grains_keeps_the_outcome_and_the_energy_balance(tmp_p
     for before, after in zip(frames, frames[1:], strict=False):
         ok = before.present
         labels = fragment_labels(before.positions[ok], r, DEFAULT_TOL)
-        flagged = departed(labels, before.positions[ok], before.velocities[ok], r, m, 2.0 * r * (1.0 + DEFAULT_TOL))
+        flagged = departed(labels, before.positions[ok], before.velocities[ok], before.omegas[ok], r, m,
+                           2.0 * r * (1.0 + DEFAULT_TOL), silica.e_break)
         left_now = ok & ~after.present
         assert np.array_equal(np.flatnonzero(ok)[flagged], np.flatnonzero(left_now))
         removed_energy += (translational_energy(before.velocities[left_now], m).sum()
                            + rotational_energy(before.omegas[left_now], m, r).sum())
     # the kinetic energy the deck banked is that of the grains in their last frame
     assert thermo["e_left"][-1] == pytest.approx(removed_energy, rel=1e-9)
+    # the engine's fragments count those that left, as the analysis does: N1, N2 and the count on every frame
+    series = analyze_run(gone_dir / "run.h5", series=True)["series"]
+    for k, frame in enumerate(frames):
+        row = np.flatnonzero(thermo["Step"] == frame.step)[-1]  # (a check's step is shown again after it)
+        assert (thermo["n1"][row], thermo["n2"][row], thermo["n_fragme"][row]) == (
+            series["N1"][k], series["N2"][k], series["n_fragments"][k])

@@ -1,18 +1,24 @@
-"""Which grains have left for good: the rule by which a collision deck with `remove_departed` takes
-grains out of the integration (compute dust/fragments in native/, applied in collision.lmp.j2).
+"""Which fragments have left for good: the rule by which a collision deck with `remove_departed` takes
+fragments out of the integration (compute dust/fragments in native/, applied in collision.lmp.j2).
 
-A grain has left for good when it is a fragment of its own (a monomer: no other grain within the
-contact cut-off, so it holds no contact and no stored energy) and no other fragment can reach it on
-straight-line motion. For another fragment g with centre of mass c_g, velocity u_g, bounding radius
-R_g = max_i(|x_i - c_g| + r_i) and spread speed e_g = max_i |v_i - u_g|, the grain at c with velocity u
-and radius r is out of g's reach when
+A fragment f has left for good when
 
-    |a| > R_g + r + D   and   a.b / |a| >= e_g,     a = c - c_g,  b = u - u_g,  D = the cut-off.
+- it is smaller than the second largest fragment (the largest two, which decide X and N_s, never leave,
+  nor does any fragment as large as the second);
+- its internal energy (analysis.settle.internal_energy) is at most `departure_energy` (the deck passes
+  one contact's E_break: it cannot break up, so its size is final; a monomer's is 0);
+- no other fragment g can reach it on straight-line motion. With centres of mass c, velocities u,
+  bounding radii R = max_i(|x_i - c| + r_i) and spread speeds e = max_i |v_i - u| of a fragment's grains,
 
-Then |a + b t| >= |a| + (a.b/|a|) t >= |a| + e_g t for all t >= 0, while no grain of g gets farther
-than R_g + e_g t from c_g: the gap never closes, the grain never touches anything again and its state
-is final (no forces act on a free grain). The analysis counts such a grain as a fragment of one with
-that state (analysis.summary), so X, N_s and the energy balance are those of a run that kept it.
+      |a| > R_f + R_g + D   and   a.b / |a| >= e_f + e_g,     a = c_f - c_g,  b = u_f - u_g,
+
+  D the contact cut-off. Then |a + b t| >= |a| + (a.b/|a|) t: as long as no grain moves faster relative
+  to its fragment than the fastest does now, no grain of f comes within D of a grain of g again.
+
+Such a fragment keeps its size, and the analysis counts it with the state of the last frame that held
+it (analysis.summary), so X, N_s and the fragment sizes are those of a run that kept it. What its
+grains would still dissipate inside it is less than `departure_energy` each, and stays in the balance
+as kinetic and stored energy instead (for monomers, exactly nothing).
 
 `departed` is the same rule in numpy, all pairs at once, against which tests check the engine's.
 """
@@ -22,21 +28,27 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .settle import internal_energy
+
 __all__ = ["departed"]
 
 
-def departed(labels: ArrayLike, positions: ArrayLike, velocities: ArrayLike, radii: ArrayLike,
-             masses: ArrayLike, cutoff: float) -> np.ndarray:
-    """Boolean per grain: a monomer no other fragment can reach again (module docstring).
+def departed(labels: ArrayLike, positions: ArrayLike, velocities: ArrayLike, omegas: ArrayLike,
+             radii: ArrayLike | float, masses: ArrayLike | float, cutoff: float,
+             departure_energy: float = 0.0) -> np.ndarray:
+    """Boolean per grain: its fragment has left for good (module docstring).
 
-    `labels` are the fragments (analysis.fragments.fragment_labels with the same cut-off), `cutoff` the
-    contact cut-off D [m]."""
+    `labels` are the fragments 0 .. n-1 (analysis.fragments.fragment_labels with the same cut-off),
+    `cutoff` the contact cut-off D [m], `departure_energy` [J]."""
     lab = np.asarray(labels, dtype=np.int64)
     x = np.asarray(positions, dtype=np.float64)
     v = np.asarray(velocities, dtype=np.float64)
     r = np.broadcast_to(np.asarray(radii, dtype=np.float64), lab.shape)
     m = np.broadcast_to(np.asarray(masses, dtype=np.float64), lab.shape)
-    n_fragments = int(lab.max()) + 1 if lab.size else 0
+    if lab.size == 0:
+        return np.zeros(0, dtype=bool)
+    n_fragments = int(lab.max()) + 1
+    sizes = np.bincount(lab, minlength=n_fragments)
     mass = np.bincount(lab, weights=m, minlength=n_fragments)
     centre = np.stack([np.bincount(lab, weights=m * x[:, k], minlength=n_fragments) for k in range(3)], axis=1)
     velocity = np.stack([np.bincount(lab, weights=m * v[:, k], minlength=n_fragments) for k in range(3)], axis=1)
@@ -46,14 +58,17 @@ def departed(labels: ArrayLike, positions: ArrayLike, velocities: ArrayLike, rad
     spread = np.zeros(n_fragments)
     np.maximum.at(reach, lab, np.linalg.norm(x - centre[lab], axis=1) + r)
     np.maximum.at(spread, lab, np.linalg.norm(v - velocity[lab], axis=1))
+    e_int = internal_energy(lab, x, v, omegas, r, m)
+    e_int[sizes == 1] = 0.0  # a grain on its own has none (round-off aside)
 
-    sizes = np.bincount(lab, minlength=n_fragments)
-    out = np.zeros(lab.shape, dtype=bool)
-    for i in np.flatnonzero(sizes[lab] == 1):
-        others = np.arange(n_fragments) != lab[i]
-        a = x[i] - centre[others]
-        b = v[i] - velocity[others]
+    second = np.sort(sizes)[-2] if n_fragments > 1 else 0
+    leaving = np.zeros(n_fragments, dtype=bool)
+    for f in np.flatnonzero((sizes < second) & (e_int <= departure_energy)):
+        others = np.arange(n_fragments) != f
+        a = centre[f] - centre[others]
+        b = velocity[f] - velocity[others]
         distance = np.linalg.norm(a, axis=1)
         receding = np.einsum("ij,ij->i", a, b) / distance
-        out[i] = bool(np.all((distance > reach[others] + r[i] + cutoff) & (receding >= spread[others])))
-    return out
+        leaving[f] = bool(np.all((distance > reach[f] + reach[others] + cutoff)
+                                 & (receding >= spread[f] + spread[others])))
+    return leaving[lab]

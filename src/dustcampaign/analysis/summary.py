@@ -144,25 +144,36 @@ def analyze_run(
         s_ch = {c: np.full(nf, np.nan) for c in CHANNELS}
         s_pot = np.full(nf, np.nan)
         last = None
-        # every grain is in the first frame; one missing later was deleted by the deck as having left
-        # for good (collision.lmp.j2, remove_departed): a monomer whose state in the last frame that held
-        # it is final, so it stays a fragment of its own with that velocity and spin
+        # every grain is in the first frame; one missing later was deleted by the deck with its fragment,
+        # which had left for good (analysis.departure): the fragment keeps its size and the state of the
+        # last frame that held it, and its grains, all gone after the same frame, are found again as a
+        # fragment from their positions there
         velocities = np.full((n_atoms, 3), np.nan)
         omegas = np.full((n_atoms, 3), np.nan)
         per_atom = {col: np.full(n_atoms, np.nan) for col in wanted}
+        left_labels = np.empty(0, dtype=np.int64)  # of the grains that left, in the order of `gone`
+        gone = np.empty(0, dtype=np.int64)
+        previous = None
         for fr in rf.frames(extra=wanted):
             i = fr.index
             ok = fr.present
             if i == 0 and not ok.all():
                 raise DustError(f"{rf.path}: the first frame lacks {int((~ok).sum())} of the run's atoms")
+            if previous is not None and np.any(ok & ~previous.present):
+                raise DustError(f"{rf.path}: frame {i} holds atoms that an earlier frame lacked")
+            if previous is not None and np.any(previous.present & ~ok):
+                now_gone = np.flatnonzero(previous.present & ~ok)
+                found = fragment_labels(previous.positions[now_gone], r[now_gone], tol)
+                start = left_labels.max(initial=-1) + 1
+                left_labels = np.concatenate([left_labels, start + found])
+                gone = np.concatenate([gone, now_gone])
             if fr.velocities is not None:
                 velocities[ok] = fr.velocities[ok]
             if fr.omegas is not None:
                 omegas[ok] = fr.omegas[ok]
             labels = fragment_labels(fr.positions[ok], r[ok], tol)
-            left = int((~ok).sum())
-            if left:  # the departed grains, one fragment each
-                labels = np.concatenate([labels, labels.max(initial=-1) + 1 + np.arange(left)])
+            if gone.size:  # the fragments that left, after those present
+                labels = np.concatenate([labels, labels.max(initial=-1) + 1 + left_labels])
             summ = fragment_summary(labels, n_agg)
             for k in ("N1", "N2", "X", "Ns", "n_fragments"):
                 s[k][i] = summ[k]
@@ -178,7 +189,8 @@ def analyze_run(
                     s_ch[c][i] = np.nansum(per_atom[col])
             if have_pot_atom:
                 s_pot[i] = np.nansum(per_atom[names.potential_per_atom])
-            last = (summ, labels, np.concatenate([m[ok], m[~ok]]))
+            last = (summ, labels, np.concatenate([m[ok], m[gone]]))
+            previous = fr
         if fr.omegas is None:
             notes.append("no omega columns in the dump: E_rot taken as 0")
 

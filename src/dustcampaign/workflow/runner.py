@@ -101,6 +101,9 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
         "tolerance_grains": tolerance_grains(num.early_stop.outcome_tolerance, n_atoms),
         # per grain [J]; the simulated material's E_break: the energy that breaks one contact in this run
         "energy_limit": num.early_stop.internal_energy_limit * material.e_break,
+        # the most internal energy a fragment may take out of the integration: one contact's E_break, so that
+        # it cannot break up (analysis.departure)
+        "departure_energy": material.e_break,
         "fragment_cutoff": 2.0 * r * (1.0 + DEFAULT_TOL),  # the analysis' contact criterion (fragments.py)
     }
 
