@@ -24,6 +24,19 @@ namespace {
 const int FIELDS = 11;  // per gathered grain: x (3), v (3), omega (3), radius, mass
 const int ENERGY_COLUMNS = 7;  // of fix dust_energy (pair_gran_dust.h)
 
+// The least, over t >= 0, of |a + b t| - s t: how close two centres a apart, b their relative velocity,
+// come while their bounding spheres grow by s t in all (-inf when they grow faster than they part).
+// |a + b t| - s t is convex in t; its minimum lies at t = max(0, t*), t* the root of its derivative,
+// t* = (-a.b + s sqrt((|b|^2 |a|^2 - (a.b)^2) / (|b|^2 - s^2))) / |b|^2  (analysis.departure.closest_gap).
+double closest_gap(const double *a, const double *b, double s) {
+  const double aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+  const double ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const double bb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+  if (bb <= s * s) return bb == 0.0 && s == 0.0 ? std::sqrt(aa) : -HUGE_VAL;
+  const double t = std::max(0.0, (-ab + s * std::sqrt(std::max(0.0, bb * aa - ab * ab) / (bb - s * s))) / bb);
+  return std::sqrt(std::max(0.0, aa + 2.0 * ab * t + bb * t * t)) - s * t;
+}
+
 double parse_number(Error *error, const char *text, const char *what) {
   char *end = nullptr;
   const double value = strtod(text, &end);
@@ -182,7 +195,7 @@ void ComputeDustFragments::measure_fragments(int64_t count) {
       f.centre[k] /= f.mass;
       f.velocity[k] /= f.mass;
     }
-  // about the centre: bounding radius, spread speed, kinetic energy, angular momentum L and inertia
+  // about the centre: bounding radius, kinetic energy, angular momentum L and inertia
   // tensor J (solid spheres: I = 2/5 m r^2 each, J = sum m (|d|^2 1 - d d^T) + I 1)
   std::vector<double> kinetic(count, 0.0), L(3 * count, 0.0), J(9 * count, 0.0);
   for (int64_t i = 0; i < n; ++i) {
@@ -198,7 +211,6 @@ void ComputeDustFragments::measure_fragments(int64_t count) {
     const double *w = &row[6];
     const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
     f.reach = std::max(f.reach, std::sqrt(d2) + row[9]);
-    f.spread = std::max(f.spread, std::sqrt(u2));
     kinetic[label] += 0.5 * m * u2 + 0.5 * inertia * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
     double *l = &L[3 * label], *j = &J[9 * label];
     l[0] += m * (d[1] * u[2] - d[2] * u[1]) + inertia * w[0];
@@ -207,7 +219,7 @@ void ComputeDustFragments::measure_fragments(int64_t count) {
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) j[3 * a + b] += (a == b ? m * d2 + inertia : 0.0) - m * d[a] * d[b];
   }
-  // internal energy: kinetic less that of the rigid rotation, L . Omega / 2 with Omega = J^-1 L (Cramer's
+  // the rigid rotation Omega = J^-1 L, and the internal energy: kinetic less L . Omega / 2 (Cramer's
   // rule; J is symmetric positive definite: every grain adds I 1)
   auto det3 = [](const double *M) {
     return M[0] * (M[4] * M[8] - M[5] * M[7]) - M[1] * (M[3] * M[8] - M[5] * M[6]) + M[2] * (M[3] * M[7] - M[4] * M[6]);
@@ -215,16 +227,29 @@ void ComputeDustFragments::measure_fragments(int64_t count) {
   for (int64_t label = 0; label < count; ++label) {
     const double *l = &L[3 * label], *j = &J[9 * label];
     const double det = det3(j);
-    double rigid = 0.0;
+    Fragment &f = fragments_[label];
     for (int c = 0; c < 3; ++c) {
       double M[9];
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b) M[3 * a + b] = b == c ? l[a] : j[3 * a + b];
-      rigid += 0.5 * l[c] * det3(M) / det;
+      f.turn[c] = det3(M) / det;
     }
+    const double rigid = 0.5 * (l[0] * f.turn[0] + l[1] * f.turn[1] + l[2] * f.turn[2]);
     // (a grain on its own has none, round-off aside)
-    const bool single = fragments_[label].size == 1;
-    fragments_[label].internal = !single && kinetic[label] > rigid ? kinetic[label] - rigid : 0.0;
+    f.internal = f.size > 1 && kinetic[label] > rigid ? kinetic[label] - rigid : 0.0;
+  }
+  // spread speed: the largest speed of a grain relative to the fragment's rigid motion (a rigid turn
+  // moves no grain away from the centre, so this bounds how fast any grain does)
+  for (int64_t i = 0; i < n; ++i) {
+    const double *row = &all_[FIELDS * i];
+    Fragment &f = fragments_[labels_[i]];
+    double d[3], u[3];
+    for (int k = 0; k < 3; ++k) d[k] = row[k] - f.centre[k];
+    const double *w = f.turn;
+    u[0] = row[3] - f.velocity[0] - (w[1] * d[2] - w[2] * d[1]);
+    u[1] = row[4] - f.velocity[1] - (w[2] * d[0] - w[0] * d[2]);
+    u[2] = row[5] - f.velocity[2] - (w[0] * d[1] - w[1] * d[0]);
+    f.spread = std::max(f.spread, std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
   }
 }
 
@@ -243,9 +268,7 @@ void ComputeDustFragments::find_departures(int64_t first, int64_t second) {
         a[k] = mine.centre[k] - other.centre[k];
         b[k] = mine.velocity[k] - other.velocity[k];
       }
-      const double distance = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-      const double receding = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / distance;
-      gone = distance > mine.reach + other.reach + cutoff_ && receding >= mine.spread + other.spread;
+      gone = closest_gap(a, b, mine.spread + other.spread) > mine.reach + other.reach + cutoff_;
     }
     departing_[f] = gone ? 1 : 0;
   }

@@ -30,11 +30,10 @@
      - its internal energy is at most E (departure_energy [J], default 0: only monomers, whose
        internal energy is 0; the deck passes one contact's E_break, so that it cannot break up), and
      - no other fragment g can reach it on straight-line motion: with centres of mass c, velocities u,
-       bounding radii R (the largest |x_i - c| + r_i) and spread speeds e (the largest |v_i - u| of a
-       fragment's grains), the gap |c_f - c_g| exceeds R_f + R_g + D and f recedes from g at least
-       as fast as both spread, a.b/|a| >= e_f + e_g (a = c_f - c_g, b = u_f - u_g).
-   Then |a + b t| >= |a| + (a.b/|a|) t: while no grain moves faster relative to its fragment than the
-   fastest does now, the bounding spheres never come within D of each other. */
+       bounding radii R (the largest |x_i - c| + r_i) and spread speeds e (the largest
+       |v_i - u - Omega x (x_i - c)| of a fragment's grains, Omega its rigid rotation), min over t >= 0 of |a + b t| - (e_f + e_g) t exceeds R_f + R_g + D
+       (a = c_f - c_g, b = u_f - u_g): while no grain moves faster relative to its fragment than the
+       fastest does now, the two spheres that hold the fragments' grains never come within D. */
 
 #ifndef COMPUTE_DUST_FRAGMENTS_H
 #define COMPUTE_DUST_FRAGMENTS_H
@@ -65,7 +64,8 @@ class ComputeDustFragments : public Compute {
     int64_t size = 0;
     double mass = 0.0, centre[3] = {0.0, 0.0, 0.0}, velocity[3] = {0.0, 0.0, 0.0};
     double reach = 0.0;     // bounding radius about the centre [m]
-    double spread = 0.0;    // largest speed of a grain relative to the centre of mass [m/s]
+    double turn[3] = {0.0, 0.0, 0.0};  // rigid angular velocity J^-1 L [1/s]
+    double spread = 0.0;    // largest speed of a grain relative to the rigid motion [m/s]
     double internal = 0.0;  // internal kinetic energy [J]
   };
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from conftest import run_sweep
-from dustcampaign.analysis.departure import departed
+from dustcampaign.analysis.departure import closest_gap, departed
 from dustcampaign.analysis.energy import rotational_energy, translational_energy
 
 R, M = 0.76e-6, 4e-15
@@ -41,6 +41,30 @@ def test_a_receding_monomer_beyond_reach_has_left_and_an_approaching_one_has_not
     assert got.tolist() == [False, False, True, False, True]
 
 
+def test_the_closest_gap_is_the_least_over_time_by_brute_force():
+    rng = np.random.default_rng(7)
+    a, b = rng.normal(size=(400, 3)), rng.normal(size=(400, 3))
+    s = rng.uniform(0.0, 1.5, size=400) * np.linalg.norm(b, axis=1)  # growing slower and faster than parting
+    t = np.linspace(0.0, 200.0, 400_001)
+    got = closest_gap(a, b, s)
+    for k in range(len(a)):
+        h = np.linalg.norm(a[k] + b[k] * t[:, None], axis=1) - s[k] * t
+        if s[k] >= np.linalg.norm(b[k]):
+            assert got[k] == -np.inf
+        else:
+            assert got[k] == pytest.approx(h.min(), abs=1e-6)
+            assert got[k] <= h.min() + 1e-12
+    assert closest_gap([[3.0, 4.0, 0.0]], [[0.0, 0.0, 0.0]], [0.0]).tolist() == [5.0]  # at rest together
+
+
+def test_a_monomer_passing_by_leaves_and_one_passing_close_stays():
+    # a dimer at rest at the origin; a monomer 20 R up the y axis flies along -x past it, 20 R or 3 R away
+    for height, leaves in ((20 * R, True), (3 * R, False)):
+        x = np.array([[-R, 0, 0], [R, 0, 0], [30 * R, height, 0]])
+        v = np.array([[0, 0, 0], [0, 0, 0], [-5.0, 0, 0]])
+        assert rule(x, v, np.array([0, 0, 1]))[2] == leaves
+
+
 def test_a_monomer_within_reach_stays_however_fast_it_recedes():
     x = np.array([[-R, 0, 0], [R, 0, 0], [2 * R + D, 0, 0]])  # the gap to the dimer's bounding sphere < D
     v = np.array([[0, 0, 0], [0, 0, 0], [100.0, 0, 0]])
@@ -54,6 +78,19 @@ def test_a_fragment_that_spreads_faster_than_the_monomer_recedes_keeps_it():
     assert not rule(x, v, np.array([0, 0, 1]))[2]
     v[2, 0] = 4.5
     assert rule(x, v, np.array([0, 0, 1]))[2]
+
+
+def test_a_rigid_turn_does_not_spread_a_fragment():
+    # a dimer turning rigidly about z, its grains at 3 m/s, and a monomer 30 R away drifting off at 1 m/s: the
+    # turn moves no grain away from the dimer's centre, so the monomer leaves, unless the dimer's grains also
+    # move apart faster than the monomer drifts off (here along its axis, at 1.5 m/s each; the departure energy
+    # lets it count as cold)
+    spin = 3.0 / R
+    x = np.array([[-R, 0, 0], [R, 0, 0], [30 * R, 0, 0]])
+    w = np.array([[0, 0, spin], [0, 0, spin], [0, 0, 0]])
+    for apart, leaves in ((0.0, True), (1.5, False)):
+        v = np.array([[-apart, -3.0, 0], [apart, 3.0, 0], [1.0, 0, 0]])
+        assert rule(x, v, np.array([0, 0, 1]), energy=1.0, omegas=w)[2] == leaves
 
 
 def test_two_monomers_on_a_collision_course_stay():

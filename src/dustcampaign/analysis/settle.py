@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["tolerance_grains", "internal_energy", "stop_index"]
+__all__ = ["tolerance_grains", "internal_energy", "rigid_motion", "stop_index"]
 
 
 def tolerance_grains(outcome_tolerance: float, n_grains_total: int) -> float:
@@ -40,6 +40,13 @@ def internal_energy(labels: ArrayLike, positions: ArrayLike, velocities: ArrayLi
                     radius: float | ArrayLike, mass: float | ArrayLike) -> np.ndarray:
     """E_int [J] of every fragment (index = label; labels 0 .. n-1) of one frame; `radius`, `mass` per grain or
     scalars."""
+    return rigid_motion(labels, positions, velocities, omegas, radius, mass)[0]
+
+
+def rigid_motion(labels: ArrayLike, positions: ArrayLike, velocities: ArrayLike, omegas: ArrayLike,
+                 radius: float | ArrayLike, mass: float | ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """(E_int [J], the rigid angular velocity Omega = J^-1 L [1/s]) of every fragment of one frame, as in
+    `internal_energy`."""
     lab = np.asarray(labels, dtype=np.int64)
     x, v, w = (np.asarray(a, dtype=np.float64) for a in (positions, velocities, omegas))
     n_frag = int(lab.max()) + 1
@@ -63,7 +70,7 @@ def internal_energy(labels: ArrayLike, positions: ArrayLike, velocities: ArrayLi
     tensor = -per_fragment(outer.reshape(-1, 9)).reshape(n_frag, 3, 3)
     tensor[:, range(3), range(3)] += np.bincount(lab, weights=diagonal, minlength=n_frag)[:, None]
     rotation = np.linalg.solve(tensor, momentum[:, :, None])[:, :, 0]
-    return np.maximum(kinetic - 0.5 * np.einsum("ij,ij->i", momentum, rotation), 0.0)
+    return np.maximum(kinetic - 0.5 * np.einsum("ij,ij->i", momentum, rotation), 0.0), rotation
 
 
 def stop_index(times: ArrayLike, n1: ArrayLike, n2: ArrayLike, n_grains_total: int, *, outcome_tolerance: float,
