@@ -70,14 +70,14 @@ EARLY_STOP = {"settle_time": 1e-6, "check_interval": 0.25e-6, "outcome_tolerance
               "internal_energy_limit": 2.0}
 # the protocols as sweep `numerics`; the levers of the study's cost (early stop, grains that leave the
 # integration, ...) change DEFAULT_PROTOCOL
-DEFAULT_PROTOCOL = {"timestep": 50e-12, "duration": 60e-6, "thermo_interval": 10e-9, "dump_interval": 0.25e-6,
-                    "early_stop": {"enabled": True, **EARLY_STOP}}
+DEFAULT_PROTOCOL = {"timestep": 100e-12, "duration": 60e-6, "thermo_interval": 10e-9, "dump_interval": 0.25e-6,
+                    "remove_departed": True, "early_stop": {"enabled": True, **EARLY_STOP}}
 # frames at the checks' interval, so that benchmarks/early_stop.py can replay any rule on these runs
 # and the default's check interval: a run proceeds in chunks of it, and each chunk's start rebuilds the
 # neighbour lists, which orders the force sums; with the same chunks a default run is its paper run, bit for bit,
 # up to its stop
 PAPER_PROTOCOL = {"timestep": 50e-12, "duration": 60e-6, "thermo_interval": 10e-9, "dump_interval": 0.25e-6,
-                  "early_stop": {"enabled": False, "check_interval": EARLY_STOP["check_interval"]}}
+                  "remove_departed": False, "early_stop": {"enabled": False, "check_interval": EARLY_STOP["check_interval"]}}
 SCALED_TIMES = ("duration", "dump_interval", "settle_time", "check_interval", "min_time")
 
 
@@ -211,15 +211,23 @@ def core_hours_450(rows: list[dict], sizes: list[int]) -> float:
     return sum(fmean(r["core_seconds"] for r in rows if r["set"][0] == n) * runs_per_size for n in sizes) / 3600.0
 
 
-def compare(default: list[dict], paper: list[dict], sets) -> list[dict]:
-    """Per compared set: default minus paper protocol of N_s and X, paired by orientation, and the cost per run."""
+def replays(default_numerics: dict, paper_numerics: dict) -> bool:
+    """Whether a default run is its paper run up to its stop, bit for bit: the same timestep, nothing removed
+    (deleting grains reorders the force sums), the same chunks."""
+    return (default_numerics["timestep"] == paper_numerics["timestep"] and not default_numerics.get("remove_departed")
+            and default_numerics["early_stop"]["check_interval"] == paper_numerics["early_stop"]["check_interval"])
+
+
+def compare(default: list[dict], paper: list[dict], sets, exact: bool) -> list[dict]:
+    """Per compared set: default minus paper protocol of N_s and X, paired by orientation, and the cost per run;
+    `replay_exact` (None unless `exact`, see `replays`)."""
     out = []
     for key in sets:
         paired = {r["seed"]: r for r in paper if r["set"] == key}
         mine = [r for r in default if r["set"] == key and r["seed"] in paired]
         out.append({"n_grains": key[0], "velocity": key[1], "damping_ratio": key[2], "orientations": len(mine),
                     "stop_time": fmean(r["final_time"] for r in mine),
-                    "replay_exact": all(replay_exact(r, paired[r["seed"]]) for r in mine),
+                    "replay_exact": all(replay_exact(r, paired[r["seed"]]) for r in mine) if exact else None,
                     "dNs": fmean(r["Ns"] - paired[r["seed"]]["Ns"] for r in mine),
                     "dX": fmean(r["X"] - paired[r["seed"]]["X"] for r in mine),
                     "core_seconds": fmean(r["core_seconds"] for r in mine),
@@ -276,7 +284,8 @@ def main() -> None:
                                                    for seed in seeds)]
         if missing:
             paper += run_sweeps(store, "paper_cost_paper", missing, seeds, paper_numerics, args.workers)
-        sets = compare(default, paper, compared)  # while the runs' files exist (a temporary store's too)
+        # while the runs' files exist (a temporary store's too)
+        sets = compare(default, paper, compared, replays(default_numerics, paper_numerics))
 
     sizes = sorted({n for n, _, _ in default_sets})
     default_hours, paper_hours = core_hours_450(default, sizes), core_hours_450(paper, sizes)

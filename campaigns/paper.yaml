@@ -1,8 +1,10 @@
 # The study of Umstätter & Urbassek (2021): 3 sizes x 5 velocities x 3 dampings x 10 orientations = 450 runs,
-# with the default reading of the model (README "Model") and the default protocol: 50 ps steps, at most 60 us,
-# ended once N_s and X have settled (README "Sweep files", early stop; benchmarks/paper_cost.py measures what
-# that costs in N_s and X against the paper's full 60 us). Runs go orientation by orientation, so a part of
-# the campaign is a balanced design; `campaign run --dry-run` says what it costs on your machine.
+# with the default reading of the model (README "Model") and the default protocol: 100 ps steps (the paper's 50 ps
+# halved in cost within the timestep convergence study, benchmarks/results/timestep_convergence.md), at most 60 us,
+# ended once N_s and X have settled, and fragments that have left for good taken out of the integration (README
+# "Sweep files"; benchmarks/paper_cost.py measures what the protocol costs in N_s and X against the paper's full
+# 60 us of 50 ps steps). Runs go orientation by orientation, so a part of the campaign is a balanced design;
+# `campaign run --dry-run` says what it costs on your machine.
 name: paper
 description: Umstaetter & Urbassek 2021, silica, phi = 0.28, head-on
 material: silica
@@ -13,7 +15,8 @@ axes:
   damping_ratio: [0.5, 0.75, 1.0]
   repeats: 10
 numerics:
-  timestep: 50.0e-12
+  timestep: 100.0e-12
+  remove_departed: true
   duration: 60.0e-6
   thermo_interval: 10.0e-9
   dump_interval: 0.25e-6

@@ -15,6 +15,7 @@ numerics:
   thermo_interval: 10.0e-9
   dump_interval: 0.1e-6
   friction_mode: static
+  remove_departed: true
   early_stop:
     enabled: true
     settle_time: 0.5e-6

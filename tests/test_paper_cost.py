@@ -32,8 +32,9 @@ def test_tiny_paper_cost_writes_the_measured_numbers(repo_root, tmp_path):
     assert result["max_abs_dNs"] == max(abs(s["dNs"]) for s in sets) <= 1
     assert result["mean_abs_dX"] == pytest.approx(sum(abs(s["dX"]) for s in sets) / 3, rel=1e-12)
     assert result["max_abs_closure_error"] <= 1e-3
-    # the early stop only ends the loop: each default run is its paper run up to the stop, grain for grain
-    assert all(s["replay_exact"] for s in sets)
+    # another timestep, and grains removed: a default run is not its paper run replayed, so nothing says it is
+    assert result["protocols"]["default"]["timestep"] != result["protocols"]["paper"]["timestep"]
+    assert all(s["replay_exact"] is None for s in sets)
     assert all(0 < s["stop_time"] <= result["protocols"]["default"]["duration"] * (1 + 1e-9) for s in sets)
     # the core-seconds are the store's: the paper protocol's run of N = 12, from its timing.json
     store = Store(tmp_path / "store")
@@ -56,7 +57,6 @@ def test_tiny_paper_cost_writes_the_measured_numbers(repo_root, tmp_path):
     assert second["runs"] == {"default": 3, "paper": 3}
     assert not any(name.startswith("paper_cost_paper") for name in Store(tmp_path / "store2").campaign_names())
     assert [s["paper_core_seconds"] for s in second["sets"]] == [s["paper_core_seconds"] for s in sets]
-    assert all(s["replay_exact"] for s in second["sets"])
 
     # and from the paper runs' records (`campaign export`), as benchmarks/results/reference_runs holds them
     records = tmp_path / "records"
