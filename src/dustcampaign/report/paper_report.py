@@ -234,7 +234,8 @@ def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
             "timestep [ps]": ("numerics", "timestep"), "duration [us]": ("numerics", "duration"),
             "dump interval (X, N_s series) [us]": ("numerics", "dump_interval"),
             "thermo interval (energies) [ns]": ("numerics", "thermo_interval"),
-            "early stop": ("numerics", "early_stop")}
+            "early stop": ("numerics", "early_stop"),
+            "fragments that left for good removed": ("numerics", "remove_departed")}
     scale = {"timestep [ps]": 1e12, "duration [us]": 1e6, "dump interval (X, N_s series) [us]": 1e6,
              "thermo interval (energies) [ns]": 1e9}
     rows, reading = [], {}
@@ -244,6 +245,8 @@ def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
             value = rec["spec"][part].get(key)
             if key == "early_stop":
                 value = "on" if (value or {}).get("enabled") else "off"
+            elif key == "remove_departed":
+                value = "on" if value else "off"
             elif label in scale and value is not None:
                 value = float(f"{value * scale[label]:.6g}")
             if value not in found:
@@ -262,6 +265,9 @@ def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
     wall = [r["timing"].get("wall_time") for r in records if r.get("timing") and r["timing"].get("wall_time")]
     if wall:
         rows.append(["engine wall time, all runs [core-h]", f"{sum(wall) / 3600:.2f}"])
+    cpu = [r["timing"].get("engine_cpu_time") for r in records if r.get("timing") and r["timing"].get("engine_cpu_time")]
+    if cpu:
+        rows.append(["engine CPU time, all runs [core-h]", f"{sum(cpu) / 3600:.2f}"])
     reading["closure_max"] = float(np.nanmax(closure))
     sec.data["reading"] = reading
     sec.add("### Model reading and timestep", "", _md_table(["", "value"], rows))
