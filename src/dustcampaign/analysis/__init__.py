@@ -1,5 +1,6 @@
 """What one run did, from its run.h5 or plain arrays: fragments (`fragments`), energies and the
-energy channels (`energy`), density maps (`density`), and the per-run summary (`summary`).
+energy channels (`energy`), density maps (`density`), the early stop's rule (`settle`), which fragments
+have left for good (`departure`), and the per-run summary (`summary`).
 
 Compute only: no engine, no store, no writing. It may import the foundation modules, `io`, `engine`
 and `model` (the contact graph, model/contact_graph.py).

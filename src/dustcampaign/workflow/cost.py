@@ -71,10 +71,12 @@ def full_particle_steps(spec: RunSpec) -> float:
 # what decides a run's speed and its length
 # ---------------------------------------------------------------------------
 def speed_key(spec: dict) -> str:
-    """The settings of a run (a spec as JSON) that change the engine's particle-steps per second."""
+    """The settings of a run (a spec as JSON) that change the engine's particle-steps per second (removing the
+    fragments that left makes later steps cheaper: a run's particle-steps count all 2N grains throughout)."""
     num = spec["numerics"]
     return json.dumps({"n_grains": spec["n_grains"], "friction_mode": num["friction_mode"],
-                       "channels": num["channels"], "neighbor_skin": num["neighbor_skin"]}, sort_keys=True)
+                       "channels": num["channels"], "neighbor_skin": num["neighbor_skin"],
+                       "remove_departed": bool(num.get("remove_departed", False))}, sort_keys=True)
 
 
 def stop_key(spec: dict) -> str:
