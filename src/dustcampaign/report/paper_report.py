@@ -213,7 +213,10 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict) -> None:
         present = {(int(n), float(v), float(a)) for n, v, a in sets.index}
         absent = [(n, v, a) for n in PAPER_DESIGN["n_grains"] for v in PAPER_DESIGN["velocity"]
                   for a in PAPER_DESIGN["damping_ratio"] if (int(n), float(v), float(a)) not in present]
-        balance = ("every set of the design has the same seeds: a balanced part of it" if not absent else
+        balance = ("every set of the design has the same seeds: a balanced part of it" if not absent and len(per_set) == 1
+                   else f"**not a balanced part of the design: its sets have {orient} orientations** (the next "
+                        "orientation is under way); the fit's bootstrap resamples only the sets with more than one, "
+                        "so it has no error estimate" if not absent else
                    f"**not yet a balanced part of the design: {len(absent)} of its {full} sets have no run yet** "
                    f"({', '.join(f'N = {n}, {v:g} m/s, {a:g} A_orig' for n, v, a in absent)}); the fit and the "
                    "per-set numbers below are of the sets present only")
@@ -288,17 +291,24 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
     rows = []
     paper = {"alpha": f"{PAPER_ALPHA_RANGE[0]}-{PAPER_ALPHA_RANGE[1]} (2/3 used)", "beta": f"{PAPER_BETA}",
              "beta_at_paper_alpha": f"{PAPER_BETA}"}
+    # a set with one orientation leaves the bootstrap nothing to resample there: its spread would count only the
+    # sets with more, so without at least two orientations in every set there is no error, and no verdict
+    if int(table.groupby(SET_KEYS).size().min()) < 2:
+        for fit in sec.data["fit"].values():
+            fit["stderr"], fit["interval"] = None, None
     for key, fit in sec.data["fit"].items():
         lo, hi = PAPER_ALPHA_RANGE if key == "alpha" else (PAPER_BETA, PAPER_BETA)
         gap = max(lo - fit["value"], fit["value"] - hi, 0.0)
-        # one orientation per set leaves the bootstrap nothing to resample: no error, so no verdict
-        has_error = math.isfinite(fit["stderr"]) and fit["stderr"] > 1e-9 * max(1.0, abs(fit["value"]))
+        has_error = (fit["stderr"] is not None and math.isfinite(fit["stderr"])
+                     and fit["stderr"] > 1e-9 * max(1.0, abs(fit["value"])))
         beyond = has_error and gap > SIGMAS * fit["stderr"]
         verdict = (f"**differs**: {gap / fit['stderr']:.1f} sigma from the paper's" if beyond
                    else "agrees within our error" if has_error
-                   else "no error estimate (one orientation per set)" + (f"; {gap:.3f} outside the paper's" if gap else ""))
+                   else "no error estimate (a set with one orientation)" + (f"; {gap:.3f} outside the paper's"
+                                                                                   if gap else ""))
         rows.append([key.replace("_", " "), _pm(fit["value"], fit["stderr"]),
-                     f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}", _fmt(fit["quality"]),
+                     f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}" if fit["interval"] else "n/a",
+                     _fmt(fit["quality"]),
                      f"{100 * fit['overlap_fraction']:.0f} %", paper[key], verdict])
         if beyond:
             sec.differences.append(f"{key.replace('_', ' ')} = {_pm(fit['value'], fit['stderr'])} (bootstrap), "
