@@ -343,8 +343,9 @@ def test_dry_run_of_paper_campaign(repo_root, tmp_path):
                    tmp_path / "store").stdout
     report = json.loads(out)
     assert report["runs"] == 450
-    # nothing measured and no probe: 150 runs of each size, 2N x 1.2e6 steps at the assumed 8e6 per core-second
-    assert report["total_core_hours"] == pytest.approx(150 * 2 * (1250 + 2500 + 3750) * 1.2e6 / 8e6 / 3600, rel=1e-12)
+    # nothing measured and no probe: 150 runs of each size, 2N x 6e5 steps (60 us of 100 ps) at the assumed 8e6 per
+    # core-second
+    assert report["total_core_hours"] == pytest.approx(150 * 2 * (1250 + 2500 + 3750) * 6e5 / 8e6 / 3600, rel=1e-12)
     assert report["sizes"]["3750"]["throughput_source"].startswith("assumed")
     # the campaign's early stop, with no finished run yet to say when it stops
     assert report["sizes"]["3750"]["simulated_time_source"] == ("the full duration (assumed: early stop on, but no "

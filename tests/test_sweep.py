@@ -50,7 +50,10 @@ def test_paper_campaign_has_450_runs(repo_root):
     assert {r.n_grains for r in runs} == {1250, 2500, 3750}
     assert sorted({r.velocity for r in runs}) == [10, 15, 20, 25, 30]
     assert sorted({r.damping_ratio for r in runs}) == [0.5, 0.75, 1.0]
-    assert runs[0].numerics.duration / runs[0].numerics.timestep == pytest.approx(1.2e6)
+    # the paper's 60 us, in 100 ps steps (benchmarks/results/timestep_convergence_100ps.md), departed fragments removed
+    assert runs[0].numerics.duration == pytest.approx(60e-6) and runs[0].numerics.timestep == pytest.approx(100e-12)
+    assert runs[0].numerics.duration / runs[0].numerics.timestep == pytest.approx(6e5)
+    assert runs[0].numerics.remove_departed
     # the default protocol: at most the paper's 60 us, ended once the outcome has settled (benchmarks/paper_cost.py)
     assert runs[0].numerics.early_stop.enabled
     # orientation by orientation: the first 45 runs are the whole design at seed 0, a balanced part
