@@ -142,17 +142,25 @@ def same_numerics(numerics: dict, wanted: dict) -> bool:
     return all(full.get(k) == v for k, v in wanted.items() if k != "early_stop")
 
 
+def wanted_run(spec: dict, sets, seeds, wanted: dict) -> tuple | None:
+    """((N, v, A), seed) of a run's `spec` if it is one of `sets` x `seeds` under the numerics `wanted`
+    (Numerics.model_dump()) with the early stop off, whichever code version ran it; else None."""
+    key = ((spec["n_grains"], spec["velocity"], spec["damping_ratio"]), spec["orientation_seed"])
+    num = spec["numerics"]
+    if key[0] in sets and key[1] in seeds and same_numerics(num, wanted) and not num["early_stop"]["enabled"]:
+        return key
+    return None
+
+
 def finished_elsewhere(store: Store, sets, seeds, numerics: dict) -> list[dict]:
-    """Rows of the finished runs in `store` of `sets` x `seeds` under `numerics` (every numerics key as the sweep
-    schema expands it, early stop off), whichever code version ran them; the first match of each."""
+    """Rows of the finished runs in `store` of `sets` x `seeds` under `numerics` (`wanted_run`); the first match
+    of each."""
     wanted = Numerics(**numerics).model_dump()
     found = {}
     for run_id in store.done_runs():
         spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
-        key = ((spec["n_grains"], spec["velocity"], spec["damping_ratio"]), spec["orientation_seed"])
-        num = spec["numerics"]
-        same = same_numerics(num, wanted)
-        if key[0] in sets and key[1] in seeds and same and not num["early_stop"]["enabled"] and key not in found:
+        key = wanted_run(spec, sets, seeds, wanted)
+        if key is not None and key not in found:
             found[key] = run_id
     return table_rows(store, list(found.values()))
 
@@ -167,11 +175,9 @@ def recorded_elsewhere(records_dir: Path, sets, seeds, numerics: dict) -> list[d
     found = {}
     for path in sorted(records_dir.glob("**/runs/*.json.gz")):
         record = read_record(path)
-        spec, summary = record["spec"], record["summary"]
-        key = ((spec["n_grains"], spec["velocity"], spec["damping_ratio"]), spec["orientation_seed"])
-        num = spec["numerics"]
-        same = same_numerics(num, wanted)
-        if key[0] in sets and key[1] in seeds and same and not num["early_stop"]["enabled"] and key not in found:
+        summary = record["summary"]
+        key = wanted_run(record["spec"], sets, seeds, wanted)
+        if key is not None and key not in found:
             found[key] = {"set": key[0], "seed": key[1], "Ns": float(summary["final_Ns"]),
                           "X": float(summary["final_X"]), "N1": int(summary["N1"]), "N2": int(summary["N2"]),
                           "final_time": float(summary["final_time"]), "closure": float(summary["closure_error"]),

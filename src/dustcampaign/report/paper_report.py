@@ -213,13 +213,16 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict) -> None:
         present = {(int(n), float(v), float(a)) for n, v, a in sets.index}
         absent = [(n, v, a) for n in PAPER_DESIGN["n_grains"] for v in PAPER_DESIGN["velocity"]
                   for a in PAPER_DESIGN["damping_ratio"] if (int(n), float(v), float(a)) not in present]
-        balance = ("every set of the design has the same seeds: a balanced part of it" if not absent and len(per_set) == 1
-                   else f"**not a balanced part of the design: its sets have {orient} orientations** (the next "
-                        "orientation is under way); the fit's bootstrap resamples only the sets with more than one, "
-                        "so it has no error estimate" if not absent else
-                   f"**not yet a balanced part of the design: {len(absent)} of its {full} sets have no run yet** "
-                   f"({', '.join(f'N = {n}, {v:g} m/s, {a:g} A_orig' for n, v, a in absent)}); the fit and the "
-                   "per-set numbers below are of the sets present only")
+        if absent:
+            balance = (f"**not yet a balanced part of the design: {len(absent)} of its {full} sets have no run yet** "
+                       f"({', '.join(f'N = {n}, {v:g} m/s, {a:g} A_orig' for n, v, a in absent)}); the fit and the "
+                       "per-set numbers below are of the sets present only")
+        elif len(per_set) > 1:
+            balance = (f"**not a balanced part of the design: its sets have {orient} orientations** (the next "
+                       "orientation is under way); the fit's bootstrap resamples only the sets with more than one, "
+                       "so it has no error estimate")
+        else:
+            balance = "every set of the design has the same seeds: a balanced part of it"
         sec.add(f"The paper's design is {full} sets x {PAPER_DESIGN['orientations']} orientations = "
                 f"{full * PAPER_DESIGN['orientations']} runs; here {len(table)} "
                 f"({'every value of N, v and A present' if not missing else 'missing: ' + ', '.join(missing)}); "
