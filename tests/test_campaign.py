@@ -247,11 +247,16 @@ def dask_cluster(scheduler_env=None):
     try:
         yield address, start_worker
     finally:
-        for p in procs:
+        # workers before the scheduler (a worker whose scheduler is gone first keeps trying to reconnect);
+        # a process that does not close within 20 s after SIGTERM is killed with its process group
+        for p in reversed(procs):
             if p.poll() is None:
                 os.killpg(p.pid, signal.SIGTERM)
-        for p in procs:
-            p.wait(timeout=30)
+                try:
+                    p.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    os.killpg(p.pid, signal.SIGKILL)
+                    p.wait(timeout=10)
 
 
 def wait_until(condition, timeout=60, what="condition"):
