@@ -3,6 +3,7 @@
 import contextlib
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -365,6 +366,8 @@ def test_run_with_records_records_runs_and_a_fresh_store_reruns_none(tmp_path):
     results = tmp_path / "results"
     out = campaign("run", sweep, "--workers", "2", "--records", results).stderr
     assert "records: 2 written" in out
+    # no terminal: a line per finished run, so that a campaign's log shows how far it got
+    assert sorted(re.findall(r"\((\d)/2\) .*: simulated [0-9.]+ us in", out)) == ["1", "2"]
     paths = sorted((results / "t" / "runs").glob("*.json.gz"))
     assert len(paths) == 2 and all(p.stat().st_size <= 100_000 for p in paths)
     from_store = campaign("table", "--store", tmp_path / "store", "--json").stdout

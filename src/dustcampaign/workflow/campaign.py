@@ -268,11 +268,14 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
             counts["running"] = max(0, counts["running"] - 1)
             counts[result.state] += 1
             progress.update(bar, advance=1, **counts)
-            if verbose or result.state != "done":
+            # a line per finished run where no live bar is drawn (output to a file or pipe: a campaign left
+            # running under nohup), so that its log shows how far it got
+            if verbose or result.state != "done" or not progress.console.is_terminal:
                 detail = {"done": f"simulated {result.simulated_time * 1e6:.2f} us in {result.wall_time:.1f} s",
                           "failed": f"FAILED: {first_line(result.message)}",
                           "skipped": f"skipped: {first_line(result.message)}"}[result.state]
-                say(progress.console, f"  {labels[task.run_id]} [{task.run_id}]: {detail}")
+                finished = counts["done"] + counts["failed"] + counts["skipped"]
+                say(progress.console, f"  ({finished}/{len(tasks)}) {labels[task.run_id]} [{task.run_id}]: {detail}")
     return reported
 
 
