@@ -84,6 +84,9 @@ class _Curves:
     y: list[np.ndarray]
     sigma: list[np.ndarray]
     stratum: list[float]
+    # the pairs (p[k], q[k]), p < q, that are compared: same stratum, at least two points each (set by pair_up)
+    p: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
+    q: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
 
     @classmethod
     def from_points(cls, points: pd.DataFrame, stratify_by_damping: bool) -> _Curves:
@@ -95,27 +98,35 @@ class _Curves:
             curves.y.append(curve["mean"].to_numpy(dtype=float))
             curves.sigma.append(curve["sigma"].to_numpy(dtype=float))
             curves.stratum.append(float(a) if stratify_by_damping else 0.0)
+        pairs = [(p, q) for p in range(len(curves.y)) for q in range(p + 1, len(curves.y))
+                 if curves.stratum[q] == curves.stratum[p] and len(curves.y[p]) >= 2 and len(curves.y[q]) >= 2]
+        curves.p = np.array([p for p, _ in pairs], dtype=int)
+        curves.q = np.array([q for _, q in pairs], dtype=int)
         return curves
 
     def quality(self, alpha: float, beta: float) -> tuple[float, float, float]:
         """(S, summed overlap, summed possible overlap) at the exponents (alpha, beta); lengths in log s."""
         log_s = [le - alpha * ln - beta * la for le, (ln, la) in zip(self.log_e, self.log_scale, strict=True)]
-        weighted, overlap, possible = 0.0, 0.0, 0.0
-        for p in range(len(log_s)):
-            for q in range(p + 1, len(log_s)):
-                if self.stratum[q] != self.stratum[p] or len(log_s[p]) < 2 or len(log_s[q]) < 2:
-                    continue
-                possible += min(log_s[p][-1] - log_s[p][0], log_s[q][-1] - log_s[q][0])
-                lo, hi = max(log_s[p][0], log_s[q][0]), min(log_s[p][-1], log_s[q][-1])
-                if hi <= lo:
-                    continue
-                u = np.linspace(lo, hi, OVERLAP_SAMPLES)
-                diff2 = (np.interp(u, log_s[p], self.y[p]) - np.interp(u, log_s[q], self.y[q])) ** 2
-                var = np.interp(u, log_s[p], self.sigma[p] ** 2) + np.interp(u, log_s[q], self.sigma[q] ** 2)
-                weighted += (hi - lo) * float(np.mean(diff2 / var))
-                overlap += hi - lo
+        p, q = self.p, self.q
+        first = np.array([s[0] for s in log_s])
+        last = np.array([s[-1] for s in log_s])
+        lo, hi = np.maximum(first[p], first[q]), np.minimum(last[p], last[q])
+        # every pair sampled at OVERLAP_SAMPLES points of its overlap (pairs without one are dropped below);
+        # each curve interpolated once for all the pairs it is in
+        u = np.linspace(lo, hi, OVERLAP_SAMPLES, axis=-1)
+        y_p, y_q, var_p, var_q = (np.empty_like(u) for _ in range(4))
+        for c in np.union1d(p, q):
+            for rows, y_at, var_at in ((p == c, y_p, var_p), (q == c, y_q, var_q)):
+                if rows.any():
+                    y_at[rows] = np.interp(u[rows], log_s[c], self.y[c])
+                    var_at[rows] = np.interp(u[rows], log_s[c], self.sigma[c] ** 2)
+        live = hi > lo
+        width = (hi - lo)[live]
+        overlap = float(np.sum(width))
+        possible = float(np.sum(np.minimum(last[p] - first[p], last[q] - first[q])))
         if overlap == 0.0:
             return np.inf, 0.0, possible
+        weighted = float(np.sum(width * np.mean((y_p - y_q)[live] ** 2 / (var_p + var_q)[live], axis=1)))
         return weighted / overlap, overlap, possible
 
 
