@@ -49,7 +49,11 @@ def wait_for(condition, seconds: float):
 def test_workers_and_their_children_end_with_the_killed_main_process():
     main = subprocess.Popen([sys.executable, "-c", MAIN])
     try:
-        workers = wait_for(lambda: [w for w in children(main.pid) if children(w)], 30)  # busy: each has a sleep
+        def busy_workers():  # the pool's workers that have started their sleep; both, or nothing yet
+            busy = [w for w in children(main.pid) if children(w)]
+            return busy if len(busy) == 2 else []
+
+        workers = wait_for(busy_workers, 30)
         assert len(workers) == 2, children(main.pid)
         sleeps = [c for w in workers for c in children(w)]
         os.kill(main.pid, signal.SIGKILL)
