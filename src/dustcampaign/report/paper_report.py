@@ -219,8 +219,10 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict) -> None:
                        "per-set numbers below are of the sets present only")
         elif len(per_set) > 1:
             balance = (f"**not a balanced part of the design: its sets have {orient} orientations** (the next "
-                       "orientation is under way); the fit's bootstrap resamples only the sets with more than one, "
-                       "so it has no error estimate")
+                       "orientation is under way); sets with more runs weigh more in the fit, and the bootstrap "
+                       "resamples the orientations of each set as they are"
+                       + ("" if min(per_set) > 1 else "; a set with one orientation leaves it nothing to resample, so "
+                          "the fit has no error estimate"))
         else:
             balance = "every set of the design has the same seeds: a balanced part of it"
         sec.add(f"The paper's design is {full} sets x {PAPER_DESIGN['orientations']} orientations = "
