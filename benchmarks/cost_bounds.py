@@ -40,14 +40,16 @@ from dustcampaign.analysis.settle import stop_index
 from dustcampaign.model.materials import SILICA
 from dustcampaign.store.records import read_record
 from dustcampaign.workflow.cost import core_seconds_of
+from dustcampaign.workflow.sweep import EarlyStop
 
 ROOT = Path(__file__).resolve().parent.parent
 RUNS_PER_SET = 10
 DENSE_PHASE = 10e-6  # [s]
-OUTCOME_TOLERANCE = 0.01  # of N_s and X, as the early stop's
+STOP = EarlyStop()  # the early stop's defaults: its outcome tolerance (of N_s and X) and its min_time
+OUTCOME_TOLERANCE = STOP.outcome_tolerance
 
 
-def outcome(record: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def outcome(record: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(check times [s], N1, N2, N_s, X) of a record's series; N_s, X as Eqs. 17 and 16."""
     series = record["series"]
     n_total = 2 * record["spec"]["n_grains"]
@@ -108,7 +110,7 @@ def replay(record: dict, **rule) -> int:
         energy = {f"e_int{k}": np.interp(times, thermo["Time"], thermo[f"e_int{k}"]) for k in (1, 2)}
         energy["e_break"] = SILICA.with_factor(record["spec"]["numerics"]["youngs_modulus_factor"]).e_break
     k = stop_index(times, n1, n2, 2 * record["spec"]["n_grains"], outcome_tolerance=OUTCOME_TOLERANCE,
-                   min_time=3e-6, **rule, **energy)
+                   min_time=STOP.min_time, **rule, **energy)
     return len(times) - 1 if k is None else k
 
 

@@ -84,7 +84,7 @@ class _Curves:
     y: list[np.ndarray]
     sigma: list[np.ndarray]
     stratum: list[float]
-    # the pairs (p[k], q[k]), p < q, that are compared: same stratum, at least two points each (set by pair_up)
+    # the pairs (p[k], q[k]), p < q, that are compared: same stratum, at least two points each (set by from_points)
     p: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
     q: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
 
