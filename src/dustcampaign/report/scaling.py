@@ -59,20 +59,72 @@ def scaling_variable(table: pd.DataFrame, alpha: float = 0.0, beta: float = 0.0)
             / table["damping_ratio"].to_numpy(dtype=float) ** beta)
 
 
+def _check_columns(table: pd.DataFrame, quantity: str) -> None:
+    missing = {*SET_KEYS, "E_over_Esep", quantity} - set(table.columns)
+    if missing:
+        raise DustError(f"campaign table lacks column(s) {sorted(missing)} needed by the scaling fit")
+
+
+@dataclass
+class _Points:
+    """Curve points as arrays, one entry per set (N, v, A) that has a value (see curve_points)."""
+
+    n_grains: np.ndarray
+    velocity: np.ndarray
+    damping: np.ndarray
+    e_over_esep: np.ndarray
+    mean: np.ndarray
+    sigma: np.ndarray
+    runs: np.ndarray
+
+    def frame(self) -> pd.DataFrame:
+        return pd.DataFrame({"n_grains": self.n_grains, "velocity": self.velocity, "damping_ratio": self.damping,
+                             "mean": self.mean, "runs": self.runs, "E_over_Esep": self.e_over_esep,
+                             "sigma": self.sigma})
+
+
+class _Sets:
+    """A table's runs grouped by set (N, v, A), the sets in sorted order: each set's keys, the table
+    positions of its runs, and the quantity of every run. The bootstrap resamples the positions."""
+
+    def __init__(self, table: pd.DataFrame, quantity: str):
+        _check_columns(table, quantity)
+        self.rows = list(table.groupby(SET_KEYS, sort=True).indices.values())
+        first = np.array([idx[0] for idx in self.rows], dtype=int)
+        self.keys = {c: table[c].to_numpy()[first] for c in (*SET_KEYS, "E_over_Esep")}
+        self.values = table[quantity].to_numpy(dtype=float)
+
+    def points(self, picks: list[np.ndarray] | None = None) -> _Points:
+        """The runs at `picks` (default: every run) averaged per set: mean, sigma = standard error of
+        the mean but at least one grain's share 1/(2N); runs without a value are left out, and so are
+        sets with none."""
+        picks = self.rows if picks is None else picks
+        mean, sigma, runs, kept = [], [], [], []
+        for k, idx in enumerate(picks):
+            values = self.values[idx]
+            values = values[np.isfinite(values)]
+            if len(values) == 0:
+                continue
+            sem = values.std(ddof=1) / np.sqrt(len(values)) if len(values) > 1 else 0.0
+            mean.append(values.mean())
+            sigma.append(max(sem, 1.0 / (2.0 * float(self.keys["n_grains"][k]))))
+            runs.append(len(values))
+            kept.append(k)
+        keys = {c: v[kept] for c, v in self.keys.items()}
+        return _Points(keys["n_grains"], keys["velocity"], keys["damping_ratio"], keys["E_over_Esep"],
+                       np.array(mean, dtype=float), np.array(sigma, dtype=float), np.array(runs, dtype=int))
+
+    def resamples(self, samples: int, seed: int):
+        """`samples` resamples of the runs (with replacement) within each set."""
+        rng = np.random.default_rng(seed)
+        for _ in range(samples):
+            yield self.points([rng.choice(idx, size=len(idx), replace=True) for idx in self.rows])
+
+
 def curve_points(table: pd.DataFrame, quantity: str = "final_Ns") -> pd.DataFrame:
     """The table averaged over orientations per (N, v, A): mean, sigma (standard error of the mean,
     at least 1/(2N)), the number of runs, and E/E_sep."""
-    need = {*SET_KEYS, "E_over_Esep", quantity}
-    missing = need - set(table.columns)
-    if missing:
-        raise DustError(f"campaign table lacks column(s) {sorted(missing)} needed by the scaling fit")
-    rows = table.dropna(subset=[quantity])
-    grouped = rows.groupby(SET_KEYS, sort=True)
-    points = grouped.agg(mean=(quantity, "mean"), std=(quantity, "std"), runs=(quantity, "size"),
-                         E_over_Esep=("E_over_Esep", "first")).reset_index()
-    sem = points["std"].fillna(0.0).to_numpy() / np.sqrt(points["runs"].to_numpy())
-    points["sigma"] = np.maximum(sem, 1.0 / (2.0 * points["n_grains"].to_numpy()))
-    return points.drop(columns="std")
+    return _Sets(table, quantity).points().frame()
 
 
 @dataclass
@@ -80,67 +132,74 @@ class _Curves:
     """Points grouped into curves (same N and A), each sorted by E/E_sep; `stratum` of each curve."""
 
     log_e: list[np.ndarray]  # log(E/E_sep)
-    log_scale: list[tuple[float, float]]  # (log 2N, log A) of the curve
+    log_scale: np.ndarray  # (curves, 2): (log 2N, log A) of each curve
     y: list[np.ndarray]
     sigma: list[np.ndarray]
-    stratum: list[float]
-    # the pairs (p[k], q[k]), p < q, that are compared: same stratum, at least two points each (set by from_points)
-    p: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
-    q: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
+    # the pairs (p[k], q[k]), p < q, that are compared: same stratum, at least two points each
+    p: np.ndarray
+    q: np.ndarray
 
     @classmethod
-    def from_points(cls, points: pd.DataFrame, stratify_by_damping: bool) -> _Curves:
-        curves = cls([], [], [], [], [])
-        for (n, a), curve in points.groupby(["n_grains", "damping_ratio"], sort=True):
-            curve = curve.sort_values("E_over_Esep")
-            curves.log_e.append(np.log(curve["E_over_Esep"].to_numpy(dtype=float)))
-            curves.log_scale.append((float(np.log(2.0 * n)), float(np.log(a))))
-            curves.y.append(curve["mean"].to_numpy(dtype=float))
-            curves.sigma.append(curve["sigma"].to_numpy(dtype=float))
-            curves.stratum.append(float(a) if stratify_by_damping else 0.0)
-        pairs = [(p, q) for p in range(len(curves.y)) for q in range(p + 1, len(curves.y))
-                 if curves.stratum[q] == curves.stratum[p] and len(curves.y[p]) >= 2 and len(curves.y[q]) >= 2]
-        curves.p = np.array([p for p, _ in pairs], dtype=int)
-        curves.q = np.array([q for _, q in pairs], dtype=int)
-        return curves
+    def from_points(cls, points: _Points, stratify_by_damping: bool) -> _Curves:
+        order = np.lexsort((points.e_over_esep, points.damping, points.n_grains))  # by N, then A, then E
+        n, a = points.n_grains[order].astype(float), points.damping[order].astype(float)
+        e, y, sigma = points.e_over_esep[order].astype(float), points.mean[order], points.sigma[order]
+        starts = np.flatnonzero(np.r_[True, (np.diff(n) != 0) | (np.diff(a) != 0)])
+        curves = [np.arange(s, t) for s, t in zip(starts, np.r_[starts[1:], len(n)], strict=True)]
+        stratum = [a[c[0]] if stratify_by_damping else 0.0 for c in curves]
+        pairs = [(p, q) for p in range(len(curves)) for q in range(p + 1, len(curves))
+                 if stratum[q] == stratum[p] and len(curves[p]) >= 2 and len(curves[q]) >= 2]
+        return cls([np.log(e[c]) for c in curves],
+                   np.array([(np.log(2.0 * n[c[0]]), np.log(a[c[0]])) for c in curves]).reshape(-1, 2),
+                   [y[c] for c in curves], [sigma[c] for c in curves],
+                   np.array([p for p, _ in pairs], dtype=int), np.array([q for _, q in pairs], dtype=int))
 
-    def quality(self, alpha: float, beta: float) -> tuple[float, float, float]:
-        """(S, summed overlap, summed possible overlap) at the exponents (alpha, beta); lengths in log s."""
-        log_s = [le - alpha * ln - beta * la for le, (ln, la) in zip(self.log_e, self.log_scale, strict=True)]
+    def quality(self, alpha, beta) -> tuple[np.ndarray, np.ndarray, float]:
+        """(S, summed overlap, summed possible overlap) at exponents (alpha, beta), lengths in log s;
+        alpha and beta are numbers or arrays of one shape (a scan), S and the overlap arrays of it."""
+        alpha, beta = np.broadcast_arrays(np.atleast_1d(np.asarray(alpha, dtype=float)),
+                                          np.atleast_1d(np.asarray(beta, dtype=float)))
+        # log s = log(E/E_sep) - shift, shift = alpha log 2N + beta log A: (exponents, curves)
+        shift = np.outer(alpha, self.log_scale[:, 0]) + np.outer(beta, self.log_scale[:, 1])
         p, q = self.p, self.q
-        first = np.array([s[0] for s in log_s])
-        last = np.array([s[-1] for s in log_s])
-        lo, hi = np.maximum(first[p], first[q]), np.minimum(last[p], last[q])
-        # every pair sampled at OVERLAP_SAMPLES points of its overlap (pairs without one are dropped below);
-        # each curve interpolated once for all the pairs it is in
+        first = np.array([le[0] for le in self.log_e]) - shift
+        last = np.array([le[-1] for le in self.log_e]) - shift
+        lo, hi = np.maximum(first[:, p], first[:, q]), np.minimum(last[:, p], last[:, q])
+        # every pair sampled at OVERLAP_SAMPLES points of its overlap (pairs without one weigh 0);
+        # a curve is interpolated once, at the points of all its pairs and exponents
         u = np.linspace(lo, hi, OVERLAP_SAMPLES, axis=-1)
         y_p, y_q, var_p, var_q = (np.empty_like(u) for _ in range(4))
         for c in np.union1d(p, q):
             for rows, y_at, var_at in ((p == c, y_p, var_p), (q == c, y_q, var_q)):
                 if rows.any():
-                    y_at[rows] = np.interp(u[rows], log_s[c], self.y[c])
-                    var_at[rows] = np.interp(u[rows], log_s[c], self.sigma[c] ** 2)
-        live = hi > lo
-        width = (hi - lo)[live]
-        overlap = float(np.sum(width))
-        possible = float(np.sum(np.minimum(last[p] - first[p], last[q] - first[q])))
-        if overlap == 0.0:
-            return np.inf, 0.0, possible
-        weighted = float(np.sum(width * np.mean((y_p - y_q)[live] ** 2 / (var_p + var_q)[live], axis=1)))
-        return weighted / overlap, overlap, possible
+                    at = u[:, rows] + shift[:, c, None, None]  # the overlap's log s as log(E/E_sep) of curve c
+                    y_at[:, rows] = np.interp(at, self.log_e[c], self.y[c])
+                    var_at[:, rows] = np.interp(at, self.log_e[c], self.sigma[c] ** 2)
+        width = np.where(hi > lo, hi - lo, 0.0)
+        overlap = width.sum(axis=1)
+        # a curve's length in log s does not depend on the exponents
+        length = np.array([le[-1] - le[0] for le in self.log_e])
+        possible = float(np.sum(np.minimum(length[p], length[q])))
+        weighted = np.sum(width * np.mean((y_p - y_q) ** 2 / (var_p + var_q), axis=-1), axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            s = np.where(overlap > 0.0, weighted / overlap, np.inf)
+        return s, overlap, possible
 
 
 def collapse_quality(points: pd.DataFrame, alpha: float, beta: float = 0.0, stratify_by_damping: bool = True) -> float:
-    """S of the curve points (see the module docstring) at the exponents (alpha, beta); inf when no
-    two curves overlap."""
-    return _Curves.from_points(points, stratify_by_damping).quality(alpha, beta)[0]
+    """S of the curve points (a curve_points table; see the module docstring) at the exponents
+    (alpha, beta); inf when no two curves overlap."""
+    arrays = _Points(*(points[c].to_numpy() for c in ("n_grains", "velocity", "damping_ratio", "E_over_Esep",
+                                                      "mean", "sigma", "runs")))
+    return float(_Curves.from_points(arrays, stratify_by_damping).quality(alpha, beta)[0][0])
 
 
 @dataclass
 class ExponentFit:
     """One fitted exponent: value, bootstrap standard error and 16-84 % interval, the quality S at
     the minimum, the fraction of the possible overlap the curves have there, the number of curves,
-    and the scan S(exponent) for plots."""
+    and the scan S(exponent) for plots. `per_sample`: the exponent of each bootstrap resample, NaN
+    where that resample could not be fitted; `bootstrap` the finite ones."""
 
     name: str
     value: float
@@ -152,6 +211,7 @@ class ExponentFit:
     bootstrap: np.ndarray = field(repr=False)
     scan_x: np.ndarray = field(repr=False)
     scan_quality: np.ndarray = field(repr=False)
+    per_sample: np.ndarray = field(repr=False)
 
     def as_dict(self) -> dict:
         return {"name": self.name, "value": self.value, "stderr": self.stderr, "interval": list(self.interval),
@@ -160,9 +220,10 @@ class ExponentFit:
 
 
 def _minimise(objective, bounds: tuple[float, float], step: float) -> tuple[float, np.ndarray, np.ndarray]:
-    """Grid scan at `step`, then Brent's method in the bracket around the best grid point."""
+    """Grid scan at `step` (the objective takes the whole grid at once), then Brent's method in the
+    bracket around the best grid point."""
     grid = np.arange(bounds[0], bounds[1] + 0.5 * step, step)
-    values = np.array([objective(g) for g in grid])
+    values = objective(grid)
     if not np.isfinite(values).any():
         raise DustError("scaling fit: no exponent in the scanned range makes two curves overlap; the campaign "
                         "needs sizes N (or dampings A) whose E/E_sep ranges overlap after scaling")
@@ -170,13 +231,14 @@ def _minimise(objective, bounds: tuple[float, float], step: float) -> tuple[floa
     lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
     best = grid[k]
     if hi > lo:
-        res = minimize_scalar(objective, bounds=(lo, hi), method="bounded", options={"xatol": 1e-4})
+        res = minimize_scalar(lambda x: float(objective(x)[0]), bounds=(lo, hi), method="bounded",
+                              options={"xatol": 1e-4})
         if res.fun <= values[k]:
             best = float(res.x)
     return float(best), grid, values
 
 
-def _fit_one(points: pd.DataFrame, name: str, stratify: bool, fixed: dict, bounds: tuple[float, float],
+def _fit_one(points: _Points, name: str, stratify: bool, fixed: dict, bounds: tuple[float, float],
              step: float) -> tuple[float, float, float, int, np.ndarray, np.ndarray]:
     """(exponent, S there, overlap fraction there, number of curves, scan grid, S on the grid)."""
     curves = _Curves.from_points(points, stratify)
@@ -184,58 +246,60 @@ def _fit_one(points: pd.DataFrame, name: str, stratify: bool, fixed: dict, bound
         raise DustError(f"scaling fit of {name}: needs at least two curves (sizes N, or dampings A for beta); "
                         f"the table has {len(curves.y)}")
 
-    def objective(x: float) -> float:
+    def objective(x) -> np.ndarray:
         s, overlap, possible = curves.quality(**{name: x}, **fixed)
-        return s if overlap >= MIN_OVERLAP_FRACTION * possible else np.inf
+        return np.where(overlap >= MIN_OVERLAP_FRACTION * possible, s, np.inf)
 
     value, grid, values = _minimise(objective, bounds, step)
     s, overlap, possible = curves.quality(**{name: value}, **fixed)
-    return value, s, overlap / possible, len(curves.y), grid, values
-
-
-def _bootstrap_tables(table: pd.DataFrame, samples: int, seed: int):
-    """Tables with the orientations resampled (with replacement) within each set (N, v, A)."""
-    rng = np.random.default_rng(seed)
-    groups = [idx for idx in table.groupby(SET_KEYS, sort=True).indices.values()]
-    for _ in range(samples):
-        picks = np.concatenate([rng.choice(idx, size=len(idx), replace=True) for idx in groups])
-        yield table.iloc[picks]
+    return value, float(s[0]), float(overlap[0]) / possible, len(curves.y), grid, values
 
 
 def _exponent_fit(table, quantity, name, stratify, fixed_of, bounds, step, samples, seed) -> ExponentFit:
-    points = curve_points(table, quantity)
-    value, s, overlap_fraction, n_curves, grid, values = _fit_one(points, name, stratify, fixed_of(table), bounds, step)
-    boot = []
-    for sample in _bootstrap_tables(table, samples, seed):
+    """Fit `name` on the table's points and on each bootstrap resample; fixed_of(points, k) gives the
+    other exponent for the table's points (k = None) and for resample k."""
+    sets = _Sets(table, quantity)
+    value, s, overlap_fraction, n_curves, grid, values = _fit_one(sets.points(), name, stratify,
+                                                                  fixed_of(sets.points(), None), bounds, step)
+    per_sample = np.full(samples, np.nan)
+    for k, points in enumerate(sets.resamples(samples, seed)):
         try:
-            boot.append(_fit_one(curve_points(sample, quantity), name, stratify, fixed_of(sample), bounds, step)[0])
+            per_sample[k] = _fit_one(points, name, stratify, fixed_of(points, k), bounds, step)[0]
         except DustError:
             continue
-    boot_arr = np.array(boot)
+    boot_arr = per_sample[np.isfinite(per_sample)]
     stderr = float(boot_arr.std(ddof=1)) if len(boot_arr) > 1 else float("nan")
     interval = tuple(float(v) for v in np.percentile(boot_arr, [16, 84])) if len(boot_arr) else (np.nan, np.nan)
-    return ExponentFit(name, value, stderr, interval, s, overlap_fraction, n_curves, boot_arr, grid, values)
+    return ExponentFit(name, value, stderr, interval, s, overlap_fraction, n_curves, boot_arr, grid, values,
+                       per_sample)
 
 
 def fit_alpha(table: pd.DataFrame, quantity: str = "final_Ns", bounds: tuple[float, float] = ALPHA_BOUNDS,
               step: float = ALPHA_STEP, samples: int = 200, seed: int = 0) -> ExponentFit:
     """alpha that collapses the curves of different N at each damping A (Fig. 7), beta = 0."""
-    return _exponent_fit(table, quantity, "alpha", True, lambda t: {"beta": 0.0}, bounds, step, samples, seed)
+    return _exponent_fit(table, quantity, "alpha", True, lambda points, k: {"beta": 0.0}, bounds, step, samples,
+                         seed)
 
 
 def fit_beta(table: pd.DataFrame, alpha: float | None = None, quantity: str = "final_Ns",
              bounds: tuple[float, float] = BETA_BOUNDS, step: float = BETA_STEP, samples: int = 200,
-             seed: int = 0) -> ExponentFit:
+             seed: int = 0, alpha_fit: ExponentFit | None = None) -> ExponentFit:
     """beta that collapses all (N, A) curves at a given alpha (Fig. 8). With alpha None, alpha is
     fitted first on each table (and each bootstrap sample), so the uncertainty of beta includes
-    that of alpha."""
-    if alpha is None:
-        def fixed_of(t):
-            points = curve_points(t, quantity)
-            return {"alpha": _fit_one(points, "alpha", True, {"beta": 0.0}, ALPHA_BOUNDS, ALPHA_STEP)[0]}
-    else:
-        def fixed_of(t):
+    that of alpha; `alpha_fit`, fit_alpha of the same table, quantity, samples and seed (so of the
+    same resamples), saves fitting alpha again."""
+    if alpha is not None:
+        def fixed_of(points, k):
             return {"alpha": alpha}
+    elif alpha_fit is not None:
+        def fixed_of(points, k):
+            value = alpha_fit.value if k is None else alpha_fit.per_sample[k]
+            if not np.isfinite(value):
+                raise DustError(f"bootstrap resample {k}: alpha could not be fitted")
+            return {"alpha": value}
+    else:
+        def fixed_of(points, k):
+            return {"alpha": _fit_one(points, "alpha", True, {"beta": 0.0}, ALPHA_BOUNDS, ALPHA_STEP)[0]}
     return _exponent_fit(table, quantity, "beta", False, fixed_of, bounds, step, samples, seed)
 
 
@@ -246,6 +310,6 @@ def fit_scaling(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 
     alpha = fit_alpha(table, quantity, samples=samples, seed=seed)
     result = {"alpha": alpha}
     if table["damping_ratio"].nunique() > 1:
-        result["beta"] = fit_beta(table, None, quantity, samples=samples, seed=seed)
+        result["beta"] = fit_beta(table, None, quantity, samples=samples, seed=seed, alpha_fit=alpha)
         result["beta_at_paper_alpha"] = fit_beta(table, PAPER_ALPHA, quantity, samples=samples, seed=seed)
     return result
