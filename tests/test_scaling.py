@@ -117,3 +117,14 @@ def test_one_size_or_no_overlap_is_refused():
         fit_alpha(table[table.n_grains == 300], samples=0)
     with pytest.raises(DustError, match="lacks column"):
         fit_alpha(table.drop(columns="E_over_Esep"), samples=0)
+
+
+def test_beta_from_the_alpha_fits_resamples_equals_refitting_alpha():
+    """fit_scaling hands fit_beta the alphas fit_alpha found on the same resamples instead of refitting them."""
+    table = synthetic_table(2 / 3, 0.8, seed=5)
+    alpha = fit_alpha(table, samples=12, seed=4)
+    refit = fit_beta(table, None, samples=12, seed=4)
+    reused = fit_beta(table, None, samples=12, seed=4, alpha_fit=alpha)
+    assert reused.value == pytest.approx(refit.value, abs=1e-12)
+    assert np.allclose(reused.bootstrap, refit.bootstrap, rtol=0, atol=1e-12)
+    assert len(reused.bootstrap) == 12
