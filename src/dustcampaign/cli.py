@@ -555,7 +555,8 @@ def report_cmd(records_dir, output, samples):
 @user_errors
 def export_cmd(source, records_dir, names):
     """Write the run record of every done run of a campaign (SOURCE: a sweep file, or a store) to
-    TO/<campaign>/runs/<run-id>.json.gz; a run that already has a valid record keeps it."""
+    TO/<campaign>/runs/<run-id>.json.gz; a run that already has a valid record keeps it. The frames of one
+    run, the one the paper's Figs. 2-5 show, go to TO/<campaign>/frames/<run-id>.h5."""
     from pathlib import Path
 
     from .store.records import export_campaign
@@ -575,6 +576,8 @@ def export_cmd(source, records_dir, names):
         out = export_campaign(store, name, Path(records_dir))
         click.echo(f"{name}: {len(out['written'])} records written, {len(out['kept'])} kept -> "
                    f"{Path(records_dir) / name}/runs/")
+        if out["frames"] is not None:
+            click.echo(f"{name}: frames of the figure run (Figs. 2-5) -> {out['frames']}")
         for run_id, reason in out["skipped"]:
             warn(f"campaign {name}: no record of {run_id}: {reason}")
 

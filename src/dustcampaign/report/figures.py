@@ -1,4 +1,5 @@
-"""A campaign's figures and tables from its table: Figs. 6-8 (X and N_s against E/E_sep and the scaled
+"""A campaign's figures and tables from its table: Figs. 2-5 of one run when its frames are given
+(snapshots and density maps), Figs. 6-8 (X and N_s against E/E_sep and the scaled
 energies), the collapse quality S(alpha) and S(beta), Table 1 (energy balance) and the fitted exponents.
 It draws and writes what results and scaling compute; it must not run the engine or analyse runs itself.
 """
@@ -16,7 +17,8 @@ from matplotlib.ticker import FuncFormatter
 
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
-from .plots import new_figure, save_figure
+from ..io.runfile import RunFile
+from .plots import PAPER_DENSITY_TIMES, density_figure, new_figure, resolve_run_file, save_figure
 from .results import READING_COLUMNS, TABLE1_COLUMNS, write_table
 from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling, scaling_variable
 
@@ -203,11 +205,31 @@ def _fit_summary(fits: dict, runs: int, samples: int) -> tuple[dict, str]:
     return data, "\n".join(lines) + "\n"
 
 
+def _figures_2_to_5(table: pd.DataFrame, run_dirs: dict[str, Path], out_dir: Path) -> dict[str, Path]:
+    """Fig. 2 (snapshot.figure2) and Figs. 3-5 (plots.density_figure at the paper's times within the
+    run) of the figure run, with the density maps' numbers in fig3_5_densities.json; {} without one."""
+    from .snapshot import figure2, figure_run_of
+
+    run_id = figure_run_of(table, run_dirs)
+    if run_id is None:
+        return {}
+    files = {"fig2": figure2(table, run_dirs, out_dir / "fig2_snapshots.png")}
+    with RunFile(resolve_run_file(run_dirs[run_id])) as rf:
+        t = rf.times - rf.times[0]
+    half = 0.5 * float(np.min(np.diff(t))) if len(t) > 1 else 0.0
+    times = [w for w in PAPER_DENSITY_TIMES if w <= t[-1] + half]
+    files["fig3_5"], facts = density_figure(run_dirs[run_id], out_dir / "fig3_5_densities.png", times)
+    files["fig3_5_json"] = write_text_atomic(out_dir / "fig3_5_densities.json",
+                                             json.dumps({"run_id": run_id, **facts}, indent=1))
+    return files
+
+
 def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int = 200,
                      series: dict[str, dict] | None = None, run_dirs: dict[str, Path] | None = None) -> dict[str, Path]:
     """Every figure and table of one campaign's table into out_dir; returns name -> path. With the
     runs' time series (results.run_series), also N_s(t) and E_kin(t)/E (Figs. 9 and 11); with the runs'
-    directories, Fig. 2 (snapshots of one run of the paper's or Table 1's set; snapshot.figure2)."""
+    directories (or run files, such as a records folder's frame excerpt), Figs. 2-5 of one run of the
+    paper's or Table 1's set (_figures_2_to_5)."""
     if table.empty:
         raise DustError(f"campaign {name!r}: no finished runs in the store yet (run `campaign run` first)")
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -230,11 +252,7 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
         files["fig11"] = _time_series_plot(table, series, "E_kin", "$E_{kin} / E$", True,
                                            f"{name}: Fig. 11, mean over orientations", out_dir / "fig11_Ekin_vs_time.png")
     if run_dirs:
-        from .snapshot import figure2
-
-        fig2 = figure2(table, run_dirs, out_dir / "fig2_snapshots.png")
-        if fig2 is not None:
-            files["fig2"] = fig2
+        files.update(_figures_2_to_5(table, run_dirs, out_dir))
     files["fig6"] = _panels(table, [(0.0, 0.0, "against $E/E_{sep}$")], f"{name}: Fig. 6",
                             out_dir / "fig6_vs_E_over_Esep.png")
     try:

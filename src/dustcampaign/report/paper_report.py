@@ -22,6 +22,7 @@ from ..analysis.energy import CHANNELS, POWER_SMOOTHING_S, smoothed_power
 from ..channels import BY_KEY
 from ..errors import DustError
 from ..model.materials import Material
+from ..store.frames import campaign_excerpt
 from ..store.records import Records, campaign_records
 from .figures import PAPER_TABLE1, PAPER_TABLE1_SET, _set_mean_series, campaign_figures, energy_balance_table
 from .figures import paper_table1_comparison as _table1_versus
@@ -678,7 +679,9 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
     _design(sec, table, damaged)
     _reading(sec, records, table)
     if files is None:
-        files = campaign_figures(table, sec.fig_dir, name, samples=samples, series=series)
+        excerpt = campaign_excerpt(records_dir, name)
+        files = campaign_figures(table, sec.fig_dir, name, samples=samples, series=series,
+                                 run_dirs=dict([excerpt]) if excerpt else None)
     _fit_section(sec, table, files, samples)
     _scaling_figures(sec, table, files)
     _sets_table(sec, table)
@@ -690,9 +693,7 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
         sec.add(f"Every set: [{files['fig11'].name}]({os.path.relpath(files['fig11'], sec.md_root)}).", "")
         sec.figures.append(files["fig11"])
     _passage(sec, table, by_id)
-    sec.add("### Figs. 2-5: snapshots and density maps", "",
-            "Not in the report: they need the grains' positions and velocities (dump frames), which run records do "
-            "not keep. `campaign plot STORE/runs/<run-id>` draws them (density.png: Figs. 3-5) from a store.", "")
+    _figs2_5(sec, files)
     sec.add(f"### Where `{name}` differs from the paper beyond our error", "")
     sec.add(*(f"- {d}" for d in sec.differences) if sec.differences else ("- nothing found beyond our error",))
     sec.add("")
@@ -700,6 +701,43 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
     sec.data["seconds"] = time.perf_counter() - started
     return {"name": name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": sec.differences,
             "figures": [str(p) for p in sec.figures]}
+
+
+def _figs2_5(sec: _Section, files: dict) -> None:
+    """Figs. 2-5 from the campaign's frame excerpt (store.frames), when the records folder has one."""
+    sec.add("### Figs. 2-5: snapshots and density maps", "")
+    if "fig3_5_json" not in files:
+        sec.add("Not in the report: this campaign's records folder has no frame excerpt (`frames/<run-id>.h5`, "
+                "written by `campaign export` for a run of N = 3750 at 10 m/s, A_orig, or of Table 1's set). "
+                "`campaign snapshot` and `campaign plot STORE/runs/<run-id>` draw them from a store.", "")
+        return
+    facts = json.loads(Path(files["fig3_5_json"]).read_text())
+    us = [t * _US for t in facts["times_s"]]
+    grains, contacts, e_rel = facts["peak_grain_density_um3"], facts["peak_contact_density_um3"], facts["E_rel_J"]
+    sec.data["figs2_5"] = facts
+    sec.add("> Paper, Fig. 2: \"Snapshots of a collision of two clusters with N = 3750 grains each at v = 10 m/s and "
+            "A = A_orig, at the beginning of the simulation, 2 us, 4 us, 10 us and 50 us. The grains are colored "
+            "according to their velocity\".", "",
+            f"Ours: run `{facts['run_id']}`, from the frames kept in the records folder; the run ends where the "
+            f"early stop ended it, at {us[-1]:.3g} us (the paper's runs last 60 us), so its last panel stands for "
+            "the paper's 50 us.", "")
+    sec.figure(files["fig2"], f"{sec.name}: Fig. 2")
+    sec.add("> Paper, Figs. 3-5: \"the grain density in the collision zone strongly increases - approximately by "
+            "a factor of 2\"; \"At 3 us, the contact density in the collision zone is even higher than the grain "
+            "density, while initially, it had the same magnitude\"; the kinetic energy \"slowly diffuses out of "
+            "the contact region [...] At 3 us, the kinetic energy is only present in a bulge surrounding the merged "
+            "cluster\".", "")
+    sec.figure(files["fig3_5"], f"{sec.name}: Figs. 3-5")
+    rows = [[f"{t:.3g}", f"{g:.4f}", f"{g / grains[0]:.2f}", f"{c:.4f}", f"{c / g:.2f}"]
+            for t, g, c in zip(us, grains, contacts, strict=True)]
+    sec.add("Peaks of the maps on the plane through the collision axis (Eq. 18, sigma = 2 r):", "",
+            _md_table(["t [us]", "grain density peak [um^-3]", "over t = 0", "contact density peak [um^-3]",
+                       "contacts / grains"], rows))
+    if len(e_rel) == len(us):
+        sec.add("Kinetic energy relative to the home aggregates (the energy map's total): "
+                + ", ".join(f"{e * _PJ:.3g} pJ at {t:.3g} us" for t, e in zip(us, e_rel, strict=True)) + ".", "")
+    sec.add(f"Numbers: [{Path(files['fig3_5_json']).name}]({os.path.relpath(files['fig3_5_json'], sec.md_root)}).",
+            "")
 
 
 def _ordered(names: list[str]) -> list[str]:

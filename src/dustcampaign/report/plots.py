@@ -27,9 +27,11 @@ from ..errors import DustError
 from ..io.atomic import atomic_path
 from ..io.runfile import RunFile
 
-__all__ = ["DEFAULT_TIMES", "FIGURES", "parse_times", "resolve_run_file", "plot_run", "new_figure", "save_figure"]
+__all__ = ["DEFAULT_TIMES", "PAPER_DENSITY_TIMES", "FIGURES", "parse_times", "resolve_run_file", "plot_run",
+           "density_figure", "new_figure", "save_figure"]
 
 DEFAULT_TIMES = (0.0, 1e-6, 2e-6, 3e-6)  # the times of the paper's Figs. 3-5 (a-d) [s]
+PAPER_DENSITY_TIMES = (0.0, 1e-6, 2e-6, 3e-6, 10e-6)  # Figs. 3 and 4 a-e (Fig. 5: 1, 2, 3 us) [s]
 FIGURES = ("fragments", "energy", "density")
 RUN_FILE = "run.h5"
 
@@ -74,7 +76,8 @@ def resolve_run_file(run_dir: str | Path) -> Path:
 
 
 def _run_label(run_h5: Path, spec: dict, n_per_aggregate: float) -> str:
-    run_id = run_h5.resolve().parent.name
+    # STORE/runs/<run-id>/run.h5, or a frame excerpt RECORDS/<campaign>/frames/<run-id>.h5
+    run_id = run_h5.resolve().parent.name if run_h5.name == RUN_FILE else run_h5.stem
     n = spec.get("n_grains", n_per_aggregate)
     parts = [f"run {run_id}", f"N = {n:g} grains per aggregate" if isinstance(n, (int, float)) else f"N = {n}"]
     if isinstance(spec.get("velocity"), (int, float)):
@@ -310,6 +313,19 @@ def _plot_density(rf: RunFile, indices: list[int], r: np.ndarray, m: np.ndarray,
             cb.set_label(label, fontsize="small")
     fig.suptitle(f"Densities (Eq. 18, σ = 2r) on the plane z = z$_c$ through the collision axis x\n{title}")
     return save_figure(fig, path), facts
+
+
+def density_figure(run_file: str | Path, path: str | Path, times: Sequence[float] | None = None, *,
+                   tol: float = DEFAULT_TOL, max_pixels: int = 240) -> tuple[Path, dict]:
+    """density.png of plot_run alone (Figs. 3-5) of a run directory, run.h5 or frame excerpt
+    (store.frames), at `times` (default DEFAULT_TIMES within the run); (path, the facts of plot_run's
+    "density")."""
+    run_h5 = resolve_run_file(run_file)
+    with RunFile(run_h5) as rf:
+        indices = _frame_indices(rf.times, times)
+        r, m = _grain_constants(rf, None, None)
+        title = _run_label(run_h5, rf.spec, len(r) / 2)
+        return _plot_density(rf, indices, r, m, tol, title, Path(path), max_pixels)
 
 
 # ---------------------------------------------------------------------------

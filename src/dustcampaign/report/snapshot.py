@@ -41,20 +41,16 @@ from ..analysis.fragments import fragment_labels
 from ..analysis.summary import _grain_constants
 from ..errors import DustError
 from ..io.runfile import RunFile
+from ..store.frames import figure_run
 from .plots import _frame_indices, new_figure, resolve_run_file, save_figure
 
-__all__ = ["PAPER_TIMES", "COLOR_MODES", "RENDERERS", "FIG2_SETS", "Shot", "select_frames", "default_times",
-           "grain_colors", "ovito_available", "snapshot_run", "figure2"]
+__all__ = ["PAPER_TIMES", "COLOR_MODES", "RENDERERS", "Shot", "select_frames", "default_times",
+           "grain_colors", "ovito_available", "snapshot_run", "figure_run_of", "figure2"]
 
 PAPER_TIMES = (0.0, 2e-6, 4e-6, 10e-6, 50e-6)  # Fig. 2 a-e [s]
 COLOR_MODES = ("speed", "home", "fragment")
 RENDERERS = ("auto", "ovito", "matplotlib")
 MOVIE_FORMATS = (".gif", ".mp4")
-# the runs `campaign figures` draws Fig. 2 of, first match wins: the paper's own Fig. 2 collision, then
-# the Table 1 collision (N = 1250, v = 20 m/s; figures.PAPER_TABLE1_SET) at A = A_orig, then at any A
-FIG2_SETS = ({"n_grains": 3750, "velocity": 10.0, "damping_ratio": 1.0},
-             {"n_grains": 1250, "velocity": 20.0, "damping_ratio": 1.0},
-             {"n_grains": 1250, "velocity": 20.0})
 SPEED_CMAP = "viridis"
 _PALETTE = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive")
 _OTHER = "#b4b4b4"  # fragments beyond the palette
@@ -451,18 +447,20 @@ def _snapshot(path: Path, out: Path, times, color: str, used: str, movie_path: P
 # ---------------------------------------------------------------------------
 # Fig. 2 of a campaign
 # ---------------------------------------------------------------------------
+def figure_run_of(table, run_dirs: Mapping[str, Path]) -> str | None:
+    """The figure run (store.frames.figure_run: the paper's own Fig. 2 collision, else Table 1's) among
+    the table's runs that have a directory (or run file) in `run_dirs`; None if none is in those sets."""
+    rows = table[table["run_id"].isin(list(run_dirs))]
+    return figure_run({row["run_id"]: row for row in rows.to_dict("records")})
+
+
 def figure2(table, run_dirs: Mapping[str, Path], path: Path, renderer: str = "auto") -> Path | None:
-    """Fig. 2 (snapshots.png of snapshot_run) of the first run of the campaign's table in the first set
-    of FIG2_SETS it holds (lowest orientation seed), written to `path`; None if it holds none of them."""
-    for wanted in FIG2_SETS:
-        match = table
-        for column, value in wanted.items():
-            match = match[np.isclose(match[column].astype(float), value)]
-        match = match[match["run_id"].isin(list(run_dirs))]
-        if not match.empty:
-            run_id = match.sort_values(["damping_ratio", "orientation_seed"], ascending=[False, True])["run_id"].iloc[0]
-            with tempfile.TemporaryDirectory(prefix=".fig2-", dir=path.parent) as tmp:
-                result = snapshot_run(run_dirs[run_id], tmp, renderer=renderer, panels=False, heading="Fig. 2: ")
-                os.replace(result["row"], path)
-            return path
-    return None
+    """Fig. 2 (snapshots.png of snapshot_run) of the figure run (figure_run_of), written to `path`; None
+    if the table has none."""
+    run_id = figure_run_of(table, run_dirs)
+    if run_id is None:
+        return None
+    with tempfile.TemporaryDirectory(prefix=".fig2-", dir=path.parent) as tmp:
+        result = snapshot_run(run_dirs[run_id], tmp, renderer=renderer, panels=False, heading="Fig. 2: ")
+        os.replace(result["row"], path)
+    return path

@@ -1,7 +1,8 @@
 """Run records: the compact results of a finished run, small enough to keep in the repository.
 
 A campaign's records live in `RECORDS/<campaign>/`: `campaign.json` (the sweep and the run ids it
-expanded to) and `runs/<run-id>.json.gz`, one gzipped JSON file per run, at most 100 kB. One file a
+expanded to) and `runs/<run-id>.json.gz`, one gzipped JSON file per run, at most 100 kB (and
+`frames/<run-id>.h5`, the frames of the run the paper's Figs. 2-5 show: frames.py). One file a
 run lets parts of a campaign, run on different machines and days, be merged by copying files; its
 name is the run id, the hash of the run's spec and versions; JSON is read by any language.
 
@@ -36,6 +37,7 @@ from pathlib import Path
 from ..errors import DustError
 from ..io.atomic import gzipped_json, write_bytes_atomic, write_json_atomic
 from ..io.runfile import RunFile
+from .frames import export_excerpt
 from .integrity import json_digest
 from .store import RUN_FILE, SPEC_FILE, Store
 from .summaries import run_summary
@@ -230,9 +232,10 @@ class Records:
 # ---------------------------------------------------------------------------
 # export, status, table
 # ---------------------------------------------------------------------------
-def export_campaign(store: Store, name: str, records_dir: Path) -> dict[str, list]:
+def export_campaign(store: Store, name: str, records_dir: Path) -> dict:
     """Write the record of every done run of campaign `name` that has no valid record in records_dir
-    yet, and the campaign's manifest. Returns {"written", "kept", "skipped": [(run id, why)]}."""
+    yet, the campaign's manifest, and the frame excerpt of its figure run (frames.py). Returns {"written",
+    "kept", "skipped": [(run id, why)], "frames": the excerpt's path or None}."""
     records = Records(records_dir)
     manifest = store.manifest(name)
     write_manifest(records_dir, manifest)
@@ -252,6 +255,7 @@ def export_campaign(store: Store, name: str, records_dir: Path) -> dict[str, lis
             out["written"].append(run_id)
         except DustError as exc:
             out["skipped"].append((run_id, str(exc)))
+    out["frames"] = export_excerpt(store, name, manifest["run_ids"], records_dir)
     return out
 
 
