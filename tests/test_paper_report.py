@@ -265,3 +265,45 @@ def test_committed_report_matches_its_records():
             assert campaign["fit"]["alpha"]["value"] == pytest.approx(alpha, abs=1e-9)
             if "beta" in campaign["fit"]:
                 assert campaign["fit"]["beta"]["value"] == pytest.approx(_beta(frame, alpha), abs=1e-9)
+
+
+def test_fig11_counts_the_kinetic_energy_of_the_deleted_grains():
+    """Once the deck deletes departed grains (n_left > 0) the thermo's e_kin leaves them out (here 30 % of
+    E_kin); Fig. 11 takes the frames' E_kin, which keeps them at their last state, from then on."""
+    from dustcampaign.report.paper_report import _kinetic_series
+
+    t = np.round(np.arange(0.0, 2.01e-6, 1e-7), 12)
+    every_grain = 1e-12 * np.exp(-t / 1e-6)
+    gone = t > 1e-6 + 1e-15
+    frames = np.round(np.arange(0.0, 2.01e-6, 5e-7), 12)
+    record = {"run_id": "r", "thermo": {"Time": t.tolist(), "e_kin": np.where(gone, 0.7, 1.0) * every_grain,
+                                        "n_left": np.where(gone, 5.0, 0.0)},
+              "series": {"time": frames.tolist(), "E_kin": (1e-12 * np.exp(-frames / 1e-6)).tolist()}}
+    series = _kinetic_series([record])["r"]
+    np.testing.assert_allclose(series["time"], np.concatenate([t[~gone], frames[frames > 1e-6 + 1e-15]]))
+    np.testing.assert_allclose(series["E_kin"], 1e-12 * np.exp(-series["time"] / 1e-6), rtol=1e-12)
+    record["thermo"]["n_left"] = np.zeros_like(t)  # nothing deleted: the thermo throughout
+    np.testing.assert_array_equal(_kinetic_series([record])["r"]["time"], t)
+
+
+def test_committed_fig11_ends_are_the_kinetic_energy_of_every_grain():
+    """Fig. 11 of the committed report: E_kin/E at the end of each line is the mean over its runs of the
+    records' last frame (every grain, the deleted ones at their last state) over E = N (pi/3) r^3 rho v^2."""
+    path = RESULTS / "report" / "report.json"
+    paper = next((c for c in json.loads(path.read_text())["campaigns"] if c["campaign"] == "paper"), None) \
+        if path.is_file() else None
+    if paper is None or "a" not in paper.get("fig11", {}):
+        pytest.skip("no committed paper report with Fig. 11a")
+    ends = {}
+    for rec in map(_read, sorted((RESULTS / "paper" / "runs").glob("*.json.gz"))):
+        spec, mat = rec["spec"], rec["spec"]["material"]
+        energy = spec["n_grains"] * math.pi / 3.0 * mat["grain_radius"] ** 3 * mat["density"] * spec["velocity"] ** 2
+        key = (spec["n_grains"], spec["velocity"], spec["damping_ratio"])
+        ends.setdefault(key, []).append(rec["series"]["E_kin"][-1] / energy)
+    fixed = paper["fig11"]["a"]["fixed"]
+    lines = paper["fig11"]["a"]["lines"]
+    assert len(lines) == 5
+    for line in lines:
+        mine = ends[(fixed["n_grains"], line["velocity"], fixed["damping_ratio"])]
+        assert line["runs"] == len(mine)
+        assert line["Ekin_over_E_end"] == pytest.approx(np.mean(mine), rel=2e-5)

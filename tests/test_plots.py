@@ -66,6 +66,15 @@ def test_plot_run_default_times_and_facts(tmp_path):
     assert facts["final_Ns"] > 0.4  # one cluster scattered into single grains
 
 
+def test_the_closure_counts_the_energy_the_deleted_grains_took(tmp_path):
+    """After the deck deletes departed grains, the thermo's E_kin leaves them out and e_left holds what they
+    took; the balance closes only with it (here 30 % of E_kin from 1 us on)."""
+    run_dir = tmp_path / "runs" / "left"
+    write_collision_run(tmp_path, run_dir / "run.h5", SPEC, VERSIONS, left_after=1e-6)
+    facts = plot_run(run_dir, tmp_path / "out")["facts"]
+    assert facts["energy"]["closure_max_rel"] < 1e-9
+
+
 def test_run_without_channels_nearest_frames(tmp_path):
     run_dir = _run(tmp_path, channels=False)
     res = plot_run(run_dir, times=[0.0, 0.55e-6, 2e-6])

@@ -92,10 +92,14 @@ COLLISION_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "o
 
 
 def write_collision_run(workdir: Path, run_h5: Path, spec: dict, versions: dict, seed: int = 3, n_frames: int = 11,
-                        every: int = 4000, thermo_every: int = 200, channels: bool = True, dt: float = 5e-11) -> Path:
+                        every: int = 4000, thermo_every: int = 200, channels: bool = True, dt: float = 5e-11,
+                        left_after: float | None = None) -> Path:
     """run.h5 of two clusters of spec["n_grains"] grains approaching at spec["velocity"], their speed
     decaying as exp(-t/tau); the lost kinetic energy goes 60/40 into w_fn and w_fs (thermo every
-    thermo_every steps), so the balance closes; one cluster scatters after 1 us. Dump and log in workdir."""
+    thermo_every steps), so the balance closes; one cluster scatters after 1 us. Dump and log in workdir.
+    With `left_after` [s], the thermo books 30 % of the kinetic energy after that time as taken by
+    deleted grains (e_left, n_left 5), as the deck does when it removes departed grains (the frames
+    keep every grain)."""
     from dustcampaign.io.runfile import write_run
 
     x0, home = two_clusters(spec["n_grains"], seed=seed)
@@ -122,6 +126,10 @@ def write_collision_run(workdir: Path, run_h5: Path, spec: dict, versions: dict,
     ke = e0 * np.exp(-2 * steps * dt / tau)
     lost = e0 - ke
     th = {"Step": steps.astype(float), "e_kin": ke, "e_rot": np.zeros_like(ke), "e_pot": np.full_like(ke, -1e-16)}
+    if left_after is not None:
+        gone = steps * dt > left_after
+        th.update({"e_kin": np.where(gone, 0.7 * ke, ke), "e_left": np.where(gone, 0.3 * ke, 0.0),
+                   "n_left": np.where(gone, 5.0, 0.0)})
     if channels:
         th.update({"w_fn": -0.6 * lost, "w_fs": -0.4 * lost, "w_tr": 0 * ke, "w_ts": 0 * ke, "w_tt": 0 * ke})
     workdir.mkdir(parents=True, exist_ok=True)

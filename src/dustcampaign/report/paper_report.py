@@ -163,13 +163,25 @@ def _mean_power(records: list[dict], until: float) -> tuple[np.ndarray, dict[str
     return grid, {c: np.mean(v, axis=0) for c, v in acc.items()}
 
 
-def _thermo_series(records: list[dict]) -> dict[str, dict]:
-    """Run id -> {"time", "E_kin"} at the thermo cadence, for figures._set_mean_series."""
+def _kinetic_series(records: list[dict]) -> dict[str, dict]:
+    """Run id -> {"time", "E_kin"}: the translational kinetic energy of every grain, for
+    figures._set_mean_series. The grains the deck deleted as departed count with their state when
+    deleted: the thermo's e_kin leaves them out, the frames' series (analysis.summary) keeps them. So
+    the thermo's lines (10 ns apart) until the first deletion (n_left > 0), the frames (one per
+    dump_interval) after it; a deletion follows a frame, at which both hold every grain."""
     out = {}
     for rec in records:
-        th = _thermo_of(rec, ["e_kin"])
-        if "e_kin" in th:
-            out[rec["run_id"]] = {"time": th["Time"], "E_kin": th["e_kin"]}
+        th = _thermo_of(rec, ["e_kin", "n_left"])
+        if "e_kin" not in th:
+            continue
+        t, e_kin = th["Time"], th["e_kin"]
+        if "n_left" in th and (th["n_left"] > 0).any():
+            first = int(np.argmax(th["n_left"] > 0))
+            frame_t = np.asarray(rec["series"]["time"], dtype=float)
+            later = frame_t > t[first - 1]
+            t = np.concatenate([t[:first], frame_t[later]])
+            e_kin = np.concatenate([e_kin[:first], np.asarray(rec["series"]["E_kin"], dtype=float)[later]])
+        out[rec["run_id"]] = {"time": t, "E_kin": e_kin}
     return out
 
 
@@ -582,7 +594,7 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
             "at the end of the simulation have dissipated a higher fraction\"; (b) 20 m/s, A_orig: \"large-cluster "
             "collisions lead to longer-lasting energy dissipation\"; (c) N = 2500, 20 m/s: \"only negligibly "
             "affected by the dissipation constant A\".", "")
-    thermo = _thermo_series(records)
+    thermo = _kinetic_series(records)
     fig = new_figure(12.6, 3.6)
     axes = fig.subplots(1, 3, squeeze=False)[0]
     cmap = matplotlib.colormaps["viridis"]
@@ -619,7 +631,8 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
         ax.set_xlabel("t [µs]")
         ax.set_ylabel("$E_{kin}/E$")
         ax.legend(fontsize=7, loc="upper right")
-    fig.suptitle(f"{sec.name}: Fig. 11, E_kin(t)/E at the thermo cadence, mean over orientations", fontsize=10)
+    fig.suptitle(f"{sec.name}: Fig. 11, E_kin(t)/E of every grain (the departed at their state when deleted), mean "
+                 "over orientations", fontsize=10)
     sec.data["fig11"] = found
     sec.figure(save_figure(fig, sec.fig_dir / "fig11_paper_panels.png"), f"{sec.name}: Fig. 11")
     if rows:

@@ -35,8 +35,9 @@ PAPER_DENSITY_TIMES = (0.0, 1e-6, 2e-6, 3e-6, 10e-6)  # Figs. 3 and 4 a-e (Fig. 
 FIGURES = ("fragments", "energy", "density")
 RUN_FILE = "run.h5"
 
-# thermo columns of the kinetic energies (liggghts_templates/contact_model.j2: v_e_kin, v_e_rot)
-_THERMO_KIN, _THERMO_ROT = "e_kin", "e_rot"
+# thermo columns of the kinetic energies (liggghts_templates/contact_model.j2: v_e_kin, v_e_rot) and of the
+# energy the grains deleted as departed took with them, kinetic and spin (collision.lmp.j2: v_e_left)
+_THERMO_KIN, _THERMO_ROT, _THERMO_LEFT = "e_kin", "e_rot", "e_left"
 _CHANNEL_COLOR = {"f_n": "tab:blue", "f_s": "tab:orange", "t_r": "tab:green", "t_s": "tab:red", "t_t": "tab:purple"}
 _PJ, _UW, _US, _UM = 1e12, 1e6, 1e6, 1e6  # J -> pJ, W -> uW, s -> us, m -> um
 _DPI = 120
@@ -184,14 +185,20 @@ def _plot_energy(rf: RunFile, names: ChannelNames, series: dict, t0: float, titl
     e_pot = th.get(names.potential_thermo) if t is not None else None
     if e_pot is not None:
         ax1.plot(t * _US, e_pot * _PJ, color="tab:brown", lw=1.5, label="$E_\\mathrm{pot}$ (elastic + adhesive)")
+    e_left = th.get(_THERMO_LEFT) if source == "thermo" else None  # the thermo's E_kin, E_rot leave them out
+    if e_left is not None:
+        ax1.plot(t * _US, e_left * _PJ, color="tab:olive", lw=1.5,
+                 label="$E_\\mathrm{left}$ (taken by the grains\ndeleted as departed)")
     if have_channels:
         work = {c: th[names.thermo[c]] for c in CHANNELS}
         for c in CHANNELS:
             ax1.plot(t * _US, -work[c] * _PJ, color=_CHANNEL_COLOR[c], lw=1.5,
                      label=f"$-W_{{\\mathrm{{{BY_KEY[c].subscript}}}}}$ ({BY_KEY[c].label})")
         if source == "thermo":
-            closure = e_kin + e_rot + (e_pot if e_pot is not None else 0.0) - sum(work.values())
-            label = "closure $E_\\mathrm{kin} + E_\\mathrm{rot} + E_\\mathrm{pot} - \\Sigma W$"
+            closure = (e_kin + e_rot + (e_pot if e_pot is not None else 0.0) + (e_left if e_left is not None else 0.0)
+                       - sum(work.values()))
+            label = ("closure $E_\\mathrm{kin} + E_\\mathrm{rot} + E_\\mathrm{pot}"
+                     + (" + E_\\mathrm{left}" if e_left is not None else "") + " - \\Sigma W$")
             if closure[0] != 0:
                 err = float(np.max(np.abs(closure - closure[0])) / abs(closure[0]))
                 facts["closure_max_rel"] = err
