@@ -5,7 +5,9 @@ run for `--steps` steps with (1) pair_style gran model dust (static friction, en
 (2) the same in kinetic mode, (3) the dust model with energy channels off, (a) LIGGGHTS's built-in
 `gran model hertz tangential history cohesion sjkr rolling_friction cdt` with the stock `liggghts`
 binary, and (b) the floor: the dust style with forces off (neighbour lists and integration only).
-Each variant runs `--repeat` times, best time kept; prints M particle-steps/s and the ratios.
+Each variant runs `--repeat` times (default 5), interleaved, best time kept; prints M particle-steps/s and
+the ratios. On a shared virtual machine a single run's time varies by up to 1.5x, so compare the ratios
+of one invocation, never absolute rates from different ones.
 Target of issue 3: dust / built-in >= 1.5, never below 1.
 """
 
@@ -78,7 +80,7 @@ def _last_thermo_value(text: str) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=4000)
-    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--skin", type=float, default=0.3, help="neighbour skin in grain radii")
     parser.add_argument("--velocity", type=float, default=20.0)
     args = parser.parse_args()
