@@ -43,6 +43,7 @@ FIG11_PANELS = (("a", "velocity", {"n_grains": 2500, "damping_ratio": 0.75}),
                 ("b", "n_grains", {"velocity": 20.0, "damping_ratio": 1.0}),
                 ("c", "damping_ratio", {"n_grains": 2500, "velocity": 20.0}))
 PAPER_PASSAGE_20 = {1250: 0.63e-6, 2500: 0.79e-6, 3750: 0.9e-6}  # Sect. 3.4, at 20 m/s
+FIG11_TIME_SCALE = 0.2  # (c): "negligibly affected" read as times to E_kin = E/2 within 20 % of each other
 DISSIPATION_FRACTION = 0.9  # the dissipation time: E_diss reaches this fraction of its value at the end
 SIGMAS = 2.0  # "beyond our error": more than this many standard errors
 _US, _UW, _PJ = 1e6, 1e6, 1e12
@@ -593,7 +594,8 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
             "dissipated faster [...] but collisions at lower velocities dissipate energy for a longer time and [...] "
             "at the end of the simulation have dissipated a higher fraction\"; (b) 20 m/s, A_orig: \"large-cluster "
             "collisions lead to longer-lasting energy dissipation\"; (c) N = 2500, 20 m/s: \"only negligibly "
-            "affected by the dissipation constant A\".", "")
+            "affected by the dissipation constant A [...] affects the collision time scale only negligibly. However, "
+            "energy dissipation proceeds for longer time scales for large values of A\".", "")
     thermo = _kinetic_series(records)
     fig = new_figure(12.6, 3.6)
     axes = fig.subplots(1, 3, squeeze=False)[0]
@@ -638,12 +640,34 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
     if rows:
         sec.add(_md_table(["panel", "fixed", "line", "runs", "E_kin = E/2 at t [us]", "E_kin/E at 2 us",
                            "E_kin/E at the end, t [us]"], rows))
-    a = found.get("a")
-    if a and a["exact"] and len(a["lines"]) > 1:
-        ends = [line["Ekin_over_E_end"] for line in a["lines"]]
-        if not all(x <= y for x, y in zip(ends, ends[1:], strict=False)):
-            sec.differences.append("Fig. 11a: the kinetic energy left at the end does not rise with v "
-                                   f"({', '.join(f'{e:.3g}' for e in ends)}); the paper: lower v dissipate a higher fraction.")
+    # the paper's statements as orderings of the lines' ends (kinetic energy left = less dissipated), and
+    # (c)'s time scale: the time at which E_kin falls to E/2 within FIG11_TIME_SCALE of each other across A
+    said = {"a": (1, "lower v dissipate a higher fraction"), "b": (-1, "larger N dissipate for longer"),
+            "c": (-1, "dissipation proceeds for longer at larger A")}
+    verdicts = []
+    for panel, (sign, claim) in said.items():
+        lines = found.get(panel, {}).get("lines", [])
+        if not found.get(panel, {}).get("exact") or len(lines) < 2:
+            continue
+        ends = [line["Ekin_over_E_end"] for line in lines]
+        vary = [k for k in lines[0] if k in _NAMES][0]
+        text = (f"({panel}) E_kin/E at the end {', '.join(f'{e:.3g}' for e in ends)} for increasing "
+                f"{_NAMES[vary]}; the paper: {claim}")
+        holds = all(sign * (y - x) >= 0 for x, y in zip(ends, ends[1:], strict=False))
+        verdicts.append(f"{text}: {'holds' if holds else '**does not hold**'}")
+        if not holds:
+            sec.differences.append(f"Fig. 11{text}.")
+    lines = found.get("c", {}).get("lines", []) if found.get("c", {}).get("exact") else []
+    halves = [line["t_half_us"] for line in lines if math.isfinite(line["t_half_us"])]
+    if len(halves) > 1:
+        text = (f"(c) E_kin falls to E/2 at {', '.join(f'{h:.3g}' for h in halves)} us for increasing A; the paper: the "
+                f"collision time scale only negligibly affected (read: within {100 * FIG11_TIME_SCALE:.0f} %)")
+        holds = max(halves) <= (1.0 + FIG11_TIME_SCALE) * min(halves)
+        verdicts.append(f"{text}: {'holds' if holds else '**does not hold**'}")
+        if not holds:
+            sec.differences.append(f"Fig. 11{text}.")
+    if verdicts:
+        sec.add("The paper's statements, checked on these lines:", "", *(f"- {v}" for v in verdicts), "")
 
 
 def _passage(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
