@@ -119,11 +119,15 @@ def test_dry_run_prints_what_it_assumed(tmp_path, store, monkeypatch):
     assert size["throughput_particle_steps_per_s"] == pytest.approx(1.6e7, rel=1e-12)
     assert size["simulated_time_s"] == pytest.approx(12e-6, rel=1e-12)
     assert report["total_core_hours"] == pytest.approx(6 * 0.6 / 3600, rel=1e-12)
-    text = CliRunner().invoke(main, ["run", str(path), "--dry-run"]).output
+    plain = CliRunner().invoke(main, ["run", str(path), "--dry-run"])
+    assert plain.exit_code == 0, plain.output
+    text = plain.output
     assert "N = 20: 6 runs, 0.01 core-minutes each" in text
     assert "throughput 1.6e+07 particle-steps/s per core: measured from 1 finished runs of N = 20 in the store" in text
     assert "simulated time 12 us per run (mean): 3 runs at the mean of finished runs of the same (N, v, A)" in text
     assert "total: 0.00 core-hours" in text
+    two = CliRunner().invoke(main, ["run", str(path), "--dry-run", "--workers", "2"]).output
+    assert f"at least {6 * 0.6 / 3600 / 2:.2f} hours of wall time with 2 local worker(s)" in two
     assert not (store.root / PROBE_FILE).exists()  # measured: nothing probed
 
 

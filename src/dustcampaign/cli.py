@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import functools
 import json
+import os
 import sys
 import traceback
 from pathlib import Path
@@ -356,6 +357,10 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
             click.echo(f"    simulated time {size['simulated_time_s'] * 1e6:.3g} us per run (mean): "
                        f"{size['simulated_time_source']}")
         click.echo(f"total: {report['total_core_hours']:.2f} core-hours")
+        if executor == "local":
+            processes = workers or os.cpu_count() or 1
+            click.echo(f"  at least {report['total_core_hours'] / processes:.2f} hours of wall time with {processes} "
+                       "local worker(s), one run per core, if nothing else uses the cores")
         return
     status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose,
                           cluster={"jobs": jobs, "partition": partition, "walltime": walltime, "memory": memory},
