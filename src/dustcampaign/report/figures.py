@@ -108,11 +108,11 @@ def _quality_plot(fits: dict[str, ExponentFit], paper: dict[str, float], path: P
 
 
 def _set_mean_series(runs: pd.DataFrame, series: dict, key: str, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Mean over a set's runs of series[key] / scale on the longest run's frame times; a run that
-    stopped early (its fragments and kinetic energy had settled) keeps its last value."""
+    """Mean over a set's runs of series[key] / scale at every time any of them has (their cadences may
+    differ); a run that stopped early (its fragments and kinetic energy had settled) keeps its last value."""
     traces = [(np.asarray(series[r]["time"]), np.asarray(series[r][key], dtype=float) / e)
               for r, e in zip(runs["run_id"], scale, strict=True) if r in series]
-    times = max((t for t, _ in traces), key=len)
+    times = np.unique(np.concatenate([t for t, _ in traces]))
     return times, np.mean([np.interp(times, t, y) for t, y in traces], axis=0)
 
 
