@@ -645,6 +645,12 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
     said = {"a": (1, "lower v dissipate a higher fraction"), "b": (-1, "larger N dissipate for longer"),
             "c": (-1, "dissipation proceeds for longer at larger A")}
     verdicts = []
+
+    def check(text: str, holds: bool) -> None:
+        verdicts.append(f"{text}: {'holds' if holds else '**does not hold**'}")
+        if not holds:
+            sec.differences.append(f"Fig. 11{text}.")
+
     for panel, (sign, claim) in said.items():
         lines = found.get(panel, {}).get("lines", [])
         if not found.get(panel, {}).get("exact") or len(lines) < 2:
@@ -653,19 +659,13 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
         vary = [k for k in lines[0] if k in _NAMES][0]
         text = (f"({panel}) E_kin/E at the end {', '.join(f'{e:.3g}' for e in ends)} for increasing "
                 f"{_NAMES[vary]}; the paper: {claim}")
-        holds = all(sign * (y - x) >= 0 for x, y in zip(ends, ends[1:], strict=False))
-        verdicts.append(f"{text}: {'holds' if holds else '**does not hold**'}")
-        if not holds:
-            sec.differences.append(f"Fig. 11{text}.")
+        check(text, all(sign * (y - x) >= 0 for x, y in zip(ends, ends[1:], strict=False)))
     lines = found.get("c", {}).get("lines", []) if found.get("c", {}).get("exact") else []
     halves = [line["t_half_us"] for line in lines if math.isfinite(line["t_half_us"])]
     if len(halves) > 1:
         text = (f"(c) E_kin falls to E/2 at {', '.join(f'{h:.3g}' for h in halves)} us for increasing A; the paper: the "
                 f"collision time scale only negligibly affected (read: within {100 * FIG11_TIME_SCALE:.0f} %)")
-        holds = max(halves) <= (1.0 + FIG11_TIME_SCALE) * min(halves)
-        verdicts.append(f"{text}: {'holds' if holds else '**does not hold**'}")
-        if not holds:
-            sec.differences.append(f"Fig. 11{text}.")
+        check(text, max(halves) <= (1.0 + FIG11_TIME_SCALE) * min(halves))
     if verdicts:
         sec.add("The paper's statements, checked on these lines:", "", *(f"- {v}" for v in verdicts), "")
 
