@@ -9,6 +9,9 @@ Each variant runs `--repeat` times (default 5), interleaved, best time kept; pri
 the ratios. On a shared virtual machine a single run's time varies by up to 1.5x, so compare the ratios
 of one invocation, never absolute rates from different ones.
 Target of issue 3: dust / built-in >= 1.5, never below 1.
+`--compare ENGINE` also runs variant (1) with another liggghts-dust binary (e.g. one built from an
+earlier commit with `make -C native OUT=DIR`), interleaved with the rest, and prints this engine's
+rate over that one's: an engine change measured before and after in one invocation.
 """
 
 from __future__ import annotations
@@ -41,12 +44,16 @@ LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps wi
 PAIR = re.compile(r"Pair\s+time \(%\) = [0-9.eE+-]+ \(([0-9.eE+-]+)\)")
 
 
-def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float) -> tuple[float, float, float]:
-    """(particle-steps per second, percent of the loop in the pair style) of one run."""
+def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
+            compare: Path | None = None) -> tuple[float, float, float]:
+    """(particle-steps per second, percent of the loop in the pair style, contacts at the end) of one run;
+    variant "compared" is "dust" run with the binary `compare`."""
     contact = None
     builtin = None
     binary = engine_path()
-    if variant == "builtin":
+    if variant == "compared":
+        binary, contact = compare, contact_params(SILICA)
+    elif variant == "builtin":
         builtin, binary = BUILTIN, stock_engine_path()
         contact = contact_params(SILICA)
     elif variant == "floor":
@@ -83,11 +90,13 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--skin", type=float, default=0.3, help="neighbour skin in grain radii")
     parser.add_argument("--velocity", type=float, default=20.0)
+    parser.add_argument("--compare", type=Path, metavar="ENGINE",
+                        help="another liggghts-dust binary: its dust variant is timed too, interleaved")
     args = parser.parse_args()
 
     agg = build_aggregate(1250, 0.28, seed=1)
     scene = collision_setup(agg, args.velocity, seed=2)
-    variants = ("dust", "dust-kinetic", "dust-noenergy", "builtin", "floor")
+    variants = ("dust", "dust-kinetic", "dust-noenergy", "builtin", "floor") + (("compared",) if args.compare else ())
     best: dict[str, tuple[float, float, float]] = {}
     with tempfile.TemporaryDirectory(prefix="engine-bench-") as tmp:
         tmp = Path(tmp)
@@ -95,7 +104,7 @@ def main() -> None:
                                velocities=scene.velocities)
         for _ in range(args.repeat):
             for variant in variants:
-                result = measure(tmp, data, variant, args.steps, args.skin * SILICA.grain_radius)
+                result = measure(tmp, data, variant, args.steps, args.skin * SILICA.grain_radius, args.compare)
                 if variant not in best or result[0] > best[variant][0]:
                     best[variant] = result
     print(f"two N=1250 aggregates at {args.velocity:g} m/s, dt 50 ps, {args.steps} steps, "
@@ -110,6 +119,10 @@ def main() -> None:
     print(f"ratio dust-noenergy / built-in {best['dust-noenergy'][0] / ref:6.2f}")
     print(f"ratio floor / built-in         {best['floor'][0] / ref:6.2f}")
     print(f"ratio dust / floor             {best['dust'][0] / best['floor'][0]:6.2f}")
+    if args.compare:
+        print(f"compared: {args.compare}")
+        print(f"ratio compared / built-in      {best['compared'][0] / ref:6.2f}")
+        print(f"ratio dust / compared          {best['dust'][0] / best['compared'][0]:6.2f}   (this engine over that one)")
 
 
 if __name__ == "__main__":

@@ -40,6 +40,7 @@ from matplotlib.patches import Patch
 from ..analysis.fragments import fragment_labels
 from ..analysis.summary import _grain_constants
 from ..errors import DustError
+from ..io.atomic import atomic_path
 from ..io.runfile import RunFile
 from ..store.frames import figure_run
 from .plots import _frame_indices, new_figure, resolve_run_file, save_figure
@@ -373,19 +374,18 @@ def _movie(rf: RunFile, radius, home, key_mode: str, view: View, renderer: str, 
         fig = _panel_figure(shot, key, view, renderer, title, size_px=500, quality=False)
         fig.canvas.draw()
         images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    if path.suffix.lower() == ".gif":
-        images[0].save(tmp, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
-    else:
-        w, h = images[0].size
-        cmd = ["ffmpeg", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}",
-               "-r", f"{fps:g}", "-i", "-", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p", str(tmp)]
-        done = subprocess.run(cmd, input=b"".join(im.tobytes() for im in images), capture_output=True)
-        if done.returncode != 0:
-            tmp.unlink(missing_ok=True)
-            raise DustError(f"ffmpeg failed writing {path}: {done.stderr.decode(errors='replace').strip()}")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:  # a temporary name: the format is named, not taken from the suffix
+        if path.suffix.lower() == ".gif":
+            images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 / fps),
+                           loop=0)
+        else:
+            w, h = images[0].size
+            cmd = ["ffmpeg", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}",
+                   "-r", f"{fps:g}", "-i", "-", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p",
+                   "-f", "mp4", str(tmp)]
+            done = subprocess.run(cmd, input=b"".join(im.tobytes() for im in images), capture_output=True)
+            if done.returncode != 0:
+                raise DustError(f"ffmpeg failed writing {path}: {done.stderr.decode(errors='replace').strip()}")
     return path, len(images)
 
 
