@@ -227,6 +227,11 @@ def test_table1_cells_are_the_records_means(report):
         values = np.array([t[key[cell["quantity"]]] for t in runs["table1"]]) * 1e12
         assert cell["ours_pJ"] == pytest.approx(values.mean(), rel=1e-12)
         assert cell["ours_se_pJ"] == pytest.approx(values.std(ddof=1) / np.sqrt(len(values)), rel=1e-9)
+        # the difference's error: our mean's and that of the paper's mean of 10 runs scattering as ours
+        sd = values.std(ddof=1)
+        z = (values.mean() - cell["paper_pJ"]) / np.sqrt(sd**2 / len(values) + sd**2 / 10)
+        assert cell["z"] == pytest.approx(z, rel=1e-9)
+        assert cell["differs"] == (abs(z) > 2)
     text = out["output"].read_text()
     assert "### Table 1" in text and "paper [pJ]" in text
 

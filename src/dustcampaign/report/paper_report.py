@@ -46,6 +46,9 @@ PAPER_PASSAGE_20 = {1250: 0.63e-6, 2500: 0.79e-6, 3750: 0.9e-6}  # Sect. 3.4, at
 FIG11_TIME_SCALE = 0.2  # (c): "negligibly affected" read as times to E_kin = E/2 within 20 % of each other
 DISSIPATION_FRACTION = 0.9  # the dissipation time: E_diss reaches this fraction of its value at the end
 SIGMAS = 2.0  # "beyond our error": more than this many standard errors
+# Sect. 2.3: "The results presented below are all averages over these 10 simulations"; a value of the
+# paper is then a mean of 10 runs, whose standard error we estimate from our own scatter per run
+PAPER_RUNS = 10
 _US, _UW, _PJ = 1e6, 1e6, 1e12
 _NAMES = {"n_grains": "N", "velocity": "v", "damping_ratio": "A"}
 _UNITS = {"n_grains": "", "velocity": " m/s", "damping_ratio": " A_orig"}
@@ -541,23 +544,28 @@ def _table1(sec: _Section, table: pd.DataFrame) -> None:
     versus = _table1_versus(balance)
     cells = []
     if not versus.empty:
-        sec.add("Ours: mean ± standard error over the orientations; ratio ours/paper; **differs** where "
-                f"|ours - paper| > {SIGMAS:g} standard errors.", "")
+        sec.add("Ours: mean ± standard error over the orientations; ratio ours/paper; z: (ours - paper) over the "
+                "standard error of that difference, ours and the paper's together (the paper's values are means of "
+                f"its {PAPER_RUNS} orientations, Sect. 2.3, each taken to scatter as ours do); **differs** where "
+                f"|z| > {SIGMAS:g}.", "")
         rows = []
         for r in versus.itertuples():
-            diff = abs(r.ours_pJ - r.paper_pJ)
-            differs = bool(np.isfinite(r.ours_se_pJ) and r.ours_se_pJ > 0 and diff > SIGMAS * r.ours_se_pJ)
+            # ours: se = sd / sqrt(n); the paper's: sd / sqrt(PAPER_RUNS) = se sqrt(n / PAPER_RUNS)
+            diff_se = r.ours_se_pJ * math.sqrt(1.0 + r.runs / PAPER_RUNS)
+            z = (r.ours_pJ - r.paper_pJ) / diff_se if np.isfinite(diff_se) and diff_se > 0 else math.nan
+            differs = bool(abs(z) > SIGMAS)
             name = r.quantity.replace("_pJ", "").replace("W_", "")
             rows.append([f"{r.damping_ratio:g}", name, r.runs, _pm(r.ours_pJ, r.ours_se_pJ, 2), f"{r.paper_pJ:.2f}",
-                         f"{r.ours_over_paper:.3f}", "**differs**" if differs else "within error"])
+                         f"{r.ours_over_paper:.3f}", _fmt(z, 2), "**differs**" if differs else "within error"])
             cells.append({"damping_ratio": r.damping_ratio, "quantity": r.quantity, "runs": r.runs,
-                          "ours_pJ": r.ours_pJ, "ours_se_pJ": r.ours_se_pJ, "paper_pJ": r.paper_pJ,
+                          "ours_pJ": r.ours_pJ, "ours_se_pJ": r.ours_se_pJ, "paper_pJ": r.paper_pJ, "z": z,
                           "differs": differs, **{c: getattr(r, c) for c in READING_COLUMNS}})
             if differs and name != "collision_energy":
                 sec.differences.append(f"Table 1, A = {r.damping_ratio:g} A_orig, {name}: ours {r.ours_pJ:.2f} ± "
                                        f"{r.ours_se_pJ:.2f} pJ, the paper's {r.paper_pJ:.2f} pJ "
-                                       f"(ratio {r.ours_over_paper:.3f}).")
-        sec.add(_md_table(["A/A_orig", "quantity", "runs", "ours [pJ]", "paper [pJ]", "ours/paper", "verdict"], rows))
+                                       f"(ratio {r.ours_over_paper:.3f}, z = {z:.1f}).")
+        sec.add(_md_table(["A/A_orig", "quantity", "runs", "ours [pJ]", "paper [pJ]", "ours/paper", "z", "verdict"],
+                          rows))
         missing = [a for a in PAPER_TABLE1 if not np.isclose(versus["damping_ratio"], a).any()]
         for a in missing:
             sec.add(f"- A = {a:g} A_orig: no N = 1250, 20 m/s runs in this campaign.", "")

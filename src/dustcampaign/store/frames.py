@@ -57,7 +57,7 @@ def excerpt_dir(records_dir: str | Path, campaign: str) -> Path:
     return Path(records_dir) / campaign / FRAMES_DIR
 
 
-def _frame_indices(times: np.ndarray, wanted: Sequence[float]) -> list[int]:
+def _excerpt_frames(times: np.ndarray, wanted: Sequence[float]) -> list[int]:
     """The frames nearest each wanted time within the run, and the last frame; sorted, once each."""
     t = times - times[0]
     chosen = {int(np.argmin(np.abs(t - w))) for w in wanted if w <= t[-1]}
@@ -74,7 +74,7 @@ def write_excerpt(run_h5: str | Path, out_path: str | Path, times: Sequence[floa
             if name in src.attrs:
                 out.attrs[name] = src.attrs[name]
         out.attrs["excerpt_of"] = f"{Path(run_h5).parent.name}/{Path(run_h5).name}"
-        keep = _frame_indices(rf.times, times)
+        keep = _excerpt_frames(rf.times, times)
         out.attrs["excerpt_frames"] = np.array(keep, dtype=np.int64)
         atoms = out.create_group("atoms")
         for name, values in src["atoms"].items():
