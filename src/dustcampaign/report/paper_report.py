@@ -21,6 +21,7 @@ import pandas as pd
 from ..analysis.energy import CHANNELS, POWER_SMOOTHING_S, smoothed_power
 from ..channels import BY_KEY
 from ..errors import DustError
+from ..io.atomic import write_text_atomic
 from ..model.materials import Material
 from ..store.frames import campaign_excerpt
 from ..store.records import Records, campaign_records
@@ -843,14 +844,9 @@ def write_report(records_dir: Path, output: Path, samples: int, sections: list[d
     lines.append("")
     for s in sections:
         lines.append(s["markdown"])
-    output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = output.with_name(f".{output.name}.tmp")
-    tmp.write_text("\n".join(lines).rstrip() + "\n")
-    tmp.replace(output)
+    write_text_atomic(output, "\n".join(lines).rstrip() + "\n")
     data = {"records": str(records_dir), "samples": samples, "campaigns": [s["data"] for s in sections]}
-    json_path = fig_root / "report.json"
-    json_path.parent.mkdir(parents=True, exist_ok=True)
-    json_path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    json_path = write_text_atomic(fig_root / "report.json", json.dumps(data, indent=1, default=float) + "\n")
     figures = [Path(f) for s in sections for f in s["figures"]]
     return {"output": output, "json": json_path, "figures": figures, "campaigns": data["campaigns"],
             "seconds": time.perf_counter() - started}

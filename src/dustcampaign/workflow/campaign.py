@@ -22,6 +22,7 @@ from rich.progress import (
 
 from ..engine.code_digest import run_code_digest
 from ..errors import DustError
+from ..io.atomic import write_text_atomic
 from ..model.timestep_limits import check_timestep
 from ..store.store import Store
 from .cost import PROBE_SECONDS, estimate_cost, full_particle_steps
@@ -154,10 +155,7 @@ def run_program_sweep(store_dir: str | Path, name: str, text: str, workers: int 
     return its run ids and run_campaign's counts. The file is kept beside the store (STORE/sweeps/NAME.yaml),
     so that running it again finds the campaign recorded from the same file (the store refuses a second
     file of a recorded name)."""
-    folder = Path(store_dir) / "sweeps"
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{name}.yaml"
-    path.write_text(text)
+    path = write_text_atomic(Path(store_dir) / "sweeps" / f"{name}.yaml", text)
     status = run_campaign(path, str(store_dir), workers=workers, console=Console(quiet=True))
     return Store(store_dir).manifest(name)["run_ids"], status
 
