@@ -268,6 +268,12 @@ def test_committed_report_matches_its_records():
         if campaign.get("fit", {}).get("alpha"):
             alpha = _alpha(frame)
             assert campaign["fit"]["alpha"]["value"] == pytest.approx(alpha, abs=1e-9)
+            jackknife = campaign["fit"]["alpha"].get("jackknife")
+            if jackknife:  # alpha without each orientation, by the second route, and the jackknife's error
+                without = [_alpha(frame[frame.seed != seed]) for seed in jackknife["left_out"]]
+                assert jackknife["values"] == pytest.approx(without, abs=1e-9)
+                k = len(without)
+                assert jackknife["stderr"] == pytest.approx(np.sqrt((k - 1) / k * np.var(without) * k), rel=1e-9)
             if "beta" in campaign["fit"]:
                 assert campaign["fit"]["beta"]["value"] == pytest.approx(_beta(frame, alpha), abs=1e-9)
 

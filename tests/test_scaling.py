@@ -15,6 +15,7 @@ from dustcampaign.report.scaling import (
     fit_alpha,
     fit_beta,
     fit_scaling,
+    jackknife_scaling,
     scaling_variable,
 )
 
@@ -128,3 +129,17 @@ def test_beta_from_the_alpha_fits_resamples_equals_refitting_alpha():
     assert reused.value == pytest.approx(refit.value, abs=1e-12)
     assert np.allclose(reused.bootstrap, refit.bootstrap, rtol=0, atol=1e-12)
     assert len(reused.bootstrap) == 12
+
+
+def test_jackknife_error_matches_the_scatter_of_independent_campaigns():
+    """The jackknife over orientations (leave one out, refit): its error is of the size of the scatter of
+    fits to independent synthetic campaigns, and each of its fits is fit_alpha of the table without that
+    orientation."""
+    fits = [fit_alpha(synthetic_table(2 / 3, 0.0, dampings=(1.0,), seed=s), samples=0).value for s in range(1, 9)]
+    table = synthetic_table(2 / 3, 0.0, dampings=(1.0,), seed=0)
+    jack = jackknife_scaling(table)["alpha"]
+    assert jack["left_out"] == list(range(6))
+    assert jack["values"][2] == pytest.approx(fit_alpha(table[table.orientation_seed != 2], samples=0).value,
+                                              abs=1e-12)
+    assert 0.5 < jack["stderr"] / np.std(fits, ddof=1) < 2.0
+    assert jackknife_scaling(table[table.orientation_seed < 2]) == {}  # two orientations: no jackknife

@@ -29,7 +29,7 @@ from .figures import PAPER_TABLE1, PAPER_TABLE1_SET, _set_mean_series, campaign_
 from .figures import paper_table1_comparison as _table1_versus
 from .plots import new_figure, save_figure
 from .results import READING_COLUMNS, records_series, records_table
-from .scaling import PAPER_ALPHA, PAPER_BETA, SET_KEYS, collapse_quality, curve_points
+from .scaling import PAPER_ALPHA, PAPER_BETA, SET_KEYS, collapse_quality, curve_points, jackknife_scaling
 
 __all__ = ["PAPER_CAMPAIGN", "build_report", "campaign_section", "set_outcomes"]
 
@@ -319,6 +319,11 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
     if int(table.groupby(SET_KEYS).size().min()) < 2:
         for fit in sec.data["fit"].values():
             fit["stderr"], fit["interval"] = None, None
+    # the second error: leave each orientation out in turn (only where every set has the same orientations)
+    seeds = table.groupby(SET_KEYS)["orientation_seed"].agg(lambda s: tuple(sorted(s)))
+    jackknife = jackknife_scaling(table) if seeds.nunique() == 1 else {}
+    for key, fit in sec.data["fit"].items():
+        fit["jackknife"] = jackknife.get(key)
     for key, fit in sec.data["fit"].items():
         lo, hi = PAPER_ALPHA_RANGE if key == "alpha" else (PAPER_BETA, PAPER_BETA)
         gap = max(lo - fit["value"], fit["value"] - hi, 0.0)
@@ -331,15 +336,18 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
                                                                                    if gap else ""))
         rows.append([key.replace("_", " "), _pm(fit["value"], fit["stderr"]),
                      f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}" if fit["interval"] else "n/a",
+                     f"± {fit['jackknife']['stderr']:.3f}" if fit["jackknife"] else "n/a",
                      _fmt(fit["quality"]),
                      f"{100 * fit['overlap_fraction']:.0f} %", paper[key], verdict])
         if beyond:
             sec.differences.append(f"{key.replace('_', ' ')} = {_pm(fit['value'], fit['stderr'])} (bootstrap), "
                                    f"the paper's {paper[key]}: {gap / fit['stderr']:.1f} standard errors apart.")
     sec.add(f"N_s at the end of the runs; uncertainty: standard deviation over {samples} bootstrap resamples "
-            "of the orientations within each set (scaling.fit_scaling).", "",
-            _md_table(["exponent", "ours ± bootstrap", "16-84 %", "collapse quality S", "overlap", "paper",
-                       "verdict"], rows))
+            "of the orientations within each set (scaling.fit_scaling); a second error by another route: the "
+            "jackknife over the orientations, each left out in turn (scaling.jackknife_scaling; with at least "
+            "three orientations, the same in every set).", "",
+            _md_table(["exponent", "ours ± bootstrap", "16-84 %", "jackknife", "collapse quality S", "overlap",
+                       "paper", "verdict"], rows))
     if "quality" in files:
         sec.figure(files["quality"], f"{sec.name}: collapse quality S(alpha), S(beta)")
         sec.add("The collapse-quality curves S(alpha) at beta = 0 (sizes collapsed at each A) and S(beta) at "

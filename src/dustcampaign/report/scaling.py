@@ -313,3 +313,24 @@ def fit_scaling(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 
         result["beta"] = fit_beta(table, None, quantity, samples=samples, seed=seed, alpha_fit=alpha)
         result["beta_at_paper_alpha"] = fit_beta(table, PAPER_ALPHA, quantity, samples=samples, seed=seed)
     return result
+
+
+def jackknife_scaling(table: pd.DataFrame, quantity: str = "final_Ns",
+                      group: str = "orientation_seed") -> dict[str, dict]:
+    """A second error of fit_scaling's exponents: the jackknife over the values of `group` (by default
+    the orientations; each left out in turn, the rest fitted without resampling). For k groups with
+    fits x_i and mean x: stderr = sqrt((k - 1)/k * sum (x_i - x)^2). Per exponent {"stderr", "left_out"
+    (the group values), "values" (the fits without each)}; {} with fewer than three groups."""
+    groups = sorted(table[group].unique())
+    if len(groups) < 3:
+        return {}
+    fits = [fit_scaling(table[table[group] != g], quantity, samples=0) for g in groups]
+    out = {}
+    for name in fits[0]:
+        values = np.array([f[name].value for f in fits])
+        k = len(values)
+        out[name] = {"stderr": float(np.sqrt((k - 1) / k * ((values - values.mean()) ** 2).sum())),
+                     "left_out": [int(g) if isinstance(g, (int, np.integer)) else g for g in groups],
+                     "values": values.tolist()}
+    return out
+
