@@ -570,9 +570,13 @@ def _table1(sec: _Section, table: pd.DataFrame) -> None:
                           "ours_pJ": r.ours_pJ, "ours_se_pJ": r.ours_se_pJ, "paper_pJ": r.paper_pJ, "z": z,
                           "differs": differs, **{c: getattr(r, c) for c in READING_COLUMNS}})
             if differs and name != "collision_energy":
-                sec.differences.append(f"Table 1, A = {r.damping_ratio:g} A_orig, {name}: ours {r.ours_pJ:.2f} ± "
-                                       f"{r.ours_se_pJ:.2f} pJ, the paper's {r.paper_pJ:.2f} pJ "
-                                       f"(ratio {r.ours_over_paper:.3f}, z = {z:.1f}).")
+                line = (f"Table 1, A = {r.damping_ratio:g} A_orig, {name}: ours {r.ours_pJ:.2f} ± {r.ours_se_pJ:.2f} "
+                        f"pJ, the paper's {r.paper_pJ:.2f} pJ (ratio {r.ours_over_paper:.3f}, z = {z:.1f}).")
+                if name == "E_fin":  # E_fin should equal E; the paper: "within better than 1%" (Sect. 3.3)
+                    e = PAPER_TABLE1[r.damping_ratio]["collision_energy_pJ"]
+                    line += (f" E_fin should equal E = {e:.2f} pJ; the paper's is off by {100 * (r.paper_pJ / e - 1):+.2f} %"
+                             f" (its integration error, 'better than 1%'), ours by {100 * (r.ours_pJ / e - 1):+.2f} %.")
+                sec.differences.append(line)
         sec.add(_md_table(["A/A_orig", "quantity", "runs", "ours [pJ]", "paper [pJ]", "ours/paper", "z", "verdict"],
                           rows))
         missing = [a for a in PAPER_TABLE1 if not np.isclose(versus["damping_ratio"], a).any()]
