@@ -114,16 +114,16 @@ def _beta(frame, alpha=None):
 
 def second_fit(frame: pd.DataFrame, samples: int) -> dict:
     """alpha, beta (alpha refitted), beta at 2/3: value, bootstrap std and 16-84 % interval; the bootstrap
-    resamples orientations within each set in set order, drawn from default_rng(0) afresh for each exponent."""
-    keys = sorted(set(map(tuple, frame[SET].to_numpy().tolist())))
-    groups = [np.flatnonzero((frame[SET].to_numpy() == np.array(k)).all(axis=1)) for k in keys]
+    draws the orientation seeds (sorted) with replacement and takes every run of each drawn seed, with
+    draws from default_rng(0) afresh for each exponent."""
+    seeds = np.array(sorted(frame["seed"].unique()))
     out = {}
     for name, fit in (("alpha", _alpha), ("beta", _beta), ("beta_at_paper_alpha", lambda f: _beta(f, 2.0 / 3.0))):
         rng = np.random.default_rng(0)
         boot = []
         for _ in range(samples):
-            picks = np.concatenate([rng.choice(g, size=len(g), replace=True) for g in groups])
-            value = fit(frame.iloc[picks])
+            drawn = rng.choice(seeds, size=len(seeds), replace=True)
+            value = fit(pd.concat([frame[frame.seed == seed] for seed in drawn]))
             if value is not None:
                 boot.append(value)
         out[name] = {"value": fit(frame), "stderr": float(np.std(boot, ddof=1)),

@@ -9,6 +9,7 @@ import pytest
 
 from dustcampaign.errors import DustError
 from dustcampaign.model.materials import resolve_material
+from dustcampaign.report import scaling
 from dustcampaign.report.scaling import (
     collapse_quality,
     curve_points,
@@ -143,3 +144,22 @@ def test_jackknife_error_matches_the_scatter_of_independent_campaigns():
                                               abs=1e-12)
     assert 0.5 < jack["stderr"] / np.std(fits, ddof=1) < 2.0
     assert jackknife_scaling(table[table.orientation_seed < 2]) == {}  # two orientations: no jackknife
+
+
+def test_bootstrap_draws_whole_orientations():
+    """One orientation is one collision geometry in every set, so a resample draws orientation seeds and
+    takes each drawn seed's runs in every set: with N_s = the seed's own value everywhere, every set of a
+    resample has the same mean, that of the drawn seeds; without seeds, runs are drawn within each set."""
+    table = synthetic_table(2 / 3, 0.0, dampings=(1.0,), repeats=5, noise=0.0)
+    value_of_seed = np.array([0.1, 0.2, 0.4, 0.7, 0.9])
+    table["final_Ns"] = value_of_seed[table["orientation_seed"]]
+    sets = scaling._Sets(table, "final_Ns")
+    spreads, means = [], []
+    for points in sets.resamples(20, seed=3):
+        assert len(points.mean) == len(SIZES) * len(VELOCITIES)
+        spreads.append(np.ptp(points.mean))
+        means.append(points.mean[0])
+    assert max(spreads) < 1e-12
+    assert len(set(np.round(means, 12))) > 5  # the draws differ from resample to resample
+    within = scaling._Sets(table.drop(columns="orientation_seed"), "final_Ns")
+    assert min(np.ptp(p.mean) for p in within.resamples(20, seed=3)) > 0.05

@@ -237,8 +237,8 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict) -> None:
                        "per-set numbers below are of the sets present only")
         elif len(per_set) > 1:
             balance = (f"**not a balanced part of the design: its sets have {orient} orientations** (the next "
-                       "orientation is under way); sets with more runs weigh more in the fit, and the bootstrap "
-                       "resamples the orientations of each set as they are"
+                       "orientation is under way); sets with more runs weigh more in the fit, and a set that lacks an "
+                       "orientation the bootstrap draws has fewer runs in that resample"
                        + ("" if min(per_set) > 1 else "; a set with one orientation leaves it nothing to resample, so "
                           "the fit has no error estimate"))
         else:
@@ -330,22 +330,35 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
         has_error = (fit["stderr"] is not None and math.isfinite(fit["stderr"])
                      and fit["stderr"] > 1e-9 * max(1.0, abs(fit["value"])))
         beyond = has_error and gap > SIGMAS * fit["stderr"]
-        verdict = (f"**differs**: {gap / fit['stderr']:.1f} sigma from the paper's" if beyond
-                   else "agrees within our error" if has_error
-                   else "no error estimate (a set with one orientation)" + (f"; {gap:.3f} outside the paper's"
-                                                                                   if gap else ""))
+        jack = fit["jackknife"]["stderr"] if has_error and fit["jackknife"] else None
+        jack_beyond = beyond if jack is None else gap > SIGMAS * jack
+        apart = (f"{gap / fit['stderr']:.1f} sigma by the bootstrap" + (f", {gap / jack:.1f} by the jackknife"
+                                                                         if jack else "")) if has_error else ""
+        if beyond and jack_beyond:
+            verdict = f"**differs**: {apart}"
+        elif beyond or jack_beyond:  # the two errors disagree on it
+            verdict = f"**at the edge of our error**: {apart}"
+        elif has_error:
+            verdict = "agrees within our error"
+        else:
+            verdict = "no error estimate (a set with one orientation)" + (f"; {gap:.3f} outside the paper's"
+                                                                           if gap else "")
         rows.append([key.replace("_", " "), _pm(fit["value"], fit["stderr"]),
                      f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}" if fit["interval"] else "n/a",
                      f"± {fit['jackknife']['stderr']:.3f}" if fit["jackknife"] else "n/a",
                      _fmt(fit["quality"]),
                      f"{100 * fit['overlap_fraction']:.0f} %", paper[key], verdict])
-        if beyond:
-            sec.differences.append(f"{key.replace('_', ' ')} = {_pm(fit['value'], fit['stderr'])} (bootstrap), "
-                                   f"the paper's {paper[key]}: {gap / fit['stderr']:.1f} standard errors apart.")
+        if beyond or jack_beyond:
+            sec.differences.append(f"{key.replace('_', ' ')} = {_pm(fit['value'], fit['stderr'])} (bootstrap"
+                                   + (f"; jackknife ± {jack:.3f}" if jack else "") + f"), the paper's {paper[key]}: "
+                                   + ("beyond our error" if beyond and jack_beyond else "at the edge of our error")
+                                   + f", {apart}.")
     sec.add(f"N_s at the end of the runs; uncertainty: standard deviation over {samples} bootstrap resamples "
-            "of the orientations within each set (scaling.fit_scaling); a second error by another route: the "
-            "jackknife over the orientations, each left out in turn (scaling.jackknife_scaling; with at least "
-            "three orientations, the same in every set).", "",
+            "of the orientations (each draws orientations with replacement and takes their runs in every set, as "
+            "an orientation is one collision geometry in all sets; scaling.fit_scaling); a second error by "
+            "another route: the jackknife over the orientations, each left out in turn "
+            "(scaling.jackknife_scaling; with at least three orientations, the same in every set). **differs** "
+            f"where the paper's value is more than {SIGMAS:g} errors away by both, **at the edge** where by one.", "",
             _md_table(["exponent", "ours ± bootstrap", "16-84 %", "jackknife", "collapse quality S", "overlap",
                        "paper", "verdict"], rows))
     if "quality" in files:

@@ -15,7 +15,11 @@ jump when a point enters or leaves an overlap, which with velocity and size rati
 exactly alpha = 2/3 and would pin a point-wise measure there). Exponents leaving less than
 MIN_OVERLAP_FRACTION of the possible overlap are refused. The exponent is the minimiser of S; its
 uncertainty is the standard deviation of the exponents fitted to bootstrap resamples of the
-orientations within each set.
+orientations: each resample draws the campaign's orientation seeds with replacement and takes, in
+every set, the runs of the drawn seeds. An orientation is one collision geometry (the same
+aggregates, the same rotation) in every set, so the sets' means are correlated through it and the
+resampled unit is the orientation, not the run (a bootstrap within each set, drawn independently per
+set, would treat them as independent). A table without orientation seeds is resampled within each set.
 
 The paper's protocol: alpha collapses the sizes N at each damping A (stratum = A), then beta,
 with alpha fixed, collapses all (N, A) curves into one (one stratum).
@@ -46,6 +50,7 @@ __all__ = [
 PAPER_ALPHA = 2.0 / 3.0  # Sect. 3.2: "the best results were achieved with alpha in the range 0.6-0.7"
 PAPER_BETA = 0.8  # Fig. 8
 SET_KEYS = ["n_grains", "velocity", "damping_ratio"]  # one point of a curve: the orientations averaged
+ORIENTATION = "orientation_seed"  # the bootstrap's and the jackknife's unit
 MIN_OVERLAP_FRACTION = 0.3  # of the overlap the curves could have (pairwise, the shorter range)
 OVERLAP_SAMPLES = 33  # points per overlap at which two curves are compared
 ALPHA_BOUNDS, ALPHA_STEP = (0.0, 1.5), 0.02  # scanned range and grid step of alpha
@@ -85,7 +90,8 @@ class _Points:
 
 class _Sets:
     """A table's runs grouped by set (N, v, A), the sets in sorted order: each set's keys, the table
-    positions of its runs, and the quantity of every run. The bootstrap resamples the positions."""
+    positions of its runs, and the quantity of every run; with orientation seeds, each set's
+    positions per seed. The bootstrap resamples the positions (see the module docstring)."""
 
     def __init__(self, table: pd.DataFrame, quantity: str):
         _check_columns(table, quantity)
@@ -93,6 +99,11 @@ class _Sets:
         first = np.array([idx[0] for idx in self.rows], dtype=int)
         self.keys = {c: table[c].to_numpy()[first] for c in (*SET_KEYS, "E_over_Esep")}
         self.values = table[quantity].to_numpy(dtype=float)
+        self.seeds = self.by_seed = None
+        if ORIENTATION in table.columns:
+            seed_of = table[ORIENTATION].to_numpy()
+            self.seeds = np.unique(seed_of)
+            self.by_seed = [{s: idx[seed_of[idx] == s] for s in np.unique(seed_of[idx])} for idx in self.rows]
 
     def points(self, picks: list[np.ndarray] | None = None) -> _Points:
         """The runs at `picks` (default: every run) averaged per set: mean, sigma = standard error of
@@ -115,10 +126,18 @@ class _Sets:
                        np.array(mean, dtype=float), np.array(sigma, dtype=float), np.array(runs, dtype=int))
 
     def resamples(self, samples: int, seed: int):
-        """`samples` resamples of the runs (with replacement) within each set."""
+        """`samples` bootstrap resamples: the orientation seeds drawn with replacement (as many as there
+        are), and in every set the runs of the drawn seeds (a set that has none of them is left out of
+        that resample); without seeds, the runs drawn with replacement within each set."""
         rng = np.random.default_rng(seed)
+        empty = np.zeros(0, dtype=int)
         for _ in range(samples):
-            yield self.points([rng.choice(idx, size=len(idx), replace=True) for idx in self.rows])
+            if self.seeds is None:
+                yield self.points([rng.choice(idx, size=len(idx), replace=True) for idx in self.rows])
+                continue
+            drawn = rng.choice(self.seeds, size=len(self.seeds), replace=True)
+            yield self.points([np.concatenate([runs[s] for s in drawn if s in runs] or [empty])
+                               for runs in self.by_seed])
 
 
 def curve_points(table: pd.DataFrame, quantity: str = "final_Ns") -> pd.DataFrame:
@@ -316,7 +335,7 @@ def fit_scaling(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 
 
 
 def jackknife_scaling(table: pd.DataFrame, quantity: str = "final_Ns",
-                      group: str = "orientation_seed") -> dict[str, dict]:
+                      group: str = ORIENTATION) -> dict[str, dict]:
     """A second error of fit_scaling's exponents: the jackknife over the values of `group` (by default
     the orientations; each left out in turn, the rest fitted without resampling). For k groups with
     fits x_i and mean x: stderr = sqrt((k - 1)/k * sum (x_i - x)^2). Per exponent {"stderr", "left_out"
