@@ -52,7 +52,11 @@ def second_table(campaign_dir: Path) -> pd.DataFrame:
                      "b": spec["impact_parameter"], "seed": spec["orientation_seed"],
                      "dt": spec["numerics"]["timestep"], "e": e_grain / e_break, "Ns": summ["final_Ns"],
                      "X": summ["final_X"], "table1": summ["table1"]})
-    return pd.DataFrame(rows).sort_values(["n", "v", "a", "b", "seed", "dt"]).reset_index(drop=True)
+    frame = pd.DataFrame(rows)
+    # the report's part: the seeds that every set has (a next orientation under way is held back)
+    common = set.intersection(*(set(g) for _, g in frame.groupby(["n", "v", "a"])["seed"]))
+    frame = frame[frame.seed.isin(common)]
+    return frame.sort_values(["n", "v", "a", "b", "seed", "dt"]).reset_index(drop=True)
 
 
 def _points(frame: pd.DataFrame, q: str) -> list[tuple]:
@@ -147,7 +151,9 @@ def report(tmp_path_factory):
     root = tmp_path_factory.mktemp("records")
     for path in sorted(SCALING.glob("*.json.gz")):
         spec = _read(path)["spec"]
-        if spec["n_grains"] in (150, 300) and spec["orientation_seed"] < 3:
+        # orientations 0-2 of N = 150 and 300, and orientation 3 of one set: a next part under way
+        next_part = spec["orientation_seed"] == 3 and (spec["n_grains"], spec["velocity"]) == (150, 5.0)
+        if spec["n_grains"] in (150, 300) and (spec["orientation_seed"] < 3 or next_part):
             (root / "scaling" / "runs").mkdir(parents=True, exist_ok=True)
             shutil.copy(path, root / "scaling" / "runs" / path.name)
         if spec["n_grains"] == 1200 and spec["velocity"] == 20.0 and spec["orientation_seed"] < 2:
@@ -164,6 +170,9 @@ def test_campaigns_in_order_and_design_named(report):
     text = out["output"].read_text()
     assert text.index("## Campaign `paper`") < text.index("## Campaign `scaling`")
     assert data["campaigns"][1]["design"]["orientations_per_set"] == [3]
+    held_back = len(list((root / "scaling" / "runs").glob("*.json.gz"))) - data["campaigns"][1]["design"]["runs"]
+    assert data["campaigns"][1]["design"]["held_back"] == held_back > 0  # orientation 3 of one (N, v) only
+    assert "of orientation(s) 3, which not every set has yet" in text
     assert data["campaigns"][0]["design"]["orientations_per_set"] == [2]
     assert "3 orientations per set" in text and "2 orientations per set" in text
     # the paper campaign lacks Fig. 9c's set (N = 3750 at 10 m/s) and Fig. 11's N = 2500: said, not failed
@@ -306,7 +315,13 @@ def test_committed_fig11_ends_are_the_kinetic_energy_of_every_grain():
     if paper is None or "a" not in paper.get("fig11", {}):
         pytest.skip("no committed paper report with Fig. 11a")
     ends = {}
-    for rec in map(_read, sorted((RESULTS / "paper" / "runs").glob("*.json.gz"))):
+    records = [_read(p) for p in sorted((RESULTS / "paper" / "runs").glob("*.json.gz"))]
+    seeds_of = {}
+    for rec in records:
+        seeds_of.setdefault((rec["spec"]["n_grains"], rec["spec"]["velocity"], rec["spec"]["damping_ratio"]),
+                            set()).add(rec["spec"]["orientation_seed"])
+    common = set.intersection(*seeds_of.values())  # the report's part: a next orientation under way waits
+    for rec in (r for r in records if r["spec"]["orientation_seed"] in common):
         spec, mat = rec["spec"], rec["spec"]["material"]
         energy = spec["n_grains"] * math.pi / 3.0 * mat["grain_radius"] ** 3 * mat["density"] * spec["velocity"] ** 2
         key = (spec["n_grains"], spec["velocity"], spec["damping_ratio"])

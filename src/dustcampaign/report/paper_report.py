@@ -211,17 +211,38 @@ class _Section:
         self.add(f"![{caption}]({os.path.relpath(path, self.md_root)})", "")
 
 
-def _design(sec: _Section, table: pd.DataFrame, damaged: dict) -> None:
+def _balanced_part(records: list[dict]) -> tuple[list[dict], list[dict]]:
+    """(the records of the orientation seeds every set (N, v, A) has, the others). A campaign run in parts
+    stops part-way through an orientation; its runs of that orientation wait here until every set has
+    one. Where no seed is common to all sets, nothing is held back."""
+    def set_of(r):
+        return tuple(float(r["spec"][k]) for k in SET_KEYS)
+
+    seeds_of: dict[tuple, set] = {}
+    for r in records:
+        seeds_of.setdefault(set_of(r), set()).add(r["spec"]["orientation_seed"])
+    common = set.intersection(*seeds_of.values()) if seeds_of else set()
+    if not common:
+        return records, []
+    kept = [r for r in records if r["spec"]["orientation_seed"] in common]
+    return kept, [r for r in records if r["spec"]["orientation_seed"] not in common]
+
+
+def _design(sec: _Section, table: pd.DataFrame, damaged: dict, held_back: list[dict]) -> None:
     sets = table.groupby(SET_KEYS).size()
     per_set = sorted(set(sets.tolist()))
     seeds = sorted(table["orientation_seed"].unique().tolist())
     orient = f"{per_set[0]}" if len(per_set) == 1 else f"{per_set[0]}-{per_set[-1]} (unbalanced)"
     values = {k: sorted(table[k].unique().tolist()) for k in SET_KEYS}
+    waiting = sorted({r["spec"]["orientation_seed"] for r in held_back})
     sec.data["design"] = {"runs": len(table), "sets": len(sets), "orientations_per_set": per_set,
-                          "orientation_seeds": seeds, "damaged": len(damaged),
+                          "orientation_seeds": seeds, "damaged": len(damaged), "held_back": len(held_back),
                           **{k: values[k] for k in SET_KEYS}}
     sec.add(f"{len(table)} run records, {len(sets)} sets (N, v, A), **{orient} orientations per set** "
-            f"(seeds {', '.join(str(s) for s in seeds)}); {len(damaged)} damaged record(s) left out.", "",
+            f"(seeds {', '.join(str(s) for s in seeds)}); {len(damaged)} damaged record(s) left out"
+            + (f"; {len(held_back)} record(s) of orientation(s) {', '.join(str(s) for s in waiting)}, which not "
+               "every set has yet (the campaign's next part), held back from everything below" if held_back else "")
+            + ".", "",
             f"- N = {', '.join(str(int(n)) for n in values['n_grains'])} grains per aggregate",
             f"- v = {', '.join(f'{v:g}' for v in values['velocity'])} m/s",
             f"- A = {', '.join(f'{a:g}' for a in values['damping_ratio'])} A_orig", "")
@@ -744,10 +765,11 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
     if not records:
         sec.add("No readable run records.", "")
         return {"name": name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": [], "figures": []}
+    records, held_back = _balanced_part(records)
     table = records_table(records)
     by_id = {r["run_id"]: r for r in records}
     series = records_series(records)
-    _design(sec, table, damaged)
+    _design(sec, table, damaged, held_back)
     _reading(sec, records, table)
     if files is None:
         excerpt = campaign_excerpt(records_dir, name)
