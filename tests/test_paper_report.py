@@ -315,13 +315,10 @@ def test_committed_fig11_ends_are_the_kinetic_energy_of_every_grain():
     if paper is None or "a" not in paper.get("fig11", {}):
         pytest.skip("no committed paper report with Fig. 11a")
     ends = {}
-    records = [_read(p) for p in sorted((RESULTS / "paper" / "runs").glob("*.json.gz"))]
-    seeds_of = {}
-    for rec in records:
-        seeds_of.setdefault((rec["spec"]["n_grains"], rec["spec"]["velocity"], rec["spec"]["damping_ratio"]),
-                            set()).add(rec["spec"]["orientation_seed"])
-    common = set.intersection(*seeds_of.values())  # the report's part: a next orientation under way waits
-    for rec in (r for r in records if r["spec"]["orientation_seed"] in common):
+    reported = set(second_table(RESULTS / "paper")["run_id"])  # the report's part (second_table holds back)
+    for rec in map(_read, sorted((RESULTS / "paper" / "runs").glob("*.json.gz"))):
+        if rec["run_id"] not in reported:
+            continue
         spec, mat = rec["spec"], rec["spec"]["material"]
         energy = spec["n_grains"] * math.pi / 3.0 * mat["grain_radius"] ** 3 * mat["density"] * spec["velocity"] ** 2
         key = (spec["n_grains"], spec["velocity"], spec["damping_ratio"])

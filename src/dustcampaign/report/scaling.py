@@ -352,4 +352,3 @@ def jackknife_scaling(table: pd.DataFrame, quantity: str = "final_Ns",
                      "left_out": [int(g) if isinstance(g, (int, np.integer)) else g for g in groups],
                      "values": values.tolist()}
     return out
-
