@@ -51,7 +51,8 @@ def second_table(campaign_dir: Path) -> pd.DataFrame:
         rows.append({"run_id": rec["run_id"], "n": spec["n_grains"], "v": spec["velocity"], "a": spec["damping_ratio"],
                      "b": spec["impact_parameter"], "seed": spec["orientation_seed"],
                      "dt": spec["numerics"]["timestep"], "e": e_grain / e_break, "Ns": summ["final_Ns"],
-                     "X": summ["final_X"], "table1": summ["table1"]})
+                     "X": summ["final_X"], "table1": summ["table1"],
+                     "cpu_s": rec["timing"].get("engine_cpu_time"), "wall_s": rec["timing"].get("wall_time")})
     frame = pd.DataFrame(rows)
     # the report's part: the seeds that every set has (a next orientation under way is held back)
     common = set.intersection(*(set(g) for _, g in frame.groupby(["n", "v", "a"])["seed"]))
@@ -274,6 +275,12 @@ def test_committed_report_matches_its_records():
             assert (row["n_grains"], row["velocity"], row["damping_ratio"]) == (ref.n, ref.v, ref.a)
             assert row["Ns"] == pytest.approx(ref.Ns, abs=1e-12)
             assert row["X"] == pytest.approx(ref.X, abs=1e-12)
+        # what each orientation cost here: engine CPU time, or wall time where some record lacks it
+        measure = "cpu_s" if frame["cpu_s"].notna().all() else "wall_s"
+        hours = frame.groupby("seed")[measure].sum() / 3600.0
+        cost = campaign["reading"]["cost"]
+        assert cost["measure"] == {"cpu_s": "engine_cpu_time", "wall_s": "wall_time"}[measure]
+        assert cost["core_hours_per_orientation"] == pytest.approx({str(s): h for s, h in hours.items()}, rel=1e-12)
         if campaign.get("fit", {}).get("alpha"):
             alpha = _alpha(frame)
             assert campaign["fit"]["alpha"]["value"] == pytest.approx(alpha, abs=1e-9)

@@ -309,17 +309,36 @@ def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
     rows.append(["simulated time per run [us]", f"{np.nanmin(ends):.3g}-{np.nanmax(ends):.3g}"])
     closure = np.abs(table["closure_error"].to_numpy(dtype=float))
     rows.append(["energy closure max abs", f"{np.nanmax(closure):.2g} ({int((closure > 1e-3).sum())} runs above 1e-3)"])
-    wall = [r["timing"].get("wall_time") for r in records if r.get("timing") and r["timing"].get("wall_time")]
-    if wall:
-        rows.append(["engine wall time, all runs [core-h]", f"{sum(wall) / 3600:.2f}"])
-    cpu = [r["timing"].get("engine_cpu_time") for r in records if r.get("timing") and r["timing"].get("engine_cpu_time")]
-    if cpu:
-        rows.append(["engine CPU time, all runs [core-h]", f"{sum(cpu) / 3600:.2f}"])
+    for field, label in (("wall_time", "engine wall time"), ("engine_cpu_time", "engine CPU time")):
+        seconds = [(r.get("timing") or {}).get(field) for r in records]
+        if any(seconds):
+            rows.append([f"{label}, all runs [core-h]", f"{sum(s for s in seconds if s) / 3600:.2f}"])
+    # the cost of each part: engine CPU time where every record has it, else the run's wall time
+    field = "engine_cpu_time" if all((r.get("timing") or {}).get("engine_cpu_time") for r in records) else "wall_time"
+    label = {"engine_cpu_time": "engine CPU time", "wall_time": "engine wall time"}[field]
+    per_seed = _core_hours_by(records, "orientation_seed", field)
+    runs_of_n = table.groupby("n_grains").size()
+    rows.append([f"{label} per orientation [core-h]",
+                 ", ".join(f"{int(seed)}: {hours:.2f}" for seed, hours in per_seed.items())])
+    rows.append([f"{label} per run, by N [core-min]",
+                 ", ".join(f"N = {int(n)}: {60 * hours / runs_of_n[n]:.2f}"
+                           for n, hours in _core_hours_by(records, "n_grains", field).items())])
+    reading["cost"] = {"measure": field, "core_hours_per_orientation": {int(k): v for k, v in per_seed.items()}}
     reading["closure_max"] = float(np.nanmax(closure))
     sec.data["reading"] = reading
     sec.add("### Model reading and timestep", "", _md_table(["", "value"], rows))
     if (closure > 1e-3).any():
         sec.differences.append(f"{int((closure > 1e-3).sum())} run(s) close their energy balance worse than 1e-3.")
+
+
+def _core_hours_by(records: list[dict], key: str, field: str) -> dict:
+    """timing[field] (seconds of one core) summed over the records of each value of spec[key], in core-hours
+    and key order; a record without it counts nothing."""
+    hours: dict = {}
+    for r in records:
+        value = r["spec"][key]
+        hours[value] = hours.get(value, 0.0) + ((r.get("timing") or {}).get(field) or 0.0) / 3600
+    return dict(sorted(hours.items()))
 
 
 def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) -> None:
