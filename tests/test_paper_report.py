@@ -106,34 +106,45 @@ def _argmin(f, lo, hi, step) -> float | None:
     return float(res.x) if res.fun <= vals[k] else float(grid[k])
 
 
-def _alpha(frame):
-    c = _points(frame, "Ns")
+def _alpha(frame, q="Ns"):
+    c = _points(frame, q)
     return _argmin(lambda x: _quality(c, x, 0.0, True), 0.0, 1.5, 0.02)
 
 
-def _beta(frame, alpha=None):
-    alpha = _alpha(frame) if alpha is None else alpha
-    c = _points(frame, "Ns")
+def _beta(frame, alpha=None, q="Ns"):
+    alpha = _alpha(frame, q) if alpha is None else alpha
+    c = _points(frame, q)
     return None if alpha is None else _argmin(lambda x: _quality(c, alpha, x, False), -1.0, 3.0, 0.04)
 
 
-def second_fit(frame: pd.DataFrame, samples: int) -> dict:
-    """alpha, beta (alpha refitted), beta at 2/3: value, bootstrap std and 16-84 % interval; the bootstrap
-    draws the orientation seeds (sorted) with replacement and takes every run of each drawn seed, with
-    draws from default_rng(0) afresh for each exponent."""
+def _bootstrap(frame: pd.DataFrame, fit, samples: int) -> dict:
+    """fit(frame): value, bootstrap std and 16-84 % interval; the bootstrap draws the orientation seeds
+    (sorted) with replacement and takes every run of each drawn seed, with draws from default_rng(0)."""
     seeds = np.array(sorted(frame["seed"].unique()))
-    out = {}
-    for name, fit in (("alpha", _alpha), ("beta", _beta), ("beta_at_paper_alpha", lambda f: _beta(f, 2.0 / 3.0))):
-        rng = np.random.default_rng(0)
-        boot = []
-        for _ in range(samples):
-            drawn = rng.choice(seeds, size=len(seeds), replace=True)
-            value = fit(pd.concat([frame[frame.seed == seed] for seed in drawn]))
-            if value is not None:
-                boot.append(value)
-        out[name] = {"value": fit(frame), "stderr": float(np.std(boot, ddof=1)),
-                     "interval": [float(v) for v in np.percentile(boot, [16, 84])]}
-    return out
+    rng = np.random.default_rng(0)
+    boot = []
+    for _ in range(samples):
+        drawn = rng.choice(seeds, size=len(seeds), replace=True)
+        value = fit(pd.concat([frame[frame.seed == seed] for seed in drawn]))
+        if value is not None:
+            boot.append(value)
+    return {"value": fit(frame), "stderr": float(np.std(boot, ddof=1)),
+            "interval": [float(v) for v in np.percentile(boot, [16, 84])]}
+
+
+def second_fit(frame: pd.DataFrame, samples: int) -> dict:
+    """alpha, beta (alpha refitted), beta at 2/3, each bootstrapped afresh (_bootstrap)."""
+    return {name: _bootstrap(frame, fit, samples)
+            for name, fit in (("alpha", _alpha), ("beta", _beta),
+                              ("beta_at_paper_alpha", lambda f: _beta(f, 2.0 / 3.0)))}
+
+
+def second_fit_x_and_sizes(frame: pd.DataFrame, samples: int) -> dict:
+    """alpha and beta at 2/3 of X; beta at 2/3 of N_s for each N alone."""
+    return {"X": {"alpha": _bootstrap(frame, lambda f: _alpha(f, "X"), samples),
+                  "beta_at_paper_alpha": _bootstrap(frame, lambda f: _beta(f, 2.0 / 3.0, "X"), samples)},
+            "sizes": {int(n): _bootstrap(part, lambda f: _beta(f, 2.0 / 3.0), samples)
+                      for n, part in frame.groupby("n")}}
 
 
 # ---------------------------------------------------------------------------
@@ -196,6 +207,14 @@ def test_fit_agrees_with_the_second_route(report):
     text = out["output"].read_text()
     alpha = scaling["fit"]["alpha"]
     assert f"{alpha['value']:.3f} ± {alpha['stderr']:.3f}" in text
+    # Fig. 8a's X fitted alike, and beta of each size alone
+    more = second_fit_x_and_sizes(frame, SAMPLES)
+    assert set(scaling["beta_per_size"]) == {str(n) for n in more["sizes"]} == {"150", "300"}
+    for fit, ref in [*((scaling["fit_X"][k], more["X"][k]) for k in ("alpha", "beta_at_paper_alpha")),
+                     *((scaling["beta_per_size"][str(n)], more["sizes"][n]) for n in more["sizes"])]:
+        for key in ("value", "stderr", "interval"):
+            assert fit[key] == pytest.approx(ref[key], abs=1e-9), key
+    assert "#### The same fit of X (Fig. 8a)" in text and "#### beta at each size" in text
     # one size only: the paper campaign's fit is not determined, and the report says so
     assert "fit" not in data["campaigns"][0] or not data["campaigns"][0]["fit"]
 
@@ -292,6 +311,13 @@ def test_committed_report_matches_its_records():
                 assert jackknife["stderr"] == pytest.approx(np.sqrt((k - 1) / k * np.var(without) * k), rel=1e-9)
             if "beta" in campaign["fit"]:
                 assert campaign["fit"]["beta"]["value"] == pytest.approx(_beta(frame, alpha), abs=1e-9)
+        if "fit_X" in campaign:  # point values; the bootstrap errors: the fixture test above
+            assert campaign["fit_X"]["alpha"]["value"] == pytest.approx(_alpha(frame, "X"), abs=1e-9)
+            assert campaign["fit_X"]["beta_at_paper_alpha"]["value"] == pytest.approx(
+                _beta(frame, 2.0 / 3.0, "X"), abs=1e-9)
+            for n, part in frame.groupby("n"):
+                assert campaign["beta_per_size"][str(int(n))]["value"] == pytest.approx(
+                    _beta(part, 2.0 / 3.0), abs=1e-9)
 
 
 def test_fig11_counts_the_kinetic_energy_of_the_deleted_grains():

@@ -29,7 +29,16 @@ from .figures import PAPER_TABLE1, PAPER_TABLE1_SET, _set_mean_series, campaign_
 from .figures import paper_table1_comparison as _table1_versus
 from .plots import new_figure, save_figure
 from .results import READING_COLUMNS, records_series, records_table
-from .scaling import PAPER_ALPHA, PAPER_BETA, SET_KEYS, collapse_quality, curve_points, jackknife_scaling
+from .scaling import (
+    PAPER_ALPHA,
+    PAPER_BETA,
+    SET_KEYS,
+    collapse_quality,
+    curve_points,
+    fit_alpha,
+    fit_beta,
+    jackknife_scaling,
+)
 
 __all__ = ["PAPER_CAMPAIGN", "build_report", "campaign_section", "set_outcomes"]
 
@@ -341,6 +350,59 @@ def _core_hours_by(records: list[dict], key: str, field: str) -> dict:
     return dict(sorted(hours.items()))
 
 
+_PAPER_VALUE = {"alpha": f"{PAPER_ALPHA_RANGE[0]}-{PAPER_ALPHA_RANGE[1]} (2/3 used)", "beta": f"{PAPER_BETA}",
+                "beta_at_paper_alpha": f"{PAPER_BETA}"}
+_EXPONENT_HEADER = ["exponent", "ours ± bootstrap", "16-84 %", "jackknife", "collapse quality S", "overlap", "paper",
+                    "verdict"]
+
+
+def _same_seeds_in_every_set(table: pd.DataFrame) -> bool:
+    seeds = table.groupby(SET_KEYS)["orientation_seed"].agg(lambda s: tuple(sorted(s)))
+    return seeds.nunique() == 1
+
+
+def _without_error_if_single_orientations(fits: dict, table: pd.DataFrame) -> None:
+    """A set with one orientation leaves the bootstrap nothing to resample there: its spread would count only
+    the sets with more, so without at least two orientations in every set there is no error, and no verdict."""
+    if int(table.groupby(SET_KEYS).size().min()) < 2:
+        for fit in fits.values():
+            fit["stderr"], fit["interval"] = None, None
+
+
+def _exponent_row(sec: _Section, label: str, key: str, fit: dict) -> list:
+    """The table row of one fitted exponent (fit: ExponentFit.as_dict() with "jackknife") against the paper's
+    value of `key` (alpha, beta, beta_at_paper_alpha): **differs** when more than SIGMAS errors away by both
+    the bootstrap and the jackknife, **at the edge** when by one (then also listed among the differences)."""
+    lo, hi = PAPER_ALPHA_RANGE if key == "alpha" else (PAPER_BETA, PAPER_BETA)
+    gap = max(lo - fit["value"], fit["value"] - hi, 0.0)
+    has_error = (fit["stderr"] is not None and math.isfinite(fit["stderr"])
+                 and fit["stderr"] > 1e-9 * max(1.0, abs(fit["value"])))
+    beyond = has_error and gap > SIGMAS * fit["stderr"]
+    jack = fit["jackknife"]["stderr"] if has_error and fit.get("jackknife") else None
+    jack_beyond = beyond if jack is None else gap > SIGMAS * jack
+    apart = (f"{gap / fit['stderr']:.1f} sigma by the bootstrap" + (f", {gap / jack:.1f} by the jackknife"
+                                                                     if jack else "")) if has_error else ""
+    if beyond and jack_beyond:
+        verdict = f"**differs**: {apart}"
+    elif beyond or jack_beyond:  # the two errors disagree on it
+        verdict = f"**at the edge of our error**: {apart}"
+    elif has_error:
+        verdict = "agrees within our error"
+    else:
+        verdict = "no error estimate (a set with one orientation)" + (f"; {gap:.3f} outside the paper's"
+                                                                       if gap else "")
+    if beyond or jack_beyond:
+        sec.differences.append(f"{label} = {_pm(fit['value'], fit['stderr'])} (bootstrap"
+                               + (f"; jackknife ± {jack:.3f}" if jack else "") + f"), the paper's "
+                               f"{_PAPER_VALUE[key]}: "
+                               + ("beyond our error" if beyond and jack_beyond else "at the edge of our error")
+                               + f", {apart}.")
+    return [label, _pm(fit["value"], fit["stderr"]),
+            f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}" if fit["interval"] else "n/a",
+            f"± {fit['jackknife']['stderr']:.3f}" if fit.get("jackknife") else "n/a",
+            _fmt(fit["quality"]), f"{100 * fit['overlap_fraction']:.0f} %", _PAPER_VALUE[key], verdict]
+
+
 def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) -> None:
     sec.add("### Scaling fit: alpha and beta (Figs. 7, 8)", "")
     fit_json = files.get("fit_json")
@@ -351,60 +413,65 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
         sec.add(f"Not determined: {note.removeprefix('not determined: ')}", "")
         sec.differences.append("alpha and beta could not be fitted from this campaign.")
         return
-    rows = []
-    paper = {"alpha": f"{PAPER_ALPHA_RANGE[0]}-{PAPER_ALPHA_RANGE[1]} (2/3 used)", "beta": f"{PAPER_BETA}",
-             "beta_at_paper_alpha": f"{PAPER_BETA}"}
-    # a set with one orientation leaves the bootstrap nothing to resample there: its spread would count only the
-    # sets with more, so without at least two orientations in every set there is no error, and no verdict
-    if int(table.groupby(SET_KEYS).size().min()) < 2:
-        for fit in sec.data["fit"].values():
-            fit["stderr"], fit["interval"] = None, None
+    _without_error_if_single_orientations(sec.data["fit"], table)
     # the second error: leave each orientation out in turn (only where every set has the same orientations)
-    seeds = table.groupby(SET_KEYS)["orientation_seed"].agg(lambda s: tuple(sorted(s)))
-    jackknife = jackknife_scaling(table) if seeds.nunique() == 1 else {}
+    jackknife = jackknife_scaling(table) if _same_seeds_in_every_set(table) else {}
+    rows = []
     for key, fit in sec.data["fit"].items():
         fit["jackknife"] = jackknife.get(key)
-    for key, fit in sec.data["fit"].items():
-        lo, hi = PAPER_ALPHA_RANGE if key == "alpha" else (PAPER_BETA, PAPER_BETA)
-        gap = max(lo - fit["value"], fit["value"] - hi, 0.0)
-        has_error = (fit["stderr"] is not None and math.isfinite(fit["stderr"])
-                     and fit["stderr"] > 1e-9 * max(1.0, abs(fit["value"])))
-        beyond = has_error and gap > SIGMAS * fit["stderr"]
-        jack = fit["jackknife"]["stderr"] if has_error and fit["jackknife"] else None
-        jack_beyond = beyond if jack is None else gap > SIGMAS * jack
-        apart = (f"{gap / fit['stderr']:.1f} sigma by the bootstrap" + (f", {gap / jack:.1f} by the jackknife"
-                                                                         if jack else "")) if has_error else ""
-        if beyond and jack_beyond:
-            verdict = f"**differs**: {apart}"
-        elif beyond or jack_beyond:  # the two errors disagree on it
-            verdict = f"**at the edge of our error**: {apart}"
-        elif has_error:
-            verdict = "agrees within our error"
-        else:
-            verdict = "no error estimate (a set with one orientation)" + (f"; {gap:.3f} outside the paper's"
-                                                                           if gap else "")
-        rows.append([key.replace("_", " "), _pm(fit["value"], fit["stderr"]),
-                     f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}" if fit["interval"] else "n/a",
-                     f"± {fit['jackknife']['stderr']:.3f}" if fit["jackknife"] else "n/a",
-                     _fmt(fit["quality"]),
-                     f"{100 * fit['overlap_fraction']:.0f} %", paper[key], verdict])
-        if beyond or jack_beyond:
-            sec.differences.append(f"{key.replace('_', ' ')} = {_pm(fit['value'], fit['stderr'])} (bootstrap"
-                                   + (f"; jackknife ± {jack:.3f}" if jack else "") + f"), the paper's {paper[key]}: "
-                                   + ("beyond our error" if beyond and jack_beyond else "at the edge of our error")
-                                   + f", {apart}.")
+        rows.append(_exponent_row(sec, key.replace("_", " "), key, fit))
     sec.add(f"N_s at the end of the runs; uncertainty: standard deviation over {samples} bootstrap resamples "
             "of the orientations (each draws orientations with replacement and takes their runs in every set, as "
             "an orientation is one collision geometry in all sets; scaling.fit_scaling); a second error by "
             "another route: the jackknife over the orientations, each left out in turn "
             "(scaling.jackknife_scaling; with at least three orientations, the same in every set). **differs** "
             f"where the paper's value is more than {SIGMAS:g} errors away by both, **at the edge** where by one.", "",
-            _md_table(["exponent", "ours ± bootstrap", "16-84 %", "jackknife", "collapse quality S", "overlap",
-                       "paper", "verdict"], rows))
+            _md_table(_EXPONENT_HEADER, rows))
     if "quality" in files:
         sec.figure(files["quality"], f"{sec.name}: collapse quality S(alpha), S(beta)")
         sec.add("The collapse-quality curves S(alpha) at beta = 0 (sizes collapsed at each A) and S(beta) at "
                 "the fitted alpha (all curves into one); S about 1 means curves agree within their scatter.", "")
+
+
+def _x_and_size_fits(sec: _Section, table: pd.DataFrame, samples: int) -> None:
+    """Fig. 8 plots X (a) and N_s (b) and says the collapse "works well with beta = 0.8" of both: alpha and
+    beta (at 2/3, as Fig. 8) fitted to X the same way as to N_s; and beta at each size alone (the damping
+    curves of one N collapsed; alpha shifts them all alike there, so it drops out)."""
+    several = table["damping_ratio"].nunique() > 1 and table["n_grains"].nunique() > 1
+    if not several or "alpha" not in sec.data.get("fit", {}):
+        return
+    fits = {"alpha": fit_alpha(table, "final_X", samples=samples).as_dict(),
+            "beta_at_paper_alpha": fit_beta(table, PAPER_ALPHA, "final_X", samples=samples).as_dict()}
+    _without_error_if_single_orientations(fits, table)
+    jackknife = jackknife_scaling(table, "final_X") if _same_seeds_in_every_set(table) else {}
+    rows = []
+    for key, fit in fits.items():
+        fit["jackknife"] = jackknife.get(key)
+        rows.append(_exponent_row(sec, f"{key.replace('_', ' ')} from X", key, fit))
+    sec.data["fit_X"] = fits
+    sec.add("#### The same fit of X (Fig. 8a)", "",
+            "Fig. 8 plots X (a) beside N_s (b), and the paper's beta = 0.8 is said of both; the paper prefers N_s "
+            "for the collapse in N (Fig. 7). X fitted as N_s above (X falls where N_s rises; the measure does not "
+            "care):", "", _md_table(_EXPONENT_HEADER, rows))
+    per_size = {}
+    for n, part in table.groupby("n_grains"):
+        fit = fit_beta(part, PAPER_ALPHA, samples=samples).as_dict()
+        _without_error_if_single_orientations({"beta": fit}, part)
+        per_size[int(n)] = fit
+    sec.data["beta_per_size"] = per_size
+    ends = [per_size[min(per_size)], per_size[max(per_size)]]
+    trend = ""
+    if all(f["stderr"] for f in ends):
+        z = (ends[0]["value"] - ends[1]["value"]) / math.hypot(ends[0]["stderr"], ends[1]["stderr"])
+        trend = (f" From N = {min(per_size)} to {max(per_size)} beta changes by "
+                 f"{ends[1]['value'] - ends[0]['value']:+.3f}, {abs(z):.1f} combined errors.")
+    sec.add("#### beta at each size", "",
+            "The damping curves of one N alone collapsed (N_s, bootstrap over the orientations as above):", "",
+            _md_table(["N", "beta ± bootstrap", "16-84 %", "collapse quality S", "overlap"],
+                      [[n, _pm(f["value"], f["stderr"]),
+                        f"{f['interval'][0]:.3f} to {f['interval'][1]:.3f}" if f["interval"] else "n/a",
+                        _fmt(f["quality"]), f"{100 * f['overlap_fraction']:.0f} %"] for n, f in per_size.items()]),
+            f"The paper gives one beta = {PAPER_BETA} for all its sizes.{trend}", "")
 
 
 def _scaling_figures(sec: _Section, table: pd.DataFrame, files: dict) -> None:
@@ -795,6 +862,7 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
         files = campaign_figures(table, sec.fig_dir, name, samples=samples, series=series,
                                  run_dirs=dict([excerpt]) if excerpt else None)
     _fit_section(sec, table, files, samples)
+    _x_and_size_fits(sec, table, samples)
     _scaling_figures(sec, table, files)
     _sets_table(sec, table)
     _fig9(sec, table, series, files)
