@@ -52,7 +52,8 @@ def second_table(campaign_dir: Path) -> pd.DataFrame:
                      "b": spec["impact_parameter"], "seed": spec["orientation_seed"],
                      "dt": spec["numerics"]["timestep"], "e": e_grain / e_break, "Ns": summ["final_Ns"],
                      "X": summ["final_X"], "table1": summ["table1"],
-                     "cpu_s": rec["timing"].get("engine_cpu_time"), "wall_s": rec["timing"].get("wall_time")})
+                     "cpu_s": rec["timing"].get("engine_cpu_time"), "wall_s": rec["timing"].get("wall_time"),
+                     "frames": list(zip(rec["series"]["time"], rec["series"]["Ns"], strict=True))})
     frame = pd.DataFrame(rows)
     # the report's part: the seeds that every set has (a next orientation under way is held back)
     common = set.intersection(*(set(g) for _, g in frame.groupby(["n", "v", "a"])["seed"]))
@@ -311,6 +312,16 @@ def test_committed_report_matches_its_records():
                 assert jackknife["stderr"] == pytest.approx(np.sqrt((k - 1) / k * np.var(without) * k), rel=1e-9)
             if "beta" in campaign["fit"]:
                 assert campaign["fit"]["beta"]["value"] == pytest.approx(_beta(frame, alpha), abs=1e-9)
+        for label, row in campaign.get("exponents_by_time", {}).items():  # N_s read at t instead of the end
+            if label != "end of the run":
+                t = float(label)  # the first frame at or after t; a run that ended before keeps its last
+                at_t = frame.assign(Ns=[next((ns for time, ns in f if (time - f[0][0]) * 1e6 >= t - 1e-6), f[-1][1])
+                                        for f in frame["frames"]])
+            else:
+                at_t = frame
+            assert row["alpha"] == pytest.approx(_alpha(at_t), abs=1e-9), label
+            assert row["beta_at_paper_alpha"] == pytest.approx(_beta(at_t, 2.0 / 3.0), abs=1e-9), label
+            assert row["mean_Ns"] == pytest.approx(at_t["Ns"].mean(), abs=1e-12), label
         if "fit_X" in campaign:  # point values; the bootstrap errors: the fixture test above
             assert campaign["fit_X"]["alpha"]["value"] == pytest.approx(_alpha(frame, "X"), abs=1e-9)
             assert campaign["fit_X"]["beta_at_paper_alpha"]["value"] == pytest.approx(

@@ -56,6 +56,7 @@ PAPER_PASSAGE_20 = {1250: 0.63e-6, 2500: 0.79e-6, 3750: 0.9e-6}  # Sect. 3.4, at
 FIG11_TIME_SCALE = 0.2  # (c): "negligibly affected" read as times to E_kin = E/2 within 20 % of each other
 DISSIPATION_FRACTION = 0.9  # the dissipation time: E_diss reaches this fraction of its value at the end
 SIGMAS = 2.0  # "beyond our error": more than this many standard errors
+READOUT_TIMES_US = (5.0, 10.0, 20.0, 40.0)  # when N_s is read for the exponents-by-time table
 # Sect. 2.3: "The results presented below are all averages over these 10 simulations"; a value of the
 # paper is then a mean of 10 runs, whose standard error we estimate from our own scatter per run
 PAPER_RUNS = 10
@@ -474,6 +475,51 @@ def _x_and_size_fits(sec: _Section, table: pd.DataFrame, samples: int) -> None:
             f"The paper gives one beta = {PAPER_BETA} for all its sizes.{trend}", "")
 
 
+def _ns_at(series: dict, t_us: float) -> float:
+    """N_s of a run's frame series at t_us after its first frame; a run that stopped earlier (its outcome
+    settled: early stop) keeps its last value."""
+    t = (np.asarray(series["time"], dtype=float) - series["time"][0]) * _US
+    k = min(int(np.searchsorted(t, t_us - 1e-6)), len(t) - 1)
+    return float(series["Ns"][k])
+
+
+def _exponents_by_time(sec: _Section, table: pd.DataFrame, series: dict) -> None:
+    """alpha and beta (at 2/3) of N_s read at fixed times instead of at the end: the paper reads them at the
+    end of its 60 us runs, after the re-assembly of Fig. 9; a study whose runs end sooner sees other ones.
+    Errors: the jackknife over the orientations (point fits only; the bootstrap would cost minutes)."""
+    seeds = sorted(table["orientation_seed"].unique())
+    if "beta" not in sec.data.get("fit", {}) or len(seeds) < 3 or not _same_seeds_in_every_set(table):
+        return
+
+    def exponents(part: pd.DataFrame) -> tuple[float, float]:
+        return (fit_alpha(part, samples=0).value, fit_beta(part, PAPER_ALPHA, samples=0).value)
+
+    rows, data = [], {}
+    k = len(seeds)
+    longest_us = float(table["final_time_s"].max()) * _US
+    for t_us in (*(t for t in READOUT_TIMES_US if t < longest_us), None):
+        at_t = table if t_us is None else table.assign(
+            final_Ns=[_ns_at(series[run_id], t_us) for run_id in table["run_id"]])
+        label = "end of the run" if t_us is None else f"{t_us:g}"
+        try:
+            value = exponents(at_t)
+            without = np.array([exponents(at_t[at_t["orientation_seed"] != seed]) for seed in seeds])
+        except DustError as err:  # the curves do not overlap enough at this time
+            rows.append([label, f"not determined: {err}", "", ""])
+            continue
+        err = np.sqrt((k - 1) / k * ((without - without.mean(axis=0)) ** 2).sum(axis=0))
+        data[label] = {"alpha": value[0], "beta_at_paper_alpha": value[1], "alpha_jackknife": float(err[0]),
+                       "beta_jackknife": float(err[1]), "mean_Ns": float(at_t["final_Ns"].mean())}
+        rows.append([label, _pm(value[0], err[0]), _pm(value[1], err[1]), _fmt(data[label]["mean_Ns"])])
+    sec.data["exponents_by_time"] = data
+    sec.add("#### The exponents against the time N_s is read", "",
+            "N_s read at a fixed time after the start of the run instead of at its end (a run that ended sooner, "
+            "stopped early or at its duration, keeps its last value); alpha and beta at alpha = 2/3 fitted as above, ± the jackknife over "
+            "the orientations:", "",
+            _md_table(["N_s read at t [us]", "alpha", "beta at alpha = 2/3", "mean N_s"], rows),
+            "The paper reads its runs at their end (60 us), after the re-assembly of Fig. 9.", "")
+
+
 def _scaling_figures(sec: _Section, table: pd.DataFrame, files: dict) -> None:
     pts = {q: curve_points(table, q) for q in ("final_Ns", "final_X")}
     fit = sec.data.get("fit", {})
@@ -863,6 +909,7 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
                                  run_dirs=dict([excerpt]) if excerpt else None)
     _fit_section(sec, table, files, samples)
     _x_and_size_fits(sec, table, samples)
+    _exponents_by_time(sec, table, series)
     _scaling_figures(sec, table, files)
     _sets_table(sec, table)
     _fig9(sec, table, series, files)
