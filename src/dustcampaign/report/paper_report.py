@@ -319,13 +319,14 @@ def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
     rows.append(["simulated time per run [us]", f"{np.nanmin(ends):.3g}-{np.nanmax(ends):.3g}"])
     closure = np.abs(table["closure_error"].to_numpy(dtype=float))
     rows.append(["energy closure max abs", f"{np.nanmax(closure):.2g} ({int((closure > 1e-3).sum())} runs above 1e-3)"])
-    for field, label in (("wall_time", "engine wall time"), ("engine_cpu_time", "engine CPU time")):
+    timing_labels = {"wall_time": "engine wall time", "engine_cpu_time": "engine CPU time"}
+    for field, label in timing_labels.items():
         seconds = [(r.get("timing") or {}).get(field) for r in records]
         if any(seconds):
             rows.append([f"{label}, all runs [core-h]", f"{sum(s for s in seconds if s) / 3600:.2f}"])
     # the cost of each part: engine CPU time where every record has it, else the run's wall time
     field = "engine_cpu_time" if all((r.get("timing") or {}).get("engine_cpu_time") for r in records) else "wall_time"
-    label = {"engine_cpu_time": "engine CPU time", "wall_time": "engine wall time"}[field]
+    label = timing_labels[field]
     per_seed = _core_hours_by(records, "orientation_seed", field)
     runs_of_n = table.groupby("n_grains").size()
     rows.append([f"{label} per orientation [core-h]",
@@ -476,8 +477,8 @@ def _x_and_size_fits(sec: _Section, table: pd.DataFrame, samples: int) -> None:
 
 
 def _ns_at(series: dict, t_us: float) -> float:
-    """N_s of a run's frame series at t_us after its first frame; a run that stopped earlier (its outcome
-    settled: early stop) keeps its last value."""
+    """N_s of a run's frame series at its first frame at or after t_us from its first frame; a run that ended
+    sooner (stopped early, or at its duration) keeps its last value."""
     t = (np.asarray(series["time"], dtype=float) - series["time"][0]) * _US
     k = min(int(np.searchsorted(t, t_us - 1e-6)), len(t) - 1)
     return float(series["Ns"][k])
