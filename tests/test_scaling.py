@@ -11,11 +11,13 @@ from dustcampaign.errors import DustError
 from dustcampaign.model.materials import resolve_material
 from dustcampaign.report import scaling
 from dustcampaign.report.scaling import (
+    PAPER_ALPHA,
     collapse_quality,
     curve_points,
     fit_alpha,
     fit_beta,
     fit_scaling,
+    fits_at_paper_alpha,
     jackknife_scaling,
     scaling_variable,
 )
@@ -144,6 +146,18 @@ def test_jackknife_error_matches_the_scatter_of_independent_campaigns():
                                               abs=1e-12)
     assert 0.5 < jack["stderr"] / np.std(fits, ddof=1) < 2.0
     assert jackknife_scaling(table[table.orientation_seed < 2]) == {}  # two orientations: no jackknife
+
+
+def test_jackknife_runs_the_fits_it_is_given():
+    """With fits=fits_at_paper_alpha the jackknife fits alpha and beta at 2/3 only, each without one
+    orientation exactly as fit_beta fits that table."""
+    table = synthetic_table(2 / 3, 0.8, seed=3)
+    jack = jackknife_scaling(table, fits=fits_at_paper_alpha)
+    assert set(jack) == {"alpha", "beta_at_paper_alpha"}
+    without_4 = table[table.orientation_seed != 4]
+    assert jack["beta_at_paper_alpha"]["values"][4] == pytest.approx(
+        fit_beta(without_4, PAPER_ALPHA, samples=0).value, abs=1e-12)
+    assert set(jackknife_scaling(table)) == {"alpha", "beta", "beta_at_paper_alpha"}
 
 
 def test_bootstrap_draws_whole_orientations():

@@ -35,8 +35,8 @@ from .scaling import (
     SET_KEYS,
     collapse_quality,
     curve_points,
-    fit_alpha,
     fit_beta,
+    fits_at_paper_alpha,
     jackknife_scaling,
 )
 
@@ -272,6 +272,8 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict, held_back: list[d
                        "orientation the bootstrap draws has fewer runs in that resample"
                        + ("" if min(per_set) > 1 else "; a set with one orientation leaves it nothing to resample, so "
                           "the fit has no error estimate"))
+        elif per_set[0] >= PAPER_DESIGN["orientations"]:
+            balance = f"every set of the design has all its {PAPER_DESIGN['orientations']} orientations: the full design"
         else:
             balance = "every set of the design has the same seeds: a balanced part of it"
         sec.add(f"The paper's design is {full} sets x {PAPER_DESIGN['orientations']} orientations = "
@@ -371,6 +373,11 @@ def _without_error_if_single_orientations(fits: dict, table: pd.DataFrame) -> No
             fit["stderr"], fit["interval"] = None, None
 
 
+def _interval(fit: dict) -> str:
+    """The 16-84 % interval of a fit's bootstrap, as the tables write it."""
+    return f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}" if fit["interval"] else "n/a"
+
+
 def _exponent_row(sec: _Section, label: str, key: str, fit: dict) -> list:
     """The table row of one fitted exponent (fit: ExponentFit.as_dict() with "jackknife") against the paper's
     value of `key` (alpha, beta, beta_at_paper_alpha): **differs** when more than SIGMAS errors away by both
@@ -399,8 +406,7 @@ def _exponent_row(sec: _Section, label: str, key: str, fit: dict) -> list:
                                f"{_PAPER_VALUE[key]}: "
                                + ("beyond our error" if beyond and jack_beyond else "at the edge of our error")
                                + f", {apart}.")
-    return [label, _pm(fit["value"], fit["stderr"]),
-            f"{fit['interval'][0]:.3f} to {fit['interval'][1]:.3f}" if fit["interval"] else "n/a",
+    return [label, _pm(fit["value"], fit["stderr"]), _interval(fit),
             f"± {fit['jackknife']['stderr']:.3f}" if fit.get("jackknife") else "n/a",
             _fmt(fit["quality"]), f"{100 * fit['overlap_fraction']:.0f} %", _PAPER_VALUE[key], verdict]
 
@@ -442,10 +448,10 @@ def _x_and_size_fits(sec: _Section, table: pd.DataFrame, samples: int) -> None:
     several = table["damping_ratio"].nunique() > 1 and table["n_grains"].nunique() > 1
     if not several or "alpha" not in sec.data.get("fit", {}):
         return
-    fits = {"alpha": fit_alpha(table, "final_X", samples=samples).as_dict(),
-            "beta_at_paper_alpha": fit_beta(table, PAPER_ALPHA, "final_X", samples=samples).as_dict()}
+    fits = {key: fit.as_dict() for key, fit in fits_at_paper_alpha(table, "final_X", samples=samples).items()}
     _without_error_if_single_orientations(fits, table)
-    jackknife = jackknife_scaling(table, "final_X") if _same_seeds_in_every_set(table) else {}
+    jackknife = (jackknife_scaling(table, "final_X", fits=fits_at_paper_alpha)
+                 if _same_seeds_in_every_set(table) else {})
     rows = []
     for key, fit in fits.items():
         fit["jackknife"] = jackknife.get(key)
@@ -470,9 +476,7 @@ def _x_and_size_fits(sec: _Section, table: pd.DataFrame, samples: int) -> None:
     sec.add("#### beta at each size", "",
             "The damping curves of one N alone collapsed (N_s, bootstrap over the orientations as above):", "",
             _md_table(["N", "beta ± bootstrap", "16-84 %", "collapse quality S", "overlap"],
-                      [[n, _pm(f["value"], f["stderr"]),
-                        f"{f['interval'][0]:.3f} to {f['interval'][1]:.3f}" if f["interval"] else "n/a",
-                        _fmt(f["quality"]), f"{100 * f['overlap_fraction']:.0f} %"] for n, f in per_size.items()]),
+                      [[n, _pm(f["value"], f["stderr"]), _interval(f), _fmt(f["quality"]), f"{100 * f['overlap_fraction']:.0f} %"] for n, f in per_size.items()]),
             f"The paper gives one beta = {PAPER_BETA} for all its sizes.{trend}", "")
 
 
@@ -491,27 +495,23 @@ def _exponents_by_time(sec: _Section, table: pd.DataFrame, series: dict) -> None
     seeds = sorted(table["orientation_seed"].unique())
     if "beta" not in sec.data.get("fit", {}) or len(seeds) < 3 or not _same_seeds_in_every_set(table):
         return
-
-    def exponents(part: pd.DataFrame) -> tuple[float, float]:
-        return (fit_alpha(part, samples=0).value, fit_beta(part, PAPER_ALPHA, samples=0).value)
-
     rows, data = [], {}
-    k = len(seeds)
     longest_us = float(table["final_time_s"].max()) * _US
     for t_us in (*(t for t in READOUT_TIMES_US if t < longest_us), None):
         at_t = table if t_us is None else table.assign(
             final_Ns=[_ns_at(series[run_id], t_us) for run_id in table["run_id"]])
         label = "end of the run" if t_us is None else f"{t_us:g}"
         try:
-            value = exponents(at_t)
-            without = np.array([exponents(at_t[at_t["orientation_seed"] != seed]) for seed in seeds])
-        except DustError as err:  # the curves do not overlap enough at this time
-            rows.append([label, f"not determined: {err}", "", ""])
+            value = fits_at_paper_alpha(at_t, samples=0)
+            err = jackknife_scaling(at_t, fits=fits_at_paper_alpha)
+        except DustError as error:  # the curves do not overlap enough at this time
+            rows.append([label, f"not determined: {error}", "", ""])
             continue
-        err = np.sqrt((k - 1) / k * ((without - without.mean(axis=0)) ** 2).sum(axis=0))
-        data[label] = {"alpha": value[0], "beta_at_paper_alpha": value[1], "alpha_jackknife": float(err[0]),
-                       "beta_jackknife": float(err[1]), "mean_Ns": float(at_t["final_Ns"].mean())}
-        rows.append([label, _pm(value[0], err[0]), _pm(value[1], err[1]), _fmt(data[label]["mean_Ns"])])
+        alpha, beta = value["alpha"].value, value["beta_at_paper_alpha"].value
+        alpha_err, beta_err = err["alpha"]["stderr"], err["beta_at_paper_alpha"]["stderr"]
+        data[label] = {"alpha": alpha, "beta_at_paper_alpha": beta, "alpha_jackknife": alpha_err,
+                       "beta_jackknife": beta_err, "mean_Ns": float(at_t["final_Ns"].mean())}
+        rows.append([label, _pm(alpha, alpha_err), _pm(beta, beta_err), _fmt(data[label]["mean_Ns"])])
     sec.data["exponents_by_time"] = data
     sec.add("#### The exponents against the time N_s is read", "",
             "N_s read at a fixed time after the start of the run instead of at its end (a run that ended sooner, "

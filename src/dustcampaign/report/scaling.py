@@ -45,6 +45,8 @@ __all__ = [
     "fit_alpha",
     "fit_beta",
     "fit_scaling",
+    "fits_at_paper_alpha",
+    "jackknife_scaling",
 ]
 
 PAPER_ALPHA = 2.0 / 3.0  # Sect. 3.2: "the best results were achieved with alpha in the range 0.6-0.7"
@@ -334,19 +336,28 @@ def fit_scaling(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 
     return result
 
 
-def jackknife_scaling(table: pd.DataFrame, quantity: str = "final_Ns",
-                      group: str = ORIENTATION) -> dict[str, dict]:
-    """A second error of fit_scaling's exponents: the jackknife over the values of `group` (by default
-    the orientations; each left out in turn, the rest fitted without resampling). For k groups with
-    fits x_i and mean x: stderr = sqrt((k - 1)/k * sum (x_i - x)^2). Per exponent {"stderr", "left_out"
-    (the group values), "values" (the fits without each)}; {} with fewer than three groups."""
+def fits_at_paper_alpha(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 200,
+                        seed: int = 0) -> dict[str, ExponentFit]:
+    """alpha, and beta at the paper's 2/3 (as Fig. 8 plots it): fit_scaling without beta at the fitted
+    alpha, which the tables of X and of the read-out times do not show."""
+    return {"alpha": fit_alpha(table, quantity, samples=samples, seed=seed),
+            "beta_at_paper_alpha": fit_beta(table, PAPER_ALPHA, quantity, samples=samples, seed=seed)}
+
+
+def jackknife_scaling(table: pd.DataFrame, quantity: str = "final_Ns", group: str = ORIENTATION,
+                      fits=fit_scaling) -> dict[str, dict]:
+    """A second error of the exponents of `fits` (fit_scaling by default, or fits_at_paper_alpha): the
+    jackknife over the values of `group` (by default the orientations; each left out in turn, the rest
+    fitted without resampling). For k groups with fits x_i and mean x: stderr = sqrt((k - 1)/k * sum
+    (x_i - x)^2). Per exponent {"stderr", "left_out" (the group values), "values" (the fits without
+    each)}; {} with fewer than three groups."""
     groups = sorted(table[group].unique())
     if len(groups) < 3:
         return {}
-    fits = [fit_scaling(table[table[group] != g], quantity, samples=0) for g in groups]
+    without = [fits(table[table[group] != g], quantity, samples=0) for g in groups]
     out = {}
-    for name in fits[0]:
-        values = np.array([f[name].value for f in fits])
+    for name in without[0]:
+        values = np.array([f[name].value for f in without])
         k = len(values)
         out[name] = {"stderr": float(np.sqrt((k - 1) / k * ((values - values.mean()) ** 2).sum())),
                      "left_out": [int(g) if isinstance(g, (int, np.integer)) else g for g in groups],
