@@ -385,3 +385,16 @@ def test_run_with_records_records_runs_and_a_fresh_store_reruns_none(tmp_path):
 
 def status_with_records(store_dir, records_dir):
     return json.loads(campaign("status", "--store", store_dir, "--records", records_dir, "--json").stdout)
+
+
+def test_a_run_lasts_its_duration_and_its_final_state_is_analysed(tmp_path):
+    """0.3 us with a dump interval beyond it: the run ends at 0.3 us, not at a whole check chunk, and its
+    last frame is its final state, not the initial one."""
+    sweep = write_sweep(tmp_path, velocities="[10.0]", repeats=1)
+    sweep.write_text(sweep.read_text().replace("duration: 0.4e-6", "duration: 0.3e-6")
+                     .replace("dump_interval: 0.1e-6", "dump_interval: 0.5e-6\n  early_stop: {check_interval: 0.1e-6}"))
+    campaign("run", sweep)
+    (run_id,) = Store(tmp_path / "store").done_runs()
+    summary = json.loads(campaign("analyze", tmp_path / "store" / "runs" / run_id, "--json").stdout)
+    assert summary["n_frames"] == 2 and summary["final_time"] == pytest.approx(0.3e-6, rel=1e-9)
+    assert (summary["N1"], summary["n_fragments"]) != (12, 2)  # the aggregates have met: not the initial state

@@ -93,3 +93,57 @@ def test_an_engine_killed_by_a_signal_is_named(store, tmp_path, monkeypatch):
     assert result.message == ("engine was killed by signal SIGKILL (9): no ERROR line in the log (its last line: "
                               "Setting up run ...)")
     assert store.failure(task.run_id)["exit_code"] == -9
+
+
+def deck_schedule(deck: str) -> tuple[int, set[int]]:
+    """(the step a collision deck ends at, the steps it dumps at) when it runs to its end: its chunk loop
+    repeated, each `run N` advancing the step, a frame at every multiple of the dump period in force."""
+    lines = [line.split() for line in deck.splitlines() if line.strip() and not line.startswith("#")]
+    period = next(int(w[4]) for w in lines if w[:2] == ["dump", "frames"])
+    words = [w for w in lines if w[0] in ("run", "dump_modify", "label", "jump", "variable")]
+    if ["label", "next_chunk"] in words:
+        start, end = words.index(["label", "next_chunk"]), words.index(["jump", "SELF", "next_chunk"])
+        loops = next(int(w[3]) for w in words if w[:3] == ["variable", "chunk", "loop"])
+        words = words[:start] + words[start + 1:end] * loops + words[end + 1:]
+    step, dumps = 0, {0}
+    for w in words:
+        if w[:3] == ["dump_modify", "frames", "every"]:
+            period = int(w[3])
+        elif w[0] == "run":
+            dumps |= set(range((step // period + 1) * period, step + int(w[1]) + 1, period))
+            step += int(w[1])
+    return step, dumps
+
+
+@pytest.mark.parametrize("duration, check, dump, early", [
+    (0.3e-6, 0.25e-6, 0.1e-6, False),  # 1.2 chunks
+    (0.3e-6, 1.0e-6, 0.1e-6, False),  # less than one chunk
+    (0.3e-6, 0.1e-6, 0.5e-6, False),  # the dump interval beyond the duration
+    (0.35e-6, 0.05e-6, 0.1e-6, False),  # the duration not a multiple of the dump interval
+    (0.35e-6, 0.25e-6, 0.1e-6, False),
+    (0.35e-6, 0.1e-6, 0.1e-6, True),  # early stop: the last chunk cut to the duration
+    (60e-6, 0.25e-6, 0.25e-6, True),  # the paper's protocol: whole chunks only
+])
+def test_a_deck_runs_the_duration_and_dumps_its_final_state(duration, check, dump, early):
+    from dustcampaign.engine.decks import render_deck
+    from dustcampaign.workflow.sweep import Numerics
+
+    numerics = Numerics(timestep=50e-12, duration=duration, dump_interval=dump,
+                        early_stop={"enabled": early, "check_interval": check})
+    spec = run_spec().model_copy(update={"numerics": numerics})
+    deck = render_deck("collision.lmp.j2", runner.deck_parameters(spec, 40))
+    n_steps, dump_every = round(duration / 50e-12), round(dump / 50e-12)
+    end, dumps = deck_schedule(deck)
+    assert end == n_steps
+    assert dumps == set(range(0, n_steps + 1, dump_every)) | {n_steps}
+    if n_steps % round(check / 50e-12) == 0 and n_steps % dump_every == 0:
+        assert "dump_modify" not in deck and deck.count("\nrun ") == 2  # run 0, and the chunk loop's
+
+
+def test_early_stop_needs_checks_on_dump_steps():
+    from pydantic import ValidationError
+
+    from dustcampaign.workflow.sweep import Numerics
+
+    with pytest.raises(ValidationError, match="early_stop.enabled needs early_stop.check_interval"):
+        Numerics(dump_interval=0.1e-6, early_stop={"enabled": True, "check_interval": 0.25e-6})

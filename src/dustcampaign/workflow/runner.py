@@ -7,7 +7,6 @@ failed; this module never decides which runs to do (that is `campaign.py`).
 from __future__ import annotations
 
 import json
-import math
 import shutil
 import time
 import traceback
@@ -73,6 +72,7 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
     thermo_every = max(1, round(num.thermo_interval / dt))
     dump_every = max(1, round(num.dump_interval / dt))
     check_every = max(1, round(num.early_stop.check_interval / dt))
+    n_chunks, final_runs = run_plan(steps, check_every, dump_every)
     r = material.grain_radius
     skin = num.neighbor_skin * r
     contact = contact_params(material, spec.damping_a, num.friction_mode, sliding=num.channels.sliding,
@@ -95,7 +95,8 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
         "early_stop": num.early_stop.enabled,
         "remove_departed": num.remove_departed,
         "check_every": check_every,
-        "n_checks": math.ceil(steps / check_every),
+        "n_chunks": n_chunks,
+        "final_runs": final_runs,
         "settle_steps": check_every * max(1, round(num.early_stop.settle_time / (check_every * dt))),
         "min_steps": round(num.early_stop.min_time / dt),
         "tolerance_grains": tolerance_grains(num.early_stop.outcome_tolerance, n_atoms),
@@ -106,6 +107,24 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
         "departure_energy": material.e_break,
         "fragment_cutoff": 2.0 * r * (1.0 + DEFAULT_TOL),  # the analysis' contact criterion (fragments.py)
     }
+
+
+def run_plan(n_steps: int, chunk: int, dump_every: int) -> tuple[int, list[tuple[int, int]]]:
+    """How the deck runs `n_steps` exactly: the number of whole chunks of `chunk` steps (each followed by
+    its checks), then the runs that finish the duration, as (steps, dump period). A dump period of 0
+    keeps `dump_every`; otherwise that run dumps at its end only (its period is the step it ends at),
+    so that the final state is a frame even when `dump_every` does not divide `n_steps`."""
+    n_chunks = n_steps // chunk
+    if n_steps % dump_every and n_chunks * chunk == n_steps:
+        n_chunks -= 1  # the last chunk must dump its last step: it finishes the duration instead
+    start = n_chunks * chunk
+    if start == n_steps:
+        return n_chunks, []
+    if n_steps % dump_every == 0:
+        return n_chunks, [(n_steps - start, 0)]
+    last_dump = n_steps // dump_every * dump_every
+    runs = [(last_dump - start, 0)] if last_dump > start else []
+    return n_chunks, runs + [(n_steps - max(last_dump, start), n_steps)]
 
 
 def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path):

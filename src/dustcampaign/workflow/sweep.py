@@ -84,12 +84,15 @@ class Numerics(_Strict):
                 raise ValueError(f"{key} ({getattr(self, key)}) is shorter than the timestep ({self.timestep})")
         if self.duration < self.timestep:
             raise ValueError("duration is shorter than one timestep")
-        if self.remove_departed:
-            checks, dumps = round(self.early_stop.check_interval / self.timestep), round(self.dump_interval / self.timestep)
-            if checks % max(1, dumps):
-                raise ValueError(f"remove_departed needs early_stop.check_interval ({self.early_stop.check_interval}) to "
-                                 f"be a multiple of dump_interval ({self.dump_interval}): the last frame of a removed "
-                                 "grain must be its state when it left")
+        checks, dumps = round(self.early_stop.check_interval / self.timestep), round(self.dump_interval / self.timestep)
+        if checks % max(1, dumps):
+            why = {"remove_departed": "the last frame of a removed grain must be its state when it left",
+                   "early_stop.enabled": "a run that stops early stops at a check, and its last frame must be its "
+                                         "final state"}
+            for key, needed in (("remove_departed", self.remove_departed), ("early_stop.enabled", self.early_stop.enabled)):
+                if needed:
+                    raise ValueError(f"{key} needs early_stop.check_interval ({self.early_stop.check_interval}) to "
+                                     f"be a multiple of dump_interval ({self.dump_interval}): {why[key]}")
         return self
 
 
