@@ -398,3 +398,31 @@ def test_a_run_lasts_its_duration_and_its_final_state_is_analysed(tmp_path):
     summary = json.loads(campaign("analyze", tmp_path / "store" / "runs" / run_id, "--json").stdout)
     assert summary["n_frames"] == 2 and summary["final_time"] == pytest.approx(0.3e-6, rel=1e-9)
     assert (summary["N1"], summary["n_fragments"]) != (12, 2)  # the aggregates have met: not the initial state
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 900 kB tmpfs at tmp_path/disk (root only), unmounted at the end."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=900k", "tmpfs", str(disk)], capture_output=True).returncode:
+        pytest.skip("cannot mount a tmpfs here (needs root)")
+    try:
+        yield disk
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+def test_a_full_disk_fails_runs_one_by_one_and_the_campaign_goes_on(tmp_path, small_disk):
+    """h5py's errors on a full disk, and workers that crash in libhdf5: each run is tried and ends failed
+    (or pending) with a message of its own, and the campaign ends non-zero with its summary."""
+    sweep = tmp_path / "full.yaml"
+    sweep.write_text(f"name: full\nstore: {small_disk}/store\naxes: {{n_grains: [30], velocity: [5.0, 10.0], "
+                     "repeats: 4}\nnumerics: {timestep: 50.0e-12, duration: 0.3e-6, dump_interval: 0.1e-6}\n")
+    proc = campaign("run", sweep, "--workers", "2", check=False)
+    assert proc.returncode == 1, proc.stderr
+    assert "(8/8)" in proc.stderr and "summary: " in proc.stderr
+    assert "Traceback" not in proc.stderr and "BrokenProcessPool" not in proc.stderr
+    assert "FAILED" in proc.stderr
+    failures = [line for line in proc.stderr.splitlines() if "FAILED: " in line]
+    assert all(len(line.split("FAILED: ")[1]) > 20 for line in failures), failures

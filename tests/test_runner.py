@@ -81,12 +81,17 @@ def test_a_run_finished_meanwhile_is_skipped(store):
     assert (result.state, result.message) == ("skipped", "done meanwhile (another campaign ran it)")
 
 
-def test_an_engine_killed_by_a_signal_is_named(store, tmp_path, monkeypatch):
+def engine_script(tmp_path, monkeypatch, script: str) -> None:
+    """The engine is the shell `script`, and a run's preparation writes nothing."""
     engine = tmp_path / "liggghts-dust"
-    engine.write_text("#!/bin/sh\necho 'Setting up run ...' > log.liggghts\nkill -KILL $$\n")
+    engine.write_text(f"#!/bin/sh\n{script}\n")
     engine.chmod(0o755)
     monkeypatch.setenv("DUSTCAMPAIGN_ENGINE", str(tmp_path))
     monkeypatch.setattr(runner, "prepare_run", lambda spec, aggregate_path, workdir: None)
+
+
+def test_an_engine_killed_by_a_signal_is_named(store, tmp_path, monkeypatch):
+    engine_script(tmp_path, monkeypatch, "echo 'Setting up run ...' > log.liggghts\nkill -KILL $$")
     task = task_for(store)
     result = execute_run(task)
     assert result.state == "failed"
@@ -147,3 +152,22 @@ def test_early_stop_needs_checks_on_dump_steps():
 
     with pytest.raises(ValidationError, match="early_stop.enabled needs early_stop.check_interval"):
         Numerics(dump_interval=0.1e-6, early_stop={"enabled": True, "check_interval": 0.25e-6})
+
+
+def test_a_library_error_while_writing_run_h5_is_a_one_line_failure(store, tmp_path, monkeypatch):
+    """h5py raises RuntimeError (not OSError) on a full disk, its message over two lines."""
+    engine_script(tmp_path, monkeypatch, "exit 0")
+
+    def full_disk(path, *args, **kwargs):
+        raise RuntimeError("Can't write data (file write failed: time = Sat Dec 19 19:41:23 2026\n, "
+                           "errno = 28, error message = 'No space left on device')")
+
+    monkeypatch.setattr(runner, "write_run", full_disk)
+    task = task_for(store)
+    result = execute_run(task)
+    assert result.state == "failed"
+    assert result.message.startswith("RuntimeError: Can't write data (file write failed: time = Sat Dec 19 "
+                                     "19:41:23 2026 , errno = 28, error message = 'No space left on device') "
+                                     "(in test_runner.py:")
+    assert "\n" not in result.message
+    assert store.failure(task.run_id)["message"] == result.message

@@ -6,6 +6,7 @@ Runs processes and reports exit code and log path; it never writes or parses dec
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import os
 import re
@@ -114,6 +115,19 @@ class EngineTimeout(DustError):
     """The engine did not finish within the time it was given, and was killed."""
 
 
+_PR_SET_PDEATHSIG = 1
+try:
+    _PRCTL = ctypes.CDLL(None, use_errno=True).prctl if os.uname().sysname == "Linux" else None
+except (OSError, AttributeError):
+    _PRCTL = None
+
+
+def _end_with_starter() -> None:
+    """In the engine's process before it starts: the kernel sends it SIGTERM when the process that started
+    it dies, so that a worker killed outright (kill -9, the out-of-memory killer) leaves no engine running."""
+    _PRCTL(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+
+
 def mpirun_prefix(ranks: int) -> list[str]:
     """The mpirun words for `ranks` ranks ([] for one rank: the binary runs MPI singleton).
 
@@ -169,7 +183,7 @@ def run_deck(
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     try:
         proc = subprocess.run(cmd, cwd=workdir, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                              text=True, timeout=timeout)
+                              text=True, timeout=timeout, preexec_fn=_end_with_starter if _PRCTL else None)
     except subprocess.TimeoutExpired:
         raise EngineTimeout(f"engine run in {workdir} exceeded {timeout} s (deck {deck_path})") from None
     except OSError as exc:

@@ -9,10 +9,11 @@ Unix time: the task itself must stop by then (`time_left`), and a Dask worker pa
 
 from __future__ import annotations
 
+import multiprocessing
+import multiprocessing.connection
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -41,25 +42,51 @@ def run_local(
     workers: int,
     on_start: Callable[[Any], None] | None = None,
 ) -> Iterator[tuple[Any, Any]]:
-    """Yield (task, result) as tasks finish on a pool of `workers` processes.
+    """Yield (task, result) as tasks finish, each in a worker process of its own, `workers` at a time.
 
-    At most `workers` tasks are in flight, so `on_start` is called when a task really starts.
+    `on_start` is called when a task really starts. A task whose worker dies before it reports (killed,
+    out of memory, a crash in a library) or that raises yields (task, TaskLost) and the other tasks go
+    on; a fresh process per task leaves nothing a task did to a library's state (HDF5's after a full
+    disk, say) to the next one.
     """
+    context = multiprocessing.get_context()
     pending = list(tasks)
     pending.reverse()
-    with ProcessPoolExecutor(max_workers=workers, initializer=poolworker.die_with_parent,
-                             initargs=(os.getpid(),)) as pool:
-        running: dict = {}
+    running: dict = {}  # the pipe a worker reports on -> (its process, its task)
+    try:
         while pending or running:
             while pending and len(running) < workers:
                 task = pending.pop()
                 if on_start:
                     on_start(task)
-                running[pool.submit(poolworker.call, func, task)] = task
-            done, _ = wait(running, return_when=FIRST_COMPLETED)
-            for future in done:
-                task = running.pop(future)
-                yield task, future.result()
+                receiver, sender = context.Pipe(duplex=False)
+                process = context.Process(target=poolworker.serve, args=(sender, os.getpid(), func, task))
+                process.start()
+                sender.close()
+                running[receiver] = (process, task)
+            for receiver in multiprocessing.connection.wait(list(running)):
+                process, task = running.pop(receiver)
+                try:
+                    report = receiver.recv()
+                except EOFError:  # it died before it reported
+                    report = None
+                receiver.close()
+                process.join()
+                yield task, _local_result(report, process.exitcode)
+    finally:  # the caller stopped early: the tasks under way still finish, as a pool's would
+        for process, _ in running.values():
+            process.join()
+
+
+def _local_result(report: tuple[str, Any] | None, exit_code: int | None) -> Any:
+    """What a local worker's report (poolworker.serve) or its death gives the caller."""
+    if report is None:
+        from ..engine.launch import describe_exit
+
+        cause = " (the kernel's out-of-memory killer sends SIGKILL)" if exit_code == -9 else ""
+        return TaskLost(f"its worker process {describe_exit(exit_code or 0)} before it finished{cause}")
+    kind, value = report
+    return value if kind == "result" else TaskLost(f"its worker raised {value}")
 
 
 def _before_deadline(func: Callable[[Any], Any], task: Any) -> Any:

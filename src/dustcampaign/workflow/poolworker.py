@@ -1,4 +1,4 @@
-"""A local pool worker ends when the process that started it dies.
+"""A local worker: one task in a process of its own, which ends when the process that started it dies.
 
 Without this, killing `campaign run` (SIGKILL, or a node's OOM killer) left its pool workers
 waiting on a pipe that no one would write to again, and their engines running. On Linux the
@@ -14,6 +14,7 @@ import ctypes
 import os
 import signal
 from collections.abc import Callable
+from multiprocessing.connection import Connection
 from typing import Any
 
 _PR_SET_PDEATHSIG = 1
@@ -33,6 +34,18 @@ def die_with_parent(parent_pid: int) -> None:
     signal.signal(_DEATH_SIGNAL, _on_parent_death)
     if os.getppid() != parent_pid:  # it died before we asked
         os._exit(1)
+
+
+def serve(sender: Connection, parent_pid: int, func: Callable[[Any], Any], task: Any) -> None:
+    """A worker process's life: `func(task)`, its result sent back as ("result", value), or what it
+    raised as ("raised", "Type: message"); nothing is sent if the process dies first."""
+    die_with_parent(parent_pid)
+    try:
+        report = ("result", call(func, task))
+    except Exception as exc:
+        report = ("raised", f"{type(exc).__name__}: {exc}")
+    sender.send(report)
+    sender.close()
 
 
 def call(func: Callable[[Any], Any], task: Any) -> Any:

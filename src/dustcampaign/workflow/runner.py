@@ -225,11 +225,22 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
         if isinstance(exc, (DustError, EngineFailure)):
             message = str(exc)
         elif isinstance(exc, OSError):
-            message = f"{exc.filename or 'run'}: {exc.strerror}"
-        else:
-            message = traceback.format_exc(limit=3)
+            message = os_error(exc, store.run_dir(task.run_id))
+        else:  # a fault of the code or of a library (h5py's RuntimeError on a full disk)
+            message = unexpected_error(exc)
         message += _record_failure(store, task, scratch, code, message)
         return RunResult(task.run_id, "failed", simulated, time.monotonic() - start, engine_time, message)
+
+
+def os_error(exc: OSError, where: Path) -> str:
+    """One line: the file (`where` when the error names none) and what went wrong (h5py's messages span lines)."""
+    return f"{exc.filename or where}: {' '.join((exc.strerror or str(exc)).split())}"
+
+
+def unexpected_error(exc: Exception) -> str:
+    """One line: the exception's type and message, and the line of code it came from."""
+    where = traceback.extract_tb(exc.__traceback__)[-1]
+    return f"{type(exc).__name__}: {' '.join(str(exc).split())} (in {Path(where.filename).name}:{where.lineno})"
 
 
 def _record_failure(store: Store, task: RunTask, scratch: Path | None, code: int | None, message: str) -> str:
@@ -246,7 +257,7 @@ def _record_failure(store: Store, task: RunTask, scratch: Path | None, code: int
         return ""
     except OSError as exc:
         shutil.rmtree(scratch, ignore_errors=True)
-        return f" (not recorded in the store: {exc.filename}: {exc.strerror}; the run stays pending)"
+        return f" (not recorded in the store: {os_error(exc, store.run_dir(task.run_id))}; the run stays pending)"
 
 
 def write_spec(scratch: Path, task: RunTask) -> None:
