@@ -207,7 +207,10 @@ def test_two_campaigns_of_one_sweep_at_once_run_each_run_once(tmp_path):
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
              for _ in range(2)]
     errors = [proc.communicate(timeout=600)[1] for proc in procs]
-    assert [proc.returncode for proc in procs] == [0, 0], errors
+    # the one that finishes first may leave a run to the other still running it: it says so, and exits 1
+    for proc, error in zip(procs, errors, strict=True):
+        assert proc.returncode == 0 or (proc.returncode == 1 and "runs not done here" in error
+                                        and "running in process" in error and "failed" not in error), error
     runs = started.read_text().split()
     assert len(runs) == 4 and len(set(runs)) == 4, runs
     assert status(tmp_path / "store")["done"] == 4
@@ -426,3 +429,25 @@ def test_a_full_disk_fails_runs_one_by_one_and_the_campaign_goes_on(tmp_path, sm
     assert "FAILED" in proc.stderr
     failures = [line for line in proc.stderr.splitlines() if "FAILED: " in line]
     assert all(len(line.split("FAILED: ")[1]) > 20 for line in failures), failures
+
+
+def test_a_run_held_by_a_live_process_is_not_done_and_run_says_so(tmp_path):
+    """A run another live process holds is skipped: `campaign run` exits 1 naming it, not 0."""
+    from dustcampaign.workflow.campaign import plan_campaign
+
+    sweep = write_sweep(tmp_path, repeats=2)
+    held = plan_campaign(sweep).run_ids[0]
+    store = Store(tmp_path / "store")
+    store.create()
+    lock = store.lock(held)
+    assert lock.acquire()  # this process: alive
+    try:
+        proc = campaign("run", sweep, check=False)
+    finally:
+        lock.release()
+    assert proc.returncode == 1
+    assert (f"error: 1 of 2 runs not done here, the first {held}: running in process {socket.gethostname()}:"
+            f"{os.getpid()}") in proc.stderr, proc.stderr
+    assert status(store.root)["done"] == 1
+    campaign("run", sweep)  # free now: done, exit 0
+    assert status(store.root)["done"] == 2

@@ -365,9 +365,16 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
     status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose,
                           cluster={"jobs": jobs, "partition": partition, "walltime": walltime, "memory": memory},
                           records_dir=records_dir)
+    problems = []
     if status["failed"]:
-        raise DustError(f"{status['failed']} of {status['total']} runs failed, the first: {status['first_failure']} "
-                        "(rerun them with --retry-failed)", exit_code=1)
+        problems.append(f"{status['failed']} of {status['total']} runs failed, the first: {status['first_failure']} "
+                        "(rerun them with --retry-failed)")
+    if status["not_done"]:
+        run_id, reason = next(iter(status["not_done"].items()))
+        problems.append(f"{len(status['not_done'])} of {status['total']} runs not done here, the first {run_id}: "
+                        f"{reason}; run the sweep again later (`campaign status` counts what is running)")
+    if problems:
+        raise DustError("; ".join(problems), exit_code=1)
 
 
 @main.command("status")

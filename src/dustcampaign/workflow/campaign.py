@@ -174,7 +174,8 @@ def run_campaign(
     records_dir: str | Path | None = None,
 ) -> dict:
     """Carry out the sweep's runs not yet in the store; return the store's counts of its runs and, as
-    `first_failure`, the first failed run's message (None when none failed).
+    `first_failure`, the first failed run's message (None when none failed), and as `not_done` the runs
+    left to another process (run id -> why), which are neither done nor failed at the end.
 
     `mpi_ranks` and `cluster` (jobs, partition, walltime, memory: the Slurm options) override the
     sweep's `cluster:` block. Raises a DustError when runs the workers finished are not in the store.
@@ -196,7 +197,7 @@ def run_campaign(
                  f"{where}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
     for run_id, reason in damaged.items():
         say(console, f"  damaged {run_id}: {reason}; running it again")
-    reported: dict[str, str] = {}
+    results: dict[str, RunResult] = {}
     if todo:
         # orientation by orientation (a campaign stopped part-way is a balanced design: sweep.expand), and
         # within one the longest runs first: the last run to start is then a short one, so workers finish together
@@ -208,7 +209,7 @@ def run_campaign(
                                  str(agg_paths[aggregate_key(spec)].absolute()), options.mpi_ranks, plan.versions,
                                  plan.states[run_id]))
         labels = {run_id: spec.label() for spec, run_id in todo}
-        reported = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options)
+        results = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options)
     if records_dir is not None:
         from ..store.records import export_campaign
         from ..store.records import status as records_status
@@ -221,7 +222,8 @@ def run_campaign(
     else:
         status = store.status(plan.run_ids)
     _print_summary(plan, status, console)
-    unrecorded = [(run_id, message) for run_id, message in reported.items() if store.state(run_id) == "pending"]
+    unrecorded = [(run_id, result.message) for run_id, result in results.items()
+                  if result.state != "skipped" and store.state(run_id) == "pending"]
     if unrecorded:
         run_id, message = unrecorded[0]
         raise DustError(f"{len(unrecorded)} of the runs the workers carried out are not recorded in "
@@ -230,13 +232,17 @@ def run_campaign(
                         exit_code=1)
     failed = [run_id for run_id in dict.fromkeys(plan.run_ids)
               if run_id not in plan.recorded and store.state(run_id) == "failed"]
-    return {**status, "first_failure": first_line(store.failure(failed[0])["message"]) if failed else None}
+    # a run another process held: not done by this campaign, and maybe not at all yet
+    not_done = {run_id: first_line(result.message) for run_id, result in results.items()
+                if result.state == "skipped" and store.state(run_id) not in ("done", "failed")}
+    return {**status, "first_failure": first_line(store.failure(failed[0])["message"]) if failed else None,
+            "not_done": not_done}
 
 
-def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options=None) -> dict[str, str]:
-    """Carry out the tasks, showing progress (`options`: the jobs' resources, for Slurm); return the
-    message of each run a worker reported done or failed (not skipped)."""
-    reported: dict[str, str] = {}
+def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options=None) -> dict[str, RunResult]:
+    """Carry out the tasks, showing progress (`options`: the jobs' resources, for Slurm); return each
+    run's result."""
+    results: dict[str, RunResult] = {}
     counts = {"done": 0, "failed": 0, "skipped": 0, "running": 0}
     columns = [TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
                TextColumn("done {task.fields[done]} · failed {task.fields[failed]} · running {task.fields[running]}"
@@ -261,8 +267,7 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
                 result = record_lost_run(task, result.message)
             result: RunResult
             unfinished.discard(task.run_id)
-            if result.state != "skipped":
-                reported[task.run_id] = result.message
+            results[task.run_id] = result
             counts["running"] = max(0, counts["running"] - 1)
             counts[result.state] += 1
             progress.update(bar, advance=1, **counts)
@@ -274,7 +279,7 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
                           "skipped": f"skipped: {first_line(result.message)}"}[result.state]
                 finished = counts["done"] + counts["failed"] + counts["skipped"]
                 say(progress.console, f"  ({finished}/{len(tasks)}) {labels[task.run_id]} [{task.run_id}]: {detail}")
-    return reported
+    return results
 
 
 def _print_summary(plan: Plan, status: dict, console: Console) -> None:

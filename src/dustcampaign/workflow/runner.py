@@ -26,7 +26,7 @@ from ..io.atomic import write_json_atomic
 from ..io.runfile import write_run
 from ..model.contact_graph import DEFAULT_TOL
 from ..model.contact_model import contact_params
-from ..store.runlock import HOST
+from ..store.runlock import HOST, STALE_UNREADABLE_SECONDS
 from ..store.store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store
 from .deadline import time_left
 from .sweep import RunSpec
@@ -168,8 +168,10 @@ def execute_run(task: RunTask) -> RunResult:
     lock = store.lock(task.run_id)
     try:
         if not lock.acquire():
-            return RunResult(task.run_id, "skipped", 0.0, 0.0, 0.0,
-                             f"running in process {lock.holder() or '?'} (lock {lock.path})")
+            owner = lock.holder()
+            held = (f"running in process {owner}" if owner else
+                    f"its lock names no holder (stale once {STALE_UNREADABLE_SECONDS:.0f} s old)")
+            return RunResult(task.run_id, "skipped", 0.0, 0.0, 0.0, f"{held} (lock {lock.path})")
     except OSError as exc:
         return RunResult(task.run_id, "failed", 0.0, 0.0, 0.0, f"cannot take the lock {lock.path} ({exc.strerror})")
     try:
