@@ -451,3 +451,16 @@ def test_a_run_held_by_a_live_process_is_not_done_and_run_says_so(tmp_path):
     assert status(store.root)["done"] == 1
     campaign("run", sweep)  # free now: done, exit 0
     assert status(store.root)["done"] == 2
+
+
+def test_an_early_stop_between_frames_dumps_its_final_state(tmp_path):
+    """Checks every 0.25 us, frames every 0.1 us: a stop at 0.75 us (the first check past min_time, with a
+    rule that is met at once) ends on a frame of 0.75 us."""
+    sweep = write_sweep(tmp_path, velocities="[10.0]", repeats=1)
+    sweep.write_text(sweep.read_text().replace("duration: 0.4e-6", "duration: 3.0e-6") + (
+        "  early_stop: {enabled: true, check_interval: 0.25e-6, min_time: 0.6e-6, settle_time: 0.25e-6,\n"
+        "               outcome_tolerance: 5.0, internal_energy_limit: 1.0e6}\n"))
+    campaign("run", sweep)
+    (run_id,) = Store(tmp_path / "store").done_runs()
+    summary = json.loads(campaign("analyze", tmp_path / "store" / "runs" / run_id, "--json").stdout)
+    assert summary["final_time"] == pytest.approx(0.75e-6, rel=1e-9) and summary["n_frames"] == 9

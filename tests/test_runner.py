@@ -145,15 +145,6 @@ def test_a_deck_runs_the_duration_and_dumps_its_final_state(duration, check, dum
         assert "dump_modify" not in deck and deck.count("\nrun ") == 2  # run 0, and the chunk loop's
 
 
-def test_early_stop_needs_checks_on_dump_steps():
-    from pydantic import ValidationError
-
-    from dustcampaign.workflow.sweep import Numerics
-
-    with pytest.raises(ValidationError, match="early_stop.enabled needs early_stop.check_interval"):
-        Numerics(dump_interval=0.1e-6, early_stop={"enabled": True, "check_interval": 0.25e-6})
-
-
 def test_a_library_error_while_writing_run_h5_is_a_one_line_failure(store, tmp_path, monkeypatch):
     """h5py raises RuntimeError (not OSError) on a full disk, its message over two lines."""
     engine_script(tmp_path, monkeypatch, "exit 0")
