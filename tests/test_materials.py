@@ -136,3 +136,33 @@ def test_bad_material_file(tmp_path, change, key):
     assert str(path) in result.output and key in result.output
     assert "Traceback" not in result.output
     assert result.exception is None or isinstance(result.exception, SystemExit)
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("youngs_modulus", 1e300, "1e+300 Pa is stiffer than any solid (diamond: 1.1e12 Pa); at most 1e+13 Pa"),
+    ("surface_energy", 1e12, "1e+12 J/m^2 gives two grains an equilibrium overlap delta_0 = "),
+    ("youngs_modulus", "54e9", "must be a number, got '54e9' (quoted: remove the quotes)"),
+    ("density", "2000", "must be a number, got '2000' (quoted: remove the quotes)"),
+])
+def test_a_material_value_out_of_any_range_is_named_with_its_cause(tmp_path, key, value, message):
+    """One line naming the file, the line, the key and the cause (a quoted number is text, not a number)."""
+    import yaml
+
+    path = tmp_path / "odd.yaml"
+    path.write_text(yaml.safe_dump({k: v for k, v in GOOD.items() if k != key}) + f"{key}: {json.dumps(value)}\n")
+    result = CliRunner().invoke(main, ["materials", "--material", str(path)])
+    assert result.exit_code == 2
+    assert result.output == f"error: {path}:line 7: key '{key}': {message}\n" or message.endswith("= ")
+    assert f"key '{key}': {message}" in result.output and result.output.count("key '") == 1
+    assert "filling factor" not in result.output and "unexpected" not in result.output
+
+
+def test_the_surface_energy_bound_is_where_delta0_is_a_tenth_of_the_radius():
+    from dustcampaign.model.materials import MaterialFile
+
+    with pytest.raises(ValueError, match=r"at most 0.1 r, a surface energy <= (\S+) J/m\^2") as caught:
+        MaterialFile(**{**GOOD, "surface_energy": 1e3})
+    most = float(caught.value.errors()[0]["ctx"]["error"].args[0].rsplit("<= ", 1)[1].split()[0])
+    assert Material(**{**GOOD, "surface_energy": most * 0.999}).equilibrium_overlap < 0.1 * GOOD["grain_radius"]
+    with pytest.raises(Exception, match="sink into one another"):
+        Material(**{**GOOD, "surface_energy": most * 1.01})

@@ -226,3 +226,16 @@ def test_the_default_reading_halves_y_in_the_contact_law_but_quotes_e_sep_with_t
     path.write_text("name: s\naxes:\n  n_grains: [1250]\n  velocity: [20.0]\nnumerics:\n  youngs_modulus_factor: 1.0\n")
     (spec,) = expand(load_sweep(path), SILICA)
     assert Material(**spec.material).effective_youngs_modulus == pytest.approx(54e9)
+
+
+def test_a_timestep_whose_step_counts_the_engine_cannot_hold_is_refused(tmp_path):
+    from dustcampaign.errors import DustError
+    from dustcampaign.workflow.sweep import load_sweep
+
+    path = tmp_path / "tiny.yaml"
+    path.write_text("name: tiny\naxes: {n_grains: [30], velocity: [10.0]}\n"
+                    "numerics: {timestep: 1.0e-20, duration: 0.3e-6}\n")
+    with pytest.raises(DustError, match=r"key 'numerics': timestep 1e-20 s makes duration \(3e-07 s\) 3e\+13 steps, "
+                                         r"more than the engine can count \(2147483647\); use a timestep of at least "
+                                         r"1.4e-16 s"):
+        load_sweep(path)

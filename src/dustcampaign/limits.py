@@ -28,3 +28,16 @@ MAX_REPEATS = 10_000
 # Runs one sweep expands to: the paper's study is 450. Expanding, hashing and listing a million
 # specs takes minutes and gigabytes before anything runs; no campaign on one store needs that many.
 MAX_RUNS = 100_000
+
+# Steps of one engine run, and its thermo, dump and check periods in steps: LIGGGHTS 3.8 reads each as a
+# C int (`run N`, `thermo N`, `dump ... N`); past 2^31 - 1 it refuses the deck ("Illegal thermo command").
+MAX_ENGINE_STEPS = 2**31 - 1
+
+# Young's modulus of a material [Pa]: diamond's, the stiffest solid, is 1.1e12; a value far beyond
+# that is a typo, and at 1e300 the derived quantities (Eq. 14 squares M) overflow a float.
+MAX_YOUNGS_MODULUS = 1e13
+
+# The equilibrium overlap delta_0 of two grains, as a fraction of the grain radius: the contact law
+# (Eqs. 2 and 6) holds for delta_0 << r (silica: 6e-4 r); an aggregate of grains overlapping by more
+# cannot be built, and that error would blame its filling factor.
+MAX_OVERLAP_FRACTION = 0.1

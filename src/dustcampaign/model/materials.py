@@ -12,14 +12,28 @@ from pathlib import Path
 from typing import Annotated
 
 import yaml
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationInfo,
+    field_validator,
+)
 
 from ..errors import DustError
 from ..io.yamlfile import read_yaml, validated
+from ..limits import MAX_OVERLAP_FRACTION, MAX_YOUNGS_MODULUS
 from ..paths import MATERIALS_DIR
 
 # K = (12/5) (3/2)^(2/3) pi^(5/3) = 21.19, the prefactor of Eq. 14.
 E_BREAK_PREFACTOR = 12.0 / 5.0 * 1.5 ** (2.0 / 3.0) * math.pi ** (5.0 / 3.0)
+
+
+def equilibrium_overlap(surface_energy: float, grain_radius: float, indentation_modulus: float) -> float:
+    """delta_0 where Eq. 6 vanishes at rest: (3 pi gamma sqrt(2r) / M)^(2/3) [m]."""
+    return (3.0 * math.pi * surface_energy * math.sqrt(2.0 * grain_radius) / indentation_modulus) ** (2.0 / 3.0)
 
 
 @dataclass(frozen=True)
@@ -75,9 +89,8 @@ class Material:
 
     @property
     def equilibrium_overlap(self) -> float:
-        """delta_0 where Eq. 6 vanishes at rest: (3 pi gamma sqrt(2r) / M)^(2/3) [m]."""
-        r, gamma, m_ind = self.grain_radius, self.surface_energy, self.indentation_modulus
-        return (3.0 * math.pi * gamma * math.sqrt(2.0 * r) / m_ind) ** (2.0 / 3.0)
+        """delta_0 where Eq. 6 vanishes at rest [m] (`equilibrium_overlap`)."""
+        return equilibrium_overlap(self.surface_energy, self.grain_radius, self.indentation_modulus)
 
     def contact_radius_at(self, overlap: float) -> float:
         """a = sqrt(delta r / 2) [m] (Eq. 2)."""
@@ -172,8 +185,16 @@ class Material:
 
 
 def _a_number(value: object) -> object:
-    if isinstance(value, bool):  # YAML's true/false: pydantic would take them as 1 and 0
-        raise ValueError(f"must be a number, got {value!r}")
+    # YAML's true/false: pydantic would take them as 1 and 0; a quoted "54e9" as 54e9
+    if isinstance(value, (bool, str)):
+        raise ValueError(f"must be a number, got {value!r}" + (" (quoted: remove the quotes)" if isinstance(value, str)
+                                                               else ""))
+    return value
+
+
+def _not_stiffer_than_any_solid(value: float) -> float:
+    if value > MAX_YOUNGS_MODULUS:
+        raise ValueError(f"{value:g} Pa is stiffer than any solid (diamond: 1.1e12 Pa); at most {MAX_YOUNGS_MODULUS:g} Pa")
     return value
 
 
@@ -189,12 +210,29 @@ class MaterialFile(BaseModel):
     name: str | None = Field(default=None, min_length=1)  # default: the file's stem
     grain_radius: _Number = Field(gt=0)
     density: _Number = Field(gt=0)
-    youngs_modulus: _Number = Field(gt=0)
+    youngs_modulus: Annotated[_Number, AfterValidator(_not_stiffer_than_any_solid)] = Field(gt=0)
     poisson_ratio: _Number = Field(gt=-1.0, lt=0.5)
-    surface_energy: _Number = Field(gt=0)
+    youngs_modulus_factor: _Number = Field(default=1.0, gt=0)
+    surface_energy: _Number = Field(gt=0)  # after the elastic constants: its check needs them
     damping_a_orig: _Number = Field(ge=0)
     rolling_yield_length: _Number = Field(gt=0)
-    youngs_modulus_factor: _Number = Field(default=1.0, gt=0)
+
+    @field_validator("surface_energy")
+    @classmethod
+    def _grains_do_not_sink_into_one_another(cls, gamma: float, info: ValidationInfo) -> float:
+        known = info.data
+        if not {"grain_radius", "youngs_modulus", "poisson_ratio", "youngs_modulus_factor"} <= known.keys():
+            return gamma  # one of them is wrong itself, and said so
+        r = known["grain_radius"]
+        m_ind = known["youngs_modulus"] * known["youngs_modulus_factor"] / (1.0 - known["poisson_ratio"] ** 2)
+        delta0 = equilibrium_overlap(gamma, r, m_ind)
+        if delta0 > MAX_OVERLAP_FRACTION * r:
+            most = gamma * (MAX_OVERLAP_FRACTION * r / delta0) ** 1.5  # delta_0 grows as gamma^(2/3)
+            raise ValueError(f"{gamma:g} J/m^2 gives two grains an equilibrium overlap delta_0 = {delta0:.3g} m, "
+                             f"{delta0 / r:.3g} grain radii, against M = {m_ind:.3g} Pa: they would sink into one "
+                             f"another (the contact law needs delta_0 << r); at most {MAX_OVERLAP_FRACTION:g} r, a "
+                             f"surface energy <= {most:.3g} J/m^2 with this Young's modulus")
+        return gamma
 
 
 def validate_material(material: Material, source: str = "material") -> None:

@@ -23,6 +23,7 @@ from rich.progress import (
 from ..engine.code_digest import run_code_digest
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
+from ..model.scene_limits import check_scene
 from ..model.timestep_limits import check_timestep
 from ..store.store import Store
 from .cost import PROBE_SECONDS, estimate_cost, full_particle_steps
@@ -83,6 +84,9 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
     sweep = load_sweep(sweep_path)
     material = sweep_material(sweep, sweep_path)
     check_timestep(material, sweep.numerics.timestep, sweep.axes.velocity, sweep.numerics.neighbor_skin, sweep_path)
+    num = sweep.numerics
+    check_scene(material, sweep.axes.n_grains, sweep.axes.filling_factor, sweep.axes.velocity, num.neighbor_skin,
+                num.gap, num.duration, sweep_path)
     specs = expand(sweep, material)
     try:
         vers = versions()

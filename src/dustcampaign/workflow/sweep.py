@@ -19,7 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from ..errors import DustError
 from ..io.yamlfile import key_lines as _key_lines
 from ..io.yamlfile import read_yaml, validated
-from ..limits import MAX_GRAINS, MAX_REPEATS, MAX_RUNS
+from ..limits import MAX_ENGINE_STEPS, MAX_GRAINS, MAX_REPEATS, MAX_RUNS
 from ..model.materials import Material, resolve_material, shipped_material
 from ..store.store import campaign_name_problem
 
@@ -84,15 +84,18 @@ class Numerics(_Strict):
                 raise ValueError(f"{key} ({getattr(self, key)}) is shorter than the timestep ({self.timestep})")
         if self.duration < self.timestep:
             raise ValueError("duration is shorter than one timestep")
-        checks, dumps = round(self.early_stop.check_interval / self.timestep), round(self.dump_interval / self.timestep)
-        if checks % max(1, dumps):
-            why = {"remove_departed": "the last frame of a removed grain must be its state when it left",
-                   "early_stop.enabled": "a run that stops early stops at a check, and its last frame must be its "
-                                         "final state"}
-            for key, needed in (("remove_departed", self.remove_departed), ("early_stop.enabled", self.early_stop.enabled)):
-                if needed:
-                    raise ValueError(f"{key} needs early_stop.check_interval ({self.early_stop.check_interval}) to "
-                                     f"be a multiple of dump_interval ({self.dump_interval}): {why[key]}")
+        for key in ("duration", "thermo_interval", "dump_interval", "early_stop.check_interval"):
+            value = self.early_stop.check_interval if key.startswith("early_stop") else getattr(self, key)
+            if value / self.timestep > MAX_ENGINE_STEPS:
+                raise ValueError(f"timestep {self.timestep:g} s makes {key} ({value:g} s) {value / self.timestep:.3g} "
+                                 f"steps, more than the engine can count ({MAX_ENGINE_STEPS}); use a timestep of at "
+                                 f"least {value / MAX_ENGINE_STEPS:.3g} s")
+        if self.remove_departed:
+            checks, dumps = round(self.early_stop.check_interval / self.timestep), round(self.dump_interval / self.timestep)
+            if checks % max(1, dumps):
+                raise ValueError(f"remove_departed needs early_stop.check_interval ({self.early_stop.check_interval}) to "
+                                 f"be a multiple of dump_interval ({self.dump_interval}): the last frame of a removed "
+                                 "grain must be its state when it left")
         return self
 
 
