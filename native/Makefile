@@ -13,12 +13,12 @@ LIGGGHTS_INC ?= /usr/include/liggghts
 CXXFLAGS ?= -O3 -march=native -fno-math-errno
 # -ffp-contract=off: no fused multiply-adds, so that every compiled variant of the contact loop rounds
 # the same (energy channels on or off give bit-identical forces: tests/test_force_regression.py)
-DUST_FLAGS := -std=c++11 -Wall -Wno-unused-parameter -ffp-contract=off -I$(LIGGGHTS_INC) -I.
+DUST_FLAGS := -std=c++11 -fopenmp-simd -Wall -Wno-unused-parameter -ffp-contract=off -I$(LIGGGHTS_INC) -I.
 LDLIBS := -lliggghts
 
 OUT ?= .
 SOURCES := main.cpp pair_gran_dust.cpp compute_dust_fragments.cpp contact_graph.cpp
-HEADERS := pair_gran_dust.h dust_contact.h compute_dust_fragments.h contact_graph.h
+HEADERS := pair_gran_dust.h dust_contact.h dust_submodels.h dust_channels.h compute_dust_fragments.h contact_graph.h
 BUILD := $(OUT)/build
 OBJECTS := $(SOURCES:%.cpp=$(BUILD)/%.o)
 # the engine version string: a digest of the sources that make up the contact model

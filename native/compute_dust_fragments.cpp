@@ -22,7 +22,7 @@ using namespace LAMMPS_NS;
 
 namespace {
 const int FIELDS = 11;  // per gathered grain: x (3), v (3), omega (3), radius, mass
-const int ENERGY_COLUMNS = 7;  // of fix dust_energy (pair_gran_dust.h)
+const int ENERGY_COLUMNS = dust::N_CHANNELS;  // of fix dust_energy
 
 // The least, over t >= 0, of |a + b t| - s t: how close two centres a apart, b their relative velocity,
 // come while their bounding spheres grow by s t in all (-inf when they grow faster than they part).
@@ -71,7 +71,7 @@ ComputeDustFragments::ComputeDustFragments(LAMMPS *lmp, int &iarg, int narg, cha
   }
   if (!(cutoff_ > 0.0)) error->all(FLERR, "compute dust/fragments: 'cutoff D' is required (D > 0)");
   vector_flag = 1;
-  size_vector = 14;
+  size_vector = N_VALUES;
   extvector = 0;
   vector = values_;
   for (double &value : values_) value = 0.0;
@@ -115,7 +115,7 @@ void ComputeDustFragments::compute_vector() {
 
   // departures, once per departure step (thermo shows the step again when the next chunk starts)
   departing_.assign(static_cast<size_t>(count), 0);
-  for (int k = 5; k < 14; ++k) values_[k] = 0.0;
+  for (int k = 5; k < N_VALUES; ++k) values_[k] = 0.0;
   const bigint step = update->ntimestep;
   if (departures_every_ > 0 && step % departures_every_ == 0 && step != last_departure_step_) {
     last_departure_step_ = step;
@@ -307,7 +307,7 @@ void ComputeDustFragments::commit_pending() {
 }
 
 void ComputeDustFragments::bank_departed_channels(int nlocal) {
-  double mine[ENERGY_COLUMNS] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  double mine[ENERGY_COLUMNS] = {};
   Fix *energy_fix = modify->find_fix_id("dust_energy");
   if (energy_fix && energy_fix->peratom_flag && energy_fix->size_peratom_cols == ENERGY_COLUMNS) {
     double **energy = energy_fix->array_atom;
@@ -315,5 +315,5 @@ void ComputeDustFragments::bank_departed_channels(int nlocal) {
       if (vector_atom[i] != 0.0)
         for (int k = 0; k < ENERGY_COLUMNS; ++k) mine[k] += energy[i][k];
   }
-  MPI_Allreduce(mine, &values_[7], ENERGY_COLUMNS, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(mine, &values_[DEPARTED_CHANNELS], ENERGY_COLUMNS, MPI_DOUBLE, MPI_SUM, world);
 }

@@ -8,13 +8,13 @@
    of a frame agree). Every rank gathers all positions and finds the components with
    contact_graph.cpp, the same routine libdustgraph.so gives the analysis.
 
-   A global vector of 14:
+   A global vector of 7 + dust::N_CHANNELS (dust_channels.h):
      1 the number of fragments, 2-3 N1 and N2 (grains in the largest and second largest fragment),
      4-5 the internal kinetic energy [J] of each of those two: the kinetic energy in the fragment's
          centre-of-mass frame, translational and rotational, less that of its rigid rotation
          (L . Omega / 2, Omega = J^-1 L; dustcampaign.analysis.settle.internal_energy in Python),
      6 the number of grains that have left for good on this step, 7 their kinetic energy [J]
-       (translational and rotational), 8-14 the sums over them of the 7 columns of fix dust_energy
+       (translational and rotational), 8 on the sums over them of the columns of fix dust_energy
        (w_fn w_fs w_tr w_ts w_tt e_pot e_spring [J]; 0 without energy channels);
    and a per-atom vector: 1 for a grain that has left for good on this step, else 0 (computed with
    the global vector, so it is current whenever that is).
@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "compute.h"
+#include "dust_channels.h"
 #include "lmptype.h"
 
 namespace LAMMPS_NS {
@@ -72,7 +73,9 @@ class ComputeDustFragments : public Compute {
   double cutoff_;
   long departures_every_;    // look for departed fragments on multiples of this step (0: never)
   double departure_energy_;  // the most internal energy a departing fragment may hold [J]
-  double values_[14];
+  // the vector's layout: the fragment and departure values, then one sum per energy channel
+  enum { DEPARTED_CHANNELS = 7, N_VALUES = DEPARTED_CHANNELS + dust::N_CHANNELS };
+  double values_[N_VALUES];
   int nmax_;                 // rows of vector_atom
   bigint last_departure_step_;
   std::vector<Fragment> left_;     // the two largest fragments that have left, as they left
@@ -93,7 +96,7 @@ class ComputeDustFragments : public Compute {
   void measure_fragments(int64_t count);   // fragments_
   void find_departures(int64_t first, int64_t second);  // departing_, values_[5], values_[6], left_
   void commit_pending();  // pending_ into left_ once the deck has deleted exactly their grains
-  void bank_departed_channels(int nlocal);  // values_[7..13]: this rank's departed grains, summed
+  void bank_departed_channels(int nlocal);  // values_[DEPARTED_CHANNELS..]: this rank's departed grains, summed
 };
 
 }  // namespace LAMMPS_NS

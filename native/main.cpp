@@ -5,7 +5,8 @@
    (this LIGGGHTS's fix contacthistory looks its pair style up by that exact name), so in
    this binary `pair_style gran` means `pair_style gran model dust ...`; and compute
    dust/fragments (the fragment count and the two largest fragments) is registered.
-   `liggghts-dust --dust-version` prints the engine version string and exits. */
+   `liggghts-dust --dust-version` prints the engine version string and exits; `liggghts-dust
+   --dust-channels` prints the columns of fix dust_energy, in order, as a JSON list (dust_channels.h). */
 
 #include <mpi.h>
 
@@ -14,6 +15,7 @@
 
 #include "force.h"
 #include "compute_dust_fragments.h"
+#include "dust_channels.h"
 #include "input.h"
 #include "lammps.h"
 #include "modify.h"
@@ -42,6 +44,11 @@ int main(int argc, char **argv)
 {
   if (argc == 2 && strcmp(argv[1], "--dust-version") == 0) {
     printf("liggghts-dust %s (LAMMPS core %s)\n", DUST_VERSION, LAMMPS_VERSION);
+    return 0;
+  }
+  if (argc == 2 && strcmp(argv[1], "--dust-channels") == 0) {
+    for (int k = 0; k < dust::N_CHANNELS; k++) printf("%s\"%s\"", k == 0 ? "[" : ", ", dust::channel_name(k));
+    printf("]\n");
     return 0;
   }
   MPI_Init(&argc, &argv);

@@ -2,12 +2,17 @@
 
 #include "pair_gran_dust.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <string>
+#if defined(__x86_64__) || defined(__i386__)
+#include <x86intrin.h>
+#endif
 
 #include "atom.h"
 #include "comm.h"
@@ -87,23 +92,27 @@ Keyword choice(const char *name, int DustSettings::*to, std::vector<Choice> choi
   return k;
 }
 
-// `size` doubles of each pair's history from `slot` on (PairGranDust::Slot), registered with
-// LIGGGHTS as `name` (a vector as name_x, name_y, name_z); newtonflag "1": LIGGGHTS negates the
-// value when it hands the pair's history to the other grain, "0": it keeps it
-struct HistoryValue {
-  const char *name;
-  int slot, size;
-  const char *newtonflag;
+// a unit's contact history (dust_submodels.h): its first slot and its values
+struct UnitHistory {
+  int slots;
+  const dust::HistoryValue *values;
+  int count;
 };
+template <class Unit>
+UnitHistory history_of()
+{
+  UnitHistory h = {Unit::SLOTS, NULL, 0};
+  h.values = Unit::history_values(h.count);
+  return h;
+}
 
 struct SubModel {
   const char *name;
   std::vector<Keyword> keywords;
-  std::vector<HistoryValue> history;  // the springs, and the channel forces of the last step
-};                                    // (the work trapezoid, README "Energy channels")
+  UnitHistory history;  // the springs, and the channel forces of the last step
+};                      // (the work trapezoid, README "Energy channels")
 
 typedef DustSettings S;
-typedef PairGranDust P;
 
 const SubModel SUB_MODELS[] = {
     {"material",
@@ -114,31 +123,32 @@ const SubModel SUB_MODELS[] = {
      {}},
     {"normal",
      {required_number("damping_a", &S::damping_a, NON_NEGATIVE, "viscoelastic time A of Eq. 6 [s]")},
-     {{"fdamp_prev", P::H_FD, 1, "0"}}},
+     history_of<dust::Normal>()},
     {"sliding",
      {on_off("sliding", &S::sliding, true, "sliding resistance, Eqs. 9-10")},
-     {{"slide", P::H_SLIDE, 3, "1"}, {"fslide_prev", P::H_FS, 3, "1"}, {"nxf_prev", P::H_NXF, 3, "0"}}},
+     history_of<dust::Sliding<dust::Off> >()},
     {"rolling",
      {on_off("rolling", &S::rolling, true, "rolling resistance, Eq. 11"),
       required_number("rolling_yield_length", &S::rolling_yield_length, POSITIVE, "xi_yield of Eq. 11 [m]")},
-     {{"roll", P::H_ROLL, 3, "1"}, {"troll_prev", P::H_TR, 3, "1"}}},
+     history_of<dust::Rolling<dust::Off> >()},
     {"twisting",
      {on_off("twisting", &S::twisting, true, "twisting resistance, Eq. 12")},
-     {{"twist", P::H_TWIST, 1, "0"}, {"ttwist_prev", P::H_TT, 1, "0"}}},
+     history_of<dust::Twisting<dust::Off> >()},
     {"friction (of sliding, rolling and twisting)",
-     {choice("friction", &S::friction, {{"static", dust::STATIC}, {"kinetic", dust::KINETIC}}, dust::STATIC,
+     {choice("friction", &S::friction, {{"static", FRICTION_STATIC}, {"kinetic", FRICTION_KINETIC}}, FRICTION_STATIC,
              "springs capped at the yield values, or the kinetic law"),
       number("spring_damping", &S::spring_damping, NON_NEGATIVE, UNSET,  // not given: = damping_a
              "viscoelastic time of the static springs [s]"),
-      choice("spring_reset", &S::spring_reset, {{"total", dust::TOTAL_RESET}, {"elastic", dust::ELASTIC_RESET}},
-             dust::ELASTIC_RESET, "what a slipping spring keeps"),
+      choice("spring_reset", &S::spring_reset, {{"total", RESET_TOTAL}, {"elastic", RESET_ELASTIC}},
+             RESET_ELASTIC, "what a slipping spring keeps"),
       number("tangential_youngs_factor", &S::tangential_youngs_factor, POSITIVE, 1.0,
              "extra factor on Y in the yield values of Eqs. 9 and 12"),
       number("kinetic_reg", &S::kinetic_reg, POSITIVE, 2.0, "regularisation factor of the kinetic mode")},
      {}},
     {"output",
      {on_off("energy", &S::energy, true, "energy channels in fix dust_energy"),
-      on_off("forces", &S::forces, true, "off: no contact forces at all (the benchmark floor)")},
+      on_off("forces", &S::forces, true, "off: no contact forces at all (the benchmark floor)"),
+      on_off("profile", &S::profile, false, "time each part of the contact loop (printed at the end)")},
      {}},
 };
 const int NSUB_MODELS = sizeof(SUB_MODELS) / sizeof(SUB_MODELS[0]);
@@ -240,18 +250,40 @@ void parse_value(Error *error, const Keyword &k, const char *text, DustSettings 
 
 /* ---------------------------------------------------------------------- */
 
-PairGranDust::PairGranDust(LAMMPS *lmp) : PairGran(lmp), fix_energy_(NULL), settings_done_(false)
+PairGranDust::PairGranDust(LAMMPS *lmp)
+    : PairGran(lmp), sliding_(NULL), rolling_(NULL), twisting_(NULL), nwork_(0), fix_energy_(NULL),
+      settings_done_(false), profile_contacts_(0.0), profile_calls_(0.0), profile_wall_ns_(0.0),
+      profile_wall_ticks_(0.0)
 {
   for (int m = 0; m < NSUB_MODELS; m++)
     for (const Keyword &k : SUB_MODELS[m].keywords) set_default(k, set_);
-  std::memset(&mat_, 0, sizeof(mat_));
+  std::memset(&params_, 0, sizeof(params_));
+  std::memset(&block_, 0, sizeof(block_));
+  for (int k = 0; k < N_PARTS; k++) profile_ticks_[k] = 0.0;
 }
 
 PairGranDust::~PairGranDust()
 {
   // the energy accumulators outlive the pair style on purpose: a deck may switch modes
   // by re-issuing pair_style and keep summing into the same channels
+  if (set_.profile) print_profile();
 }
+
+namespace {
+
+// the reading a resistance's keywords select (dust_submodels.h, readings())
+const dust::Reading *reading_of(Error *error, bool on, const DustSettings &s)
+{
+  const char *name = !on ? "off"
+                     : s.friction == FRICTION_KINETIC ? "kinetic"
+                     : s.spring_reset == RESET_TOTAL ? "static-total"
+                                                      : "static-elastic";
+  const dust::Reading *r = dust::find_reading(name);
+  if (!r) stop(error, std::string("internal: no reading '") + name + "' in dust_submodels.h");
+  return r;
+}
+
+}  // namespace
 
 /* ----------------------------------------------------------------------
    pair_style gran model dust youngs_modulus Y poisson_ratio NU surface_energy G
@@ -283,60 +315,68 @@ void PairGranDust::settings(int narg, char **arg)
     }
 
   const DustSettings &s = set_;
-  mat_.youngs = s.youngs_modulus;
-  mat_.poisson = s.poisson_ratio;
-  mat_.gamma = s.surface_energy;
-  mat_.damping_a = s.damping_a;
-  mat_.xi_yield = s.rolling_yield_length;
-  mat_.youngs *= s.youngs_modulus_factor;
-  mat_.spring_a = std::isnan(s.spring_damping) ? s.damping_a : s.spring_damping;
-  mat_.derive();
-  mat_.sliding_yield_per_a2 *= s.tangential_youngs_factor;   // Eq. 9
-  mat_.twisting_yield_per_a3 *= s.tangential_youngs_factor;  // Eq. 12
+  dust::Material &mat = params_.m;
+  mat.youngs = s.youngs_modulus;
+  mat.poisson = s.poisson_ratio;
+  mat.gamma = s.surface_energy;
+  mat.damping_a = s.damping_a;
+  mat.xi_yield = s.rolling_yield_length;
+  mat.youngs *= s.youngs_modulus_factor;
+  mat.spring_a = std::isnan(s.spring_damping) ? s.damping_a : s.spring_damping;
+  mat.derive();
+  mat.sliding_yield_per_a2 *= s.tangential_youngs_factor;   // Eq. 9
+  mat.twisting_yield_per_a3 *= s.tangential_youngs_factor;  // Eq. 12
+  params_.kinetic_reg = s.kinetic_reg;
+  sliding_ = reading_of(error, s.sliding, s);
+  rolling_ = reading_of(error, s.rolling, s);
+  twisting_ = reading_of(error, s.twisting, s);
 
   register_history();
 
   if (set_.energy) {
     Fix *existing = modify->find_fix_id(ENERGY_FIX_ID);
     if (!existing) {
-      // columns: w_fn w_fs w_tr w_ts w_tt e_pot e_spring
-      const char *fixarg[] = {ENERGY_FIX_ID, "all", "property/atom", ENERGY_FIX_ID, "vector", "yes", "no", "no",
-                              "0", "0", "0", "0", "0", "0", "0"};
-      modify->add_fix(15, const_cast<char **>(fixarg));
+      // fix dust_energy all property/atom dust_energy vector yes no no 0 ... 0 (one 0 per channel)
+      std::vector<const char *> fixarg = {ENERGY_FIX_ID, "all", "property/atom", ENERGY_FIX_ID, "vector", "yes", "no", "no"};
+      fixarg.insert(fixarg.end(), dust::N_CHANNELS, "0");
+      modify->add_fix(int(fixarg.size()), const_cast<char **>(fixarg.data()));
       existing = modify->find_fix_id(ENERGY_FIX_ID);
     }
     if (!existing || strcmp(existing->style, "property/atom") != 0)
       stop(error, "fix 'dust_energy' exists but is not a property/atom");
     fix_energy_ = static_cast<FixPropertyAtom *>(existing);
-    if (fix_energy_->size_peratom_cols != NCOLUMNS) stop(error, "fix 'dust_energy' must have 7 columns");
+    if (fix_energy_->size_peratom_cols != dust::N_CHANNELS)
+      stop(error, "fix 'dust_energy' must have " + std::to_string(dust::N_CHANNELS) + " columns");
   }
   settings_done_ = true;
 }
 
-/* The contact history of SUB_MODELS, slot by slot: LIGGGHTS numbers the values in the order they
-   are added, so each slot is added at its place in the Slot enum, and a table that leaves a slot
-   out, or gives one twice, stops every run at once. */
+/* The contact history of the units in SUB_MODELS, slot by slot: LIGGGHTS numbers the values in the
+   order they are added, so each is added at the slot its unit's offset gives (dust_submodels.h,
+   namespace history), and units that leave a slot out, or claim one twice, stop every run at once. */
 void PairGranDust::register_history()
 {
-  const HistoryValue *owner[H_COUNT] = {NULL};
-  for (int m = 0; m < NSUB_MODELS; m++)
-    for (const HistoryValue &hv : SUB_MODELS[m].history)
-      for (int k = 0; k < hv.size; k++) {
-        const int slot = hv.slot + k;
-        if (slot < 0 || slot >= H_COUNT || owner[slot])
-          stop(error, "internal: history slot " + std::to_string(slot) + " of '" + hv.name +
-                          "' is out of range or taken (SUB_MODELS and PairGranDust::Slot disagree)");
-        owner[slot] = &hv;
+  std::vector<std::string> names(dust::history::COUNT);
+  std::vector<const char *> newtonflags(dust::history::COUNT, (const char *)NULL);
+  for (int m = 0; m < NSUB_MODELS; m++) {
+    const UnitHistory &h = SUB_MODELS[m].history;
+    for (int v = 0; v < h.count; v++)
+      for (int k = 0; k < h.values[v].size; k++) {
+        const int slot = h.slots + h.values[v].offset + k;
+        std::string name = h.values[v].name;
+        if (h.values[v].size > 1) name += std::string("_") + "xyz"[k];
+        if (slot < 0 || slot >= dust::history::COUNT || newtonflags[slot])
+          stop(error, "internal: history slot " + std::to_string(slot) + " of '" + name +
+                          "' is out of range or taken (dust_submodels.h)");
+        names[slot] = name;
+        newtonflags[slot] = h.values[v].newtonflag;
       }
-  for (int slot = 0; slot < H_COUNT; slot++) {
-    const HistoryValue *hv = owner[slot];
-    if (!hv)
-      stop(error, "internal: no sub-model declares history slot " + std::to_string(slot) +
-                      " (SUB_MODELS and PairGranDust::Slot disagree)");
-    std::string name = hv->name;
-    if (hv->size > 1) name += std::string("_") + "xyz"[slot - hv->slot];
-    if (add_history_value(name, hv->newtonflag) != slot)
-      stop(error, "internal: history value '" + name + "' was not added at slot " + std::to_string(slot));
+  }
+  for (int slot = 0; slot < dust::history::COUNT; slot++) {
+    if (!newtonflags[slot])
+      stop(error, "internal: no unit declares history slot " + std::to_string(slot) + " (dust_submodels.h)");
+    if (add_history_value(names[slot], newtonflags[slot]) != slot)
+      stop(error, "internal: history value '" + names[slot] + "' was not added at slot " + std::to_string(slot));
   }
 }
 /* ---------------------------------------------------------------------- */
@@ -370,112 +410,6 @@ void *PairGranDust::extract(const char *str, int &dim)
   return NULL;
 }
 
-namespace {
-
-/* ---- the work of the energy channels (README "Energy channels") ---- */
-
-// the channels' forces and torques of one step, as they act on grain i; the history keeps the last
-// step's (slots H_FD, H_FS, H_NXF, H_TR, H_TT) for the next step's trapezoid
-struct ChannelForces {
-  double f_damp;  // normal damping force, attractive positive (w_fn)
-  double fs[3];   // sliding force (w_fs)
-  double nxf[3];  // n x fs: the sliding torques are -r_i nxf on i and -r_j nxf on j (w_ts)
-  double tr[3];   // rolling torque (w_tr)
-  double tt;      // twisting torque along n (w_tt)
-};
-
-// the relative motion that each channel's force works on
-struct ChannelRates {
-  double v_n;             // (v_i - v_j) . n
-  const double *v_rel;    // v_i - v_j
-  const double *lever_w;  // r_i omega_i + r_j omega_j
-  const double *w_rel;    // omega_i - omega_j
-  double w_twist;         // (omega_i - omega_j) . n
-};
-
-/* Each grain's half of the step's work of every channel, 1/2 (1/2 dt (F_prev + F_now) . rate), with
-   F_prev from the history h and F_now = now (all zero for a contact that broke during the step);
-   quarter_dt = dt / 4. Columns W_FN .. W_TT of w. */
-DUST_HOT void half_step_work(const double *h, const ChannelForces &now, const ChannelRates &rate,
-                             double quarter_dt, double *w)
-{
-  typedef PairGranDust P;
-  double sum[3];
-  w[P::W_FN] = -quarter_dt * (h[P::H_FD] + now.f_damp) * rate.v_n;
-  for (int k = 0; k < 3; k++) sum[k] = h[P::H_FS + k] + now.fs[k];
-  w[P::W_FS] = quarter_dt * dust::dot3(sum, rate.v_rel);     // paper Eq. 20
-  for (int k = 0; k < 3; k++) sum[k] = h[P::H_TR + k] + now.tr[k];
-  w[P::W_TR] = quarter_dt * dust::dot3(sum, rate.w_rel);
-  for (int k = 0; k < 3; k++) sum[k] = h[P::H_NXF + k] + now.nxf[k];
-  w[P::W_TS] = -quarter_dt * dust::dot3(sum, rate.lever_w);  // paper Eq. 21
-  w[P::W_TT] = quarter_dt * (h[P::H_TT] + now.tt) * rate.w_twist;
-}
-
-// keep this step's channel forces in the history, for the next step's trapezoid
-DUST_HOT void remember(double *h, const ChannelForces &now)
-{
-  typedef PairGranDust P;
-  h[P::H_FD] = now.f_damp;
-  for (int k = 0; k < 3; k++) {
-    h[P::H_FS + k] = now.fs[k];
-    h[P::H_NXF + k] = now.nxf[k];
-    h[P::H_TR + k] = now.tr[k];
-  }
-  h[P::H_TT] = now.tt;
-}
-
-// add columns c0 .. c1 - 1 of a pair's share to grain i's columns and, unless ej is null, to grain
-// j's (one loop per grain over a local array: the compiler adds the columns as vectors)
-DUST_HOT void add_share(const double *share, int c0, int c1, double *ei, double *ej)
-{
-  for (int c = c0; c < c1; c++) ei[c] += share[c];
-  if (ej)
-    for (int c = c0; c < c1; c++) ej[c] += share[c];
-}
-
-// kinetic mode: a grain's terms of the regularisation, 3.5/m (sliding: 1/m + r^2/I) and
-// 1/I = 2.5/(m r^2), kept for the last (mass, radius) seen
-struct GrainInertia {
-  double mass, radius, inv_mass, inv_inertia;
-  DUST_HOT void update(double m, double r)
-  {
-    if (m == mass && r == radius) return;
-    mass = m;
-    radius = r;
-    inv_mass = 3.5 / m;
-    inv_inertia = 2.5 / (m * r * r);
-  }
-};
-
-}  // namespace
-
-/* ---------------------------------------------------------------------- */
-
-void PairGranDust::compute_force(int eflag, int vflag, int addflag)
-{
-  if (addflag) error->all(FLERR, "pair_style gran model dust does not support compute pair/gran/local");
-  if (eflag || vflag) ev_setup(eflag, vflag);
-  else evflag = vflag_fdotr = 0;
-  if (!computeflag_ || !set_.forces) return;  // forces off: the benchmark floor (neighbour lists only)
-
-  // the contact loop, compiled once per (friction mode, energy channels on, springs updated):
-  // the flags are fixed for a whole call, so each variant carries only its own branches
-  typedef void (PairGranDust::*Loop)();
-  static const Loop loops[2][3][2] = {
-      {{&PairGranDust::compute_impl<dust::STATIC, 0, 0>, &PairGranDust::compute_impl<dust::STATIC, 0, 1>},
-       {&PairGranDust::compute_impl<dust::STATIC, 1, 0>, &PairGranDust::compute_impl<dust::STATIC, 1, 1>},
-       {&PairGranDust::compute_impl<dust::STATIC, 2, 0>, &PairGranDust::compute_impl<dust::STATIC, 2, 1>}},
-      {{&PairGranDust::compute_impl<dust::KINETIC, 0, 0>, &PairGranDust::compute_impl<dust::KINETIC, 0, 1>},
-       {&PairGranDust::compute_impl<dust::KINETIC, 1, 0>, &PairGranDust::compute_impl<dust::KINETIC, 1, 1>},
-       {&PairGranDust::compute_impl<dust::KINETIC, 2, 0>, &PairGranDust::compute_impl<dust::KINETIC, 2, 1>}}};
-  const int update = shearupdate_ != 0 ? 1 : 0;  // 0 while setup() recomputes forces
-  // energy: 0 off; 1 the work columns only; 2 also E_POT and E_SPRING, the energy stored now
-  // (not cumulative), evaluated only when something can read them (state_columns_needed())
-  int energy = 0;
-  if (set_.energy && fix_energy_) energy = update && !state_columns_needed() ? 1 : 2;
-  (this->*loops[set_.friction == dust::KINETIC ? 1 : 0][energy][update])();
-}
-
 /* Whether this step's E_POT and E_SPRING columns can be read by anything: on output steps
    (thermo, any dump, restart: output->next is the next of them, and the force computation of a
    step comes before its output), at the last step of a run (the input script may evaluate
@@ -498,64 +432,92 @@ bool PairGranDust::state_columns_needed()
   return false;
 }
 
-/* MODE: dust::STATIC or dust::KINETIC; ENERGY: the dust_energy channels are kept (1: the work
-   columns; 2: also E_POT and E_SPRING);
-   UPDATE: a real step (springs advance and work is tallied), not setup()'s recomputation. */
-template <int MODE, int ENERGY, int UPDATE>
-void PairGranDust::compute_impl()
+namespace {
+
+// time stamp counter for `profile on` (its ticks are turned into ns against the wall clock)
+inline double ticks()
+{
+#if defined(__x86_64__) || defined(__i386__)
+  return double(__rdtsc());
+#else
+  return double(std::chrono::steady_clock::now().time_since_epoch().count());
+#endif
+}
+
+}  // namespace
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranDust::compute_force(int eflag, int vflag, int addflag)
+{
+  if (addflag) error->all(FLERR, "pair_style gran model dust does not support compute pair/gran/local");
+  if (eflag || vflag) ev_setup(eflag, vflag);
+  else evflag = vflag_fdotr = 0;
+  if (!computeflag_ || !set_.forces) return;  // forces off: the benchmark floor (neighbour lists only)
+
+  const bool real_step = shearupdate_ != 0;  // false while setup() recomputes forces: springs stay
+  const bool energy = set_.energy && fix_energy_;
+  const bool tally = energy && real_step;    // work is tallied on real steps only
+  // E_POT and E_SPRING are the energy stored *now* (not cumulative like the work columns), so they
+  // are evaluated only on steps where something can read them (state_columns_needed()); on other
+  // steps they keep stale values that nothing reads
+  const bool state = energy && (!real_step || state_columns_needed());
+  const bool kinetic = sliding_->kinetic || rolling_->kinetic || twisting_->kinetic;
+  params_.dt = update->dt;
+  params_.quarter_dt = 0.25 * update->dt;
+  const dust::Kernel kernel = dust::make_kernel(*sliding_, *rolling_, *twisting_, real_step, tally, state, kinetic);
+  if (state) {
+    double **e = fix_energy_->array_atom;
+    for (int i = 0; i < atom->nlocal; i++) e[i][dust::E_POT] = e[i][dust::E_SPRING] = 0.0;
+  }
+
+  const bool profile = set_.profile;
+  const std::chrono::steady_clock::time_point wall0 = std::chrono::steady_clock::now();
+  double t0 = profile ? ticks() : 0.0;
+  const double start = t0;
+  list_contacts();
+  if (profile) profile_ticks_[NEIGHBOUR_WALK] += ticks() - t0;
+
+  // the contact law, a block of pairs at a time, in neighbour-list order (so each grain's sums are
+  // added in the same order whatever the block size)
+  for (int first = 0; first < nwork_; first += dust::BLOCK) {
+    if (profile) t0 = ticks();
+    gather(first, std::min(dust::BLOCK, nwork_ - first), kinetic);
+    if (profile) profile_ticks_[GATHER] += ticks() - t0;
+    for (int part = 0; part < dust::N_KERNEL_PARTS; part++) {
+      if (profile) t0 = ticks();
+      kernel.pass[part](params_, block_);
+      if (profile) profile_ticks_[part] += ticks() - t0;
+    }
+    if (profile) t0 = ticks();
+    scatter(first, tally, state);
+    if (profile) profile_ticks_[SCATTER] += ticks() - t0;
+  }
+  if (profile) {
+    profile_contacts_ += nwork_;
+    profile_calls_ += 1.0;
+    profile_wall_ticks_ += ticks() - start;
+    profile_wall_ns_ += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - wall0).count();
+  }
+}
+
+/* The pairs that need work this step, in neighbour-list order: touching (delta > 0, Eq. 1), or
+   separated with a contact history still to close. The list is kept without branches (each slot
+   is written, the count advances only for a pair that needs work): the short per-grain loops of
+   0-3 neighbours would otherwise be mispredicted. */
+void PairGranDust::list_contacts()
 {
   double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
-  double **omega = atom->omega;
-  double **torque = atom->torque;
   double *radius = atom->radius;
-  double *rmass = atom->rmass;
-  const int nlocal = atom->nlocal;
-
   const int inum = list->inum;
   int *ilist = list->ilist;
   int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   int **first_flag = listgranhistory->firstneigh;
-  double **first_hist = listgranhistory->firstdouble;
-  const int stride = dnum();
 
-  const double dt = update->dt;
-  const bool update_springs = UPDATE;
-  const bool tally = ENERGY && UPDATE;  // work is tallied on real steps only
-  // each grain gets half of a pair's work, 1/2 (1/2 dt (F_prev + F_now) . v): the factor 1/4 dt
-  const double quarter_dt = 0.25 * dt;
-  double **energy = ENERGY ? fix_energy_->array_atom : NULL;
-  // E_POT and E_SPRING are the energy stored *now* (not cumulative like the work columns), so
-  // they are evaluated only on steps where something can read them (ENERGY == 2, see
-  // compute_force); on other steps they keep stale values that nothing reads.
-  const bool state = ENERGY == 2;
-  if (state)
-    for (int i = 0; i < nlocal; i++) energy[i][E_POT] = energy[i][E_SPRING] = 0.0;
-
-  // the run's constants as locals: no store through f, torque or the history can change them,
-  // so the compiler keeps them in registers
-  const dust::Material m = mat_;
-  const dust::FrictionMode mode = dust::FrictionMode(MODE);
-  const bool kinetic = MODE == dust::KINETIC;
-  const bool sliding_on = set_.sliding, rolling_on = set_.rolling, twisting_on = set_.twisting;
-  const double kinetic_reg = set_.kinetic_reg;
-  const dust::SpringReset spring_reset = dust::SpringReset(set_.spring_reset);
-
-  double cached_ri = -1.0, cached_rj = -1.0;
-  dust::RadiusPair rp = {0.0, 0.0, 0.0, 0.0, 0.0};  // of (cached_ri, cached_rj)
-  GrainInertia in_i = {-1.0, -1.0, 0.0, 0.0}, in_j = {-1.0, -1.0, 0.0, 0.0};  // kinetic mode
-
-  // pass 1: the pairs that need work this step, in neighbour-list order -- touching (delta > 0,
-  // Eq. 1), or separated with a contact history still to close -- with r = |x_i - x_j| and 1/r.
-  // The square root and the division head the longest chain of dependent operations of a
-  // contact; here the pairs are independent, so the CPU overlaps them. The list is kept without
-  // branches (each slot is written, the count advances only for a pair that needs work), and
-  // pass 2 is one flat loop: no short per-grain loops whose ends the CPU mispredicts.
   int npairs = 0;
   for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
-  if (int(work_.size()) < npairs) work_.resize(npairs);
+  if (int(work_.size()) < npairs + 1) work_.resize(npairs + 1);
   WorkPair *work = work_.data();
   int nwork = 0;
   for (int ii = 0; ii < inum; ii++) {
@@ -570,162 +532,147 @@ void PairGranDust::compute_impl()
       const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
       const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
       const double radsum = radi + radius[j];
-      const bool touching = rsq < radsum * radsum;
+      const int touching = rsq < radsum * radsum;
       WorkPair &w = work[nwork];
       w.i = i;
       w.j = j;
       w.jj = jj;
       w.touching = touching;
-      w.r = std::sqrt(rsq);
-      w.rinv = 1.0 / w.r;
-      nwork += touching || flags[jj];
+      nwork += touching | (flags[jj] != 0);
     }
   }
+  nwork_ = nwork;
+}
 
-  // pass 2: the contact law, pair by pair (grain i's sums go straight into f[i], torque[i],
-  // energy[i]: no pair of i touches them as j, so the sums are the same)
-  for (int p = 0; p < nwork; p++) {
-    const WorkPair &w = work[p];
-    const int i = w.i, j = w.j;
-    int *flag = &first_flag[i][w.jj];
-    double *h = &first_hist[i][stride * w.jj];
+// pairs first .. first + count - 1 of the list into block_: positions, velocities, radii (masses
+// for the kinetic law) and the contact history, one pair per array element
+void PairGranDust::gather(int first, int count, bool kinetic)
+{
+  double **x = atom->x, **v = atom->v, **omega = atom->omega;
+  double *radius = atom->radius, *rmass = atom->rmass;
+  double **first_hist = listgranhistory->firstdouble;
+  const int stride = dnum();
+  dust::ContactBlock &b = block_;
+  const WorkPair *work = &work_[first];
+  b.count = count;
+  b.nbroken = 0;
+  for (int c = 0; c < count; c++) {
+    const int i = work[c].i, j = work[c].j;
     const double radi = radius[i], radj = radius[j];
-    const double *xi = x[i], *vi = v[i], *wi = omega[i];
-    const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
-    double *ei = ENERGY ? energy[i] : NULL;
-    const bool j_local = j < nlocal;
-    double share[NCOLUMNS];  // this pair's share of each of grain i's and grain j's energy columns
-
-    if (!w.touching) {
-      // no contact (delta <= 0, Eq. 1). A contact that broke during this step still owes
-      // the second half of its last trapezoid: its forces fell from F_prev to 0.
-      if (tally) {
-        double vrel[3], lever_w[3], wrel[3];
-        for (int k = 0; k < 3; k++) {
-          vrel[k] = vi[k] - v[j][k];
-          lever_w[k] = radi * wi[k] + radj * omega[j][k];
-          wrel[k] = wi[k] - omega[j][k];
-        }
-        const double n[3] = {del[0] / w.r, del[1] / w.r, del[2] / w.r};
-        const ChannelRates rate = {dust::dot3(vrel, n), vrel, lever_w, wrel, dust::dot3(wrel, n)};
-        const ChannelForces none = {};
-        half_step_work(h, none, rate, quarter_dt, share);
-        add_share(share, 0, E_POT, ei, j_local ? energy[j] : NULL);
-      }
-      *flag = 0;
-      std::memset(h, 0, sizeof(double) * H_COUNT);
-      continue;
-    }
-    *flag = 1;
-
-    const double r = w.r, rinv = w.rinv;  // pass 1
-    if (radi != cached_ri || radj != cached_rj) {
-      cached_ri = radi;
-      cached_rj = radj;
-      dust::radius_pair(m, radi, radj, rp);
-    }
-    dust::Geometry g;
-    dust::contact_geometry(del, r, rinv, radi, radj, rp, vi, v[j], wi, omega[j], g);
+    double del[3];
+    for (int k = 0; k < 3; k++) del[k] = x[i][k] - x[j][k];
+    b.touching[c] = work[c].touching;
+    b.nbroken += !work[c].touching;
+    b.rsq[c] = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+    b.rad_i[c] = radi;
+    b.rad_j[c] = radj;
+    b.del.put(c, dust::Vec3{del[0], del[1], del[2]});
+    b.v_rel.put(c, dust::Vec3{v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]});
+    b.lever_w.put(c, dust::Vec3{radi * omega[i][0] + radj * omega[j][0], radi * omega[i][1] + radj * omega[j][1],
+                                radi * omega[i][2] + radj * omega[j][2]});
+    b.w_rel.put(c, dust::Vec3{omega[i][0] - omega[j][0], omega[i][1] - omega[j][1], omega[i][2] - omega[j][2]});
     if (kinetic) {
-      in_i.update(rmass[i], radi);
-      in_j.update(rmass[j], radj);
+      b.mass_i[c] = rmass[i];
+      b.mass_j[c] = rmass[j];
     }
-    ChannelForces now;  // this step's channel forces on i (remembered in the history below)
+    const double *h = &first_hist[i][stride * work[c].jj];
+#pragma GCC unroll 32
+    for (int k = 0; k < dust::history::COUNT; k++) b.hist[k][c] = h[k];
+  }
+}
 
-    // normal force, Eq. 6; on grain i it acts along -n when attractive
-    dust::NormalForce fn;
-    dust::normal_force(m, rp, g, fn);
-    now.f_damp = fn.f_damping;
-    const double fnormal = fn.f_conservative + fn.f_damping;
-    double fi[3], ti[3], tj[3];
+/* block_'s results back, pair by pair in list order: forces and torques onto both grains, each
+   grain's half of the energy columns, the contact history and its flag. A contact that broke this
+   step adds only its last work (tally) and is cleared. The pairs of one grain i come one after the
+   other, and none of them touches i as its j: grain i's sums are kept in registers over its run of
+   pairs, added in the same order as one pair at a time. */
+void PairGranDust::scatter(int first, bool tally, bool state)
+{
+  double **f = atom->f, **torque = atom->torque;
+  double **energy = fix_energy_ && set_.energy ? fix_energy_->array_atom : NULL;
+  const int nlocal = atom->nlocal;
+  int **first_flag = listgranhistory->firstneigh;
+  double **first_hist = listgranhistory->firstdouble;
+  const int stride = dnum();
+  const dust::ContactBlock &b = block_;
+  const WorkPair *work = &work_[first];
+  // the energy columns this step adds: the work columns when tallied, the stored energies when evaluated
+  const int c0 = tally ? 0 : int(dust::N_WORK_CHANNELS);
+  const int c1 = state ? int(dust::N_CHANNELS) : int(dust::N_WORK_CHANNELS);
+  int c = 0;
+  while (c < b.count) {
+    const int i = work[c].i;
+    double fi[3] = {f[i][0], f[i][1], f[i][2]}, ti[3] = {torque[i][0], torque[i][1], torque[i][2]};
+    double ei[dust::N_CHANNELS] = {};
+    if (energy)
+      for (int ch = 0; ch < dust::N_CHANNELS; ch++) ei[ch] = energy[i][ch];
+    for (; c < b.count && work[c].i == i; c++) {
+      const int j = work[c].j, jj = work[c].jj;
+      const bool j_local = j < nlocal;
+      double *h = &first_hist[i][stride * jj];
+      if (!work[c].touching) {
+        if (tally && energy)
+          for (int ch = 0; ch < dust::N_WORK_CHANNELS; ch++) {
+            ei[ch] += b.share[ch][c];
+            if (j_local) energy[j][ch] += b.share[ch][c];
+          }
+        first_flag[i][jj] = 0;
+        std::memset(h, 0, sizeof(double) * dust::history::COUNT);
+        continue;
+      }
+      first_flag[i][jj] = 1;
+      const double fc[3] = {b.f_i.x[c], b.f_i.y[c], b.f_i.z[c]};
+      for (int k = 0; k < 3; k++) fi[k] += fc[k];
+      ti[0] += b.t_i.x[c];
+      ti[1] += b.t_i.y[c];
+      ti[2] += b.t_i.z[c];
+      if (j_local) {
+        for (int k = 0; k < 3; k++) f[j][k] -= fc[k];
+        torque[j][0] += b.t_j.x[c];
+        torque[j][1] += b.t_j.y[c];
+        torque[j][2] += b.t_j.z[c];
+      }
+      if (energy)
+        for (int ch = c0; ch < c1; ch++) {
+          ei[ch] += b.share[ch][c];
+          if (j_local) energy[j][ch] += b.share[ch][c];
+        }
+  #pragma GCC unroll 32
+    for (int k = 0; k < dust::history::COUNT; k++) h[k] = b.hist[k][c];
+      if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fc[0], fc[1], fc[2], b.del.x[c], b.del.y[c], b.del.z[c]);
+    }
     for (int k = 0; k < 3; k++) {
-      fi[k] = -fnormal * g.n[k];
-      ti[k] = tj[k] = 0.0;
+      f[i][k] = fi[k];
+      torque[i][k] = ti[k];
     }
-    double e_spring = 0.0;
+    if (energy)
+      for (int ch = 0; ch < dust::N_CHANNELS; ch++) energy[i][ch] = ei[ch];
+  }
+}
 
-    // sliding, Eqs. 9-10
-    for (int k = 0; k < 3; k++) now.fs[k] = now.nxf[k] = 0.0;
-    if (sliding_on) {
-      const double yield = dust::sliding_yield(m, g);
-      const double k = dust::sliding_stiffness(m, g);
-      const double c = k * m.spring_a;  // the spring's own damping (static mode)
-      double reg = 0.0;
-      if (kinetic) {
-        // stability bound of the viscous branch: yield dt (1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j)
-        const double inv_mass = in_i.inv_mass + in_j.inv_mass;
-        reg = kinetic_reg * yield * dt * inv_mass;
-      }
-      dust::vector_resistance(mode, yield, k, c, spring_reset, reg, g.v_t, g.n, dt, update_springs,
-                              &h[H_SLIDE], now.fs);
-      dust::cross3(g.n, now.fs, now.nxf);
-      for (int k3 = 0; k3 < 3; k3++) {
-        fi[k3] += now.fs[k3];
-        ti[k3] -= radi * now.nxf[k3];   // Eq. 10 on i: lever arm -r_i n
-        tj[k3] -= radj * now.nxf[k3];   // on j: lever arm +r_j n, force -F
-      }
-      if (ENERGY && !kinetic && state) e_spring += 0.5 * k * dust::dot3(&h[H_SLIDE], &h[H_SLIDE]);
+/* `profile on`: each part's time per contact-step and its share of the contact loop, at the end of
+   the run (benchmarks/engine_profile.py reads these lines). */
+void PairGranDust::print_profile()
+{
+  if (profile_contacts_ <= 0.0 || profile_wall_ticks_ <= 0.0) return;
+  const double ns_per_tick = profile_wall_ns_ / profile_wall_ticks_;
+  double parts_ticks = 0.0;
+  for (int k = 0; k < N_PARTS; k++) parts_ticks += profile_ticks_[k];
+  for (int where = 0; where < 2; where++) {
+    FILE *out = where == 0 ? screen : logfile;
+    if (!out || comm->me != 0) continue;
+    fprintf(out, "dust profile: %.0f contact-steps in %.0f calls, %.3f ns per contact-step in the pair style\n",
+            profile_contacts_, profile_calls_, profile_wall_ns_ / profile_contacts_);
+    for (int k = 0; k < N_PARTS; k++) {
+      const char *name = k < dust::N_KERNEL_PARTS ? dust::part_name(k)
+                         : k == NEIGHBOUR_WALK    ? "neighbour walk"
+                         : k == GATHER            ? "gather"
+                                                  : "scatter";
+      fprintf(out, "dust profile part: %-16s %8.3f ns per contact-step %6.2f %%\n", name,
+              profile_ticks_[k] * ns_per_tick / profile_contacts_, 100.0 * profile_ticks_[k] / profile_wall_ticks_);
     }
-
-    // rolling, Eq. 11 (yield and stiffness depend on the radii only)
-    for (int k = 0; k < 3; k++) now.tr[k] = 0.0;
-    if (rolling_on) {
-      const double yield = rp.rolling_yield;
-      const double k = rp.rolling_k;
-      const double c = k * m.spring_a;
-      double reg = 0.0;
-      if (kinetic) reg = kinetic_reg * yield * dt * (in_i.inv_inertia + in_j.inv_inertia);
-      dust::vector_resistance(mode, yield, k, c, spring_reset, reg, g.w_roll, g.n, dt, update_springs,
-                              &h[H_ROLL], now.tr);
-      for (int k3 = 0; k3 < 3; k3++) {
-        ti[k3] += now.tr[k3];
-        tj[k3] -= now.tr[k3];
-      }
-      if (ENERGY && !kinetic && state) e_spring += 0.5 * k * dust::dot3(&h[H_ROLL], &h[H_ROLL]);
-    }
-
-    // twisting, Eq. 12
-    now.tt = 0.0;
-    if (twisting_on) {
-      const double yield = dust::twisting_yield(m, g);
-      const double k = dust::twisting_stiffness(m, g);
-      const double c = k * m.spring_a;
-      double reg = 0.0;
-      if (kinetic) reg = kinetic_reg * yield * dt * (in_i.inv_inertia + in_j.inv_inertia);
-      now.tt = dust::scalar_resistance(mode, yield, k, c, spring_reset, reg, g.w_twist, dt, update_springs,
-                                       &h[H_TWIST]);
-      for (int k3 = 0; k3 < 3; k3++) {
-        ti[k3] += now.tt * g.n[k3];
-        tj[k3] -= now.tt * g.n[k3];
-      }
-      if (ENERGY && !kinetic && state) e_spring += 0.5 * k * h[H_TWIST] * h[H_TWIST];
-    }
-
-    for (int k = 0; k < 3; k++) {
-      f[i][k] += fi[k];
-      torque[i][k] += ti[k];
-    }
-    if (j_local) {
-      for (int k = 0; k < 3; k++) {
-        f[j][k] -= fi[k];
-        torque[j][k] += tj[k];
-      }
-    }
-
-    // energy channels: the work of the step (on real steps only) and, when something can read
-    // them, the energies stored now; half to each grain (README)
-    if (ENERGY) {
-      if (tally) {
-        const ChannelRates rate = {dust::dot3(g.v_rel, g.n), g.v_rel, g.lever_w, g.w_rel, g.w_twist};
-        half_step_work(h, now, rate, quarter_dt, share);
-      }
-      share[E_POT] = 0.5 * fn.potential;
-      share[E_SPRING] = 0.5 * e_spring;
-      add_share(share, tally ? 0 : int(E_POT), state ? int(NCOLUMNS) : int(E_POT), ei,
-                j_local ? energy[j] : NULL);
-    }
-    remember(h, now);
-
-    if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fi[0], fi[1], fi[2], del[0], del[1], del[2]);
+    fprintf(out, "dust profile part: %-16s %8.3f ns per contact-step %6.2f %%\n", "timers",
+            (profile_wall_ticks_ - parts_ticks) * ns_per_tick / profile_contacts_,
+            100.0 * (profile_wall_ticks_ - parts_ticks) / profile_wall_ticks_);
   }
 }

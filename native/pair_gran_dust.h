@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "pair_gran.h"
-#include "dust_contact.h"
+#include "dust_submodels.h"
 
 namespace LAMMPS_NS {
 
@@ -27,15 +27,17 @@ struct DustSettings {
   // sliding (Eqs. 9-10), rolling (Eq. 11), twisting (Eq. 12): each on or off
   bool sliding, rolling, twisting;
   double rolling_yield_length;
-  // the friction law of the three resistances
-  int friction;                     // dust::FrictionMode
-  int spring_reset;                 // dust::SpringReset
+  // the friction law of the three resistances (the reading of each: dust_submodels.h)
+  int friction;                     // FRICTION_STATIC or FRICTION_KINETIC
+  int spring_reset;                 // RESET_TOTAL or RESET_ELASTIC
   double spring_damping;            // NaN when not given: = damping_a
   double tangential_youngs_factor;  // extra factor on Y in the yield values of Eqs. 9 and 12
   double kinetic_reg;               // regularisation factor of the kinetic mode (README)
   // the pair style's output
-  bool energy, forces;
+  bool energy, forces, profile;
 };
+enum { FRICTION_STATIC = 0, FRICTION_KINETIC = 1 };
+enum { RESET_TOTAL = 0, RESET_ELASTIC = 1 };
 
 class PairGranDust : public PairGran {
  public:
@@ -51,45 +53,37 @@ class PairGranDust : public PairGran {
   double stressStrainExponent() override { return 1.5; }
   void *extract(const char *str, int &dim) override;
 
-  // column (1-based in a deck) of each quantity in the per-atom fix dust_energy
-  enum Column { W_FN = 0, W_FS, W_TR, W_TS, W_TT, E_POT, E_SPRING, NCOLUMNS };
-
-  // offsets into each pair's contact history, by the sub-model that owns them; the sub-model's
-  // entry in SUB_MODELS (pair_gran_dust.cpp) gives each its size and LIGGGHTS name, and
-  // settings() stops unless those entries cover 0 .. H_COUNT - 1 exactly once
-  enum Slot {
-    H_FD = 0,       // normal:   last step's damping force, attractive positive
-    H_SLIDE = 1,    // sliding:  spring displacement (3)
-    H_FS = 4,       //           last step's force on i (3)
-    H_NXF = 7,      //           last step's n x F (3)
-    H_ROLL = 10,    // rolling:  spring angle vector (3)
-    H_TR = 13,      //           last step's torque on i (3)
-    H_TWIST = 16,   // twisting: spring angle
-    H_TT = 17,      //           last step's torque on i along n
-    H_COUNT = 18
-  };
-
  protected:
   void compute_force(int eflag, int vflag, int addflag) override;
 
  private:
-  template <int MODE, int ENERGY, int UPDATE>
-  void compute_impl();  // the contact loop (compute_force dispatches)
-  bool state_columns_needed();  // E_POT, E_SPRING read on this step (compute_impl)
-  void register_history();      // add_history_value for every slot (settings)
+  bool state_columns_needed();  // E_POT, E_SPRING read on this step (compute_force)
+  void register_history();      // add_history_value for every unit's slots (settings)
+  void list_contacts();         // the neighbour walk: the pairs that need work this step
+  void gather(int first, int count, bool kinetic);  // those pairs' data into block_
+  void scatter(int first, bool tally, bool state);  // block_'s forces, energies and history back
+  void print_profile();
 
   DustSettings set_;
-  dust::Material mat_;
+  dust::Params params_;
+  const dust::Reading *sliding_, *rolling_, *twisting_;  // each resistance's reading (SUB_MODELS)
 
-  // contact loop scratch (compute_impl's pass 1): a pair that needs work this step
+  // a pair that needs work this step: touching (delta > 0, Eq. 1), or a contact that broke this step
   struct WorkPair {
     int i, j, jj;   // grain i, neighbour j, j's index in i's neighbour list (and history)
-    bool touching;  // delta > 0 (Eq. 1); else a contact that broke this step
-    double r, rinv; // |x_i - x_j| and its reciprocal
+    int touching;
   };
   std::vector<WorkPair> work_;
+  int nwork_;
+  dust::ContactBlock block_;
   class FixPropertyAtom *fix_energy_;
   bool settings_done_;
+
+  // `profile on`: time stamp counter ticks per part of the loop, and the contact-steps they cover
+  enum { NEIGHBOUR_WALK = dust::N_KERNEL_PARTS, GATHER, SCATTER, N_PARTS };
+  double profile_ticks_[N_PARTS];
+  double profile_contacts_, profile_calls_;
+  double profile_wall_ns_, profile_wall_ticks_;
 };
 
 }  // namespace LAMMPS_NS

@@ -1,5 +1,5 @@
 /* slip_direction: a sliding contact in steady slip whose contact velocity turns at a constant rate,
-   stepped with dust::vector_resistance (dust_contact.h) as the pair style steps it. Prints, after
+   stepped with the static law of dust_submodels.h (dust::Static<Reset>::vector) as the pair style steps it. Prints, after
    `time` seconds, the angle [rad] by which the friction force lags behind -v_t, and the fraction of
    steps on which the yield cap was active.
 
@@ -13,7 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "../dust_contact.h"
+#include "../dust_submodels.h"
 
 int main(int argc, char **argv)
 {
@@ -21,24 +21,25 @@ int main(int argc, char **argv)
     std::fprintf(stderr, "usage: slip_direction RESET DT TIME SPEED OMEGA STIFFNESS YIELD SPRING_A\n");
     return 2;
   }
-  const dust::SpringReset reset = std::strcmp(argv[1], "elastic") == 0 ? dust::ELASTIC_RESET : dust::TOTAL_RESET;
+  const bool elastic = std::strcmp(argv[1], "elastic") == 0;
   const double dt = std::atof(argv[2]), time = std::atof(argv[3]), speed = std::atof(argv[4]);
   const double omega = std::atof(argv[5]), k = std::atof(argv[6]), yield = std::atof(argv[7]);
   const double c = k * std::atof(argv[8]);
-  const double n[3] = {0.0, 0.0, 1.0};
-  double spring[3] = {0.0, 0.0, 0.0}, out[3] = {0.0, 0.0, 0.0}, rate[3] = {0.0, 0.0, 0.0};
+  const dust::Vec3 n = {0.0, 0.0, 1.0};
+  dust::Vec3 spring = {0.0, 0.0, 0.0}, out = {0.0, 0.0, 0.0}, rate = {0.0, 0.0, 0.0};
   const long steps = std::lround(time / dt);
   long capped = 0;
   for (long step = 1; step <= steps; step++) {
     const double angle = omega * (step - 0.5) * dt;  // the half-step velocity, as LIGGGHTS holds it
-    rate[0] = speed * std::cos(angle);
-    rate[1] = speed * std::sin(angle);
-    dust::vector_resistance(dust::STATIC, yield, k, c, reset, 0.0, rate, n, dt, true, spring, out);
-    if (std::fabs(std::sqrt(dust::dot3(out, out)) - yield) < 1e-12 * yield) capped++;
+    rate.x = speed * std::cos(angle);
+    rate.y = speed * std::sin(angle);
+    out = elastic ? dust::Static<dust::ElasticReset>::vector<true>(yield, k, c, 0.0, rate, n, dt, spring)
+                  : dust::Static<dust::TotalReset>::vector<true>(yield, k, c, 0.0, rate, n, dt, spring);
+    if (std::fabs(std::sqrt(dust::dot(out, out)) - yield) < 1e-12 * yield) capped++;
   }
   // lag: the angle from -rate to out, positive when out trails behind the turning velocity
-  const double back = std::atan2(-rate[1], -rate[0]);
-  double lag = back - std::atan2(out[1], out[0]);
+  const double back = std::atan2(-rate.y, -rate.x);
+  double lag = back - std::atan2(out.y, out.x);
   while (lag > M_PI) lag -= 2.0 * M_PI;
   while (lag < -M_PI) lag += 2.0 * M_PI;
   std::printf("%.12g %.6f\n", lag, double(capped) / double(steps));
