@@ -23,14 +23,27 @@ def _file_mode() -> int:
     return 0o666 & ~umask
 
 
+def _naming_target(exc: OSError, path: Path) -> OSError:
+    """`exc` as about `path` when it names a temporary file of `path` or no file (a full disk while
+    writing): the user asked for `path`, and the temporary file is gone once the error is reported."""
+    temporary = os.path.abspath(path.parent / f".{path.name}.")
+    if exc.filename is not None and not os.path.abspath(exc.filename).startswith(temporary):
+        return exc
+    return OSError(exc.errno, exc.strerror or " ".join(str(exc).split()), str(path))
+
+
 @contextmanager
 def atomic_path(path: str | Path, fsync: bool = False) -> Iterator[Path]:
     """A temporary path beside `path` (.NAME.XXXX.tmp) to write to; renamed onto `path` when the
     block ends, removed if it raises. With `fsync`, its bytes reach the disk before the rename.
-    The parent directory is created when missing."""
+    The parent directory is created when missing. An OSError about the temporary file, or about no
+    file, is raised as one about `path`."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise _naming_target(exc, path) from None
     os.close(fd)
     tmp = Path(name)
     try:
@@ -40,6 +53,8 @@ def atomic_path(path: str | Path, fsync: bool = False) -> Iterator[Path]:
             with open(tmp, "rb+") as fh:
                 os.fsync(fh.fileno())
         os.replace(tmp, path)
+    except OSError as exc:
+        raise _naming_target(exc, path) from exc
     finally:
         tmp.unlink(missing_ok=True)
 
