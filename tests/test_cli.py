@@ -128,3 +128,20 @@ def test_aggregate_build_refuses_a_billion_grains(tmp_path):
     result = campaign("aggregate", "build", "--n", 1_000_000_000, "--no-relax", "-o", tmp_path / "a.h5")
     assert result.exit_code == 2 and "1000000000 is not in the range x<=500000" in result.stderr
     assert not (tmp_path / "a.h5").exists()
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly():
+    """`campaign materials | head -0`: no "Broken pipe" error; the exit code of a process killed by SIGPIPE."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # the reader has gone before the first line is written
+    try:
+        proc = subprocess.run([sys.executable, "-m", "dustcampaign.cli", "materials"], stdout=write_end,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    finally:
+        os.close(write_end)
+    assert (proc.returncode, proc.stderr) == (128 + signal.SIGPIPE, "")

@@ -8,14 +8,16 @@ from __future__ import annotations
 import functools
 import json
 import os
+import signal
 import sys
 import traceback
+import warnings
 from pathlib import Path
 
 import click
 
 from .channels import CHANNELS
-from .errors import DustError
+from .errors import DustError, DustWarning
 from .limits import MAX_GRAINS
 from .model.materials import derived_quantities, resolve_material
 
@@ -32,6 +34,9 @@ def user_errors(func):
             raise
         except DustError as exc:
             _fail(str(exc), exc.exit_code)
+        except BrokenPipeError:  # `campaign table | head`: the reader is gone; stop quietly, as Unix tools do
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # the final flush goes nowhere
+            sys.exit(128 + signal.SIGPIPE)
         except OSError as exc:  # a full disk, a read-only store, ...
             _fail(f"{exc.filename}: {exc.strerror}" if exc.filename and exc.strerror else f"{exc}", 2)
         except Exception as exc:
