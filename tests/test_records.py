@@ -129,3 +129,31 @@ def test_a_record_of_corrupt_bytes_or_of_another_run_is_damaged(store, tmp_path)
     second.rename(second.with_name("0123456789abcdef.json.gz"))
     with pytest.raises(records.DamagedRecord, match="not of its file name"):
         records.read_record(second.with_name("0123456789abcdef.json.gz"))
+
+
+def test_a_summary_edited_in_its_cache_is_computed_again_and_the_user_told(store, tmp_path):
+    from dustcampaign.errors import DustWarning
+    from dustcampaign.store.summaries import SUMMARY_FILE
+
+    run_id = store.ids[0]
+    right = run_summary(store, run_id)["final_Ns"]
+    cache = store.run_dir(run_id) / SUMMARY_FILE
+
+    def edit():
+        kept = json.loads(cache.read_text())
+        kept["summary"]["final_Ns"] = 0.1234
+        cache.write_text(json.dumps(kept))
+
+    edit()
+    with pytest.warns(DustWarning, match="summary.json: its summary does not match its SHA-256"):
+        assert run_summary(store, run_id)["final_Ns"] == right != 0.1234
+    edit()
+    result = campaign("table", "--store", store.root, "--json")
+    assert result.exit_code == 0, result.output
+    assert [row["final_Ns"] for row in json.loads(result.stdout) if row["run_id"] == run_id] == [right]
+    assert f"warning: {cache}: its summary does not match its SHA-256" in result.stderr
+    edit()
+    result = campaign("export", store.root, "--to", tmp_path / "results")
+    assert result.exit_code == 0 and "does not match its SHA-256" in result.stderr, result.output
+    assert records.read_record(records.record_path(tmp_path / "results", "synthetic", run_id))["summary"][
+        "final_Ns"] == right

@@ -57,6 +57,17 @@ def warn(message: str) -> None:
     click.echo(f"warning: {message}", err=True)
 
 
+_python_show_warning = warnings.showwarning
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """warnings.showwarning of the command line: a DustWarning as one `warning:` line, others as Python does."""
+    if issubclass(category, DustWarning):
+        warn(str(message))
+    else:
+        _python_show_warning(message, category, filename, lineno, file, line)
+
+
 # ---------------------------------------------------------------------------
 # options several commands take, declared once
 # ---------------------------------------------------------------------------
@@ -106,6 +117,7 @@ def echo_rows(title: str, rows: list[tuple[str, ...]], justify: str = "lrl") -> 
 @click.option("--debug", is_flag=True, help="on an error, print its traceback too")
 def main(debug: bool) -> None:
     """Simulation campaigns of colliding dust aggregates on LIGGGHTS."""
+    warnings.showwarning = _show_warning
 
 
 # ---------------------------------------------------------------------------
