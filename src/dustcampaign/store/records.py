@@ -39,7 +39,7 @@ from ..io.atomic import gzipped_json, write_bytes_atomic, write_json_atomic
 from ..io.runfile import RunFile
 from .frames import export_excerpt
 from .integrity import json_digest
-from .store import RUN_FILE, SPEC_FILE, Store
+from .store import RUN_FILE, SPEC_FILE, Store, campaign_name_problem
 from .summaries import run_summary
 
 RECORD_FORMAT = "dustcampaign-run-record"
@@ -176,10 +176,18 @@ class Records:
         self._paths: dict[str, dict[str, Path]] = {}
 
     def campaign_names(self) -> list[str]:
+        """The campaigns here: the folders with a campaign.json or runs/ named as a campaign may be."""
+        return sorted(name for name in self._campaign_folders() if not campaign_name_problem(name))
+
+    def misnamed(self) -> dict[str, str]:
+        """Folder -> why it cannot be a campaign's, for each other folder that looks like one (not read)."""
+        return {name: campaign_name_problem(name) for name in sorted(self._campaign_folders())
+                if campaign_name_problem(name)}
+
+    def _campaign_folders(self) -> list[str]:
         if not self.root.is_dir():
             return []
-        return sorted(p.name for p in self.root.iterdir()
-                      if (p / MANIFEST_FILE).is_file() or (p / "runs").is_dir())
+        return [p.name for p in self.root.iterdir() if (p / MANIFEST_FILE).is_file() or (p / "runs").is_dir()]
 
     def manifest(self, name: str) -> dict | None:
         try:

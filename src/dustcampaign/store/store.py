@@ -32,14 +32,19 @@ FILES_KEY = "files"  # in spec.json: {file name: {bytes, mtime_ns, sha256}} of a
 RECORD_KEY = "record_sha256"  # in spec.json: json_digest of its run id, spec and versions
 # a campaign's name is a file name in the store and a directory of `campaign figures`: no path, not hidden
 CAMPAIGN_NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,99}"
+# folders of a records directory beside its campaigns' (`campaign report`, `campaign table --records`)
+RESERVED_NAMES = {"report": "report figures", "tables": "tables"}
 
 
 def campaign_name_problem(name: str) -> str | None:
     """Why `name` cannot name a campaign (it names a file in the store and a directory of figures)."""
+    if name in RESERVED_NAMES:
+        return (f"{name!r} is not a campaign name: a records folder keeps its own {RESERVED_NAMES[name]} in "
+                f"RECORDS/{name}/; choose another name")
     if re.fullmatch(CAMPAIGN_NAME_PATTERN, name):
         return None
-    return (f"{name!r} is not a campaign name: use letters, digits and '_', '-' or '.' (not first), "
-            "at most 100 characters")
+    return (f"{name!r} is not a campaign name: use ASCII letters (A-Z, a-z), digits and '_', '-' or '.' (not "
+            "first), at most 100 characters")
 
 
 STATES = ("done", "failed", "pending", "damaged")
