@@ -67,7 +67,7 @@ def test_export_keeps_the_figure_runs_frames_at_the_papers_times_to_float32_prec
     again = records.export_campaign(store, "synthetic", results)
     assert again["frames"] == out["frames"] and out["frames"].stat().st_mtime_ns == mtime
     assert sorted(p.name for p in out["frames"].parent.iterdir()) == [out["frames"].name]
-    assert frames.campaign_excerpt(results, "synthetic") == (figure_id, out["frames"])
+    assert frames.campaign_excerpt(results, "synthetic") == ((figure_id, out["frames"]), [])
 
 
 def test_figs_2_to_5_from_the_excerpt_match_those_of_the_full_run(store, tmp_path):
@@ -84,3 +84,51 @@ def test_figs_2_to_5_from_the_excerpt_match_those_of_the_full_run(store, tmp_pat
     for key in ("peak_grain_density_um3", "peak_contact_density_um3", "E_rel_J"):
         np.testing.assert_allclose(facts[key], full[key], rtol=1e-5, atol=1e-30)
     assert facts["peak_contact_density_um3"][-1] > 0 and facts["E_rel_J"][1] > 0
+
+
+def _corrupt_chunk(path, dataset: str = "frames/positions") -> None:
+    import h5py
+
+    with h5py.File(path) as h5:
+        ds = h5[dataset]
+        info = ds.id.get_chunk_info(ds.id.get_num_chunks() // 2)
+    data = bytearray(path.read_bytes())
+    middle = info.byte_offset + info.size // 2
+    data[middle:middle + 16] = bytes(b ^ 0xFF for b in data[middle:middle + 16])
+    path.write_bytes(bytes(data))
+
+
+def test_a_damaged_or_truncated_excerpt_is_named_left_out_of_the_report_and_written_again(store, tmp_path):
+    from click.testing import CliRunner
+
+    from dustcampaign.cli import main
+
+    results = tmp_path / "results"
+    excerpt = records.export_campaign(store, "synthetic", results)["frames"]
+    assert frames.excerpt_problem(excerpt) is None
+    good = excerpt.read_bytes()
+    _corrupt_chunk(excerpt)
+    check_layout(excerpt)  # its layout is intact: only reading its frames tells
+    for damaged, reason in ((excerpt.read_bytes(), "damaged frame excerpt, unreadable"),
+                            (good[:len(good) // 2], "truncated file")):
+        excerpt.write_bytes(damaged)
+        problem = frames.excerpt_problem(excerpt)
+        assert str(excerpt) in problem and reason in problem
+        assert frames.campaign_excerpt(results, "synthetic") == (None, [problem])
+        result = CliRunner().invoke(main, ["report", "--records", str(results), "--samples", "2"])
+        assert result.exit_code == 1, result.output
+        assert f"warning: {problem}; Figs. 2-5 of campaign synthetic left out" in result.stderr
+        report = (results / "REPORT.md").read_text()
+        assert f"this campaign's frame excerpt is damaged ({problem})" in report
+    assert records.export_campaign(store, "synthetic", results)["frames"] == excerpt
+    assert frames.excerpt_problem(excerpt) is None
+
+
+def test_an_excerpt_whose_frames_differ_from_its_digest_is_damaged(store, tmp_path):
+    """frames/time is not compressed: a changed value reads back without error, and only the digest tells."""
+    import h5py
+
+    excerpt = records.export_campaign(store, "synthetic", tmp_path / "results")["frames"]
+    with h5py.File(excerpt, "r+") as h5:
+        h5["frames/time"][1] = 123.0
+    assert frames.excerpt_problem(excerpt) == f"{excerpt}: damaged frame excerpt (its frames do not match its SHA-256)"

@@ -125,7 +125,7 @@ def write_collision_run(workdir: Path, run_h5: Path, spec: dict, versions: dict,
     steps = np.arange(0, (n_frames - 1) * every + 1, thermo_every)
     ke = e0 * np.exp(-2 * steps * dt / tau)
     lost = e0 - ke
-    th = {"Step": steps.astype(float), "e_kin": ke, "e_rot": np.zeros_like(ke), "e_pot": np.full_like(ke, -1e-16)}
+    th = {"Step": steps.astype(float), "Time": steps * dt, "e_kin": ke, "e_rot": np.zeros_like(ke), "e_pot": np.full_like(ke, -1e-16)}
     if left_after is not None:
         gone = steps * dt > left_after
         th.update({"e_kin": np.where(gone, 0.7 * ke, ke), "e_left": np.where(gone, 0.3 * ke, 0.0),

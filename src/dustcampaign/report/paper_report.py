@@ -25,6 +25,7 @@ from ..io.atomic import write_text_atomic
 from ..model.materials import Material
 from ..store.frames import campaign_excerpt
 from ..store.records import Records, campaign_records
+from ..store.settings import mixed_settings
 from .figures import PAPER_TABLE1, PAPER_TABLE1_SET, _set_mean_series, campaign_figures, energy_balance_table
 from .figures import paper_table1_comparison as _table1_versus
 from .plots import new_figure, save_figure
@@ -661,6 +662,11 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
         sec.figures.append(files["fig9"])
 
 
+def _ratio(numerator: float, denominator: float, decimals: int) -> str:
+    """numerator / denominator to `decimals` decimals; n/a where the denominator is 0 (a channel switched off)."""
+    return f"{numerator / denominator:.{decimals}f}" if denominator else "n/a"
+
+
 def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
     sec.add("### Fig. 10: power per channel", "",
             "> Paper (N = 1250, 20 m/s): \"energy dissipation by forces (P_f) is dominant over energy dissipation by "
@@ -704,8 +710,8 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
         for panel, info in found.items():
             forces = abs(info["W_f_n_2us_pJ"]) + abs(info["W_f_s_2us_pJ"])
             torques = sum(abs(info[f"W_{c}_2us_pJ"]) for c in ("t_r", "t_s", "t_t"))
-            sec.add(f"- ({panel}) forces/torques by 2 us: {forces / torques:.1f}; f_n/f_s = "
-                    f"{info['W_f_n_2us_pJ'] / info['W_f_s_2us_pJ']:.2f}; t_s work {info['W_t_s_2us_pJ']:+.3g} pJ "
+            sec.add(f"- ({panel}) forces/torques by 2 us: {_ratio(forces, torques, 1)}; f_n/f_s = "
+                    f"{_ratio(info['W_f_n_2us_pJ'], info['W_f_s_2us_pJ'], 2)}; t_s work {info['W_t_s_2us_pJ']:+.3g} pJ "
                     f"(paper: positive); {100 * DISSIPATION_FRACTION:.0f} % of the dissipation done at "
                     f"{info['dissipation_time_us']:.2f} us (mean over runs).")
             if info["exact"] and info["W_t_s_2us_pJ"] <= 0:
@@ -890,22 +896,29 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
                      files: dict | None = None) -> dict:
     """One campaign's report section from its records: {"name", "markdown", "data", "differences",
     "figures"}, its PNGs (and the tables of figures.campaign_figures) in fig_root/<name>/. `files`: what
-    figures.campaign_figures returned for these records, when it has been called already (else it is)."""
+    figures.campaign_figures returned for these records, when it has been called already (else it is);
+    "problems": one line for each part of it left out (a damaged frame excerpt; the whole campaign when
+    its records are of more than one sweep)."""
     started = time.perf_counter()
     records, damaged = campaign_records(Path(records_dir), name)
     sec = _Section(name, Path(fig_root) / name, Path(md_root))
     sec.add(f"## Campaign `{name}`", "")
     if not records:
-        sec.add("No readable run records.", "")
-        return {"name": name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": [], "figures": []}
+        return _unreported(sec, "No readable run records.")
+    mixed = mixed_settings([r["spec"] for r in records])
+    if mixed:
+        return _unreported(sec, f"Not reported: its run records are of more than one sweep ({mixed}), whose "
+                                "runs do not average; export each sweep under a name of its own.",
+                           f"campaign {name}: not reported, its run records are of more than one sweep ({mixed})")
     records, held_back = _balanced_part(records)
     table = records_table(records)
     by_id = {r["run_id"]: r for r in records}
     series = records_series(records)
     _design(sec, table, damaged, held_back)
     _reading(sec, records, table)
+    damaged_excerpts: list[str] = []
     if files is None:
-        excerpt = campaign_excerpt(records_dir, name)
+        excerpt, damaged_excerpts = campaign_excerpt(records_dir, name)
         files = campaign_figures(table, sec.fig_dir, name, samples=samples, series=series,
                                  run_dirs=dict([excerpt]) if excerpt else None)
     _fit_section(sec, table, files, samples)
@@ -921,19 +934,31 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
         sec.add(f"Every set: [{files['fig11'].name}]({os.path.relpath(files['fig11'], sec.md_root)}).", "")
         sec.figures.append(files["fig11"])
     _passage(sec, table, by_id)
-    _figs2_5(sec, files)
+    _figs2_5(sec, files, damaged_excerpts)
     sec.add(f"### Where `{name}` differs from the paper beyond our error", "")
     sec.add(*(f"- {d}" for d in sec.differences) if sec.differences else ("- nothing found beyond our error",))
     sec.add("")
     sec.data["differences"] = sec.differences
     sec.data["seconds"] = time.perf_counter() - started
     return {"name": name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": sec.differences,
-            "figures": [str(p) for p in sec.figures]}
+            "figures": [str(p) for p in sec.figures],
+            "problems": [f"{problem}; Figs. 2-5 of campaign {name} left out" for problem in damaged_excerpts]}
 
 
-def _figs2_5(sec: _Section, files: dict) -> None:
-    """Figs. 2-5 from the campaign's frame excerpt (store.frames), when the records folder has one."""
+def _unreported(sec: _Section, text: str, problem: str | None = None) -> dict:
+    """campaign_section's answer for a campaign it does not report: `text` in its place, `problem` to say so."""
+    sec.add(text, "")
+    return {"name": sec.name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": [], "figures": [],
+            "problems": [problem] if problem else []}
+
+
+def _figs2_5(sec: _Section, files: dict, damaged_excerpts: list[str]) -> None:
+    """Figs. 2-5 from the campaign's frame excerpt (store.frames), when the records folder has a sound one."""
     sec.add("### Figs. 2-5: snapshots and density maps", "")
+    if "fig3_5_json" not in files and damaged_excerpts:
+        sec.add("Not in the report: this campaign's frame excerpt is damaged (" + "; ".join(damaged_excerpts)
+                + "), so nothing is drawn from it; `campaign export STORE` writes it again from the store.", "")
+        return
     if "fig3_5_json" not in files:
         sec.add("Not in the report: this campaign's records folder has no frame excerpt (`frames/<run-id>.h5`, "
                 "written by `campaign export` for a run of N = 3750 at 10 m/s, A_orig, or of Table 1's set). "
@@ -975,7 +1000,8 @@ def _ordered(names: list[str]) -> list[str]:
 def build_report(records_dir: str | Path = "results", output: str | Path | None = None, samples: int = 200,
                  jobs: int | None = None) -> dict:
     """Write OUTPUT (default RECORDS/REPORT.md), its figures in OUTPUT's folder /report/<campaign>/ and
-    report.json beside them; returns {"output", "json", "figures", "campaigns": [section data]}. The paper
+    report.json beside them; returns {"output", "json", "figures", "campaigns": [section data], "problems":
+    one line for each part left out (campaign_section)}. The paper
     campaign first, then the others by name; campaigns run in parallel processes (`jobs`, default: one per
     campaign up to the CPU count)."""
     records_dir = Path(records_dir)
@@ -1031,4 +1057,4 @@ def write_report(records_dir: Path, output: Path, samples: int, sections: list[d
     json_path = write_text_atomic(fig_root / "report.json", json.dumps(data, indent=1, default=float) + "\n")
     figures = [Path(f) for s in sections for f in s["figures"]]
     return {"output": output, "json": json_path, "figures": figures, "campaigns": data["campaigns"],
-            "seconds": time.perf_counter() - started}
+            "problems": [problem for s in sections for problem in s["problems"]], "seconds": time.perf_counter() - started}

@@ -6,7 +6,9 @@ EXCERPT_TIMES (and its last frame), in run.h5's layout (io.runfile), so that Run
 and the density maps read it as they read a run.h5. It keeps positions, velocities and angular
 velocities as float32 (a relative rounding of 6e-8: about 1e-12 m at the box's 1e-4 m, a thousandth
 of the contact tolerance), the atoms' ids, home aggregate, radius and mass, and no per-atom energy
-columns and no thermo (the run's record has the thermo); datasets gzip-compressed.
+columns and no thermo (the run's record has the thermo); datasets gzip-compressed; its `sha256` attribute
+is the digest of every dataset's values, checked (with its layout, and by reading every dataset) before
+it is drawn from: an excerpt that fails is damaged, never drawn from, and `campaign export` writes it again.
 
 The figure run is the first of FIGURE_SETS the campaign holds, at its highest damping and lowest
 orientation seed: the paper's Figs. 2-5 show N = 3750 at 10 m/s and A_orig. Measured: that run's
@@ -15,6 +17,7 @@ excerpt (7500 grains, 8 frames) takes about 1.6 MB.
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -27,8 +30,8 @@ from ..io.atomic import atomic_path
 from ..io.runfile import RunFile, check_layout
 from .store import RUN_FILE, SPEC_FILE, Store
 
-__all__ = ["FIGURE_SETS", "EXCERPT_TIMES", "figure_run", "excerpt_dir", "write_excerpt", "campaign_excerpt",
-           "export_excerpt"]
+__all__ = ["FIGURE_SETS", "EXCERPT_TIMES", "figure_run", "excerpt_dir", "write_excerpt", "excerpt_problem",
+           "campaign_excerpt", "export_excerpt"]
 
 # the sets whose run the figures show, in order of preference: the paper's Figs. 2-5, then Table 1's set
 FIGURE_SETS = ({"n_grains": 3750, "velocity": 10.0, "damping_ratio": 1.0},
@@ -39,6 +42,7 @@ EXCERPT_TIMES = (0.0, 1e-6, 2e-6, 3e-6, 4e-6, 10e-6, 50e-6)
 FRAMES_DIR = "frames"
 _ATTRS = ("format", "format_version", "spec", "versions", "columns", "dt", "dump_file", "log_file")
 _VECTORS = ("positions", "velocities", "omegas")
+DIGEST_ATTR = "sha256"  # of the excerpt's datasets (_datasets_digest); excerpts written before it have none
 
 
 def figure_run(runs: Mapping[str, Mapping]) -> str | None:
@@ -88,25 +92,54 @@ def write_excerpt(run_h5: str | Path, out_path: str | Path, times: Sequence[floa
             if name in src["frames"]:
                 frames.create_dataset(name, data=src["frames"][name][keep].astype(np.float32), **options)
         out.create_group("thermo")
+        out.attrs[DIGEST_ATTR] = _datasets_digest(out)
     return out_path
 
 
-def campaign_excerpt(records_dir: str | Path, campaign: str) -> tuple[str, Path] | None:
-    """(run id, path) of the campaign's frame excerpt in records_dir, or None if it has none (or only
-    unreadable ones)."""
-    found = sorted(excerpt_dir(records_dir, campaign).glob("*.h5"))
-    for path in found:
-        try:
-            check_layout(path)
-        except DustError:
-            continue
-        return path.stem, path
+def _datasets_digest(h5: h5py.File) -> str:
+    """SHA-256 of every dataset of `h5`, by name: its name, dtype, shape and values (all of them read)."""
+    names: list[str] = []
+    h5.visititems(lambda name, item: names.append(name) if isinstance(item, h5py.Dataset) else None)
+    digest = hashlib.sha256()
+    for name in sorted(names):
+        values = np.ascontiguousarray(h5[name][()])
+        digest.update(f"{name}:{values.dtype.str}:{values.shape};".encode())
+        digest.update(values.tobytes())
+    return digest.hexdigest()
+
+
+def excerpt_problem(path: str | Path) -> str | None:
+    """Why the frame excerpt in `path` cannot be drawn from (missing, truncated, a dataset unreadable or
+    off its layout, its values not those of its digest), naming the file; None if it can."""
+    try:
+        check_layout(path)
+        with h5py.File(path, "r") as h5:
+            digest, expected = _datasets_digest(h5), h5.attrs.get(DIGEST_ATTR)
+    except DustError as exc:
+        return str(exc)
+    except (OSError, RuntimeError, ValueError, KeyError, TypeError) as exc:  # h5py's errors for a damaged chunk
+        return f"{path}: damaged frame excerpt, unreadable ({exc})"
+    if expected is not None and expected != digest:
+        return f"{path}: damaged frame excerpt (its frames do not match its SHA-256)"
     return None
+
+
+def campaign_excerpt(records_dir: str | Path, campaign: str) -> tuple[tuple[str, Path] | None, list[str]]:
+    """((run id, path) of the campaign's frame excerpt in records_dir, or None if it has no usable one,
+    why each other excerpt there cannot be used: excerpt_problem)."""
+    found, problems = None, []
+    for path in sorted(excerpt_dir(records_dir, campaign).glob("*.h5")):
+        problem = excerpt_problem(path)
+        if problem:
+            problems.append(problem)
+        elif found is None:
+            found = (path.stem, path)
+    return found, problems
 
 
 def export_excerpt(store: Store, campaign: str, run_ids: Sequence[str], records_dir: str | Path) -> Path | None:
     """Write the excerpt of the figure run among the done runs `run_ids` of `campaign` unless a
-    readable one is there, and remove excerpts of other runs; returns its path, or None if no done
+    sound one (excerpt_problem) is there, and remove excerpts of other runs; returns its path, or None if no done
     run is in FIGURE_SETS."""
     specs = {}
     for run_id in dict.fromkeys(run_ids):
@@ -117,9 +150,7 @@ def export_excerpt(store: Store, campaign: str, run_ids: Sequence[str], records_
         return None
     folder = excerpt_dir(records_dir, campaign)
     path = folder / f"{run_id}.h5"
-    try:
-        check_layout(path)
-    except DustError:  # absent or unreadable
+    if excerpt_problem(path):  # absent or damaged
         write_excerpt(store.run_dir(run_id) / RUN_FILE, path)
     for other in folder.glob("*.h5"):
         if other != path:
