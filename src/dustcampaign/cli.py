@@ -414,6 +414,7 @@ def status_cmd(store_dir, as_json, records_dir):
         from .store.records import status as records_status
 
         status = records_status(Path(records_dir), store)
+        warn_misnamed(records_dir)
         for run_id, reason in damaged_records(Path(records_dir)).items():
             warn(f"record of {run_id}: {reason}")
     else:
@@ -450,6 +451,7 @@ def table_cmd(store_dir, output, as_json, records_dir):
         from .store.records import Records, campaign_records
 
         records = Records(records_dir)
+        warn_misnamed(records_dir)
         if not records.campaign_names():
             raise DustError(f"{records_dir}: no run records here (`campaign export STORE --to {records_dir}`)")
         loaded, skipped = [], {}
@@ -477,6 +479,14 @@ def table_cmd(store_dir, output, as_json, records_dir):
              "n_fragments", "outcome", "closure_error"]
     click.echo(table[shown].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
     click.echo(f"{len(table)} runs; written to {path}")
+
+
+def warn_misnamed(records_dir: str) -> None:
+    """A warning for each folder of a records directory that looks like a campaign's but cannot be named so."""
+    from .store.records import Records
+
+    for name, problem in Records(records_dir).misnamed().items():
+        warn(f"{Path(records_dir) / name}: {problem}; its records are not read")
 
 
 def warn_skipped(skipped: dict[str, str], campaign: str | None = None) -> None:
@@ -546,6 +556,7 @@ def _figures_from_records(records_dir, out_dir, names, samples) -> None:
     from .store.records import Records, campaign_records
 
     records = Records(records_dir)
+    warn_misnamed(records_dir)
     names = names or records.campaign_names()
     if not names:
         raise DustError(f"{records_dir}: no run records here (`campaign export STORE --to {records_dir}`)")
@@ -571,6 +582,7 @@ def report_cmd(records_dir, output, samples):
     """Write the paper report (REPORT.md: Figs. 6-11, Table 1, alpha and beta, against the paper) from run records."""
     from .report.paper_report import build_report
 
+    warn_misnamed(records_dir)
     out = build_report(records_dir, output, samples=samples)
     click.echo(f"{out['output']}: {len(out['campaigns'])} campaign(s), {len(out['figures'])} figures in "
                f"{out['json'].parent}/ ({out['seconds']:.0f} s)")
