@@ -131,6 +131,94 @@ def test_a_record_of_corrupt_bytes_or_of_another_run_is_damaged(store, tmp_path)
         records.read_record(second.with_name("0123456789abcdef.json.gz"))
 
 
+# ---------------------------------------------------------------------------
+# campaigns that share runs, same-name sweeps, what export reads
+# ---------------------------------------------------------------------------
+def test_a_run_two_campaigns_share_gets_a_record_in_each_campaigns_folder(store, tmp_path):
+    results = tmp_path / "results"
+    extra = committed_run(store, seed=3)
+    store.record_campaign("more", [*store.ids, extra], "name: more\n", tmp_path / "more.yaml")
+    records.export_campaign(store, "synthetic", results)
+    out = records.export_campaign(store, "more", results)
+    assert sorted(out["written"]) == sorted([*store.ids, extra]) and out["kept"] == []
+    loaded, _ = records.campaign_records(results, "more")
+    assert sorted(r["run_id"] for r in loaded) == sorted([*store.ids, extra])
+    assert {r["campaign"] for r in loaded} == {"more"}
+    # a store that holds only the new run: the shared ones are copied from the other campaign's folder
+    elsewhere = Store(tmp_path / "elsewhere")
+    committed_run(elsewhere, seed=3)
+    elsewhere.record_campaign("more", [*store.ids, extra], "name: more\n", tmp_path / "more.yaml")
+    copied = tmp_path / "copied"
+    records.export_campaign(store, "synthetic", copied)
+    out = records.export_campaign(elsewhere, "more", copied)
+    assert sorted(out["written"]) == sorted([*store.ids, extra]) and not out["skipped"]
+    loaded, damaged = records.campaign_records(copied, "more")
+    assert len(loaded) == 4 and not damaged and {r["campaign"] for r in loaded} == {"more"}
+    original = records.read_record(records.record_path(copied, "synthetic", store.ids[0]))
+    assert records.read_record(records.record_path(copied, "more", store.ids[0])) == {**original, "campaign": "more"}
+
+
+def _other_numerics_store(tmp_path) -> Store:
+    """Campaign 'synthetic' again, in another store, of the same runs at half the timestep."""
+    from dustcampaign.testing import run_spec
+    from dustcampaign.workflow.sweep import Numerics
+
+    other = Store(tmp_path / "other")
+    ids = [committed_run(other, spec=run_spec(seed=seed).model_copy(update={"numerics": Numerics(timestep=25e-12)}))
+           for seed in range(3)]
+    other.record_campaign("synthetic", ids, "name: synthetic\n", tmp_path / "other.yaml")
+    other.ids = ids
+    return other
+
+
+def test_a_same_name_sweep_of_other_numerics_is_refused_by_export_the_report_and_the_figures(store, tmp_path):
+    results = tmp_path / "results"
+    records.export_campaign(store, "synthetic", results)
+    manifest = (results / "synthetic" / "campaign.json").read_bytes()
+    other = _other_numerics_store(tmp_path)
+    result = campaign("export", other.root, "--to", results)
+    assert result.exit_code == 2 and result.stderr.count("\n") == 1, result.output
+    assert "another sweep's (numerics.timestep 5e-11" in result.stderr and "2.5e-11" in result.stderr
+    assert sorted(records.Records(results).paths("synthetic")) == sorted(store.ids)
+    assert (results / "synthetic" / "campaign.json").read_bytes() == manifest
+    # a folder that mixes them already (copied together by hand): the report leaves the campaign out
+    records.export_campaign(other, "synthetic", tmp_path / "part")
+    for path in (tmp_path / "part" / "synthetic" / "runs").iterdir():
+        path.rename(results / "synthetic" / "runs" / path.name)
+    result = campaign("report", "--records", results, "--samples", 2)
+    assert result.exit_code == 1, result.output
+    assert "campaign synthetic: not reported" in result.stderr and "numerics.timestep: " in result.stderr
+    report = (results / "REPORT.md").read_text()
+    assert "Not reported: its run records are of more than one sweep" in report and "Table 1" not in report
+    result = campaign("figures", "--records", results, "-o", tmp_path / "fig", "--samples", 2)
+    assert result.exit_code == 1, result.output
+    assert "campaign synthetic: left out, its run records are of more than one sweep" in result.stderr
+    assert not (tmp_path / "fig" / "synthetic").exists()
+
+
+def test_export_checks_the_run_file_even_when_its_summary_is_cached(store, tmp_path):
+    """Bytes of the thermo changed in place, the file's time put back: only the full digest check finds it."""
+    import h5py
+
+    run_id = store.ids[0]
+    run_summary(store, run_id)  # cached
+    path = store.run_dir(run_id) / "run.h5"
+    with h5py.File(path) as h5:
+        offset = h5["thermo/Time"].id.get_offset()
+    stat = path.stat()
+    data = bytearray(path.read_bytes())
+    data[offset + 8:offset + 24] = bytes(b ^ 0x5A for b in data[offset + 8:offset + 24])
+    path.write_bytes(bytes(data))
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    assert store.state(run_id) == "done"  # the quick check trusts it
+    results = tmp_path / "results"
+    result = campaign("export", store.root, "--to", results)
+    assert result.exit_code == 1, result.output
+    assert f"no record of {run_id}" in result.stderr and "run.h5 differs from what was committed" in result.stderr
+    assert not records.record_path(results, "synthetic", run_id).exists()
+    assert records.campaign_records(results, "synthetic")[0] and not records.Records(results).is_done(run_id)
+
+
 def test_a_summary_edited_in_its_cache_is_computed_again_and_the_user_told(store, tmp_path):
     from dustcampaign.errors import DustWarning
     from dustcampaign.store.summaries import SUMMARY_FILE
@@ -157,3 +245,93 @@ def test_a_summary_edited_in_its_cache_is_computed_again_and_the_user_told(store
     assert result.exit_code == 0 and "does not match its SHA-256" in result.stderr, result.output
     assert records.read_record(records.record_path(tmp_path / "results", "synthetic", run_id))["summary"][
         "final_Ns"] == right
+
+
+# ---------------------------------------------------------------------------
+# records damaged in their shape, not their digest
+# ---------------------------------------------------------------------------
+def _sealed(record: dict) -> bytes:
+    return gzip.compress(json.dumps(records._envelope(record)).encode())
+
+
+def _bomb() -> bytes:
+    """A gzip stream of a JSON string of 20 MB of spaces, a few kB compressed."""
+    import zlib
+
+    packer = zlib.compressobj(9, zlib.DEFLATED, 31)
+    blob = packer.compress(b'{"format": "dustcampaign-run-record", "pad": "')
+    blob += b"".join(packer.compress(b" " * (1 << 20)) for _ in range(20))
+    return blob + packer.compress(b'"}') + packer.flush()
+
+
+def _edited(key: str, value):
+    def edit(record: dict) -> bytes:
+        target = record
+        *parents, last = key.split(".")
+        for part in parents:
+            target = target[part]
+        if value is KeyError:
+            del target[last]
+        else:
+            target[last] = value
+        return _sealed(record)
+    return edit
+
+
+@pytest.mark.parametrize("damage, reason", [
+    (lambda record: gzip.compress(b"[" * 100_000 + b"]" * 100_000), "nested too deep"),
+    (lambda record: _bomb(), "more than 10000000 bytes once decompressed"),
+    (_edited("summary", KeyError), "summary: Field required"),
+    (_edited("summary", "oops"), "summary: Input should be a mapping"),
+    (_edited("spec", None), "spec: Input should be a mapping"),
+    (_edited("spec.n_grains", "thirty"), "spec.n_grains: Input should be a valid integer"),
+    (_edited("series", None), "series: Input should be a mapping"),
+    (_edited("series.X", [None]), "series: column X has 1 values"),
+    (_edited("summary.final_Ns", "0.9"), "summary.final_Ns: Input should be a valid number"),
+    (_edited("spec.material.youngs_modulus", "54e9"), "spec.material.youngs_modulus: Input should be a valid number"),
+])
+def test_a_record_of_a_valid_digest_but_not_a_runs_shape_is_damaged(store, tmp_path, damage, reason):
+    results = tmp_path / "results"
+    records.export_campaign(store, "synthetic", results)
+    path = records.record_path(results, "synthetic", store.ids[0])
+    path.write_bytes(damage(records.read_record(path)))
+    with pytest.raises(records.DamagedRecord, match=reason):
+        records.read_record(path)
+    result = campaign("status", "--store", tmp_path / "none", "--records", results, "--json")
+    assert result.exit_code == 0 and json.loads(result.stdout)["damaged"] == 1, result.output
+    assert f"warning: record of {store.ids[0]}: {path}: damaged run record" in result.stderr
+    result = campaign("table", "--records", results, "--json")
+    assert result.exit_code == 0, result.output
+    assert sorted(row["run_id"] for row in json.loads(result.stdout)) == sorted(store.ids[1:])
+    result = campaign("export", store.root, "--to", results)
+    assert result.exit_code == 0 and "synthetic: 1 records written, 2 kept" in result.stdout, result.output
+    records.read_record(path)
+
+
+def test_a_campaign_record_of_no_run_ids_is_damaged_and_never_followed_out_of_the_store(store, tmp_path):
+    """A run id in campaign.json that is a path (../../<store>/runs/<id>) names no run: the manifest is damaged."""
+    results = tmp_path / "results"
+    records.export_campaign(store, "synthetic", results)
+    (tmp_path / "empty" / "runs").mkdir(parents=True)
+    escape = f"../../{store.root.name}/runs/{store.ids[0]}"  # from empty/runs/ to the store's run
+    extra = committed_run(store, seed=7)
+    for ids, shown in (([escape, extra], repr(escape)[:60]), ([1, 2, *store.ids], "1 is not a run id")):
+        manifest = results / "synthetic" / "campaign.json"
+        manifest.write_text(json.dumps({"name": "synthetic", "run_ids": ids, "sweep": ""}))
+        result = campaign("status", "--store", tmp_path / "empty", "--records", results, "--json")
+        assert result.exit_code == 0, result.output
+        assert json.loads(result.stdout) == {"done": 3, "failed": 0, "pending": 0, "damaged": 0, "total": 3,
+                                             "running": 0}
+        assert f"warning: {manifest}: damaged campaign record (" in result.stderr and shown in result.stderr
+
+
+def test_table_of_records_none_of_which_is_valid_says_so(store, tmp_path):
+    results = tmp_path / "results"
+    records.export_campaign(store, "synthetic", results)
+    for run_id in store.ids:
+        path = records.record_path(results, "synthetic", run_id)
+        path.write_bytes(path.read_bytes()[:100])
+    result = campaign("table", "--records", results)
+    assert result.exit_code == 1, result.output
+    assert result.stderr.splitlines()[-1] == (f"error: {results}: no valid run record here (3 damaged); "
+                                              f"`campaign export STORE --to {results}` writes them")

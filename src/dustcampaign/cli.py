@@ -410,13 +410,15 @@ def status_cmd(store_dir, as_json, records_dir):
 
     store = Store(store_dir)
     if records_dir is not None:
-        from .store.records import damaged_records
+        from .store.records import Records, damaged_records
         from .store.records import status as records_status
 
         status = records_status(Path(records_dir), store)
         warn_misnamed(records_dir)
         for run_id, reason in damaged_records(Path(records_dir)).items():
             warn(f"record of {run_id}: {reason}")
+        for problem in Records(records_dir).damaged_manifests().values():
+            warn(f"{problem}; only the runs it holds records of are counted")
     else:
         status = store.status()
     for problem in store.damaged_campaigns().values():
@@ -445,8 +447,6 @@ def table_cmd(store_dir, output, as_json, records_dir):
     from .store.store import Store
 
     if records_dir is not None:
-        import pandas as pd
-
         from .report.results import records_table
         from .store.records import Records, campaign_records
 
@@ -460,8 +460,11 @@ def table_cmd(store_dir, output, as_json, records_dir):
             loaded.extend(found)
             skipped.update(damaged)
         by_id = {record["run_id"]: record for record in loaded}
-        table = records_table(list(by_id.values())) if by_id else pd.DataFrame()
         warn_skipped(skipped)
+        if not by_id:
+            raise DustError(f"{records_dir}: no valid run record here" + (f" ({len(skipped)} damaged)" if skipped else "")
+                            + f"; `campaign export STORE --to {records_dir}` writes them", exit_code=1)
+        table = records_table(list(by_id.values()))
         path = write_table(table, Path(output) if output else records.root / "tables" / "campaign.csv")
     else:
         store = Store(store_dir)
@@ -554,21 +557,29 @@ def _figures_from_records(records_dir, out_dir, names, samples) -> None:
     from .report.figures import campaign_figures
     from .report.results import records_series, records_table
     from .store.records import Records, campaign_records
+    from .store.settings import mixed_settings
 
     records = Records(records_dir)
     warn_misnamed(records_dir)
     names = names or records.campaign_names()
     if not names:
         raise DustError(f"{records_dir}: no run records here (`campaign export STORE --to {records_dir}`)")
+    mixed = {}
     for name in names:
         loaded, skipped = campaign_records(records_dir, name)
         warn_skipped(skipped, name)
         if not loaded:
             click.echo(f"{name}: no run records; skipped")
             continue
+        mixed[name] = mixed_settings([record["spec"] for record in loaded])
+        if mixed[name]:
+            warn(f"campaign {name}: left out, its run records are of more than one sweep ({mixed[name]})")
+            continue
         table = records_table(loaded)
         files = campaign_figures(table, out_dir / name, name, samples=samples, series=records_series(loaded))
         _report_figures(name, table, files, out_dir)
+    if any(mixed.values()):
+        raise DustError(f"{sum(map(bool, mixed.values()))} campaign(s) left out (above)", exit_code=1)
 
 
 @main.command("report")
@@ -617,6 +628,7 @@ def export_cmd(source, records_dir, names):
         names = list(names) or store.campaign_names()
     if not names:
         raise DustError(f"{source}: no campaign recorded in this store (run `campaign run SWEEP` first)")
+    left_out = 0
     for name in names:
         out = export_campaign(store, name, Path(records_dir))
         click.echo(f"{name}: {len(out['written'])} records written, {len(out['kept'])} kept -> "
@@ -625,6 +637,9 @@ def export_cmd(source, records_dir, names):
             click.echo(f"{name}: frames of the figure run (Figs. 2-5) -> {out['frames']}")
         for run_id, reason in out["skipped"]:
             warn(f"campaign {name}: no record of {run_id}: {reason}")
+        left_out += len(out["skipped"])
+    if left_out:
+        raise DustError(f"{left_out} run(s) left out of {records_dir} (above)", exit_code=1)
 
 
 # ---------------------------------------------------------------------------

@@ -8,7 +8,10 @@ name is the run id, the hash of the run's spec and versions; JSON is read by any
 
 A record holds `{"format", "format_version", "sha256", "record"}`; `sha256` is the digest of
 `record` as canonical JSON (integrity.json_digest), checked whenever a record is read: a record
-that does not match, or cannot be read, is damaged and is never trusted. `record` holds:
+that does not match, cannot be read (or takes more than MAX_RECORD_JSON_BYTES decompressed), or does
+not hold the fields of a record (record_fields.py) is damaged and is never trusted. Campaigns share
+runs of one spec: each campaign's folder holds a record of every run of it, and `export` counts only
+those as kept (a campaign's folder holds runs of one sweep: settings.py). `record` holds:
 
 - `run_id`, `campaign`, `spec` (the run's fully resolved spec), `versions` (package and engine),
   `timing` (the run's timing.json);
@@ -28,6 +31,7 @@ Series are rounded to 6 significant digits (a relative error of at most 5e-6); `
 from __future__ import annotations
 
 import gzip
+import io
 import json
 import math
 import zlib
@@ -39,7 +43,9 @@ from ..io.atomic import gzipped_json, write_bytes_atomic, write_json_atomic
 from ..io.runfile import RunFile
 from .frames import export_excerpt
 from .integrity import json_digest
-from .store import RUN_FILE, SPEC_FILE, Store, campaign_name_problem
+from .record_fields import record_problem
+from .settings import settings_difference
+from .store import RUN_FILE, SPEC_FILE, Store, campaign_name_problem, is_run_id, verify_run_dir
 from .summaries import run_summary
 
 RECORD_FORMAT = "dustcampaign-run-record"
@@ -47,6 +53,7 @@ RECORD_VERSION = 1
 RECORD_SUFFIX = ".json.gz"
 MANIFEST_FILE = "campaign.json"
 MAX_RECORD_BYTES = 100_000
+MAX_RECORD_JSON_BYTES = 100 * MAX_RECORD_BYTES  # decompressed; the paper's records take at most 0.6 MB
 SIGNIFICANT_DIGITS = 6
 THERMO_LEFT_OUT = ("Step", "Atoms")  # time says when; the atom count is the spec's
 TIMING_FILE = "timing.json"
@@ -72,8 +79,10 @@ def _every(values: list, stride: int) -> list:
 # writing
 # ---------------------------------------------------------------------------
 def build_record(store: Store, run_id: str, campaign: str) -> dict:
-    """The record of done run `run_id` of `campaign` (its files verified by run_summary)."""
+    """The record of done run `run_id` of `campaign`, read from its files once every one of them is
+    verified against its digest (whether or not its summary is cached)."""
     run_dir = store.run_dir(run_id)
+    verify_run_dir(run_dir)
     summary = run_summary(store, run_id)
     committed = json.loads((run_dir / SPEC_FILE).read_text())
     with RunFile(run_dir / RUN_FILE) as rf:
@@ -96,7 +105,8 @@ def build_record(store: Store, run_id: str, campaign: str) -> dict:
 
 
 def _sized(record: dict) -> tuple[dict, bytes]:
-    """The record at the smallest thermo stride that fits MAX_RECORD_BYTES, and its file's bytes."""
+    """The record at the smallest thermo stride that fits MAX_RECORD_BYTES (and MAX_RECORD_JSON_BYTES once
+    decompressed, as read_record takes it), and its file's bytes."""
     full = record.pop("thermo_full")
     rows = max((len(v) for v in full.values()), default=0)
     stride = 1
@@ -105,7 +115,7 @@ def _sized(record: dict) -> tuple[dict, bytes]:
         record["thermo"] = {name: _every(values, stride) for name, values in full.items()}
         data = _envelope(record)
         blob = gzipped_json(data)
-        if len(blob) <= MAX_RECORD_BYTES:
+        if len(blob) <= MAX_RECORD_BYTES and len(gzip.decompress(blob)) <= MAX_RECORD_JSON_BYTES:
             return data, blob
         if stride >= rows:
             raise DustError(f"run {record['run_id']}: its record takes {len(blob)} bytes even without its "
@@ -138,12 +148,17 @@ def write_manifest(records_dir: Path, manifest: dict) -> None:
 # reading
 # ---------------------------------------------------------------------------
 def read_record(path: Path) -> dict:
-    """The record in `path` (its `record` part); DamagedRecord unless it reads and matches its digest."""
+    """The record in `path` (its `record` part); DamagedRecord unless it reads, matches its digest and
+    holds the fields of a run record (record_fields.py)."""
     path = Path(path)
+    if not is_run_id(path.name.removesuffix(RECORD_SUFFIX)):
+        raise DamagedRecord(f"{path}: not a run record's file name (<run id>{RECORD_SUFFIX})")
     try:
-        data = json.loads(gzip.decompress(path.read_bytes()))
+        data = json.loads(_decompressed(path.read_bytes(), MAX_RECORD_JSON_BYTES))
     except FileNotFoundError:
         raise DamagedRecord(f"{path}: no such record") from None
+    except RecursionError:
+        raise DamagedRecord(f"{path}: damaged run record, unreadable (JSON nested too deep)") from None
     except (OSError, EOFError, zlib.error, UnicodeDecodeError, ValueError) as exc:
         raise DamagedRecord(f"{path}: damaged run record, unreadable ({exc})") from None
     if not isinstance(data, dict) or data.get("format") != RECORD_FORMAT:
@@ -152,11 +167,30 @@ def read_record(path: Path) -> dict:
         raise DamagedRecord(f"{path}: run record of format version {data.get('format_version')}, "
                             f"this dustcampaign reads {RECORD_VERSION}")
     record = data.get("record")
-    if not isinstance(record, dict) or data.get("sha256") != json_digest(record):
+    if not isinstance(record, dict) or data.get("sha256") != _digest(record):
         raise DamagedRecord(f"{path}: damaged run record (its content does not match its SHA-256)")
     if f"{record.get('run_id')}{RECORD_SUFFIX}" != path.name:
         raise DamagedRecord(f"{path}: holds the record of run {record.get('run_id')}, not of its file name")
+    problem = record_problem(record)
+    if problem:
+        raise DamagedRecord(f"{path}: damaged run record ({problem})")
     return record
+
+
+def _digest(record: dict) -> str | None:
+    try:
+        return json_digest(record)
+    except RecursionError:  # nested deeper than JSON is written back
+        return None
+
+
+def _decompressed(blob: bytes, limit: int) -> bytes:
+    """The gunzipped `blob`; ValueError if it holds more than `limit` bytes (read no further than that)."""
+    with gzip.GzipFile(fileobj=io.BytesIO(blob)) as fh:
+        data = fh.read(limit + 1)
+    if len(data) > limit:
+        raise ValueError(f"more than {limit} bytes once decompressed")
+    return data
 
 
 @dataclass(frozen=True)
@@ -165,6 +199,7 @@ class RecordState:
     state: str  # "done" (a valid record) or "damaged"
     reason: str = ""
     path: Path | None = None
+    spec: dict | None = None  # a valid record's
 
 
 class Records:
@@ -172,7 +207,7 @@ class Records:
 
     def __init__(self, root: str | Path) -> None:
         self.root = Path(root)
-        self._states: dict[str, RecordState] = {}
+        self._states: dict[tuple[str, str | None], RecordState | None] = {}
         self._paths: dict[str, dict[str, Path]] = {}
 
     def campaign_names(self) -> list[str]:
@@ -190,11 +225,35 @@ class Records:
         return [p.name for p in self.root.iterdir() if (p / MANIFEST_FILE).is_file() or (p / "runs").is_dir()]
 
     def manifest(self, name: str) -> dict | None:
+        """Campaign `name`'s campaign.json; None if it has none or it is damaged (manifest_problem)."""
+        return self._manifest(name)[0]
+
+    def manifest_problem(self, name: str) -> str | None:
+        """Why campaign `name`'s campaign.json cannot be read, or None."""
+        return self._manifest(name)[1]
+
+    def _manifest(self, name: str) -> tuple[dict | None, str | None]:
+        path = self.root / name / MANIFEST_FILE
         try:
-            manifest = json.loads((self.root / name / MANIFEST_FILE).read_text())
-            return manifest if isinstance(manifest.get("run_ids"), list) else None
-        except (OSError, ValueError, AttributeError):
-            return None
+            manifest = json.loads(path.read_text())
+        except FileNotFoundError:
+            return None, None
+        except RecursionError:
+            return None, f"{path}: damaged campaign record (JSON nested too deep)"
+        except (OSError, UnicodeDecodeError, ValueError) as exc:
+            return None, f"{path}: damaged campaign record ({exc})"
+        ids = manifest.get("run_ids") if isinstance(manifest, dict) else None
+        if not isinstance(ids, list):
+            return None, f"{path}: damaged campaign record (no list of run ids)"
+        wrong = [run_id for run_id in ids if not is_run_id(run_id)]
+        if wrong:
+            return None, f"{path}: damaged campaign record ({repr(wrong[0])[:60]} is not a run id)"
+        return manifest, None
+
+    def damaged_manifests(self) -> dict[str, str]:
+        """Campaign name -> why its campaign.json cannot be read, for each damaged one."""
+        found = {name: self.manifest_problem(name) for name in self.campaign_names()}
+        return {name: problem for name, problem in found.items() if problem}
 
     def paths(self, name: str) -> dict[str, Path]:
         """Run id -> record file of campaign `name` (as the directory was when first asked)."""
@@ -209,31 +268,32 @@ class Records:
         manifest = self.manifest(name) or {}
         return list(dict.fromkeys([*manifest.get("run_ids", []), *self.paths(name)]))
 
-    def inspect(self, run_id: str) -> RecordState | None:
-        """The state of the record of run `run_id` in any campaign (a valid one first), None if none."""
-        if run_id in self._states:
-            return self._states[run_id]
-        found = None
-        for name in self.campaign_names():
-            path = self.paths(name).get(run_id)
-            if path is None:
-                continue
-            try:
-                read_record(path)
-                found = RecordState(run_id, "done", path=path)
-                break
-            except DamagedRecord as exc:
-                found = found or RecordState(run_id, "damaged", str(exc), path)
-        self._states[run_id] = found
-        return found
+    def inspect(self, run_id: str, campaign: str | None = None) -> RecordState | None:
+        """The state of the record of run `run_id` in the folder of `campaign`, or (default) of any
+        campaign, a valid one first; None if there is none."""
+        key = (run_id, campaign)
+        if key not in self._states:
+            found = None
+            for name in self.campaign_names() if campaign is None else [campaign]:
+                path = self.paths(name).get(run_id)
+                if path is None:
+                    continue
+                try:
+                    found = RecordState(run_id, "done", path=path, spec=read_record(path)["spec"])
+                    break
+                except DamagedRecord as exc:
+                    found = found or RecordState(run_id, "damaged", str(exc), path)
+            self._states[key] = found
+        return self._states[key]
 
-    def is_done(self, run_id: str) -> bool:
-        state = self.inspect(run_id)
+    def is_done(self, run_id: str, campaign: str | None = None) -> bool:
+        """Whether run `run_id` has a valid record in the folder of `campaign` (default: of any campaign)."""
+        state = self.inspect(run_id, campaign)
         return state is not None and state.state == "done"
 
     def forget(self, run_id: str) -> None:
         """Look at the record of `run_id` afresh next time (it was just written)."""
-        self._states.pop(run_id, None)
+        self._states = {key: state for key, state in self._states.items() if key[0] != run_id}
         self._paths.clear()
 
 
@@ -241,36 +301,68 @@ class Records:
 # export, status, table
 # ---------------------------------------------------------------------------
 def export_campaign(store: Store, name: str, records_dir: Path) -> dict:
-    """Write the record of every done run of campaign `name` that has no valid record in records_dir
-    yet, the campaign's manifest, and the frame excerpt of its figure run (frames.py). Returns {"written",
-    "kept", "skipped": [(run id, why)], "frames": the excerpt's path or None}."""
+    """Write the record of every done run of campaign `name` that has no valid record in the campaign's
+    own folder yet (RECORDS/<name>/runs/: from the store, else a copy of the valid record another campaign
+    there holds of it, as campaigns share runs of one spec), the campaign's manifest, and the frame excerpt
+    of its figure run (frames.py). DustError, before anything is written, if that folder holds runs of
+    another sweep (other settings: settings.py) than the store's campaign. Returns {"written", "kept",
+    "skipped": [(run id, why)], "frames": the excerpt's path or None}."""
     records = Records(records_dir)
     manifest = store.manifest(name)
+    run_ids = list(dict.fromkeys(manifest["run_ids"]))
+    _refuse_another_sweep(records, name, store, run_ids)
     write_manifest(records_dir, manifest)
     out: dict[str, list] = {"written": [], "kept": [], "skipped": []}
-    for run_id in dict.fromkeys(manifest["run_ids"]):
-        if records.is_done(run_id):
+    for run_id in run_ids:
+        if records.is_done(run_id, name):
             out["kept"].append(run_id)
             continue
-        state = store.inspect(run_id)
-        if state.state != "done":
-            if state.state == "damaged":
-                out["skipped"].append((run_id, state.reason))
-            continue
+        state, elsewhere = store.inspect(run_id), records.inspect(run_id)
         try:
-            write_record(store, run_id, name, records_dir)
+            if state.state == "done":
+                write_record(store, run_id, name, records_dir)
+            elif elsewhere is not None and elsewhere.state == "done":
+                copy_record(elsewhere.path, name, records_dir)
+            else:
+                if state.state == "damaged":
+                    out["skipped"].append((run_id, state.reason))
+                continue
             records.forget(run_id)
             out["written"].append(run_id)
         except DustError as exc:
             out["skipped"].append((run_id, str(exc)))
-    out["frames"] = export_excerpt(store, name, manifest["run_ids"], records_dir)
+    out["frames"] = export_excerpt(store, name, run_ids, records_dir)
     return out
+
+
+def copy_record(path: Path, campaign: str, records_dir: Path) -> Path:
+    """Write the valid record in `path` (of another campaign) as campaign `campaign`'s, atomically."""
+    record = {**read_record(path), "campaign": campaign}
+    return write_bytes_atomic(record_path(records_dir, campaign, record["run_id"]), gzipped_json(_envelope(record)))
+
+
+def _refuse_another_sweep(records: Records, name: str, store: Store, run_ids: list[str]) -> None:
+    """DustError if campaign `name`'s folder in `records` holds a valid record whose sweep settings are
+    not those of the store's done runs `run_ids` of it."""
+    done = next((run_id for run_id in run_ids if store.state(run_id) == "done"), None)
+    if done is None:
+        return
+    ours = json.loads((store.run_dir(done) / SPEC_FILE).read_text())["spec"]
+    for run_id in records.paths(name):
+        state = records.inspect(run_id, name)
+        difference = settings_difference(state.spec, ours) if state.state == "done" else None
+        if difference:
+            key, theirs, mine = difference
+            raise DustError(f"{records.root / name}: campaign {name!r} there is another sweep's ({key} {theirs!r} "
+                            f"in its record {run_id}, {mine!r} in {store.root}); export this one under another "
+                            "name or to another folder")
 
 
 def status(records_dir: Path, store: Store | None = None, run_ids: list[str] | None = None) -> dict[str, int]:
     """Store.status counts in which a run with a valid record counts as done (whatever the store
     says, with or without a store). The runs: `run_ids`, else every campaign of the store and of the
-    records. Without a store a run is damaged if its only record is, else pending."""
+    records (a damaged campaign.json names none: Records.damaged_manifests). Without a store a run is
+    damaged if its only record is, else pending."""
     records = Records(records_dir)
     if run_ids is None:
         run_ids = []
@@ -283,7 +375,7 @@ def status(records_dir: Path, store: Store | None = None, run_ids: list[str] | N
     for run_id in run_ids:
         if records.is_done(run_id):
             counts["done"] += 1
-        elif store is not None and store.root.is_dir():
+        elif store is not None and store.root.is_dir() and is_run_id(run_id):
             counts[store.state(run_id)] += 1
         else:
             counts["damaged" if records.inspect(run_id) else "pending"] += 1

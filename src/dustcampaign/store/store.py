@@ -34,6 +34,7 @@ RECORD_KEY = "record_sha256"  # in spec.json: json_digest of its run id, spec an
 CAMPAIGN_NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,99}"
 # folders of a records directory beside its campaigns' (`campaign report`, `campaign table --records`)
 RESERVED_NAMES = {"report": "report figures", "tables": "tables"}
+RUN_ID_PATTERN = r"[0-9a-f]{16}"  # a run id: the first 16 hex digits of a SHA-256 (sweep.RunSpec.run_id)
 
 
 def campaign_name_problem(name: str) -> str | None:
@@ -45,6 +46,11 @@ def campaign_name_problem(name: str) -> str | None:
         return None
     return (f"{name!r} is not a campaign name: use ASCII letters (A-Z, a-z), digits and '_', '-' or '.' (not "
             "first), at most 100 characters")
+
+
+def is_run_id(text: object) -> bool:
+    """Whether `text` can be a run id (and so names a run directory in the store, a record file)."""
+    return isinstance(text, str) and re.fullmatch(RUN_ID_PATTERN, text) is not None
 
 
 STATES = ("done", "failed", "pending", "damaged")
