@@ -249,7 +249,8 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict, held_back: list[d
     sec.data["design"] = {"runs": len(table), "sets": len(sets), "orientations_per_set": per_set,
                           "orientation_seeds": seeds, "damaged": len(damaged), "held_back": len(held_back),
                           **{k: values[k] for k in SET_KEYS}}
-    sec.add(f"{len(table)} run records, {len(sets)} sets (N, v, A), **{orient} orientations per set** "
+    sec.add(f"{len(table)} run records, {len(sets)} sets (N, v, A), **{orient} orientation{'' if orient == '1' else 's'} "
+            "per set** "
             f"(seeds {', '.join(str(s) for s in seeds)}); {len(damaged)} damaged record(s) left out"
             + (f"; {len(held_back)} record(s) of orientation(s) {', '.join(str(s) for s in waiting)}, which not "
                "every set has yet (the campaign's next part), held back from everything below" if held_back else "")
@@ -820,7 +821,8 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
                     "t_end_us": float(t[-1] * _US), "t_half_us": half * _US}
             found[panel]["lines"].append(line)
             rows.append([panel, title + ("" if exact else " (nearest)"), f"{_NAMES[vary]} = {value:g}", len(runs),
-                         f"{line['t_half_us']:.3f}", f"{at2:.4f}", f"{line['Ekin_over_E_end']:.4f} at {line['t_end_us']:.3g}"])
+                         f"{half * _US:.3f}" if math.isfinite(half) else "not within the run", f"{at2:.4f}",
+                         f"{line['Ekin_over_E_end']:.4f} at {line['t_end_us']:.3g}"])
         ax.set_yscale("log")
         ax.set_xlim(0, min(float(sub["final_time_s"].max()) * _US, 20.0))
         ax.set_title(f"({panel}) {title}" + ("" if exact else " (nearest)"), fontsize=8)
@@ -910,6 +912,7 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
         return _unreported(sec, f"Not reported: its run records are of more than one sweep ({mixed}), whose "
                                 "runs do not average; export each sweep under a name of its own.",
                            f"campaign {name}: not reported, its run records are of more than one sweep ({mixed})")
+    records, unmeasured = _with_outcome(records)
     records, held_back = _balanced_part(records)
     table = records_table(records)
     by_id = {r["run_id"]: r for r in records}
@@ -942,7 +945,25 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
     sec.data["seconds"] = time.perf_counter() - started
     return {"name": name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": sec.differences,
             "figures": [str(p) for p in sec.figures],
-            "problems": [f"{problem}; Figs. 2-5 of campaign {name} left out" for problem in damaged_excerpts]}
+            "problems": [f"{problem}; Figs. 2-5 of campaign {name} left out" for problem in damaged_excerpts]
+            + [f"campaign {name}: {problem}" for problem in unmeasured]}
+
+
+def _with_outcome(records: list[dict]) -> tuple[list[dict], list[str]]:
+    """The records whose final X and N_s are numbers, and a line for each other one, left out: a set's mean
+    and its count of runs must be of the same runs."""
+    kept, problems = [], []
+    for record in records:
+        missing = [key for key in ("final_X", "final_Ns") if not _finite(record["summary"].get(key))]
+        if missing:
+            problems.append(f"run {record['run_id']} left out: its {' and '.join(missing)} is not a number")
+        else:
+            kept.append(record)
+    return kept, problems
+
+
+def _finite(value: object) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _unreported(sec: _Section, text: str, problem: str | None = None) -> dict:
