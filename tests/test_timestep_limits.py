@@ -56,3 +56,9 @@ def test_campaign_run_refuses_before_anything_runs(tmp_path):
     with pytest.raises(DustError, match=r"fast.yaml: key 'numerics.timestep': .* Hertz"):
         plan_campaign(sweep, need_engine=False)
     assert not (tmp_path / "store").exists()
+
+
+def test_a_timestep_many_times_the_limit_is_said_in_times_not_in_a_long_percentage():
+    problem = timestep_problem(SILICA, 3.8e6, 10.0, SKIN)
+    assert problem.startswith("key 'numerics.timestep': 3.8e+06 s is 4.9e+15 times the Rayleigh time of a grain")
+    assert "%" not in problem.split(";")[0].split("more than")[0]

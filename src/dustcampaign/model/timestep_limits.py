@@ -26,6 +26,11 @@ def hertz_time(material: Material, velocity: float) -> float:
     return 2.87 * (m_eff**2 / (r_eff * y_eff**2 * velocity)) ** 0.2
 
 
+def _share(ratio: float) -> str:
+    """'67% of' up to ten times; beyond, '3.2e+05 times': a percentage of many digits says nothing more."""
+    return f"{ratio:.0%} of" if ratio < 10 else f"{ratio:.2g} times"
+
+
 def timestep_problem(material: Material, timestep: float, velocity: float, skin: float) -> str | None:
     """Why `timestep` cannot integrate collisions at relative `velocity` with neighbour skin `skin`
     [m], as "key: reason; fix", or None."""
@@ -33,7 +38,7 @@ def timestep_problem(material: Material, timestep: float, velocity: float, skin:
               (f"the Hertz contact time at {velocity:g} m/s", hertz_time(material, velocity)))
     for what, period in limits:
         if timestep > MAX_TIME_FRACTION * period:
-            return (f"key 'numerics.timestep': {timestep:g} s is {timestep / period:.0%} of {what} ({period:.3g} s), "
+            return (f"key 'numerics.timestep': {timestep:g} s is {_share(timestep / period)} {what} ({period:.3g} s), "
                     f"more than the {MAX_TIME_FRACTION:.0%} that integrates a contact stably; use a timestep "
                     f"<= {MAX_TIME_FRACTION * period:.3g} s" + (" or a lower velocity" if "Hertz" in what else ""))
     if velocity * timestep > skin:
