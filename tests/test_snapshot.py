@@ -221,3 +221,32 @@ def test_figure2_picks_the_papers_or_table1_set(run_dir, tmp_path, monkeypatch):
     _not_blank(path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig2.png"]
     assert snapshot.figure2(table[table.n_grains == 400], run_dirs, tmp_path / "x.png") is None
+
+
+def test_a_second_call_leaves_only_its_own_panels(run_dir, tmp_path):
+    snapshot.snapshot_run(run_dir, tmp_path / "out", times=[0.0, 2.4e-7, 5e-7], renderer="matplotlib")
+    (tmp_path / "out" / "notes.txt").write_text("mine")
+    snapshot.snapshot_run(run_dir, tmp_path / "out", times=[1e-7], renderer="matplotlib")
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["notes.txt", "snapshot_00_0.100us.png",
+                                                                     "snapshots.png"]
+
+
+def test_a_failed_run_is_called_failed_not_damaged(tmp_path):
+    from dustcampaign.io.atomic import write_json_atomic
+    from dustcampaign.store.store import Store
+    from dustcampaign.testing import VERSIONS, run_spec
+
+    store = Store(tmp_path / "store")
+    store.create()
+    spec = run_spec()
+    run_id = spec.run_id(VERSIONS)
+    scratch = store.scratch_dir(run_id)
+    write_json_atomic(scratch / "spec.json", {"run_id": run_id, "spec": spec.model_dump(mode="json"), "versions": VERSIONS})
+    write_json_atomic(scratch / "failure.json", {"run_id": run_id, "exit_code": 1, "log_tail": [],
+                                                 "message": "engine exited with code 1: ERROR: Lost atoms"})
+    store.commit(scratch, run_id)
+    for command in ("snapshot", "plot", "analyze"):
+        result = CliRunner().invoke(main, [command, str(store.run_dir(run_id))])
+        assert result.exit_code == 2
+        assert result.output == (f"error: {store.run_dir(run_id)}: a failed run, with no run.h5 (engine exited with "
+                                 "code 1: ERROR: Lost atoms); `campaign run SWEEP --retry-failed` runs it again\n")

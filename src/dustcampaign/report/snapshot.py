@@ -431,6 +431,9 @@ def _snapshot(path: Path, out: Path, times, color: str, used: str, movie_path: P
         view = make_view(shots, first, slab)
         title = f"{heading}{_describe(rf)} ({'OVITO' if used == 'ovito' else 'matplotlib slab'}, colour: {color})"
         drawn = []
+        if panels:  # the panels of an earlier call (other times) would pass for this one's
+            for stale in out.glob("snapshot_[0-9][0-9]_*us.png"):
+                stale.unlink()
         for k, shot in enumerate(shots):
             target = out / f"snapshot_{k:02d}_{shot.time * _US:.3f}us.png"
             drawn.append({"requested": shot.requested, "index": shot.index, "time": shot.time,

@@ -271,9 +271,13 @@ class Store:
 
 def verify_run_dir(path: Path) -> None:
     """DustError unless every file of the finished run in `path` (a run directory, or a file in one)
-    has the digest recorded when it was committed. A directory without spec.json (a run.h5 made
-    outside a store) has no record to check."""
+    has the digest recorded when it was committed; a failed run is one, said to be failed. A directory
+    without spec.json (a run.h5 made outside a store) has no record to check."""
     run_dir = path if path.is_dir() else path.parent
+    if (run_dir / FAILURE_FILE).is_file() and not (run_dir / RUN_FILE).exists():
+        message = Store(run_dir.parent.parent).failure(run_dir.name)["message"]  # STORE/runs/<id>
+        raise DustError(f"{run_dir}: a failed run, with no {RUN_FILE} ({(message.splitlines() or ['no message'])[0]}); "
+                        "`campaign run SWEEP --retry-failed` runs it again")
     if (run_dir / SPEC_FILE).exists():
         reason = run_damage(run_dir, full=True)
         if reason:
