@@ -8,9 +8,12 @@
    as a template argument: the readings (kinetic, static springs with each reset, off) are types,
    chosen once per call, so no per-contact branch or virtual call picks them.
 
-   The pair style (pair_gran_dust.cpp) gathers up to BLOCK contacts into a ContactBlock, one contact
-   per array element, runs the Kernel's passes over it (each a vectorised loop over the contacts)
-   and scatters the results. Nothing here knows LIGGGHTS. */
+   The pair style (pair_gran_dust.cpp) keeps each contact's history in its own arrays, one array per
+   history slot and one element per contact, between neighbour-list builds. It gathers the grains'
+   positions and velocities of up to BLOCK contacts into a ContactBlock, points the block at those
+   contacts' history and pending work, runs the Kernel's passes over it (each a vectorised loop over
+   the contacts, reading and writing the history in place) and scatters the forces. Nothing here
+   knows LIGGGHTS. */
 
 #ifndef DUST_SUBMODELS_H
 #define DUST_SUBMODELS_H
@@ -58,13 +61,15 @@ struct Lanes3 {
 
 struct ContactBlock {
   int count;     // contacts in the block
-  int nbroken;   // of them, contacts that broke this step (delta <= 0, history still open)
+  int nbroken;   // of them, contacts that are not touching (broke this step, or an unused slot)
   // gathered by the pair style
-  double touching[BLOCK];  // 1: delta > 0; 0: broke this step (only its channels' work is owed)
+  double touching[BLOCK];  // 1: delta > 0; 0: broke this step, or an unused slot
+  double active[BLOCK];    // 1: touching, or broke this step (its channels' work is still owed)
   double rsq[BLOCK], rad_i[BLOCK], rad_j[BLOCK], mass_i[BLOCK], mass_j[BLOCK];
   Lanes3 del;              // x_i - x_j
   Lanes3 v_rel, lever_w, w_rel;  // v_i - v_j, r_i w_i + r_j w_j, w_i - w_j
-  double hist[history::COUNT][BLOCK];
+  double *hist[history::COUNT];         // each slot's array, at the block's first contact
+  double *pending[N_WORK_CHANNELS];     // each contact's work not yet added to its grains (half of it each)
   // geometry (Eqs. 1-5, 7, 8)
   double r[BLOCK], r_c[BLOCK], delta[BLOCK], a[BLOCK];
   Lanes3 n;                      // unit normal, j -> i
@@ -79,10 +84,9 @@ struct ContactBlock {
   Lanes3 f_slide, nxf;           // sliding force and n x F
   Lanes3 t_roll;                 // rolling torque
   double t_twist[BLOCK];         // twisting torque along n
-  // the grains' sums, and each grain's half of the energy columns
+  // the grains' sums, and each grain's half of the stored energies (E_POT, E_SPRING)
   Lanes3 f_i, t_i, t_j;
   double potential[BLOCK], e_spring[BLOCK];
-  double share[N_CHANNELS][BLOCK];
 
   DUST_HOT Vec3 hist3(int slot, int c) const { return Vec3{hist[slot][c], hist[slot + 1][c], hist[slot + 2][c]}; }
   DUST_HOT void put_hist3(int slot, int c, const Vec3 &v)
@@ -100,6 +104,13 @@ struct Params {
   double quarter_dt;   // each grain gets half of a pair's work, 1/2 (1/2 dt (F_prev + F_now) . rate)
   double kinetic_reg;  // regularisation factor of the kinetic law (native/README.md)
 };
+
+// a contact's half of one channel's work this step, owed to each of its grains until the pair style
+// adds it to them (an unused slot owes nothing: its lanes hold no contact)
+DUST_HOT void owe(ContactBlock &b, int channel, int c, bool active, double work)
+{
+  b.pending[channel][c] += active ? work : 0.0;
+}
 
 #define DUST_LANES(b) _Pragma("omp simd") for (int c = 0; c < (b).count; c++)
 
@@ -169,11 +180,11 @@ struct Normal {
       b.e_spring[c] = 0.0;
     }
   }
-  DUST_HOT static void work(const Params &p, ContactBlock &b, int c, bool tally, bool touching)
+  DUST_HOT static void work(const Params &p, ContactBlock &b, int c, bool tally, bool touching, bool active)
   {
     const int prev = SLOTS + NormalSlots::F_DAMP_PREV;
     const double now = touching ? b.f_damp[c] : 0.0;
-    if (tally) b.share[W_FN][c] = -p.quarter_dt * (b.hist[prev][c] + now) * b.vrel_n[c];
+    if (tally) owe(b, W_FN, c, active, -p.quarter_dt * (b.hist[prev][c] + now) * b.vrel_n[c]);
     b.hist[prev][c] = now;
   }
 };
@@ -233,8 +244,9 @@ struct Static {  // springs capped at the yield values
     const bool slip = mag2 > yield * yield;
     const Vec3 out = (slip ? yield / std::sqrt(mag2) : 1.0) * free;  // capped at the yield value
     if (UPDATE) {
-      const Vec3 reset = Vec3{-Reset::kept(out.x, c, rate.x) / k, -Reset::kept(out.y, c, rate.y) / k,
-                              -Reset::kept(out.z, c, rate.z) / k};
+      const double minus_inv_k = -1.0 / k;
+      const Vec3 reset = Vec3{Reset::kept(out.x, c, rate.x) * minus_inv_k, Reset::kept(out.y, c, rate.y) * minus_inv_k,
+                              Reset::kept(out.z, c, rate.z) * minus_inv_k};
       spring = select(slip, reset, spring);
     }
     return out;
@@ -286,14 +298,14 @@ struct Sliding {
       if (STATE) b.e_spring[c] += 0.5 * k * dot(spring, spring);
     }
   }
-  DUST_HOT static void work(const Params &p, ContactBlock &b, int c, bool tally, bool touching)
+  DUST_HOT static void work(const Params &p, ContactBlock &b, int c, bool tally, bool touching, bool active)
   {
     const int f_prev = SLOTS + SlidingSlots::F_PREV, nxf_prev = SLOTS + SlidingSlots::NXF_PREV;
     const Vec3 zero = {0.0, 0.0, 0.0};
     const Vec3 force = select(touching, b.f_slide.at(c), zero), nxf = select(touching, b.nxf.at(c), zero);
     if (tally) {
-      b.share[W_FS][c] = p.quarter_dt * dot(b.hist3(f_prev, c) + force, b.v_rel.at(c));       // paper Eq. 20
-      b.share[W_TS][c] = -p.quarter_dt * dot(b.hist3(nxf_prev, c) + nxf, b.lever_w.at(c));   // paper Eq. 21
+      owe(b, W_FS, c, active, p.quarter_dt * dot(b.hist3(f_prev, c) + force, b.v_rel.at(c)));       // paper Eq. 20
+      owe(b, W_TS, c, active, -p.quarter_dt * dot(b.hist3(nxf_prev, c) + nxf, b.lever_w.at(c)));   // paper Eq. 21
     }
     b.put_hist3(f_prev, c, force);
     b.put_hist3(nxf_prev, c, nxf);
@@ -328,11 +340,11 @@ struct Rolling {
       if (STATE) b.e_spring[c] += 0.5 * k * dot(spring, spring);
     }
   }
-  DUST_HOT static void work(const Params &p, ContactBlock &b, int c, bool tally, bool touching)
+  DUST_HOT static void work(const Params &p, ContactBlock &b, int c, bool tally, bool touching, bool active)
   {
     const int prev = SLOTS + RollingSlots::T_PREV;
     const Vec3 torque = select(touching, b.t_roll.at(c), Vec3{0.0, 0.0, 0.0});
-    if (tally) b.share[W_TR][c] = p.quarter_dt * dot(b.hist3(prev, c) + torque, b.w_rel.at(c));
+    if (tally) owe(b, W_TR, c, active, p.quarter_dt * dot(b.hist3(prev, c) + torque, b.w_rel.at(c)));
     b.put_hist3(prev, c, torque);
   }
 };
@@ -368,11 +380,11 @@ struct Twisting {
       if (STATE) b.e_spring[c] += 0.5 * k * spring * spring;
     }
   }
-  DUST_HOT static void work(const Params &p, ContactBlock &b, int c, bool tally, bool touching)
+  DUST_HOT static void work(const Params &p, ContactBlock &b, int c, bool tally, bool touching, bool active)
   {
     const int prev = SLOTS + TwistingSlots::T_PREV;
     const double torque = touching ? b.t_twist[c] : 0.0;
-    if (tally) b.share[W_TT][c] = p.quarter_dt * (b.hist[prev][c] + torque) * b.w_twist[c];
+    if (tally) owe(b, W_TT, c, active, p.quarter_dt * (b.hist[prev][c] + torque) * b.w_twist[c]);
     b.hist[prev][c] = torque;
   }
 };
@@ -406,24 +418,23 @@ ResistancePasses passes_of()
 
 /* The energy channels' work of the step for every unit (its force now and last step's, from the
    history: the trapezoid of native/README.md "Energy channels"), this step's forces remembered for
-   the next; E_POT and E_SPRING when STATE. A contact that broke this step owes the second half of
-   its last trapezoid: its forces fell from F_prev to 0. The tangential units' work is the same for
-   every law, so it is written once here (Law = Off). */
-template <bool TALLY, bool STATE>
+   the next; a contact that is not touching has no history left. A contact that broke this step owes
+   the second half of its last trapezoid: its forces fell from F_prev to 0. The tangential units'
+   work is the same for every law, so it is written once here (Law = Off). */
+template <bool TALLY>
 void work_pass(const Params &p, ContactBlock &b)
 {
   DUST_LANES(b)
   {
-    const bool touching = b.touching[c] != 0.0;
-    Normal::work(p, b, c, TALLY, touching);
-    Sliding<Off>::work(p, b, c, TALLY, touching);
-    Rolling<Off>::work(p, b, c, TALLY, touching);
-    Twisting<Off>::work(p, b, c, TALLY, touching);
-    if (STATE) {
-      b.share[E_POT][c] = 0.5 * b.potential[c];
-      b.share[E_SPRING][c] = 0.5 * b.e_spring[c];
-    }
+    const bool touching = b.touching[c] != 0.0, active = b.active[c] != 0.0;
+    Normal::work(p, b, c, TALLY, touching, active);
+    Sliding<Off>::work(p, b, c, TALLY, touching, active);
+    Rolling<Off>::work(p, b, c, TALLY, touching, active);
+    Twisting<Off>::work(p, b, c, TALLY, touching, active);
   }
+  for (int c = 0; b.nbroken && c < b.count; c++)
+    if (!b.touching[c])
+      for (int k = 0; k < history::COUNT; k++) b.hist[k][c] = 0.0;
 }
 
 /* The readings of the tangential resistances, one row each: a deck names one per resistance
@@ -486,9 +497,7 @@ inline Kernel make_kernel(const Reading &sliding, const Reading &rolling, const 
   k.pass[SLIDING] = sliding.sliding.pass[update][state];
   k.pass[ROLLING] = rolling.rolling.pass[update][state];
   k.pass[TWISTING] = twisting.twisting.pass[update][state];
-  static const Pass work[2][2] = {{&work_pass<false, false>, &work_pass<false, true>},
-                                  {&work_pass<true, false>, &work_pass<true, true>}};
-  k.pass[CHANNELS] = work[tally][state];
+  k.pass[CHANNELS] = tally ? &work_pass<true> : &work_pass<false>;
   return k;
 }
 

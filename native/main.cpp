@@ -4,7 +4,8 @@
    deck is read, the dust pair style is registered under the name "gran" in Force::pair_map
    (this LIGGGHTS's fix contacthistory looks its pair style up by that exact name), so in
    this binary `pair_style gran` means `pair_style gran model dust ...`; and compute
-   dust/fragments (the fragment count and the two largest fragments) is registered.
+   dust/fragments (the fragment count and the two largest fragments) and fix dust/history (which the
+   pair style creates itself) are registered.
    `liggghts-dust --dust-version` prints the engine version string and exits; `liggghts-dust
    --dust-channels` prints the columns of fix dust_energy, in order, as a JSON list (dust_channels.h). */
 
@@ -16,6 +17,7 @@
 #include "force.h"
 #include "compute_dust_fragments.h"
 #include "dust_channels.h"
+#include "fix_dust_history.h"
 #include "input.h"
 #include "lammps.h"
 #include "modify.h"
@@ -27,13 +29,14 @@
 #endif
 
 namespace LAMMPS_NS {
-// This LIGGGHTS keeps Modify's table of compute styles private and has no public way to add one;
-// Modify befriends class Info (the `info` command). The driver's own Info holds only this one
-// registration and is never used as the library's Info (it shares no member with it).
+// This LIGGGHTS keeps Modify's tables of compute and fix styles private and has no public way to add
+// one; Modify befriends class Info (the `info` command). The driver's own Info holds only these
+// registrations and is never used as the library's Info (it shares no member with it).
 class Info {
  public:
-  static void register_dust_compute(Modify *modify) {
+  static void register_dust_styles(Modify *modify) {
     (*modify->compute_map)["dust/fragments"] = &ComputeDustFragments::creator;
+    (*modify->fix_map)["dust/history"] = &FixDustHistory::creator;
   }
 };
 }  // namespace LAMMPS_NS
@@ -54,7 +57,7 @@ int main(int argc, char **argv)
   MPI_Init(&argc, &argv);
   LAMMPS *lmp = new LAMMPS(argc, argv, MPI_COMM_WORLD);
   (*lmp->force->pair_map)["gran"] = &PairGranDust::creator;
-  Info::register_dust_compute(lmp->modify);
+  Info::register_dust_styles(lmp->modify);
   lmp->input->file();
   delete lmp;
   MPI_Finalize();

@@ -21,6 +21,7 @@
 #include "force.h"
 #include "modify.h"
 #include "neigh_list.h"
+#include "neighbor.h"
 #include "output.h"
 #include "update.h"
 
@@ -29,6 +30,7 @@ using namespace LAMMPS_NS;
 namespace {
 
 const char *ENERGY_FIX_ID = "dust_energy";
+const char *HISTORY_FIX_ID = "dust_history";
 const std::string STYLE = "pair_style gran model dust";
 
 /* ---- the sub-models --------------------------------------------------------------------
@@ -251,9 +253,9 @@ void parse_value(Error *error, const Keyword &k, const char *text, DustSettings 
 /* ---------------------------------------------------------------------- */
 
 PairGranDust::PairGranDust(LAMMPS *lmp)
-    : PairGran(lmp), sliding_(NULL), rolling_(NULL), twisting_(NULL), nwork_(0), fix_energy_(NULL),
-      settings_done_(false), profile_contacts_(0.0), profile_calls_(0.0), profile_wall_ns_(0.0),
-      profile_wall_ticks_(0.0)
+    : PairGran(lmp), sliding_(NULL), rolling_(NULL), twisting_(NULL), nslots_(0), capacity_(0), loaded_build_(-1),
+      dirty_(false), fix_energy_(NULL), settings_done_(false), profile_contacts_(0.0), profile_calls_(0.0),
+      profile_wall_ns_(0.0), profile_wall_ticks_(0.0)
 {
   for (int m = 0; m < NSUB_MODELS; m++)
     for (const Keyword &k : SUB_MODELS[m].keywords) set_default(k, set_);
@@ -332,6 +334,12 @@ void PairGranDust::settings(int narg, char **arg)
   twisting_ = reading_of(error, s.twisting, s);
 
   register_history();
+  // fix dust/history hands the slots' state to LIGGGHTS before fix contacthistory reads it: created
+  // here, it comes before the fix contacthistory that PairGran::init_style creates
+  if (!modify->find_fix_id(HISTORY_FIX_ID)) {
+    const char *fixarg[] = {HISTORY_FIX_ID, "all", "dust/history"};
+    modify->add_fix(3, const_cast<char **>(fixarg));
+  }
 
   if (set_.energy) {
     Fix *existing = modify->find_fix_id(ENERGY_FIX_ID);
@@ -420,7 +428,7 @@ bool PairGranDust::state_columns_needed()
   const bigint step = update->ntimestep;
   if (step == output->next || step == update->laststep) return true;
   static const char *quiet[] = {"nve/sphere", "nve/noforce", "nve", "viscous", "property/global",
-                                "property/atom", "contacthistory", "gravity"};
+                                "property/atom", "contacthistory", "gravity", "dust/history"};
   for (int k = 0; k < modify->nfix; k++) {
     const char *style = modify->fix[k]->style;
     bool known = false;
@@ -458,9 +466,9 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   const bool real_step = shearupdate_ != 0;  // false while setup() recomputes forces: springs stay
   const bool energy = set_.energy && fix_energy_;
   const bool tally = energy && real_step;    // work is tallied on real steps only
-  // E_POT and E_SPRING are the energy stored *now* (not cumulative like the work columns), so they
-  // are evaluated only on steps where something can read them (state_columns_needed()); on other
-  // steps they keep stale values that nothing reads
+  // E_POT and E_SPRING are the energy stored *now* (not cumulative like the work columns), and the
+  // work columns get the work the contacts owe them: both only on steps where something can read
+  // them (state_columns_needed()); on other steps the columns hold stale values that nothing reads
   const bool state = energy && (!real_step || state_columns_needed());
   const bool kinetic = sliding_->kinetic || rolling_->kinetic || twisting_->kinetic;
   params_.dt = update->dt;
@@ -475,14 +483,15 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   const std::chrono::steady_clock::time_point wall0 = std::chrono::steady_clock::now();
   double t0 = profile ? ticks() : 0.0;
   const double start = t0;
-  list_contacts();
+  if (neighbor->ncalls != loaded_build_) load_contacts();
+  walk();
+  dirty_ = true;
   if (profile) profile_ticks_[NEIGHBOUR_WALK] += ticks() - t0;
 
-  // the contact law, a block of pairs at a time, in neighbour-list order (so each grain's sums are
-  // added in the same order whatever the block size)
-  for (int first = 0; first < nwork_; first += dust::BLOCK) {
+  // the contact law, a block of slots at a time
+  for (int first = 0; first < nslots_; first += dust::BLOCK) {
     if (profile) t0 = ticks();
-    gather(first, std::min(dust::BLOCK, nwork_ - first), kinetic);
+    gather(first, std::min(dust::BLOCK, nslots_ - first), kinetic);
     if (profile) profile_ticks_[GATHER] += ticks() - t0;
     for (int part = 0; part < dust::N_KERNEL_PARTS; part++) {
       if (profile) t0 = ticks();
@@ -490,22 +499,75 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
       if (profile) profile_ticks_[part] += ticks() - t0;
     }
     if (profile) t0 = ticks();
-    scatter(first, tally, state);
+    scatter(first, state);
     if (profile) profile_ticks_[SCATTER] += ticks() - t0;
   }
   if (profile) {
-    profile_contacts_ += nwork_;
+    profile_contacts_ += nslots_ - free_slots_.size();
     profile_calls_ += 1.0;
+    profile_state_calls_ += state ? 1.0 : 0.0;
     profile_wall_ticks_ += ticks() - start;
     profile_wall_ns_ += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - wall0).count();
   }
 }
 
-/* The pairs that need work this step, in neighbour-list order: touching (delta > 0, Eq. 1), or
-   separated with a contact history still to close. The list is kept without branches (each slot
-   is written, the count advances only for a pair that needs work): the short per-grain loops of
-   0-3 neighbours would otherwise be mispredicted. */
-void PairGranDust::list_contacts()
+/* After a neighbour-list build: one slot per pair whose LIGGGHTS history is open (its flag set), in
+   neighbour-list order, holding that history; no work is pending (store_history paid it before the
+   build). At most one slot per neighbour pair, so the arrays never grow until the next build. */
+void PairGranDust::load_contacts()
+{
+  const int inum = list->inum;
+  int *ilist = list->ilist;
+  int *numneigh = list->numneigh;
+  int **first_flag = listgranhistory->firstneigh;
+  double **first_hist = listgranhistory->firstdouble;
+  const int stride = dnum();
+
+  int npairs = 0;
+  for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
+  capacity_ = npairs + dust::BLOCK;
+  slots_.assign(capacity_, ContactSlot());
+  slot_state_.assign(capacity_, int(UNUSED));
+  slot_of_pair_.assign(npairs, int(UNUSED));
+  hist_.assign(size_t(dust::history::COUNT) * capacity_, 0.0);
+  pending_.assign(size_t(dust::N_WORK_CHANNELS) * capacity_, 0.0);
+  free_slots_.clear();
+  nslots_ = 0;
+  int pair = 0;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    for (int jj = 0; jj < numneigh[i]; jj++, pair++) {
+      if (!first_flag[i][jj]) continue;
+      const int s = new_slot(i, list->firstneigh[i][jj] & NEIGHMASK, jj, pair);
+      const double *h = &first_hist[i][stride * jj];
+      for (int k = 0; k < dust::history::COUNT; k++) hist_[size_t(k) * capacity_ + s] = h[k];
+    }
+  }
+  loaded_build_ = neighbor->ncalls;
+  dirty_ = false;
+}
+
+int PairGranDust::new_slot(int i, int j, int jj, int pair)
+{
+  int s = nslots_;
+  if (!free_slots_.empty()) {
+    s = free_slots_.back();
+    free_slots_.pop_back();
+  } else {
+    nslots_++;
+  }
+  slots_[s].i = i;
+  slots_[s].j = j;
+  slots_[s].jj = jj;
+  slots_[s].pair = pair;
+  slot_state_[s] = TOUCHING;
+  slot_of_pair_[pair] = s;
+  return s;  // its history and pending work are zero: store_history and scatter leave freed slots so
+}
+
+/* Which pairs touch this step (delta > 0, Eq. 1): a pair with a slot is still touching or broke
+   this step; a touching pair without one is a new contact and gets a slot. */
+void PairGranDust::walk()
 {
   double **x = atom->x;
   double *radius = atom->radius;
@@ -513,56 +575,49 @@ void PairGranDust::list_contacts()
   int *ilist = list->ilist;
   int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
-  int **first_flag = listgranhistory->firstneigh;
-
-  int npairs = 0;
-  for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
-  if (int(work_.size()) < npairs + 1) work_.resize(npairs + 1);
-  WorkPair *work = work_.data();
-  int nwork = 0;
+  int *slot_of_pair = slot_of_pair_.data();
+  int *state = slot_state_.data();
+  int pair = 0;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int *jlist = firstneigh[i];
-    const int *flags = first_flag[i];
     const int jnum = numneigh[i];
     const double radi = radius[i];
     const double xi[3] = {x[i][0], x[i][1], x[i][2]};
-    for (int jj = 0; jj < jnum; jj++) {
+    for (int jj = 0; jj < jnum; jj++, pair++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
       const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
       const double radsum = radi + radius[j];
-      const int touching = rsq < radsum * radsum;
-      WorkPair &w = work[nwork];
-      w.i = i;
-      w.j = j;
-      w.jj = jj;
-      w.touching = touching;
-      nwork += touching | (flags[jj] != 0);
+      const bool touching = rsq < radsum * radsum;
+      const int s = slot_of_pair[pair];
+      if (s >= 0) state[s] = touching ? TOUCHING : BROKEN;
+      else if (touching) new_slot(i, j, jj, pair);
     }
   }
-  nwork_ = nwork;
 }
 
-// pairs first .. first + count - 1 of the list into block_: positions, velocities, radii (masses
-// for the kinetic law) and the contact history, one pair per array element
+// slots first .. first + count - 1 into block_: positions, velocities, radii (masses for the kinetic
+// law) of their grains, and pointers to their history and pending work
 void PairGranDust::gather(int first, int count, bool kinetic)
 {
   double **x = atom->x, **v = atom->v, **omega = atom->omega;
   double *radius = atom->radius, *rmass = atom->rmass;
-  double **first_hist = listgranhistory->firstdouble;
-  const int stride = dnum();
   dust::ContactBlock &b = block_;
-  const WorkPair *work = &work_[first];
+  const ContactSlot *slot = &slots_[first];
+  const int *state = &slot_state_[first];
   b.count = count;
   b.nbroken = 0;
+  for (int k = 0; k < dust::history::COUNT; k++) b.hist[k] = &hist_[size_t(k) * capacity_ + first];
+  for (int ch = 0; ch < dust::N_WORK_CHANNELS; ch++) b.pending[ch] = &pending_[size_t(ch) * capacity_ + first];
   for (int c = 0; c < count; c++) {
-    const int i = work[c].i, j = work[c].j;
+    const int i = slot[c].i, j = slot[c].j;  // an unused slot keeps its last pair: valid grains
     const double radi = radius[i], radj = radius[j];
     double del[3];
     for (int k = 0; k < 3; k++) del[k] = x[i][k] - x[j][k];
-    b.touching[c] = work[c].touching;
-    b.nbroken += !work[c].touching;
+    b.touching[c] = state[c] == TOUCHING;
+    b.active[c] = state[c] != UNUSED;
+    b.nbroken += state[c] != TOUCHING;
     b.rsq[c] = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
     b.rad_i[c] = radi;
     b.rad_j[c] = radj;
@@ -575,79 +630,100 @@ void PairGranDust::gather(int first, int count, bool kinetic)
       b.mass_i[c] = rmass[i];
       b.mass_j[c] = rmass[j];
     }
-    const double *h = &first_hist[i][stride * work[c].jj];
-#pragma GCC unroll 32
-    for (int k = 0; k < dust::history::COUNT; k++) b.hist[k][c] = h[k];
   }
 }
 
-/* block_'s results back, pair by pair in list order: forces and torques onto both grains, each
-   grain's half of the energy columns, the contact history and its flag. A contact that broke this
-   step adds only its last work (tally) and is cleared. The pairs of one grain i come one after the
-   other, and none of them touches i as its j: grain i's sums are kept in registers over its run of
-   pairs, added in the same order as one pair at a time. */
-void PairGranDust::scatter(int first, bool tally, bool state)
+// a slot's pending work, half to each of its grains (a ghost grain's half is its own rank's)
+void PairGranDust::pay_pending(int s, double **energy, int nlocal)
+{
+  const int i = slots_[s].i, j = slots_[s].j;
+  for (int ch = 0; ch < dust::N_WORK_CHANNELS; ch++) {
+    double &owed = pending_[size_t(ch) * capacity_ + s];
+    energy[i][ch] += owed;
+    if (j < nlocal) energy[j][ch] += owed;
+    owed = 0.0;
+  }
+}
+
+/* block_'s results back, slot by slot: forces and torques onto both grains, and on steps whose
+   energy columns can be read (state) the pending work and each grain's half of the stored energies.
+   A contact that broke this step pays its work and frees its slot. */
+void PairGranDust::scatter(int first, bool state)
 {
   double **f = atom->f, **torque = atom->torque;
   double **energy = fix_energy_ && set_.energy ? fix_energy_->array_atom : NULL;
   const int nlocal = atom->nlocal;
+  const dust::ContactBlock &b = block_;
+  for (int c = 0; c < b.count; c++) {
+    const int s = first + c;
+    const int i = slots_[s].i, j = slots_[s].j;
+    if (slot_state_[s] != TOUCHING) {
+      if (slot_state_[s] == BROKEN) {  // its work paid, its history already zero (the kernel)
+        if (energy) pay_pending(s, energy, nlocal);
+        slot_state_[s] = UNUSED;
+        slot_of_pair_[slots_[s].pair] = UNUSED;
+        free_slots_.push_back(s);
+      }
+      continue;
+    }
+    f[i][0] += b.f_i.x[c];
+    f[i][1] += b.f_i.y[c];
+    f[i][2] += b.f_i.z[c];
+    torque[i][0] += b.t_i.x[c];
+    torque[i][1] += b.t_i.y[c];
+    torque[i][2] += b.t_i.z[c];
+    const bool j_local = j < nlocal;
+    if (j_local) {
+      f[j][0] -= b.f_i.x[c];
+      f[j][1] -= b.f_i.y[c];
+      f[j][2] -= b.f_i.z[c];
+      torque[j][0] += b.t_j.x[c];
+      torque[j][1] += b.t_j.y[c];
+      torque[j][2] += b.t_j.z[c];
+    }
+    if (state) {
+      pay_pending(s, energy, nlocal);
+      energy[i][dust::E_POT] += 0.5 * b.potential[c];
+      energy[i][dust::E_SPRING] += 0.5 * b.e_spring[c];
+      if (j_local) {
+        energy[j][dust::E_POT] += 0.5 * b.potential[c];
+        energy[j][dust::E_SPRING] += 0.5 * b.e_spring[c];
+      }
+    }
+    if (evflag)
+      ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, b.f_i.x[c], b.f_i.y[c], b.f_i.z[c], b.del.x[c], b.del.y[c], b.del.z[c]);
+  }
+}
+
+/* The slots' state into LIGGGHTS's neighbour-list history and flags (a pair without a slot: flag 0,
+   history 0), and all pending work into the energy columns. */
+bool PairGranDust::store_history()
+{
+  if (!dirty_ || loaded_build_ < 0 || !list || !listgranhistory) return false;
+  double **energy = fix_energy_ && set_.energy ? fix_energy_->array_atom : NULL;
+  const int nlocal = atom->nlocal;
+  if (energy)
+    for (int s = 0; s < nslots_; s++)
+      if (slot_state_[s] != UNUSED) pay_pending(s, energy, nlocal);
+  const int inum = list->inum;
+  int *ilist = list->ilist;
+  int *numneigh = list->numneigh;
   int **first_flag = listgranhistory->firstneigh;
   double **first_hist = listgranhistory->firstdouble;
   const int stride = dnum();
-  const dust::ContactBlock &b = block_;
-  const WorkPair *work = &work_[first];
-  // the energy columns this step adds: the work columns when tallied, the stored energies when evaluated
-  const int c0 = tally ? 0 : int(dust::N_WORK_CHANNELS);
-  const int c1 = state ? int(dust::N_CHANNELS) : int(dust::N_WORK_CHANNELS);
-  int c = 0;
-  while (c < b.count) {
-    const int i = work[c].i;
-    double fi[3] = {f[i][0], f[i][1], f[i][2]}, ti[3] = {torque[i][0], torque[i][1], torque[i][2]};
-    double ei[dust::N_CHANNELS] = {};
-    if (energy)
-      for (int ch = 0; ch < dust::N_CHANNELS; ch++) ei[ch] = energy[i][ch];
-    for (; c < b.count && work[c].i == i; c++) {
-      const int j = work[c].j, jj = work[c].jj;
-      const bool j_local = j < nlocal;
+  int pair = 0;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    for (int jj = 0; jj < numneigh[i]; jj++, pair++) {
+      const int s = slot_of_pair_[pair];
       double *h = &first_hist[i][stride * jj];
-      if (!work[c].touching) {
-        if (tally && energy)
-          for (int ch = 0; ch < dust::N_WORK_CHANNELS; ch++) {
-            ei[ch] += b.share[ch][c];
-            if (j_local) energy[j][ch] += b.share[ch][c];
-          }
-        first_flag[i][jj] = 0;
-        std::memset(h, 0, sizeof(double) * dust::history::COUNT);
-        continue;
-      }
-      first_flag[i][jj] = 1;
-      const double fc[3] = {b.f_i.x[c], b.f_i.y[c], b.f_i.z[c]};
-      for (int k = 0; k < 3; k++) fi[k] += fc[k];
-      ti[0] += b.t_i.x[c];
-      ti[1] += b.t_i.y[c];
-      ti[2] += b.t_i.z[c];
-      if (j_local) {
-        for (int k = 0; k < 3; k++) f[j][k] -= fc[k];
-        torque[j][0] += b.t_j.x[c];
-        torque[j][1] += b.t_j.y[c];
-        torque[j][2] += b.t_j.z[c];
-      }
-      if (energy)
-        for (int ch = c0; ch < c1; ch++) {
-          ei[ch] += b.share[ch][c];
-          if (j_local) energy[j][ch] += b.share[ch][c];
-        }
-  #pragma GCC unroll 32
-    for (int k = 0; k < dust::history::COUNT; k++) h[k] = b.hist[k][c];
-      if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fc[0], fc[1], fc[2], b.del.x[c], b.del.y[c], b.del.z[c]);
+      const bool open = s >= 0 && slot_state_[s] == TOUCHING;
+      first_flag[i][jj] = open;
+      for (int k = 0; k < dust::history::COUNT; k++) h[k] = open ? hist_[size_t(k) * capacity_ + s] : 0.0;
     }
-    for (int k = 0; k < 3; k++) {
-      f[i][k] = fi[k];
-      torque[i][k] = ti[k];
-    }
-    if (energy)
-      for (int ch = 0; ch < dust::N_CHANNELS; ch++) energy[i][ch] = ei[ch];
   }
+  dirty_ = false;
+  return true;
 }
 
 /* `profile on`: each part's time per contact-step and its share of the contact loop, at the end of
@@ -663,6 +739,8 @@ void PairGranDust::print_profile()
     if (!out || comm->me != 0) continue;
     fprintf(out, "dust profile: %.0f contact-steps in %.0f calls, %.3f ns per contact-step in the pair style\n",
             profile_contacts_, profile_calls_, profile_wall_ns_ / profile_contacts_);
+    fprintf(out, "dust profile: %.0f of the calls evaluated the stored energies and paid the pending work\n",
+            profile_state_calls_);
     for (int k = 0; k < N_PARTS; k++) {
       const char *name = k < dust::N_KERNEL_PARTS ? dust::part_name(k)
                          : k == NEIGHBOUR_WALK    ? "neighbour walk"

@@ -53,28 +53,47 @@ class PairGranDust : public PairGran {
   double stressStrainExponent() override { return 1.5; }
   void *extract(const char *str, int &dim) override;
 
+  // the contacts' history into LIGGGHTS's neighbour-list history, and their pending work into the
+  // energy columns (fix dust/history calls it before LIGGGHTS reads them); false: nothing to store
+  bool store_history();
+
  protected:
   void compute_force(int eflag, int vflag, int addflag) override;
 
  private:
   bool state_columns_needed();  // E_POT, E_SPRING read on this step (compute_force)
   void register_history();      // add_history_value for every unit's slots (settings)
-  void list_contacts();         // the neighbour walk: the pairs that need work this step
-  void gather(int first, int count, bool kinetic);  // those pairs' data into block_
-  void scatter(int first, bool tally, bool state);  // block_'s forces, energies and history back
+  void load_contacts();         // after a neighbour-list build: LIGGGHTS's history into the slots
+  void walk();                  // this step's touching pairs: contacts kept, new, broken
+  int new_slot(int i, int j, int jj, int pair);
+  void gather(int first, int count, bool kinetic);  // slots first .. first + count - 1 into block_
+  void scatter(int first, bool state);              // block_'s forces back; broken contacts freed
+  void pay_pending(int slot, double **energy, int nlocal);  // a slot's pending work to its grains
   void print_profile();
 
   DustSettings set_;
   dust::Params params_;
   const dust::Reading *sliding_, *rolling_, *twisting_;  // each resistance's reading (SUB_MODELS)
 
-  // a pair that needs work this step: touching (delta > 0, Eq. 1), or a contact that broke this step
-  struct WorkPair {
-    int i, j, jj;   // grain i, neighbour j, j's index in i's neighbour list (and history)
-    int touching;
+  /* The contacts between two neighbour-list builds: slot s holds one pair's history, element s of
+     the array of each history slot (hist_), and the work it owes its grains (pending_). Slots are
+     loaded from LIGGGHTS's history in neighbour-list order after each build; a new contact takes a
+     free slot, a broken one frees its slot. */
+  struct ContactSlot {
+    int i, j, jj;  // grain i, neighbour j, j's index in i's neighbour list (and LIGGGHTS's history)
+    int pair;      // the pair's index in the neighbour list (slot_of_pair_)
   };
-  std::vector<WorkPair> work_;
-  int nwork_;
+  enum { UNUSED = -1, BROKEN = 0, TOUCHING = 1 };
+  std::vector<ContactSlot> slots_;
+  std::vector<int> slot_state_;    // UNUSED, BROKEN (this step) or TOUCHING
+  std::vector<int> free_slots_;
+  std::vector<int> slot_of_pair_;  // per neighbour pair (neighbour-list order): its slot, or UNUSED
+  std::vector<double> hist_;       // dust::history::COUNT arrays of capacity_ elements
+  std::vector<double> pending_;    // dust::N_WORK_CHANNELS arrays of capacity_ elements
+  int nslots_, capacity_;
+  bigint loaded_build_;            // neighbor->ncalls when the slots were loaded (-1: never)
+  bool dirty_;                     // the slots hold what LIGGGHTS's history does not
+
   dust::ContactBlock block_;
   class FixPropertyAtom *fix_energy_;
   bool settings_done_;
@@ -82,7 +101,7 @@ class PairGranDust : public PairGran {
   // `profile on`: time stamp counter ticks per part of the loop, and the contact-steps they cover
   enum { NEIGHBOUR_WALK = dust::N_KERNEL_PARTS, GATHER, SCATTER, N_PARTS };
   double profile_ticks_[N_PARTS];
-  double profile_contacts_, profile_calls_;
+  double profile_contacts_, profile_calls_, profile_state_calls_;
   double profile_wall_ns_, profile_wall_ticks_;
 };
 

@@ -85,13 +85,14 @@ def run_variant(variant: str, setting: str, workdir: Path) -> dict[str, np.ndarr
     return run_scene(contact(variant, energy), thermo_every, Path(workdir) / f"{variant}-{setting}")
 
 
-def run_scene(contact: dict, thermo_every: int, workdir: Path) -> dict[str, np.ndarray]:
-    """Run the scene: {"steps": (frames,), "forces": (frames, N, 6) [, "energy": (frames, N, 7) with
-    energy on]}, rows by atom id."""
-    params = {"data_file": SCENE_FILE, "skin": 0.3 * MATERIAL.grain_radius, "dt": DT, "steps": STEPS,
+def run_scene(contact: dict, thermo_every: int, workdir: Path, skin: float = 0.3, ranks: int = 1,
+              engine_binary: Path | None = None) -> dict[str, np.ndarray]:
+    """Run the scene (neighbour skin in grain radii, on `ranks` MPI ranks): {"steps": (frames,),
+    "forces": (frames, N, 6) [, "energy": (frames, N, 7) with energy on]}, rows by atom id."""
+    params = {"data_file": SCENE_FILE, "skin": skin * MATERIAL.grain_radius, "dt": DT, "steps": STEPS,
               "thermo_every": thermo_every, "dump_file": None, "contact": contact, "builtin": None,
               "force_dump": Path("forces.bin"), "force_every": DUMP_EVERY}
-    run = engine.run_deck(render_deck("cluster_scene.j2", params), workdir)
+    run = engine.run_deck(render_deck("cluster_scene.j2", params), workdir, ranks=ranks, engine=engine_binary)
     if not run.ok:
         raise RuntimeError(f"{workdir.name}: {engine.first_error(run.log_path) or run.returncode}")
     columns = ("id",) + FORCE_COLUMNS + (ENERGY_COLUMNS if contact["energy"] else ())

@@ -117,3 +117,20 @@ def test_a_part_in_a_billion_is_seen(runs, reference, tmp_path):
     result = run_scene(params, STEPS, tmp_path)
     worst, _ = worst_mismatch(result["forces"], reference["static_elastic/forces"], GROUPS)
     assert worst > 100 * RTOL
+
+
+@pytest.mark.parametrize("variant", ["static_elastic", "kinetic"])
+def test_history_survives_neighbour_list_builds(variant, reference, tmp_path):
+    # The engine keeps the contacts' history in its own arrays between neighbour-list builds and hands
+    # it to LIGGGHTS (fix dust/history) before each build and exchange. With a skin of r/200 the lists
+    # are rebuilt every few steps, so every spring and every last-step channel force must cross many
+    # builds (and, on two ranks, exchanges): the forces must stay those of the reference (skin 0.3 r, no
+    # build in the window). A lost history changes them by tens of percent.
+    for ranks in (1, 2):
+        result = run_scene(contact(variant, True), STEPS, tmp_path / f"np{ranks}", skin=0.005, ranks=ranks)
+        worst, where = worst_mismatch(result["forces"], reference[f"{variant}/forces"], GROUPS)
+        assert worst <= RTOL, f"{variant} on {ranks} rank(s), skin r/200: {where} differs by {worst:.2e}"
+    # the energy columns too, where no contact leaves the list before its last step is tallied
+    result = run_scene(contact(variant, True), STEPS, tmp_path / "np2-wide", ranks=2)
+    worst, where = worst_mismatch(result["energy"], reference[f"{variant}/energy"], ENERGY_GROUPS)
+    assert worst <= RTOL, f"{variant} on 2 ranks: {where} differs by {worst:.2e}"

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 #include "dust_submodels.h"
 
@@ -30,9 +31,17 @@ namespace {
 
 double uniform(double lo, double hi) { return lo + (hi - lo) * (std::rand() / (RAND_MAX + 1.0)); }
 
+// the contacts' history and pending work, one array per slot (as the pair style keeps them)
+double history[dust::history::COUNT][dust::BLOCK], pending[dust::N_WORK_CHANNELS][dust::BLOCK];
+
 // a block of touching silica contacts near the equilibrium overlap, with random motion and springs
 void fill(dust::ContactBlock &b, const dust::Params &p)
 {
+  for (int k = 0; k < dust::history::COUNT; k++) b.hist[k] = history[k];
+  for (int ch = 0; ch < dust::N_WORK_CHANNELS; ch++) {
+    b.pending[ch] = pending[ch];
+    for (int c = 0; c < dust::BLOCK; c++) pending[ch][c] = 0.0;
+  }
   const double r = 0.76e-6, delta0 = 0.478e-9;
   b.count = dust::BLOCK;
   b.nbroken = 0;
@@ -41,7 +50,7 @@ void fill(dust::ContactBlock &b, const dust::Params &p)
     const double dist = rad_i + rad_j - delta0 * uniform(0.5, 2.0);
     const dust::Vec3 dir = {uniform(-1, 1), uniform(-1, 1), uniform(0.5, 1)};
     const dust::Vec3 del = (dist / std::sqrt(dust::dot(dir, dir))) * dir;
-    b.touching[c] = 1.0;
+    b.touching[c] = b.active[c] = 1.0;
     b.rsq[c] = dust::dot(del, del);
     b.rad_i[c] = rad_i;
     b.rad_j[c] = rad_j;
@@ -60,15 +69,22 @@ void fill(dust::ContactBlock &b, const dust::Params &p)
   (void)p;
 }
 
-dust::ContactBlock run(const dust::Reading &rolling, const dust::Params &p)
+// what a run of the kernel leaves: the block, and the history and pending work it wrote
+struct Result {
+  dust::ContactBlock block;
+  double history[dust::history::COUNT][dust::BLOCK], pending[dust::N_WORK_CHANNELS][dust::BLOCK];
+};
+
+void run(const dust::Reading &rolling, const dust::Params &p, Result &out)
 {
   std::srand(7);
-  static dust::ContactBlock b;
+  dust::ContactBlock &b = out.block;
   fill(b, p);
   const dust::Reading *stock = dust::find_reading("static-elastic");
   const dust::Kernel kernel = dust::make_kernel(*stock, rolling, *stock, true, true, true, false);
   for (int part = 0; part < dust::N_KERNEL_PARTS; part++) kernel.pass[part](p, b);
-  return b;
+  std::memcpy(out.history, history, sizeof(history));
+  std::memcpy(out.pending, pending, sizeof(pending));
 }
 
 double max_diff(const double *a, const double *b, int n)
@@ -83,10 +99,10 @@ double max_diff3(const dust::Lanes3 &a, const dust::Lanes3 &b, int n)
   return std::fmax(max_diff(a.x, b.x, n), std::fmax(max_diff(a.y, b.y, n), max_diff(a.z, b.z, n)));
 }
 
-double max_diff_slots(const dust::ContactBlock &a, const dust::ContactBlock &b, int first, int count)
+double max_diff_slots(const Result &a, const Result &b, int first, int count)
 {
   double worst = 0.0;
-  for (int k = first; k < first + count; k++) worst = std::fmax(worst, max_diff(a.hist[k], b.hist[k], a.count));
+  for (int k = first; k < first + count; k++) worst = std::fmax(worst, max_diff(a.history[k], b.history[k], dust::BLOCK));
   return worst;
 }
 
@@ -107,23 +123,25 @@ int main()
   p.kinetic_reg = 2.0;
 
   const dust::Reading noop_row = dust::reading<NoopRolling>("noop");  // the table row
-  static dust::ContactBlock noop, off, stat;
-  noop = run(noop_row, p);
-  off = run(*dust::find_reading("off"), p);
-  stat = run(*dust::find_reading("static-elastic"), p);
+  static Result noop_run, off_run, static_run;
+  run(noop_row, p, noop_run);
+  run(*dust::find_reading("off"), p, off_run);
+  run(*dust::find_reading("static-elastic"), p, static_run);
+  const dust::ContactBlock &noop = noop_run.block, &off = off_run.block, &stat = static_run.block;
   const int n = noop.count;
   std::printf("noop_vs_off_f_i %.17g\n", max_diff3(noop.f_i, off.f_i, n));
   std::printf("noop_vs_off_t_i %.17g\n", max_diff3(noop.t_i, off.t_i, n));
   std::printf("noop_vs_off_t_j %.17g\n", max_diff3(noop.t_j, off.t_j, n));
-  std::printf("noop_vs_off_history %.17g\n", max_diff_slots(noop, off, 0, dust::history::COUNT));
-  double share = 0.0;
-  for (int ch = 0; ch < dust::N_CHANNELS; ch++) share = std::fmax(share, max_diff(noop.share[ch], off.share[ch], n));
-  std::printf("noop_vs_off_channels %.17g\n", share);
+  std::printf("noop_vs_off_history %.17g\n", max_diff_slots(noop_run, off_run, 0, dust::history::COUNT));
+  double work = 0.0;
+  for (int ch = 0; ch < dust::N_WORK_CHANNELS; ch++)
+    work = std::fmax(work, max_diff(noop_run.pending[ch], off_run.pending[ch], n));
+  std::printf("noop_vs_off_channels %.17g\n", work);
   std::printf("noop_vs_static_f_i %.17g\n", max_diff3(noop.f_i, stat.f_i, n));
   std::printf("noop_vs_static_sliding_history %.17g\n",
-              max_diff_slots(noop, stat, dust::history::SLIDING, dust::SlidingSlots::SIZE));
+              max_diff_slots(noop_run, static_run, dust::history::SLIDING, dust::SlidingSlots::SIZE));
   std::printf("noop_vs_static_twisting_history %.17g\n",
-              max_diff_slots(noop, stat, dust::history::TWISTING, dust::TwistingSlots::SIZE));
+              max_diff_slots(noop_run, static_run, dust::history::TWISTING, dust::TwistingSlots::SIZE));
   double t_roll = 0.0;
   for (int c = 0; c < n; c++) t_roll = std::fmax(t_roll, std::sqrt(dust::dot(noop.t_roll.at(c), noop.t_roll.at(c))));
   std::printf("noop_t_roll %.17g\n", t_roll);
