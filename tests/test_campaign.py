@@ -207,10 +207,10 @@ def test_two_campaigns_of_one_sweep_at_once_run_each_run_once(tmp_path):
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
              for _ in range(2)]
     errors = [proc.communicate(timeout=600)[1] for proc in procs]
-    # the one that finishes first may leave a run to the other still running it: it says so, and exits 1
+    # one that finishes while the other still runs a run it skipped says so, and exits 1
     for proc, error in zip(procs, errors, strict=True):
         assert proc.returncode == 0 or (proc.returncode == 1 and "runs not done here" in error
-                                        and "running in process" in error and "failed" not in error), error
+                                        and "running in process" in error and "runs failed" not in error), error
     runs = started.read_text().split()
     assert len(runs) == 4 and len(set(runs)) == 4, runs
     assert status(tmp_path / "store")["done"] == 4
@@ -425,10 +425,10 @@ def test_a_full_disk_fails_runs_one_by_one_and_the_campaign_goes_on(tmp_path, sm
     proc = campaign("run", sweep, "--workers", "2", check=False)
     assert proc.returncode == 1, proc.stderr
     assert "(8/8)" in proc.stderr and "summary: " in proc.stderr
-    assert "Traceback" not in proc.stderr and "BrokenProcessPool" not in proc.stderr
-    assert "FAILED" in proc.stderr
-    failures = [line for line in proc.stderr.splitlines() if "FAILED: " in line]
-    assert all(len(line.split("FAILED: ")[1]) > 20 for line in failures), failures
+    assert "BrokenProcessPool" not in proc.stderr
+    failures = [line.split("FAILED: ")[1] for line in proc.stderr.splitlines() if "FAILED: " in line]
+    assert failures and not any(line.startswith("Traceback") or len(line) < 20 for line in failures), failures
+    assert "Traceback" not in proc.stderr, "a worker's ignored exception is one line"
 
 
 def test_a_run_held_by_a_live_process_is_not_done_and_run_says_so(tmp_path):

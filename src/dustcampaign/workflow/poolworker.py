@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 import os
 import signal
+import sys
 from collections.abc import Callable
 from multiprocessing.connection import Connection
 from typing import Any
@@ -40,12 +41,20 @@ def serve(sender: Connection, parent_pid: int, func: Callable[[Any], Any], task:
     """A worker process's life: `func(task)`, its result sent back as ("result", value), or what it
     raised as ("raised", "Type: message"); nothing is sent if the process dies first."""
     die_with_parent(parent_pid)
+    sys.unraisablehook = _one_line
     try:
         report = ("result", call(func, task))
     except Exception as exc:
         report = ("raised", f"{type(exc).__name__}: {exc}")
     sender.send(report)
     sender.close()
+
+
+def _one_line(unraisable) -> None:
+    """An exception Python can only ignore (h5py closing a file on a full disk) as one line on stderr, not
+    a traceback amid the campaign's progress."""
+    print(f"warning: {unraisable.exc_type.__name__} ignored ({' '.join(str(unraisable.exc_value).split())})",
+          file=sys.stderr)
 
 
 def call(func: Callable[[Any], Any], task: Any) -> Any:
