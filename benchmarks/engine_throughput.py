@@ -8,10 +8,11 @@ binary, and (b) the floor: the dust style with forces off (neighbour lists and i
 Each variant runs `--repeat` times (default 5), interleaved, best time kept; prints M particle-steps/s and
 the ratios. On a shared virtual machine a single run's time varies by up to 1.5x, so compare the ratios
 of one invocation, never absolute rates from different ones.
-Target of issue 3: dust / built-in >= 1.5, never below 1.
-`--compare ENGINE` also runs variant (1) with another liggghts-dust binary (e.g. one built from an
-earlier commit with `make -C native OUT=DIR`), interleaved with the rest, and prints this engine's
-rate over that one's: an engine change measured before and after in one invocation.
+Each dust variant's pair style is also given in ns per contact per step (the pair section's share of
+the loop time over the touching pairs at the end, which hardly change in this window).
+`--compare ENGINE` also runs the three dust variants with another liggghts-dust binary (e.g. one built
+from an earlier commit with `make -C native OUT=DIR`), interleaved with the rest, and prints this
+engine's rate over that one's per variant: an engine change measured before and after in one invocation.
 """
 
 from __future__ import annotations
@@ -44,16 +45,20 @@ LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps wi
 PAIR = re.compile(r"Pair\s+time \(%\) = [0-9.eE+-]+ \(([0-9.eE+-]+)\)")
 
 
+DUST_VARIANTS = ("dust", "dust-kinetic", "dust-noenergy")
+
+
 def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
-            compare: Path | None = None) -> tuple[float, float, float]:
-    """(particle-steps per second, percent of the loop in the pair style, contacts at the end) of one run;
-    variant "compared" is "dust" run with the binary `compare`."""
+            compare: Path | None = None) -> tuple[float, float, float, float]:
+    """(particle-steps per second, percent of the loop in the pair style, contacts at the end, ns per
+    contact-step in the pair style) of one run; variant "compared-X" is dust variant X run with the
+    binary `compare`."""
     contact = None
     builtin = None
     binary = engine_path()
-    if variant == "compared":
-        binary, contact = compare, contact_params(SILICA)
-    elif variant == "builtin":
+    if variant.startswith("compared-"):
+        binary, variant = compare, variant.removeprefix("compared-")
+    if variant == "builtin":
         builtin, binary = BUILTIN, stock_engine_path()
         contact = contact_params(SILICA)
     elif variant == "floor":
@@ -73,8 +78,10 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
         raise SystemExit(f"{variant}: engine failed, see {run.log_path}")
     seconds, _, nsteps, natoms = loops[-1]
     pair = PAIR.findall(text)
+    pair_share = float(pair[-1]) if pair else float("nan")
     contacts = _last_thermo_value(text)
-    return int(nsteps) * int(natoms) / float(seconds), float(pair[-1]) if pair else float("nan"), contacts
+    ns_per_contact = pair_share / 100 * float(seconds) / (contacts * int(nsteps)) * 1e9
+    return int(nsteps) * int(natoms) / float(seconds), pair_share, contacts, ns_per_contact
 
 
 def _last_thermo_value(text: str) -> float:
@@ -96,8 +103,10 @@ def main() -> None:
 
     agg = build_aggregate(1250, 0.28, seed=1)
     scene = collision_setup(agg, args.velocity, seed=2)
-    variants = ("dust", "dust-kinetic", "dust-noenergy", "builtin", "floor") + (("compared",) if args.compare else ())
-    best: dict[str, tuple[float, float, float]] = {}
+    variants = DUST_VARIANTS + ("builtin", "floor")
+    if args.compare:
+        variants += tuple(f"compared-{v}" for v in DUST_VARIANTS)
+    best: dict[str, tuple[float, float, float, float]] = {}
     with tempfile.TemporaryDirectory(prefix="engine-bench-") as tmp:
         tmp = Path(tmp)
         data = write_data_file(tmp / "collision.data", scene.positions, SILICA.grain_radius, SILICA.density,
@@ -110,19 +119,21 @@ def main() -> None:
     print(f"two N=1250 aggregates at {args.velocity:g} m/s, dt 50 ps, {args.steps} steps, "
           f"skin {args.skin:g} r, one core, best of {args.repeat}")
     for variant in variants:
-        rate, pair, contacts = best[variant]
-        print(f"  {variant:<14s} {rate / 1e6:8.3f} M particle-steps/s   (pair {pair:.3g}% of the loop, "
+        rate, pair, contacts, ns = best[variant]
+        per_contact = f", {ns:.1f} ns per contact-step" if variant != "floor" else ""
+        print(f"  {variant:<24s} {rate / 1e6:8.3f} M particle-steps/s   (pair {pair:.3g}% of the loop{per_contact}, "
               f"{contacts:.0f} contacts at the end)")
-    ref = best["builtin"][0]
-    print(f"ratio dust / built-in          {best['dust'][0] / ref:6.2f}   (target >= 1.5, never < 1)")
-    print(f"ratio dust-kinetic / built-in  {best['dust-kinetic'][0] / ref:6.2f}")
-    print(f"ratio dust-noenergy / built-in {best['dust-noenergy'][0] / ref:6.2f}")
-    print(f"ratio floor / built-in         {best['floor'][0] / ref:6.2f}")
-    print(f"ratio dust / floor             {best['dust'][0] / best['floor'][0]:6.2f}")
+    ref, floor = best["builtin"][0], best["floor"][0]
+    for variant in DUST_VARIANTS:
+        print(f"ratio {variant + ' / built-in':<26s} {best[variant][0] / ref:6.2f}   "
+              f"{variant} / floor {best[variant][0] / floor:5.2f}")
+    print(f"ratio {'floor / built-in':<26s} {floor / ref:6.2f}")
     if args.compare:
         print(f"compared: {args.compare}")
-        print(f"ratio compared / built-in      {best['compared'][0] / ref:6.2f}")
-        print(f"ratio dust / compared          {best['dust'][0] / best['compared'][0]:6.2f}   (this engine over that one)")
+        for variant in DUST_VARIANTS:
+            other = best[f"compared-{variant}"][0]
+            print(f"ratio {variant + ' / compared':<26s} {best[variant][0] / other:6.2f}   (this engine over that one; "
+                  f"that one: {other / ref:.2f} x built-in, {other / floor:.2f} x floor)")
 
 
 if __name__ == "__main__":

@@ -253,7 +253,7 @@ void parse_value(Error *error, const Keyword &k, const char *text, DustSettings 
 /* ---------------------------------------------------------------------- */
 
 PairGranDust::PairGranDust(LAMMPS *lmp)
-    : PairGran(lmp), sliding_(NULL), rolling_(NULL), twisting_(NULL), nslots_(0), capacity_(0), loaded_build_(-1),
+    : PairGran(lmp), sliding_(NULL), rolling_(NULL), twisting_(NULL), nslots_(0), capacity_(0), loaded_calls_(-1), loaded_lastcall_(-1),
       dirty_(false), fix_energy_(NULL), settings_done_(false), profile_contacts_(0.0), profile_calls_(0.0),
       profile_wall_ns_(0.0), profile_wall_ticks_(0.0)
 {
@@ -483,7 +483,8 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   const std::chrono::steady_clock::time_point wall0 = std::chrono::steady_clock::now();
   double t0 = profile ? ticks() : 0.0;
   const double start = t0;
-  if (neighbor->ncalls != loaded_build_) load_contacts();
+  // after a neighbour-list build, and in a run's setup (its build, or lists Neighbor::init renumbered)
+  if (!real_step || neighbor->ncalls != loaded_calls_ || neighbor->lastcall != loaded_lastcall_) load_contacts();
   walk();
   dirty_ = true;
   if (profile) profile_ticks_[NEIGHBOUR_WALK] += ticks() - t0;
@@ -511,9 +512,10 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   }
 }
 
-/* After a neighbour-list build: one slot per pair whose LIGGGHTS history is open (its flag set), in
-   neighbour-list order, holding that history; no work is pending (store_history paid it before the
-   build). At most one slot per neighbour pair, so the arrays never grow until the next build. */
+/* After a neighbour-list build, and in every run's setup (Neighbor::init restarts the count of builds,
+   so a count alone cannot tell a new list; LIGGGHTS's history is current there, store_history wrote it
+   at the end of the last run): one slot per pair whose LIGGGHTS history is open (its flag set), in
+   neighbour-list order, holding that history; no work is pending (store_history paid it). At most one slot per neighbour pair, so the arrays never grow until the next build. */
 void PairGranDust::load_contacts()
 {
   const int inum = list->inum;
@@ -543,7 +545,8 @@ void PairGranDust::load_contacts()
       for (int k = 0; k < dust::history::COUNT; k++) hist_[size_t(k) * capacity_ + s] = h[k];
     }
   }
-  loaded_build_ = neighbor->ncalls;
+  loaded_calls_ = neighbor->ncalls;
+  loaded_lastcall_ = neighbor->lastcall;
   dirty_ = false;
 }
 
@@ -699,7 +702,7 @@ void PairGranDust::scatter(int first, bool state)
    history 0), and all pending work into the energy columns. */
 bool PairGranDust::store_history()
 {
-  if (!dirty_ || loaded_build_ < 0 || !list || !listgranhistory) return false;
+  if (!dirty_ || loaded_calls_ < 0 || !list || !listgranhistory) return false;
   double **energy = fix_energy_ && set_.energy ? fix_energy_->array_atom : NULL;
   const int nlocal = atom->nlocal;
   if (energy)

@@ -91,7 +91,7 @@ class PairGranDust : public PairGran {
   std::vector<double> hist_;       // dust::history::COUNT arrays of capacity_ elements
   std::vector<double> pending_;    // dust::N_WORK_CHANNELS arrays of capacity_ elements
   int nslots_, capacity_;
-  bigint loaded_build_;            // neighbor->ncalls when the slots were loaded (-1: never)
+  bigint loaded_calls_, loaded_lastcall_;  // neighbor->ncalls and ->lastcall when the slots were loaded
   bool dirty_;                     // the slots hold what LIGGGHTS's history does not
 
   dust::ContactBlock block_;

@@ -86,17 +86,21 @@ def run_variant(variant: str, setting: str, workdir: Path) -> dict[str, np.ndarr
 
 
 def run_scene(contact: dict, thermo_every: int, workdir: Path, skin: float = 0.3, ranks: int = 1,
-              engine_binary: Path | None = None) -> dict[str, np.ndarray]:
+              engine_binary: Path | None = None, split: str | None = None) -> dict[str, np.ndarray]:
     """Run the scene (neighbour skin in grain radii, on `ranks` MPI ranks): {"steps": (frames,),
-    "forces": (frames, N, 6) [, "energy": (frames, N, 7) with energy on]}, rows by atom id."""
+    "forces": (frames, N, 6) [, "energy": (frames, N, 7) with energy on]}, rows by atom id. `split`: deck
+    commands between two runs of half the steps each (the first frame of a step dumped twice is kept)."""
     params = {"data_file": SCENE_FILE, "skin": skin * MATERIAL.grain_radius, "dt": DT, "steps": STEPS,
               "thermo_every": thermo_every, "dump_file": None, "contact": contact, "builtin": None,
               "force_dump": Path("forces.bin"), "force_every": DUMP_EVERY}
-    run = engine.run_deck(render_deck("cluster_scene.j2", params), workdir, ranks=ranks, engine=engine_binary)
+    deck = render_deck("cluster_scene.j2", params)
+    if split is not None:
+        deck = deck.replace(f"run             {STEPS}", f"run             {STEPS // 2}\n{split}\nrun             {STEPS // 2}")
+    run = engine.run_deck(deck, workdir, ranks=ranks, engine=engine_binary)
     if not run.ok:
         raise RuntimeError(f"{workdir.name}: {engine.first_error(run.log_path) or run.returncode}")
     columns = ("id",) + FORCE_COLUMNS + (ENERGY_COLUMNS if contact["energy"] else ())
-    frames = list(read_binary_dump(workdir / "forces.bin", columns))
+    frames = list({frame.timestep: frame for frame in reversed(list(read_binary_dump(workdir / "forces.bin", columns)))}.values())[::-1]
     out = {"steps": np.array([frame.timestep for frame in frames]),
            "forces": np.stack([frame.vector(FORCE_COLUMNS) for frame in frames])}
     if contact["energy"]:

@@ -134,3 +134,16 @@ def test_history_survives_neighbour_list_builds(variant, reference, tmp_path):
     result = run_scene(contact(variant, True), STEPS, tmp_path / "np2-wide", ranks=2)
     worst, where = worst_mismatch(result["energy"], reference[f"{variant}/energy"], ENERGY_GROUPS)
     assert worst <= RTOL, f"{variant} on 2 ranks: {where} differs by {worst:.2e}"
+
+
+def test_history_survives_a_new_run_whose_lists_differ(tmp_path):
+    # A deck that runs in chunks (the collision deck does) rebuilds the neighbour lists in each run's
+    # setup, and LIGGGHTS restarts its count of builds there; a change between the runs (here the
+    # neighbour bins, as the collision deck resizes them) reorders the lists. The contacts' history must
+    # follow: with the bins changed between two runs of 20 steps, the forces at step 40 are those of the
+    # same two runs with the bins kept (a history that followed the old order differs by tens of percent).
+    kept = run_scene(contact("static_elastic", True), STEPS, tmp_path / "kept", split="")
+    split = f"neigh_modify    binsize {1.7 * MATERIAL.grain_radius:g}"
+    changed = run_scene(contact("static_elastic", True), STEPS, tmp_path / "changed", split=split)
+    worst, where = worst_mismatch(changed["forces"][-1:], kept["forces"][-1:], GROUPS)
+    assert worst <= RTOL, f"bins changed between two runs: {where} differs by {worst:.2e}"

@@ -117,6 +117,7 @@ def test_the_deck_stops_where_the_replay_of_its_own_fragments_says(tmp_path):
     from dustcampaign.model.materials import resolve_material
 
     radius = resolve_material("silica").grain_radius
+    stopped_early = 0
     for run_dir, summary in run_sweep(tmp_path, SWEEP):
         thermo = read_thermo(run_dir / "log.liggghts")
         steps, n1, n2 = thermo["Step"], thermo["n1"], thermo["n2"]
@@ -125,8 +126,13 @@ def test_the_deck_stops_where_the_replay_of_its_own_fragments_says(tmp_path):
         k = stop_index(steps[checks] * 50e-12, n1[checks], n2[checks], 200, outcome_tolerance=0.01,
                        settle_time=0.5e-6, min_time=1e-6, e_int1=thermo["e_int1"][checks],
                        e_int2=thermo["e_int2"][checks], e_break=e_break, internal_energy_limit=2.0)
-        assert k is not None
-        assert steps[-1] == steps[checks][k] < 80000  # stopped early, exactly where the replay stops
+        # stopped early exactly where the replay stops, or (a collision that has not settled within the
+        # 4 us: which one is chaos, a change of rounding moves it) ran its whole duration as the replay says
+        if k is None:
+            assert steps[-1] == 80000
+        else:
+            assert steps[-1] == steps[checks][k] < 80000
+            stopped_early += 1
         # the engine's fragments are the analysis' fragments (the same contact criterion), frame by frame
         with RunFile(run_dir / "run.h5") as rf:
             for i in range(0, rf.n_frames, 5):
@@ -142,3 +148,4 @@ def test_the_deck_stops_where_the_replay_of_its_own_fragments_says(tmp_path):
                     assert thermo["e_int1"][row] == pytest.approx(energy[0], rel=1e-6, abs=1e-24)
                     assert thermo["e_int2"][row] == pytest.approx(energy[1], rel=1e-6, abs=1e-24)
         assert summary["final_time"] == pytest.approx(steps[-1] * 50e-12)
+    assert stopped_early >= 1  # the stop itself was exercised
