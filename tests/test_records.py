@@ -335,3 +335,37 @@ def test_table_of_records_none_of_which_is_valid_says_so(store, tmp_path):
     assert result.exit_code == 1, result.output
     assert result.stderr.splitlines()[-1] == (f"error: {results}: no valid run record here (3 damaged); "
                                               f"`campaign export STORE --to {results}` writes them")
+
+
+def test_table_tells_campaigns_materials_and_impact_parameters_apart(store, tmp_path):
+    """An ice run at b = 0.5 of another campaign and a silica head-on run read as different rows, on the
+    console and in the CSV, from the store and from the records; --campaign keeps one campaign's."""
+    from dustcampaign.model.materials import resolve_material
+    from dustcampaign.testing import run_spec
+
+    offset = run_spec(seed=0).model_copy(update={"material": resolve_material("ice").to_dict(),
+                                                 "impact_parameter": 0.5, "sweep": "offset"})
+    ice = committed_run(store, spec=offset)
+    store.record_campaign("offset", [ice, store.ids[0]], "name: offset\n", tmp_path / "offset.yaml")
+    results = tmp_path / "results"
+    for name in ("synthetic", "offset"):
+        records.export_campaign(store, name, results)
+    for source in (("--store", store.root), ("--records", results)):
+        out = campaign("table", *source, "-o", tmp_path / "t.csv")
+        assert out.exit_code == 0, out.output
+        header, *rows = out.stdout.splitlines()[:-1]
+        assert header.split()[:6] == ["campaign", "material", "N", "b", "v", "A"]
+        assert sorted(row.split()[:4] for row in rows) == [["offset", "ice", "20", "0.5"],
+                                                           ["offset", "silica", "20", "0"]] + \
+            [["synthetic", "silica", "20", "0"]] * 3
+        table = pd.read_csv(tmp_path / "t.csv")
+        assert table.columns[0] == "campaign"
+        assert sorted(zip(table["campaign"], table["run_id"], strict=True)) == sorted(
+            [("offset", ice), ("offset", store.ids[0])] + [("synthetic", run_id) for run_id in store.ids])
+        only = json.loads(campaign("table", *source, "-o", tmp_path / "o.csv", "--campaign", "offset",
+                                   "--json").stdout)
+        assert sorted((row["campaign"], row["material"], row["impact_parameter"], row["run_id"]) for row in only) == [
+            ("offset", "ice", 0.5, ice), ("offset", "silica", 0.0, store.ids[0])]
+        wrong = campaign("table", *source, "--campaign", "nosuch")
+        assert wrong.exit_code != 0
+        assert "no campaign 'nosuch' here (there are: offset, synthetic)" in wrong.stderr

@@ -435,15 +435,17 @@ def status_cmd(store_dir, as_json, records_dir):
 @store_option()
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="CSV file (default: STORE/tables/campaign.csv)")
+@campaign_option("campaign name (repeatable; default: every one); a run two campaigns share has a row in each")
 @json_option("print the rows as JSON instead of a table")
 @records_option("read run records (RECORDS/<campaign>/runs/) instead of a store; "
                 "the CSV goes to RECORDS/tables/campaign.csv by default")
 @user_errors
-def table_cmd(store_dir, output, as_json, records_dir):
-    """Analyse every finished run in the store (or every record) into one table (one row per run)."""
+def table_cmd(store_dir, output, names, as_json, records_dir):
+    """Analyse every finished run of each campaign in the store (or every record) into one table (one row
+    per run and campaign)."""
     from pathlib import Path
 
-    from .report.results import table_and_skipped, table_records, write_table
+    from .report.results import table_and_skipped, table_of, table_records, write_table
     from .store.store import Store
 
     if records_dir is not None:
@@ -454,34 +456,52 @@ def table_cmd(store_dir, output, as_json, records_dir):
         warn_misnamed(records_dir)
         if not records.campaign_names():
             raise DustError(f"{records_dir}: no run records here (`campaign export STORE --to {records_dir}`)")
+        known_names(names, records.campaign_names(), records_dir)
         loaded, skipped = [], {}
-        for name in records.campaign_names():
+        for name in names or records.campaign_names():
             found, damaged = campaign_records(records.root, name)
-            loaded.extend(found)
+            loaded.extend({**record, "campaign": name} for record in found)
             skipped.update(damaged)
-        by_id = {record["run_id"]: record for record in loaded}
         warn_skipped(skipped)
-        if not by_id:
+        if not loaded:
             raise DustError(f"{records_dir}: no valid run record here" + (f" ({len(skipped)} damaged)" if skipped else "")
                             + f"; `campaign export STORE --to {records_dir}` writes them", exit_code=1)
-        table = records_table(list(by_id.values()))
+        table = records_table(loaded)
         path = write_table(table, Path(output) if output else records.root / "tables" / "campaign.csv")
     else:
         store = Store(store_dir)
         if not store.root.is_dir():
             raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
-        for problem in store.damaged_campaigns().values():
+        damaged_campaigns = store.damaged_campaigns()
+        for problem in damaged_campaigns.values():
             warn(f"{problem}; its runs are left out")
-        table, skipped = table_and_skipped(store)
+        known_names(names, store.campaign_names(), store_dir)
+        rows, skipped = [], {}
+        for name in names or store.campaign_names():
+            if name not in damaged_campaigns:
+                found, damaged = table_and_skipped(store, campaign=name)
+                rows.extend(found.to_dict(orient="records"))
+                skipped.update(damaged)
         warn_skipped(skipped)
+        table = table_of(rows)
         path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
     if as_json:
         echo_json(table_records(table), indent=1)
         return
-    shown = ["n_grains", "velocity", "damping_ratio", "orientation_seed", "E_over_Esep", "final_X", "final_Ns",
-             "n_fragments", "outcome", "closure_error"]
-    click.echo(table[shown].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
-    click.echo(f"{len(table)} runs; written to {path}")
+    shown = {"campaign": "campaign", "material": "material", "n_grains": "N", "impact_parameter": "b",
+             "velocity": "v", "damping_ratio": "A", "orientation_seed": "seed", "E_over_Esep": "E/E_sep",
+             "final_X": "X", "final_Ns": "N_s", "n_fragments": "fragments", "outcome": "outcome",
+             "closure_error": "closure"}
+    click.echo(table[list(shown)].rename(columns=shown).to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    click.echo(f"{len(table)} runs; written to {path}  (b: impact parameter / sum of the aggregates' radii; v [m/s]; "
+               "A: damping ratio)")
+
+
+def known_names(names, known: list[str], where) -> None:
+    """DustError naming the campaigns of `where` if one of `names` is not among them."""
+    unknown = [name for name in names if name not in known]
+    if unknown:
+        raise DustError(f"{where}: no campaign {unknown[0]!r} here (there are: {', '.join(known) or 'none'})")
 
 
 def warn_misnamed(records_dir: str) -> None:

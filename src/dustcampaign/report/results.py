@@ -22,7 +22,8 @@ from ..store.summaries import run_summary
 
 READING_COLUMNS = ["material", "youngs_modulus_factor", "friction_mode", "spring_reset"]
 TABLE_COLUMNS = [
-    "run_id", "n_grains", "filling_factor", "velocity", "damping_ratio", "orientation_seed", "impact_parameter",
+    # the campaign a row is of (a run two campaigns share has a row in each: its id names the same spec)
+    "campaign", "run_id", "n_grains", "filling_factor", "velocity", "damping_ratio", "orientation_seed", "impact_parameter",
     "timestep", "early_stop",
     # the reading of the paper's contact model (README "Model"): material, the factor the contact law takes
     # on its Y, the friction law, what a slipping static spring keeps
@@ -38,19 +39,21 @@ TABLE1_COLUMNS = {**{c.table_column: c.key for c in WORK_CHANNELS},
                   "E_kin_J": "E_kin", "E_rot_J": "E_rot", "E_pot_J": "E_pot", "E_diss_J": "E_diss", "E_fin_J": "E_fin"}
 
 
-def table_row(store: Store, run_id: str) -> dict:
+def table_row(store: Store, run_id: str, campaign: str | None = None) -> dict:
     spec = json.loads((store.run_dir(run_id) / SPEC_FILE).read_text())["spec"]
-    return row_of(run_id, spec, run_summary(store, run_id))
+    return row_of(run_id, spec, run_summary(store, run_id), campaign)
 
 
-def row_of(run_id: str, spec: dict, summary: dict) -> dict:
-    """The table row of run `run_id` from its spec and its summary (run_summary, or a run record's)."""
+def row_of(run_id: str, spec: dict, summary: dict, campaign: str | None = None) -> dict:
+    """The table row of run `run_id` of `campaign` from its spec and its summary (run_summary, or a run
+    record's)."""
     material = Material(**spec["material"])
     n = spec["n_grains"]
     energy = material.collision_energy(n, spec["velocity"])
     e_sep = material.separation_energy(n)  # N_c = N (paper §2.3)
     table1 = summary.get("table1") or {}
     return {
+        "campaign": campaign,
         "run_id": run_id,
         "n_grains": n,
         "filling_factor": spec["filling_factor"],
@@ -80,15 +83,18 @@ def row_of(run_id: str, spec: dict, summary: dict) -> dict:
     }
 
 
-def campaign_table(store: Store, run_ids: list[str] | None = None) -> pd.DataFrame:
-    """One row per done run among `run_ids` (default: every run of every campaign in the store);
-    damaged runs are left out (`table_and_skipped` says which)."""
-    return table_and_skipped(store, run_ids)[0]
+def campaign_table(store: Store, run_ids: list[str] | None = None, campaign: str | None = None) -> pd.DataFrame:
+    """One row per done run among `run_ids` (default: every run of `campaign`, else of every campaign in
+    the store); damaged runs are left out (`table_and_skipped` says which)."""
+    return table_and_skipped(store, run_ids, campaign)[0]
 
 
-def table_and_skipped(store: Store, run_ids: list[str] | None = None) -> tuple[pd.DataFrame, dict[str, str]]:
-    """(campaign_table, run id -> why it was left out, for each damaged run among `run_ids`)."""
-    ids = store.campaign_run_ids() if run_ids is None else run_ids
+def table_and_skipped(store: Store, run_ids: list[str] | None = None,
+                      campaign: str | None = None) -> tuple[pd.DataFrame, dict[str, str]]:
+    """(campaign_table, run id -> why it was left out, for each damaged run among `run_ids`). The
+    campaign column is `campaign`, else the store's campaigns that hold the run ("+" between two)."""
+    ids = store.campaign_run_ids(campaign) if run_ids is None else run_ids
+    names = {run_id: campaign for run_id in ids} if campaign is not None else campaigns_of(store)
     rows, skipped = [], {}
     for run_id in dict.fromkeys(ids):
         state = store.inspect(run_id)
@@ -96,16 +102,29 @@ def table_and_skipped(store: Store, run_ids: list[str] | None = None) -> tuple[p
             skipped[run_id] = state.reason
         elif state.state == "done":
             try:
-                rows.append(table_row(store, run_id))
+                rows.append(table_row(store, run_id, names.get(run_id)))
             except DustError as exc:  # damaged since the look at its state, or unreadable by the analysis
                 skipped[run_id] = str(exc)
     return table_of(rows), skipped
 
 
+def campaigns_of(store: Store) -> dict[str, str]:
+    """Run id -> the names of the store's readable campaigns that hold it, joined by "+"."""
+    held: dict[str, list[str]] = {}
+    for name in store.campaign_names():
+        try:
+            ids = store.campaign_run_ids(name)
+        except DustError:
+            continue
+        for run_id in ids:
+            held.setdefault(run_id, []).append(name)
+    return {run_id: "+".join(names) for run_id, names in held.items()}
+
+
 def table_of(rows: list[dict]) -> pd.DataFrame:
     """Table rows (row_of) as the campaign table, in its order."""
     table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
-    order = ["n_grains", "velocity", "damping_ratio", "impact_parameter", "orientation_seed", "timestep"]
+    order = ["campaign", "n_grains", "velocity", "damping_ratio", "impact_parameter", "orientation_seed", "timestep"]
     return table.sort_values(order).reset_index(drop=True)
 
 
@@ -134,10 +153,8 @@ def table_records(table: pd.DataFrame) -> list[dict]:
 
 
 def records_table(records: list[dict]):
-    """The campaign table (TABLE_COLUMNS) of these records."""
-    from ..report.results import row_of, table_of
-
-    return table_of([row_of(r["run_id"], r["spec"], r["summary"]) for r in records])
+    """The campaign table (TABLE_COLUMNS) of these records, each row of its record's campaign."""
+    return table_of([row_of(r["run_id"], r["spec"], r["summary"], r.get("campaign")) for r in records])
 
 
 def records_series(records: list[dict]) -> dict[str, dict[str, list]]:
