@@ -9,6 +9,7 @@ import socket
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -347,18 +348,21 @@ def test_run_stopped_at_its_deadline_is_a_walltime_failure_that_retry_failed_rer
     assert store.status() == {"done": 1, "failed": 0, "pending": 0, "damaged": 0, "total": 1, "running": 0}
 
 
-def test_dry_run_of_paper_campaign(repo_root, tmp_path):
-    out = campaign("run", repo_root / "campaigns" / "paper.yaml", "--dry-run", "--no-probe", "--json", "--store",
-                   tmp_path / "store").stdout
-    report = json.loads(out)
-    assert report["runs"] == 450
-    # nothing measured and no probe: 150 runs of each size, 2N x 6e5 steps (60 us of 100 ps) at the assumed 8e6 per
-    # core-second
-    assert report["total_core_hours"] == pytest.approx(150 * 2 * (1250 + 2500 + 3750) * 6e5 / 8e6 / 3600, rel=1e-12)
-    assert report["sizes"]["3750"]["throughput_source"].startswith("assumed")
-    # the campaign's early stop, with no finished run yet to say when it stops
-    assert report["sizes"]["3750"]["simulated_time_source"] == ("the full duration (assumed: early stop on, but no "
-                                                               "finished run with these stop settings)")
+def test_dry_run_of_paper_campaign_learns_from_the_committed_records(repo_root, tmp_path):
+    """From the checkout, on an empty store: the estimate of the 450 runs from the records in results/paper
+    (their simulated times and CPU times: the study as run took 23.5 core-hours), which it names."""
+    proc = campaign("run", repo_root / "campaigns" / "paper.yaml", "--dry-run", "--no-probe", "--json", "--store",
+                    tmp_path / "store", cwd=repo_root)
+    report = json.loads(proc.stdout)
+    assert report["runs"] == report["to_run"] == 450
+    assert report["total_core_hours"] == pytest.approx(23.5, rel=0.3)
+    records = f"the records in {Path('results') / 'paper'}"
+    assert report["learned_from"][records] == 450
+    size = report["sizes"]["3750"]
+    assert f"measured from 150 finished runs of N = 3750 (150 in {records}" in size["throughput_source"]
+    assert size["simulated_time_source"] == ("the mean of its own (N, v, A) set's finished runs with these stop "
+                                             f"settings (10 runs a set, in {records})")
+    assert not (tmp_path / "store").exists()
 
 
 def test_run_with_records_records_runs_and_a_fresh_store_reruns_none(tmp_path):

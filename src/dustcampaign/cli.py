@@ -343,41 +343,23 @@ def snapshot_cmd(run_dir, out_dir, times, color, movie, renderer):
 @click.option("--mpi-ranks", type=click.IntRange(min=1), default=None,
               help="MPI ranks per run, on Slurm the tasks of a job (default: cluster.mpi_ranks, else 1)")
 @click.option("--retry-failed", is_flag=True, help="run the failed runs again")
-@click.option("--dry-run", is_flag=True, help="print the runs and their cost from the throughput and simulated times "
-              "measured in the store (a size nothing has measured gets a ~10 s engine probe, kept in the store); "
-              "run nothing else")
-@click.option("--no-probe", is_flag=True, help="with --dry-run: assume a throughput where nothing measured one")
+@click.option("--dry-run", is_flag=True, help="print the runs to do and their cost, learned from the finished runs "
+              "of the store and of run records (--records, results/) of the same protocol; a size none measured gets "
+              "a short engine probe on its relaxed aggregate, kept in the user's cache; run nothing else")
+@click.option("--probe/--no-probe", default=None, help="with --dry-run: probe the engine built here even where another "
+              "engine's runs measured a size / never probe, assume a throughput where nothing measured one")
 @json_option("with --dry-run: print a JSON object")
 @click.option("-v", "--verbose", is_flag=True, help="print each run's simulated time")
 @records_option("run records (RECORDS/<campaign>/runs/): a run with a valid record is not run, "
                 "and every done run gets its record")
 @user_errors
 def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, walltime, memory, mpi_ranks,
-            retry_failed, dry_run, no_probe, as_json, verbose, records_dir):
+            retry_failed, dry_run, probe, as_json, verbose, records_dir):
     """Expand SWEEP (YAML) into runs and carry out those not yet in the store (or in --records)."""
-    from .workflow.campaign import dry_run_report, plan_campaign, run_campaign
+    from .workflow.campaign import run_campaign
 
     if dry_run:
-        report = dry_run_report(plan_campaign(sweep, store_dir, need_engine=False, records_dir=records_dir),
-                                retry_failed, probe=not no_probe)
-        if as_json:
-            echo_json(report)
-            return
-        if report["engine_built"]:
-            click.echo(f"{report['runs']} runs ({report['to_run']} not yet in the store)")
-        else:
-            click.echo(f"{report['runs']} runs (engine not built, so the store was not consulted: `campaign engine build`)")
-        for n, size in report["sizes"].items():
-            click.echo(f"  N = {n}: {size['runs']} runs, {size['core_seconds_per_run'] / 60:.3g} core-minutes each")
-            click.echo(f"    throughput {size['throughput_particle_steps_per_s']:.3g} particle-steps/s per core: "
-                       f"{size['throughput_source']}")
-            click.echo(f"    simulated time {size['simulated_time_s'] * 1e6:.3g} us per run (mean): "
-                       f"{size['simulated_time_source']}")
-        click.echo(f"total: {report['total_core_hours']:.2f} core-hours")
-        if executor == "local":
-            processes = workers or os.cpu_count() or 1
-            click.echo(f"  at least {report['total_core_hours'] / processes:.2f} hours of wall time with {processes} "
-                       "local worker(s), one run per core, if nothing else uses the cores")
+        _dry_run(sweep, store_dir, records_dir, retry_failed, probe, as_json, executor, workers)
         return
     status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose,
                           cluster={"jobs": jobs, "partition": partition, "walltime": walltime, "memory": memory},
@@ -392,6 +374,44 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
                         f"{reason}; run the sweep again later (`campaign status` counts what is running)")
     if problems:
         raise DustError("; ".join(problems), exit_code=1)
+
+
+def _dry_run(sweep, store_dir, records_dir, retry_failed, probe, as_json, executor, workers) -> None:
+    """`campaign run --dry-run`: the runs to do and what they cost (workflow/cost.py), each step said as it begins."""
+    from .workflow.campaign import plan_campaign
+    from .workflow.cost import dry_run
+
+    def progress(text: str) -> None:
+        if not as_json:
+            click.echo(text, err=True)
+
+    plan = plan_campaign(sweep, store_dir, need_engine=False)
+    unique = len(set(plan.run_ids))
+    progress(f"{Path(sweep).name}: {unique} runs" + ("" if plan.versions["engine"] else
+             " (engine not built: a run's id needs its version, so none counts as done; `campaign engine build`)"))
+    report = dry_run(plan, retry_failed, probe, records_dir=records_dir, progress=progress)
+    if as_json:
+        echo_json(report)
+        return
+    if report["engine_built"]:
+        records = f", {report['in_records']} with a record in {records_dir} (done)" if records_dir is not None else ""
+        click.echo(f"{report['runs']} runs: {report['in_store']} done in {plan.store.root}{records}, "
+                   f"{report['to_run']} to run")
+    else:
+        click.echo(f"{report['runs']} runs, all to run (engine not built)")
+    learned = "; ".join(f"{count} in {source}" for source, count in report["learned_from"].items())
+    click.echo(f"finished runs to learn from: {learned or 'none'} (those of the same protocol are used, as said below)")
+    for n, size in report["sizes"].items():
+        click.echo(f"  N = {n}: {size['runs']} runs, {size['core_seconds_per_run'] / 60:.3g} core-minutes each")
+        click.echo(f"    throughput {size['throughput_particle_steps_per_s']:.3g} particle-steps/s per core: "
+                   f"{size['throughput_source']}")
+        click.echo(f"    simulated time {size['simulated_time_s'] * 1e6:.3g} us per run (mean): "
+                   f"{size['simulated_time_source']}")
+    click.echo(f"total: {report['total_core_hours']:.2f} core-hours")
+    if executor == "local":
+        processes = workers or os.cpu_count() or 1
+        click.echo(f"  at least {report['total_core_hours'] / processes:.2f} hours of wall time with {processes} "
+                   "local worker(s), one run per core, if nothing else uses the cores")
 
 
 @main.command("status")
