@@ -13,7 +13,10 @@ orientation) made with the earlier engine, it checks:
   differences are tiny), and every new run's energy closure within 1e-3;
 - the outcomes, paired by orientation: the mean over pairs of the final N_s and X differences within 0.02 and
   within two standard errors of that mean (single runs are chaotic after the collision: the paired spread is
-  the floor a change of rounding alone gives).
+  the floor a change of rounding alone gives);
+- what a run costs: the engine's CPU time per simulated microsecond of each pair, new over the records' (per
+  size; the runs stop at their own times, so the time per microsecond, not per run, is compared; the records'
+  CPU times were taken on cores shared with other work, as these are).
 
 Prints the tables and writes them as markdown (--output) and JSON beside it.
 """
@@ -32,6 +35,8 @@ import yaml
 from dustcampaign.report.results import TABLE1_COLUMNS, campaign_table, records_table
 from dustcampaign.store.records import read_record
 from dustcampaign.store.store import Store
+from dustcampaign.workflow.cost import core_seconds_of
+from dustcampaign.workflow.runner import TIMING_FILE
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -68,7 +73,17 @@ def write_sweeps(folder: Path) -> list[Path]:
 
 
 def records_frame(records_dir: Path) -> pd.DataFrame:
-    return records_table([read_record(p) for p in sorted(records_dir.glob("runs/*.json.gz"))])
+    records = [read_record(p) for p in sorted(records_dir.glob("runs/*.json.gz"))]
+    table = records_table(records)
+    table["core_seconds"] = [core_seconds_of(r["timing"]) for r in records]
+    return table
+
+
+def store_frame(store: Store) -> pd.DataFrame:
+    table = campaign_table(store)
+    table["core_seconds"] = [core_seconds_of(json.loads((store.run_dir(r) / TIMING_FILE).read_text()))
+                             for r in table.run_id]
+    return table
 
 
 def select(table: pd.DataFrame, sets: list[tuple], orientations: int) -> pd.DataFrame:
@@ -97,9 +112,14 @@ def table1_rows(new: pd.DataFrame, old: pd.DataFrame) -> list[dict]:
 def paired_rows(new: pd.DataFrame, old: pd.DataFrame) -> tuple[list[dict], dict]:
     pairs = select(new, STRATIFIED, PAIRED_ORIENTATIONS).merge(
         select(old, STRATIFIED, PAIRED_ORIENTATIONS), on=KEY, suffixes=("_new", "_old"))
-    rows = [{**{k: r[k] for k in KEY}, "dNs": r.final_Ns_new - r.final_Ns_old, "dX": r.final_X_new - r.final_X_old}
+    rows = [{**{k: r[k] for k in KEY}, "dNs": r.final_Ns_new - r.final_Ns_old, "dX": r.final_X_new - r.final_X_old,
+             "new_core_s_per_us": r.core_seconds_new / (r.final_time_s_new * 1e6),
+             "old_core_s_per_us": r.core_seconds_old / (r.final_time_s_old * 1e6)}
             for _, r in pairs.iterrows()]
-    summary = {"pairs": len(rows)}
+    summary = {"pairs": len(rows), "speedup_per_size": {
+        int(n): sum(r["old_core_s_per_us"] for r in rows if r["n_grains"] == n)
+        / sum(r["new_core_s_per_us"] for r in rows if r["n_grains"] == n)
+        for n in sorted({r["n_grains"] for r in rows})}}
     for quantity in ("dNs", "dX"):
         values = np.array([r[quantity] for r in rows])
         mean = float(values.mean()) if len(values) else math.nan
@@ -123,7 +143,7 @@ def main() -> None:
     if args.store is None:
         parser.error("STORE is required (or --write-sweeps DIR)")
 
-    new, old = campaign_table(Store(args.store)), records_frame(args.records)
+    new, old = store_frame(Store(args.store)), records_frame(args.records)
     engines = sorted({json.loads((Store(args.store).run_dir(r) / "spec.json").read_text())["versions"]["engine"]
                       for r in new.run_id}) if "run_id" in new else []
     table1 = table1_rows(new, old)
@@ -148,10 +168,12 @@ def main() -> None:
         s = summary[quantity]
         lines.append(f"| {quantity} | {s['mean']:+.4f} | {s['se']:.4f} | {s['mean_abs']:.4f} | "
                      f"{'yes' if s['within'] else '**no**'} |")
-    lines += ["", "| N | v [m/s] | A/A_orig | orientation | dN_s | dX |", "|---|---|---|---|---|---|"]
+    lines += ["", "Engine CPU time per simulated microsecond, records over new (the speed-up on real runs): " + ", ".join(
+        f"N = {n}: {x:.2f}" for n, x in summary["speedup_per_size"].items()) + ".", "",
+        "| N | v [m/s] | A/A_orig | orientation | dN_s | dX | core-s per us, new | records |", "|---|---|---|---|---|---|---|---|"]
     for r in pairs:
         lines.append(f"| {r['n_grains']} | {r['velocity']:g} | {r['damping_ratio']:g} | {r['orientation_seed']} "
-                     f"| {r['dNs']:+.4f} | {r['dX']:+.4f} |")
+                     f"| {r['dNs']:+.4f} | {r['dX']:+.4f} | {r['new_core_s_per_us']:.2f} | {r['old_core_s_per_us']:.2f} |")
     text = "\n".join(lines) + "\n"
     print(text)
     args.output.parent.mkdir(parents=True, exist_ok=True)
