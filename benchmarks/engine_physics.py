@@ -18,6 +18,11 @@ orientation) made with the earlier engine, it checks:
   size; the runs stop at their own times, so the time per microsecond, not per run, is compared; the records'
   CPU times were taken on cores shared with other work, as these are).
 
+`--floor STORE2`: runs of Table 1's set by the records' own engine with only its rounding changed (built with
+fused multiply-adds: `make -C OLD/native OUT=DIR DUST_FLAGS="... -ffp-contract=fast ..."`, run with
+DUSTCAMPAIGN_ENGINE=DIR), which may stop at 2.5 us; their differences from the records are what a change of
+rounding alone does to each cell by 2 us, the floor the new engine's differences are read against.
+
 Prints the tables and writes them as markdown (--output) and JSON beside it.
 """
 
@@ -75,7 +80,8 @@ def write_sweeps(folder: Path) -> list[Path]:
 def records_frame(records_dir: Path) -> pd.DataFrame:
     records = [read_record(p) for p in sorted(records_dir.glob("runs/*.json.gz"))]
     table = records_table(records)
-    table["core_seconds"] = [core_seconds_of(r["timing"]) for r in records]
+    core_seconds = {r["run_id"]: core_seconds_of(r["timing"]) for r in records}
+    table["core_seconds"] = [core_seconds[run_id] for run_id in table.run_id]  # (the table sorts its rows)
     return table
 
 
@@ -134,6 +140,7 @@ def main() -> None:
     parser.add_argument("store", type=Path, nargs="?")
     parser.add_argument("--records", type=Path, default=ROOT / "results" / "paper")
     parser.add_argument("--write-sweeps", type=Path, metavar="DIR", help="write the sweeps of the check and stop")
+    parser.add_argument("--floor", type=Path, metavar="STORE2", help="runs whose only change is rounding (above)")
     parser.add_argument("--output", type=Path, default=RESULTS / "engine_physics.md")
     args = parser.parse_args()
     if args.write_sweeps:
@@ -147,19 +154,22 @@ def main() -> None:
     engines = sorted({json.loads((Store(args.store).run_dir(r) / "spec.json").read_text())["versions"]["engine"]
                       for r in new.run_id}) if "run_id" in new else []
     table1 = table1_rows(new, old)
+    floor = table1_rows(store_frame(Store(args.floor)), old) if args.floor else None
     closure = float(np.nanmax(np.abs(select(new, TABLE1_SETS + STRATIFIED, TABLE1_ORIENTATIONS).closure_error)))
     pairs, summary = paired_rows(new, old)
-    result = {"new_engines": engines, "records": str(args.records), "table1": table1,
+    result = {"new_engines": engines, "records": str(args.records), "table1": table1, "table1_floor": floor,
               "max_abs_closure_error": closure, "closure_within": closure <= CLOSURE_TOLERANCE,
               "pairs": pairs, "paired": summary}
 
     lines = ["# The new engine against the committed paper records (`python benchmarks/engine_physics.py STORE`)", "",
              f"New runs' engine: {', '.join(engines) or '?'}; records: `{args.records.relative_to(ROOT) if args.records.is_relative_to(ROOT) else args.records}`.", "",
              f"## Table 1 at 2 us (N = 1250, 20 m/s), mean over the orientations both have; tolerance {CELL_TOLERANCE:.1%}", "",
-             "| A/A_orig | quantity | runs | new [pJ] | records [pJ] | relative | within |", "|---|---|---|---|---|---|---|"]
-    for r in table1:
+             "| A/A_orig | quantity | runs | new [pJ] | records [pJ] | relative | within |"
+             + (" rounding alone (floor) |" if floor else ""), "|---|---|---|---|---|---|---|" + ("---|" if floor else "")]
+    for k, r in enumerate(table1):
         lines.append(f"| {r['damping_ratio']:g} | {r['quantity']} | {r['runs']} | {r['new_pJ']:.4f} | {r['old_pJ']:.4f} "
-                     f"| {r['relative']:+.2e} | {'yes' if r['within'] else '**no**'} |")
+                     f"| {r['relative']:+.2e} | {'yes' if r['within'] else '**no**'} |"
+                     + (f" {floor[k]['relative']:+.2e} |" if floor else ""))
     lines += ["", f"Largest |energy closure error| of the new runs: {closure:.2e} (tolerance {CLOSURE_TOLERANCE:g}).", "",
               f"## Outcomes paired by orientation (the nine stratified sets, orientations 0-{PAIRED_ORIENTATIONS - 1})", "",
               f"{summary['pairs']} pairs; new minus records:", "",
