@@ -59,8 +59,9 @@ struct Material {
   double sliding_yield_per_a2;  // Y pi / (4 (1 + nu))        Eq. 9
   double rolling_yield_per_r;   // 4 pi gamma                 Eq. 11 (times r xi_yield)
   double twisting_yield_per_a3; // (2/3) Y / ((1 + nu) pi)    Eq. 12
-  double sliding_k_per_a;       // 8 G / (2 (2 - nu))         Mindlin k_s = 8 a G / (2 (2 - nu))
-  double twisting_k_per_a3;     // (8/3) G                    Lubkin kappa_t = (8/3) G a^3
+  double sliding_k_per_a;       // 8 G / (2 (2 - nu))         Mindlin k_s = 8 a G / (2 (2 - nu))   (or critical_sliding_k_per_a,
+  double twisting_k_per_a3;     // (8/3) G                    Lubkin kappa_t = (8/3) G a^3         critical_twisting_k_per_a3;
+                                //                            each times its deck factor: pair_gran_dust.cpp)
 
   void derive()
   {
@@ -123,10 +124,25 @@ DUST_HOT double twisting_yield(const Material &m, double a)
    rolling:  kappa_r = yield torque / yield angle, the yield angle being xi_yield / R*
              (Dominik & Tielens 1995: the rolling displacement is R* times the angle).
    twisting: the no-slip torsional stiffness of a circular contact between two like
-             bodies (Lubkin 1951), kappa_t = (8/3) G a^3. */
+             bodies (Lubkin 1951), kappa_t = (8/3) G a^3.
+   The deck may replace the sliding and twisting ones by the critical-displacement springs below
+   (`sliding_stiffness critical`, `twisting_stiffness critical`) and scale either by a factor
+   (`sliding_stiffness_factor`, `twisting_stiffness_factor`): the paper gives the yield values only. */
 DUST_HOT double sliding_stiffness(const Material &m, double a) { return m.sliding_k_per_a * a; }
 DUST_HOT double rolling_stiffness(const Material &m, double r_c) { return rolling_yield(m, r_c) * (r_c / 2.0) / m.xi_yield; }
 DUST_HOT double twisting_stiffness(const Material &m, double a) { return m.twisting_k_per_a3 * a * a * a; }
+
+/* The alternative stiffnesses: the springs of Wada et al. (2007, ApJ 661, 320) as Seizinger et al.
+   (2012, A&A 541, A59) implement them (public: Lumajord/DustSimulation), which slip at fixed critical
+   displacements: sliding xi_crit = (2 - nu) a / (16 pi), twisting 1 / (16 pi) rad (rolling: xi_yield,
+   which is already our rolling spring's). Here each spring is made to reach its yield value of
+   Eqs. 9, 12 there, k = F_yield / xi_crit (DustSimulation takes a at the equilibrium overlap, we the
+   contact's own a); both stay proportional to a and a^3, so they are prefactors like the defaults:
+     sliding:  k = (Y pi a^2 / (4 (1 + nu))) 16 pi / ((2 - nu) a) = 2 pi^2 x Mindlin's k_s
+     twisting: kappa = ((2/3) Y a^3 / ((1 + nu) pi)) 16 pi         = 8 x Lubkin's kappa_t
+   (with tangential_youngs_factor in the yield values, the springs still slip at xi_crit). */
+inline double critical_sliding_k_per_a(const Material &m) { return m.sliding_yield_per_a2 * 16.0 * M_PI / (2.0 - m.poisson); }
+inline double critical_twisting_k_per_a3(const Material &m) { return m.twisting_yield_per_a3 * 16.0 * M_PI; }
 
 /* Keep a history vector in the tangent plane: drop its normal part, keep its length.
    The length-preserving factor is s = |h| / |h - (h.n) n| = 1 / sqrt(1 - eps), eps = (h.n)^2 / |h|^2.
@@ -153,7 +169,15 @@ DUST_HOT Vec3 rotate_into_plane(const Vec3 &h, const Vec3 &n)
             capped the spring slips and is reset to what the reading keeps:
             total reset   s = -out / k (the damping part of the capped force kept as displacement),
             elastic reset s = -(out + c rate) / k (the elastic part only, as LAMMPS GRANULAR's
-            tangential models do). */
+            tangential models do);
+            history reset (LIGGGHTS-PUBLIC 3.8, tangential_model_history.h): the yield test takes
+            the elastic force -k s alone; slipping, out = yield (-k s)/|k s| (the capped spring, no
+            dashpot) and s = -out / k; sticking, out = -k s - c rate (the dashpot acts only then).
+   cdt:     one torque along the whole relative angular velocity w = w_i - w_j (LIGGGHTS-PUBLIC 3.8,
+            rolling_model_cdt.h with torsionTorque on: the torque -T w/|w| is not projected onto
+            the tangent plane, and is 0 at w = 0): here each resistance keeps its yield value of
+            Eq. 11 or 12 and acts along its own part of w over the whole |w|,
+            rolling -tau_roll w_roll/|w|, twisting -tau_twist (w.n)/|w| along n; no regularisation. */
 DUST_HOT Vec3 kinetic_vector(double yield, double reg, const Vec3 &rate)
 {
   const double speed2 = dot(rate, rate);
@@ -164,6 +188,19 @@ DUST_HOT double kinetic_scalar(double yield, double reg, double rate)
 {
   const double speed = std::fabs(rate);
   return -yield * rate / (speed > reg ? speed : reg);
+}
+
+DUST_HOT Vec3 cdt_vector(double yield, const Vec3 &part, const Vec3 &whole)
+{
+  const double spin2 = dot(whole, whole);
+  const double scale = spin2 > 0.0 ? yield / std::sqrt(spin2) : 0.0;
+  return (-scale) * part;
+}
+DUST_HOT double cdt_scalar(double yield, double part, const Vec3 &whole)
+{
+  const double spin2 = dot(whole, whole);
+  const double scale = spin2 > 0.0 ? yield / std::sqrt(spin2) : 0.0;
+  return -scale * part;
 }
 
 // the spring force before the cap

@@ -5,7 +5,7 @@
    work goes to, and two always-inline steps built from dust_contact.h: `apply` (this step's force
    or torque, added to the grains' sums) and `work` (its channel's work over the step, then the
    force remembered for the next step's trapezoid). The tangential units take their friction law
-   as a template argument: the readings (kinetic, static springs with each reset, off) are types,
+   as a template argument: the readings (kinetic, static springs with each reset, cdt, off) are types,
    chosen once per call, so no per-contact branch or virtual call picks them.
 
    The pair style (pair_gran_dust.cpp) keeps each contact's history in its own arrays, one array per
@@ -191,42 +191,70 @@ struct Normal {
 
 /* ---- the friction laws: the readings of a tangential resistance ----
    Each law gives the resistance's force (or torque) from its yield value, spring stiffness k,
-   spring damping c, kinetic regularisation reg and rate, for a vector resistance (sliding, rolling)
-   and a scalar one (twisting, along n), and advances the spring when UPDATE. HAS_SPRING: the law
-   keeps a spring whose energy is e_spring. */
+   spring damping c, kinetic regularisation reg, rate and `whole` (the whole relative motion the
+   rate is part of: v_t itself for sliding, w = w_i - w_j for rolling and twisting), for a vector
+   resistance (sliding, rolling) and a scalar one (twisting, along n), and advances the spring when
+   UPDATE. HAS_SPRING: the law keeps a spring whose energy is e_spring. */
 struct Off {  // the resistance switched off: no force, the spring untouched
   static const bool HAS_SPRING = false;
   static const bool KINETIC = false;
   template <bool UPDATE>
-  DUST_HOT static Vec3 vector(double, double, double, double, const Vec3 &, const Vec3 &, double, Vec3 &)
+  DUST_HOT static Vec3 vector(double, double, double, double, const Vec3 &, const Vec3 &, const Vec3 &, double, Vec3 &)
   {
     return Vec3{0.0, 0.0, 0.0};
   }
   template <bool UPDATE>
-  DUST_HOT static double scalar(double, double, double, double, double, double, double &) { return 0.0; }
+  DUST_HOT static double scalar(double, double, double, double, double, const Vec3 &, double, double &) { return 0.0; }
 };
 
 struct Kinetic {  // the paper's Eqs. 9, 11, 12 as written, regularised below reg
   static const bool HAS_SPRING = false;
   static const bool KINETIC = true;
   template <bool UPDATE>
-  DUST_HOT static Vec3 vector(double yield, double, double, double reg, const Vec3 &rate, const Vec3 &, double, Vec3 &)
+  DUST_HOT static Vec3 vector(double yield, double, double, double reg, const Vec3 &rate, const Vec3 &, const Vec3 &,
+                              double, Vec3 &)
   {
     return kinetic_vector(yield, reg, rate);
   }
   template <bool UPDATE>
-  DUST_HOT static double scalar(double yield, double, double, double reg, double rate, double, double &)
+  DUST_HOT static double scalar(double yield, double, double, double reg, double rate, const Vec3 &, double, double &)
   {
     return kinetic_scalar(yield, reg, rate);
   }
 };
 
-// what a slipping spring keeps (dust_contact.h, "the friction laws")
+/* LIGGGHTS' rolling_model_cdt with torsionTorque on, for the torques: each yield value acts along its
+   part of the whole relative angular velocity over |w| (dust_contact.h), unregularised. On sliding
+   (whole = v_t) it would be the bare sign law, which no deck selects (pair_gran_dust.cpp). */
+struct Cdt {
+  static const bool HAS_SPRING = false;
+  static const bool KINETIC = false;
+  template <bool UPDATE>
+  DUST_HOT static Vec3 vector(double yield, double, double, double, const Vec3 &rate, const Vec3 &whole, const Vec3 &,
+                              double, Vec3 &)
+  {
+    return cdt_vector(yield, rate, whole);
+  }
+  template <bool UPDATE>
+  DUST_HOT static double scalar(double yield, double, double, double, double rate, const Vec3 &whole, double, double &)
+  {
+    return cdt_scalar(yield, rate, whole);
+  }
+};
+
+/* what a slipping spring keeps (dust_contact.h, "the friction laws"), and whether the dashpot is part
+   of the force tested against the yield value and of the slipping force (TESTS_DASHPOT) */
 struct TotalReset {
+  static const bool TESTS_DASHPOT = true;
   DUST_HOT static double kept(double out, double, double) { return out; }
 };
 struct ElasticReset {
+  static const bool TESTS_DASHPOT = true;
   DUST_HOT static double kept(double out, double c, double rate) { return out + c * rate; }
+};
+struct HistoryReset {  // LIGGGHTS-PUBLIC 3.8 tangential_model_history.h: out is the capped spring alone
+  static const bool TESTS_DASHPOT = false;
+  DUST_HOT static double kept(double out, double, double) { return out; }
 };
 
 template <class Reset>
@@ -234,15 +262,17 @@ struct Static {  // springs capped at the yield values
   static const bool HAS_SPRING = true;
   static const bool KINETIC = false;
   template <bool UPDATE>
-  DUST_HOT static Vec3 vector(double yield, double k, double c, double, const Vec3 &rate, const Vec3 &n, double dt,
-                              Vec3 &spring)
+  DUST_HOT static Vec3 vector(double yield, double k, double c, double, const Vec3 &rate, const Vec3 &, const Vec3 &n,
+                              double dt, Vec3 &spring)
   {
     spring = rotate_into_plane(spring, n);
     if (UPDATE) spring = spring + dt * rate;
     const Vec3 free = spring_force(k, c, spring, rate);
-    const double mag2 = dot(free, free);
+    const Vec3 tested = Reset::TESTS_DASHPOT ? free : (-k) * spring;
+    const double mag2 = dot(tested, tested);
     const bool slip = mag2 > yield * yield;
-    const Vec3 out = (slip ? yield / std::sqrt(mag2) : 1.0) * free;  // capped at the yield value
+    const Vec3 capped = (slip ? yield / std::sqrt(mag2) : 1.0) * tested;  // capped at the yield value
+    const Vec3 out = Reset::TESTS_DASHPOT ? capped : select(slip, capped, free);
     if (UPDATE) {
       const double minus_inv_k = -1.0 / k;
       const Vec3 reset = Vec3{Reset::kept(out.x, c, rate.x) * minus_inv_k, Reset::kept(out.y, c, rate.y) * minus_inv_k,
@@ -252,12 +282,14 @@ struct Static {  // springs capped at the yield values
     return out;
   }
   template <bool UPDATE>
-  DUST_HOT static double scalar(double yield, double k, double c, double, double rate, double dt, double &spring)
+  DUST_HOT static double scalar(double yield, double k, double c, double, double rate, const Vec3 &, double dt,
+                                double &spring)
   {
     if (UPDATE) spring += rate * dt;
     const double free = -k * spring - c * rate;
-    const bool slip = std::fabs(free) > yield;
-    const double out = slip ? (free > 0.0 ? yield : -yield) : free;
+    const double tested = Reset::TESTS_DASHPOT ? free : -k * spring;
+    const bool slip = std::fabs(tested) > yield;
+    const double out = slip ? (tested > 0.0 ? yield : -yield) : free;
     if (UPDATE) spring = slip ? -Reset::kept(out, c, rate) / k : spring;
     return out;
   }
@@ -286,7 +318,8 @@ struct Sliding {
     const double reg = Law::KINETIC ? p.kinetic_reg * yield * p.dt * b.inv_mass[c] : 0.0;
     const Vec3 n = b.n.at(c);
     Vec3 spring = b.hist3(SLOTS + SlidingSlots::SPRING, c);
-    const Vec3 force = Law::template vector<UPDATE>(yield, k, damping, reg, b.v_t.at(c), n, p.dt, spring);
+    const Vec3 v_t = b.v_t.at(c);
+    const Vec3 force = Law::template vector<UPDATE>(yield, k, damping, reg, v_t, v_t, n, p.dt, spring);
     const Vec3 nxf = cross(n, force);
     b.f_slide.put(c, force);
     b.nxf.put(c, nxf);
@@ -331,7 +364,8 @@ struct Rolling {
     const double damping = k * p.m.spring_a;
     const double reg = Law::KINETIC ? p.kinetic_reg * yield * p.dt * b.inv_inertia[c] : 0.0;
     Vec3 spring = b.hist3(SLOTS + RollingSlots::SPRING, c);
-    const Vec3 torque = Law::template vector<UPDATE>(yield, k, damping, reg, b.w_roll.at(c), b.n.at(c), p.dt, spring);
+    const Vec3 torque =
+        Law::template vector<UPDATE>(yield, k, damping, reg, b.w_roll.at(c), b.w_rel.at(c), b.n.at(c), p.dt, spring);
     b.t_roll.put(c, torque);
     b.t_i.put(c, b.t_i.at(c) + torque);
     b.t_j.put(c, b.t_j.at(c) - torque);
@@ -370,7 +404,7 @@ struct Twisting {
     const double reg = Law::KINETIC ? p.kinetic_reg * yield * p.dt * b.inv_inertia[c] : 0.0;
     const int slot = SLOTS + TwistingSlots::SPRING;
     double spring = b.hist[slot][c];
-    const double torque = Law::template scalar<UPDATE>(yield, k, damping, reg, b.w_twist[c], p.dt, spring);
+    const double torque = Law::template scalar<UPDATE>(yield, k, damping, reg, b.w_twist[c], b.w_rel.at(c), p.dt, spring);
     const Vec3 along_n = torque * b.n.at(c);
     b.t_twist[c] = torque;
     b.t_i.put(c, b.t_i.at(c) + along_n);
@@ -459,6 +493,8 @@ inline const Reading *readings(int &count)
       reading<Kinetic>("kinetic"),
       reading<Static<TotalReset> >("static-total"),
       reading<Static<ElasticReset> >("static-elastic"),
+      reading<Static<HistoryReset> >("static-history"),
+      reading<Cdt>("cdt"),
   };
   count = sizeof(table) / sizeof(table[0]);
   return table;

@@ -139,10 +139,23 @@ const SubModel SUB_MODELS[] = {
     {"friction (of sliding, rolling and twisting)",
      {choice("friction", &S::friction, {{"static", FRICTION_STATIC}, {"kinetic", FRICTION_KINETIC}}, FRICTION_STATIC,
              "springs capped at the yield values, or the kinetic law"),
+      choice("rolling_twisting_friction", &S::rolling_twisting_friction,
+             {{"as_sliding", FRICTION_AS_SLIDING}, {"static", FRICTION_STATIC}, {"kinetic", FRICTION_KINETIC},
+              {"cdt", FRICTION_CDT}},
+             FRICTION_AS_SLIDING, "the law of the rolling and twisting torques (cdt: one torque along w_i - w_j)"),
       number("spring_damping", &S::spring_damping, NON_NEGATIVE, UNSET,  // not given: = damping_a
              "viscoelastic time of the static springs [s]"),
-      choice("spring_reset", &S::spring_reset, {{"total", RESET_TOTAL}, {"elastic", RESET_ELASTIC}},
-             RESET_ELASTIC, "what a slipping spring keeps"),
+      choice("spring_reset", &S::spring_reset,
+             {{"total", RESET_TOTAL}, {"elastic", RESET_ELASTIC}, {"history", RESET_HISTORY}}, RESET_ELASTIC,
+             "what a slipping spring keeps"),
+      choice("sliding_stiffness", &S::sliding_stiffness, {{"mindlin", STIFFNESS_ELASTIC}, {"critical", STIFFNESS_CRITICAL}},
+             STIFFNESS_ELASTIC, "the static sliding spring: Mindlin's k_s, or slip at (2 - nu) a / (16 pi)"),
+      number("sliding_stiffness_factor", &S::sliding_stiffness_factor, POSITIVE, 1.0,
+             "factor on the static sliding spring's stiffness"),
+      choice("twisting_stiffness", &S::twisting_stiffness, {{"lubkin", STIFFNESS_ELASTIC}, {"critical", STIFFNESS_CRITICAL}},
+             STIFFNESS_ELASTIC, "the static twisting spring: Lubkin's kappa_t, or slip at 1 / (16 pi) rad"),
+      number("twisting_stiffness_factor", &S::twisting_stiffness_factor, POSITIVE, 1.0,
+             "factor on the static twisting spring's stiffness"),
       number("tangential_youngs_factor", &S::tangential_youngs_factor, POSITIVE, 1.0,
              "extra factor on Y in the yield values of Eqs. 9 and 12"),
       number("kinetic_reg", &S::kinetic_reg, POSITIVE, 2.0, "regularisation factor of the kinetic mode")},
@@ -273,13 +286,16 @@ PairGranDust::~PairGranDust()
 
 namespace {
 
-// the reading a resistance's keywords select (dust_submodels.h, readings())
-const dust::Reading *reading_of(Error *error, bool on, const DustSettings &s)
+// the reading a resistance's keywords select (dust_submodels.h, readings()): its switch, its law (the
+// sliding friction, or rolling_twisting_friction for the torques) and the static springs' reset
+const dust::Reading *reading_of(Error *error, bool on, int law, const DustSettings &s)
 {
   const char *name = !on ? "off"
-                     : s.friction == FRICTION_KINETIC ? "kinetic"
+                     : law == FRICTION_KINETIC ? "kinetic"
+                     : law == FRICTION_CDT ? "cdt"
                      : s.spring_reset == RESET_TOTAL ? "static-total"
-                                                      : "static-elastic";
+                     : s.spring_reset == RESET_HISTORY ? "static-history"
+                                                       : "static-elastic";
   const dust::Reading *r = dust::find_reading(name);
   if (!r) stop(error, std::string("internal: no reading '") + name + "' in dust_submodels.h");
   return r;
@@ -328,10 +344,16 @@ void PairGranDust::settings(int narg, char **arg)
   mat.derive();
   mat.sliding_yield_per_a2 *= s.tangential_youngs_factor;   // Eq. 9
   mat.twisting_yield_per_a3 *= s.tangential_youngs_factor;  // Eq. 12
+  // the static springs (dust_contact.h): the critical ones reach the yield values above at xi_crit
+  if (s.sliding_stiffness == STIFFNESS_CRITICAL) mat.sliding_k_per_a = dust::critical_sliding_k_per_a(mat);
+  if (s.twisting_stiffness == STIFFNESS_CRITICAL) mat.twisting_k_per_a3 = dust::critical_twisting_k_per_a3(mat);
+  mat.sliding_k_per_a *= s.sliding_stiffness_factor;
+  mat.twisting_k_per_a3 *= s.twisting_stiffness_factor;
   params_.kinetic_reg = s.kinetic_reg;
-  sliding_ = reading_of(error, s.sliding, s);
-  rolling_ = reading_of(error, s.rolling, s);
-  twisting_ = reading_of(error, s.twisting, s);
+  const int torques = s.rolling_twisting_friction == FRICTION_AS_SLIDING ? s.friction : s.rolling_twisting_friction;
+  sliding_ = reading_of(error, s.sliding, s.friction, s);
+  rolling_ = reading_of(error, s.rolling, torques, s);
+  twisting_ = reading_of(error, s.twisting, torques, s);
 
   register_history();
   // fix dust/history hands the slots' state to LIGGGHTS before fix contacthistory reads it: created

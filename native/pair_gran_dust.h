@@ -28,16 +28,21 @@ struct DustSettings {
   bool sliding, rolling, twisting;
   double rolling_yield_length;
   // the friction law of the three resistances (the reading of each: dust_submodels.h)
-  int friction;                     // FRICTION_STATIC or FRICTION_KINETIC
-  int spring_reset;                 // RESET_TOTAL or RESET_ELASTIC
+  int friction;                     // of sliding (and of the torques when AS_SLIDING): FRICTION_STATIC or _KINETIC
+  int rolling_twisting_friction;    // FRICTION_AS_SLIDING, FRICTION_STATIC, FRICTION_KINETIC or FRICTION_CDT
+  int spring_reset;                 // RESET_TOTAL, RESET_ELASTIC or RESET_HISTORY
+  // the static springs' stiffnesses (dust_contact.h): the default or the critical-displacement one, times a factor
+  int sliding_stiffness, twisting_stiffness;  // STIFFNESS_ELASTIC (Mindlin, Lubkin) or STIFFNESS_CRITICAL
+  double sliding_stiffness_factor, twisting_stiffness_factor;
   double spring_damping;            // NaN when not given: = damping_a
   double tangential_youngs_factor;  // extra factor on Y in the yield values of Eqs. 9 and 12
   double kinetic_reg;               // regularisation factor of the kinetic mode (README)
   // the pair style's output
   bool energy, forces, profile;
 };
-enum { FRICTION_STATIC = 0, FRICTION_KINETIC = 1 };
-enum { RESET_TOTAL = 0, RESET_ELASTIC = 1 };
+enum { FRICTION_STATIC = 0, FRICTION_KINETIC = 1, FRICTION_CDT = 2, FRICTION_AS_SLIDING = 3 };
+enum { RESET_TOTAL = 0, RESET_ELASTIC = 1, RESET_HISTORY = 2 };
+enum { STIFFNESS_ELASTIC = 0, STIFFNESS_CRITICAL = 1 };
 
 class PairGranDust : public PairGran {
  public:

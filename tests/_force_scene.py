@@ -48,6 +48,12 @@ VARIANTS = {
                             "tangential_youngs_factor": 1.5, "spring_damping": 0.5 * MATERIAL.damping_a_orig},
     "kinetic_no_sliding": {"friction": "kinetic", "sliding": False, "kinetic_reg": 4.0,
                            "damping_a": 0.5 * MATERIAL.damping_a_orig},
+    # the readings added later (their reference arrays were added beside the ones above, which stayed)
+    "static_history": {"spring_reset": "history"},
+    "cdt_static_sliding": {"rolling_twisting_friction": "cdt"},
+    "cdt_kinetic_sliding": {"friction": "kinetic", "rolling_twisting_friction": "cdt"},
+    "critical_springs": {"sliding_stiffness": "critical", "twisting_stiffness": "critical"},
+    "stiffness_factors": {"sliding_stiffness_factor": 5.0, "twisting_stiffness_factor": 3.0, "spring_reset": "total"},
 }
 # energy setting -> (energy channels on, thermo interval in steps)
 ENERGY_SETTINGS = {"off": (False, STEPS), "sparse": (True, STEPS), "every_step": (True, 1)}
@@ -108,11 +114,16 @@ def run_scene(contact: dict, thermo_every: int, workdir: Path, skin: float = 0.3
     return out
 
 
-def write_reference(workdir: Path, path: Path = REFERENCE_FILE) -> Path:
+def write_reference(workdir: Path, path: Path = REFERENCE_FILE, only_new: bool = False) -> Path:
     """Run every physics variant once with energy on (sparse thermo) and keep its forces, torques and
-    energy columns."""
+    energy columns; `only_new`: keep the arrays `path` holds and run only the variants it lacks."""
     arrays = {}
+    if only_new:
+        with np.load(path) as old:
+            arrays = {key: old[key] for key in old.files}
     for variant in VARIANTS:
+        if f"{variant}/forces" in arrays:
+            continue
         result = run_variant(variant, "sparse", workdir)
         arrays[f"{variant}/steps"] = result["steps"]
         arrays[f"{variant}/forces"] = result["forces"]

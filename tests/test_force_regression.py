@@ -101,7 +101,10 @@ def test_reference_scene_exercises_the_model(reference):
     # the variants differ from each other, so each is tested for its own physics: the springs slip
     # (total and elastic resets differ), kinetic is not static, and no force vanishes or explodes
     forces = {v: reference[f"{v}/forces"] for v in VARIANTS}
-    for a, b in (("static_elastic", "static_total"), ("static_elastic", "kinetic")):
+    for a, b in (("static_elastic", "static_total"), ("static_elastic", "kinetic"),
+                 ("static_elastic", "static_history"), ("static_elastic", "cdt_static_sliding"),
+                 ("kinetic", "cdt_kinetic_sliding"), ("static_elastic", "critical_springs"),
+                 ("static_total", "stiffness_factors")):
         assert worst_mismatch(forces[a][1:], forces[b][1:], GROUPS)[0] > 1e-3
     for v, f in forces.items():
         assert np.all(np.isfinite(f))

@@ -239,3 +239,61 @@ def test_a_timestep_whose_step_counts_the_engine_cannot_hold_is_refused(tmp_path
                                          r"more than the engine can count \(2147483647\); use a timestep of at least "
                                          r"1.4e-16 s"):
         load_sweep(path)
+
+
+# the pair_style block of BASE's second run and the run ids of its first two (fixed versions) as the
+# code rendered them before the numerics rolling_twisting_friction, sliding_stiffness(_factor) and
+# twisting_stiffness(_factor) existed: their defaults must leave both as they were
+DEFAULT_PAIR_BLOCK = """\
+pair_style      gran model dust &
+                youngs_modulus 54000000000.0 youngs_modulus_factor 0.5 &
+                poisson_ratio 0.17 surface_energy 0.05 &
+                rolling_yield_length 3.2e-09 damping_a 5e-10 &
+                friction static sliding on &
+                rolling on twisting on &
+                spring_damping 5e-10 &
+                spring_reset elastic &
+                tangential_youngs_factor 1.0 &
+                kinetic_reg 2.0 energy on"""
+DEFAULT_RUN_IDS = ["f5129110c40a65d0", "04d5d94f29f4a0dd"]
+NEW_NUMERICS = {"rolling_twisting_friction": "cdt", "sliding_stiffness": "critical", "sliding_stiffness_factor": 5.0,
+                "twisting_stiffness": "critical", "twisting_stiffness_factor": 3.0}
+
+
+def pair_block(spec) -> str:
+    from dustcampaign.workflow.runner import deck_parameters
+
+    lines = render_deck("collision.lmp.j2", deck_parameters(spec, 40)).splitlines()
+    start = next(k for k, line in enumerate(lines) if line.startswith("pair_style"))
+    end = next(k for k in range(start, len(lines)) if not lines[k].rstrip().endswith("&"))
+    return "\n".join(lines[start:end + 1])
+
+
+def test_default_readings_leave_decks_and_run_ids_as_they_were(tmp_path):
+    runs = expand(load_sweep(write(tmp_path, BASE)), SILICA)
+    versions = {"engine": "x", "dustcampaign": "y"}
+    assert [r.run_id(versions) for r in runs[:2]] == DEFAULT_RUN_IDS
+    assert pair_block(runs[1]) == DEFAULT_PAIR_BLOCK
+    assert not set(NEW_NUMERICS) & set(runs[1].identity()["numerics"])
+
+
+def test_new_readings_reach_the_deck_and_the_run_id(tmp_path):
+    base = expand(load_sweep(write(tmp_path, BASE)), SILICA)[1]
+    for key, value in NEW_NUMERICS.items():
+        text = BASE + f"  {key}: {value}\n"
+        spec = expand(load_sweep(write(tmp_path, text)), SILICA)[1]
+        block = pair_block(spec)
+        assert f" {key} {value} &" in block, key
+        assert block.replace(f"                {key} {value} &\n", "") == pair_block(base)
+        assert spec.identity()["numerics"][key] == value
+        assert spec.run_id({}) != base.run_id({})
+    spec = expand(load_sweep(write(tmp_path, BASE + "  spring_reset: history\n")), SILICA)[1]
+    assert "spring_reset history &" in pair_block(spec)
+
+
+@pytest.mark.parametrize(("key", "value"), [("rolling_twisting_friction", "sticky"), ("sliding_stiffness", "lubkin"),
+                                            ("twisting_stiffness", "mindlin"), ("sliding_stiffness_factor", 0),
+                                            ("twisting_stiffness_factor", -1.0), ("spring_reset", "none")])
+def test_new_readings_are_checked(tmp_path, key, value):
+    with pytest.raises(DustError, match=f"numerics.{key}"):
+        load_sweep(write(tmp_path, BASE + f"  {key}: {value}\n"))

@@ -62,3 +62,33 @@ def test_a_timestep_many_times_the_limit_is_said_in_times_not_in_a_long_percenta
     problem = timestep_problem(SILICA, 3.8e6, 10.0, SKIN)
     assert problem.startswith("key 'numerics.timestep': 3.8e+06 s is 4.9e+15 times the Rayleigh time of a grain")
     assert "%" not in problem.split(";")[0].split("more than")[0]
+
+
+# ---- the static friction springs ----
+SPRING_SWEEP = SWEEP.format(velocity=10.0, timestep=50e-12)
+
+
+def test_default_springs_pass_silently(tmp_path, recwarn):
+    path = tmp_path / "s.yaml"
+    path.write_text(SPRING_SWEEP)
+    plan_campaign(path, need_engine=False)
+    assert not [w for w in recwarn.list if "spring" in str(w.message)]
+
+
+def test_critical_sliding_spring_is_warned_about_at_50_ps(tmp_path):
+    """k = F_yield / xi_crit is 2 pi^2 Mindlin's: its dashpot (c = k A) relaxes in m*/c = 124 ps at Y/2,
+    2.5 steps of 50 ps."""
+    path = tmp_path / "s.yaml"
+    path.write_text(SPRING_SWEEP + "  sliding_stiffness: critical\n")
+    with pytest.warns(UserWarning, match=r"sliding spring's damping \(m\*/c = 1.24e-10 s\).*2.5 steps"):
+        plan_campaign(path, need_engine=False)
+
+
+@pytest.mark.parametrize(("factor", "limit"), [(100, "relaxation time"), (1000, "period")])
+def test_a_much_stiffer_sliding_spring_is_refused(tmp_path, factor, limit):
+    path = tmp_path / "s.yaml"
+    path.write_text(SPRING_SWEEP + f"  sliding_stiffness_factor: {factor}\n")
+    with pytest.raises(DustError, match=f"numerics.timestep.*the {limit} .*static sliding spring"):
+        plan_campaign(path, need_engine=False)
+    path.write_text(SPRING_SWEEP + f"  sliding_stiffness_factor: {factor}\n  friction_mode: kinetic\n")
+    plan_campaign(path, need_engine=False)  # the kinetic law keeps no spring

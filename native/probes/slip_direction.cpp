@@ -33,8 +33,8 @@ int main(int argc, char **argv)
     const double angle = omega * (step - 0.5) * dt;  // the half-step velocity, as LIGGGHTS holds it
     rate.x = speed * std::cos(angle);
     rate.y = speed * std::sin(angle);
-    out = elastic ? dust::Static<dust::ElasticReset>::vector<true>(yield, k, c, 0.0, rate, n, dt, spring)
-                  : dust::Static<dust::TotalReset>::vector<true>(yield, k, c, 0.0, rate, n, dt, spring);
+    out = elastic ? dust::Static<dust::ElasticReset>::vector<true>(yield, k, c, 0.0, rate, rate, n, dt, spring)
+                  : dust::Static<dust::TotalReset>::vector<true>(yield, k, c, 0.0, rate, rate, n, dt, spring);
     if (std::fabs(std::sqrt(dust::dot(out, out)) - yield) < 1e-12 * yield) capped++;
   }
   // lag: the angle from -rate to out, positive when out trails behind the turning velocity

@@ -19,12 +19,13 @@ struct NoopRolling {
   static const bool HAS_SPRING = false;
   static const bool KINETIC = false;
   template <bool UPDATE>
-  static dust::Vec3 vector(double, double, double, double, const dust::Vec3 &, const dust::Vec3 &, double, dust::Vec3 &)
+  static dust::Vec3 vector(double, double, double, double, const dust::Vec3 &, const dust::Vec3 &, const dust::Vec3 &,
+                           double, dust::Vec3 &)
   {
     return dust::Vec3{0.0, 0.0, 0.0};
   }
   template <bool UPDATE>
-  static double scalar(double, double, double, double, double, double, double &) { return 0.0; }
+  static double scalar(double, double, double, double, double, const dust::Vec3 &, double, double &) { return 0.0; }
 };
 
 namespace {

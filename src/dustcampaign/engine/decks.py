@@ -19,7 +19,8 @@ from ..paths import TEMPLATE_DIR
 
 # Words a deck may contain that come from user input: enum values and file names we make.
 _SAFE_WORD = re.compile(r"^[A-Za-z0-9_.\-/]+$")
-ALLOWED_WORDS = frozenset({"static", "kinetic", "on", "off", "yes", "no", "total", "elastic"})
+ALLOWED_WORDS = frozenset({"static", "kinetic", "on", "off", "yes", "no", "total", "elastic", "history",
+                           "as_sliding", "cdt", "mindlin", "lubkin", "critical"})
 
 
 def _check_value(key: str, value: object) -> None:

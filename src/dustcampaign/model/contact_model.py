@@ -13,7 +13,17 @@ from ..errors import DustError
 from .materials import Material
 
 FRICTION_MODES = ("static", "kinetic")
-SPRING_RESETS = ("total", "elastic")  # what a slipping static spring keeps (native/README.md)
+# the law of the rolling and twisting torques: as_sliding (that of `friction`), or one of its own; cdt is
+# LIGGGHTS' rolling_model_cdt with torsionTorque on (native/README.md)
+TORQUE_FRICTION_MODES = ("as_sliding", "static", "kinetic", "cdt")
+# what a slipping static spring keeps (native/README.md); history: LIGGGHTS' tangential_model_history
+SPRING_RESETS = ("total", "elastic", "history")
+SLIDING_STIFFNESSES = ("mindlin", "critical")  # the static sliding spring: Mindlin's, or Wada et al.'s xi_crit
+TWISTING_STIFFNESSES = ("lubkin", "critical")  # the static twisting spring: Lubkin's, or 1/(16 pi) rad
+# the keywords cm.pair() writes only when they differ from these (the engine's defaults), so that the
+# decks of runs that leave them alone stay as they were before the keywords existed
+OPTIONAL_DEFAULTS = {"rolling_twisting_friction": "as_sliding", "sliding_stiffness": "mindlin",
+                     "sliding_stiffness_factor": 1.0, "twisting_stiffness": "lubkin", "twisting_stiffness_factor": 1.0}
 # The engine's names (channels.py) of the columns of the per-atom fix dust_energy, 1-based as a deck
 # writes f_dust_energy[k], and of the work channels (paper Eqs. 20-21, Table 1 order; negative = dissipated).
 ENERGY_COLUMNS = tuple(c.engine for c in channels.ENERGY_COLUMNS)
@@ -35,6 +45,11 @@ def contact_params(
     kinetic_reg: float = 2.0,
     spring_reset: str = "elastic",
     tangential_youngs_factor: float = 1.0,
+    rolling_twisting_friction: str = "as_sliding",
+    sliding_stiffness: str = "mindlin",
+    sliding_stiffness_factor: float = 1.0,
+    twisting_stiffness: str = "lubkin",
+    twisting_stiffness_factor: float = 1.0,
     energy: bool = True,
 ) -> dict:
     """The `contact` mapping for cm.pair(); damping_a defaults to the material's A_orig.
@@ -54,6 +69,15 @@ def contact_params(
         raise DustError(f"contact parameter 'tangential_youngs_factor' must be > 0, got {tangential_youngs_factor!r}")
     if spring_damping is not None and (not math.isfinite(spring_damping) or spring_damping < 0):
         raise DustError(f"contact parameter 'spring_damping' must be >= 0, got {spring_damping!r}")
+    for key, value, allowed in (("rolling_twisting_friction", rolling_twisting_friction, TORQUE_FRICTION_MODES),
+                                ("sliding_stiffness", sliding_stiffness, SLIDING_STIFFNESSES),
+                                ("twisting_stiffness", twisting_stiffness, TWISTING_STIFFNESSES)):
+        if value not in allowed:
+            raise DustError(f"contact parameter '{key}' {value!r} is not one of {list(allowed)}")
+    for key, value in (("sliding_stiffness_factor", sliding_stiffness_factor),
+                       ("twisting_stiffness_factor", twisting_stiffness_factor)):
+        if not math.isfinite(value) or value <= 0:
+            raise DustError(f"contact parameter '{key}' must be > 0, got {value!r}")
     return {
         "youngs_modulus": float(material.youngs_modulus),
         "youngs_modulus_factor": float(material.youngs_modulus_factor),
@@ -69,5 +93,10 @@ def contact_params(
         "kinetic_reg": float(kinetic_reg),
         "spring_reset": spring_reset,
         "tangential_youngs_factor": float(tangential_youngs_factor),
+        "rolling_twisting_friction": rolling_twisting_friction,
+        "sliding_stiffness": sliding_stiffness,
+        "sliding_stiffness_factor": float(sliding_stiffness_factor),
+        "twisting_stiffness": twisting_stiffness,
+        "twisting_stiffness_factor": float(twisting_stiffness_factor),
         "energy": bool(energy),
     }

@@ -24,11 +24,11 @@ from ..engine.code_digest import run_code_digest
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
 from ..model.scene_limits import check_scene
-from ..model.timestep_limits import check_timestep
+from ..model.timestep_limits import check_spring_timestep, check_timestep
 from ..store.store import Store
 from .cost import PROBE_SECONDS, estimate_cost, full_particle_steps
 from .executors import TaskLost, run_tasks
-from .runner import RunResult, RunTask, execute_run, record_lost_run
+from .runner import RunResult, RunTask, deck_parameters, execute_run, record_lost_run
 from .sweep import RunSpec, cluster_options, expand, load_sweep, sweep_material
 
 SLURM_LOG_DIR = "slurm"  # in the store: the Slurm worker job's script and each job's output
@@ -88,6 +88,9 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
     check_scene(material, sweep.axes.n_grains, sweep.axes.filling_factor, sweep.axes.velocity, num.neighbor_skin,
                 num.gap, num.duration, sweep_path)
     specs = expand(sweep, material)
+    # the static springs at the sweep's strongest damping (the shortest relaxation time of their dashpots)
+    stiffest = max(specs, key=lambda spec: spec.damping_ratio)
+    check_spring_timestep(stiffest.material_obj(), num.timestep, deck_parameters(stiffest, 2)["contact"], sweep_path)
     try:
         vers = versions()
     except DustError:

@@ -79,7 +79,12 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
                              rolling=num.channels.rolling, twisting=num.channels.twisting,
                              spring_damping=num.spring_damping * spec.damping_a,
                              spring_reset=num.spring_reset, kinetic_reg=num.kinetic_reg,
-                             tangential_youngs_factor=num.tangential_youngs_factor)
+                             tangential_youngs_factor=num.tangential_youngs_factor,
+                             rolling_twisting_friction=num.rolling_twisting_friction,
+                             sliding_stiffness=num.sliding_stiffness,
+                             sliding_stiffness_factor=num.sliding_stiffness_factor,
+                             twisting_stiffness=num.twisting_stiffness,
+                             twisting_stiffness_factor=num.twisting_stiffness_factor)
     return {
         "contact": contact,
         "timestep": dt,

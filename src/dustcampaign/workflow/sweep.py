@@ -20,6 +20,7 @@ from ..errors import DustError
 from ..io.yamlfile import key_lines as _key_lines
 from ..io.yamlfile import read_yaml, validated
 from ..limits import MAX_ENGINE_STEPS, MAX_GRAINS, MAX_REPEATS, MAX_RUNS
+from ..model.contact_model import OPTIONAL_DEFAULTS
 from ..model.materials import Material, resolve_material, shipped_material
 from ..store.store import campaign_name_problem
 
@@ -73,9 +74,20 @@ class Numerics(_Strict):
     # contact law, aggregates included (E_sep is still quoted with the measured Y, as the paper does)
     youngs_modulus_factor: PositiveFloat = 0.5
     spring_damping: NonNegativeFloat = 1.0  # static springs' own viscoelastic time, in units of A
-    spring_reset: Literal["total", "elastic"] = "elastic"  # what a slipping static spring keeps
+    # what a slipping static spring keeps; history: LIGGGHTS' tangential_model_history (the yield test on
+    # the elastic force alone, no dashpot while slipping)
+    spring_reset: Literal["total", "elastic", "history"] = "elastic"
     tangential_youngs_factor: PositiveFloat = 1.0  # extra factor on Y in the yield values of Eqs. 9, 12
     kinetic_reg: PositiveFloat = 2.0  # kinetic friction only: regularisation speed / its stability bound
+    # the law of the rolling and twisting torques: that of friction_mode, or its own; cdt: one torque along
+    # the whole relative angular velocity (LIGGGHTS' rolling_model_cdt with torsionTorque on)
+    rolling_twisting_friction: Literal["as_sliding", "static", "kinetic", "cdt"] = "as_sliding"
+    # the static springs' stiffness: Mindlin's / Lubkin's, or "critical" (slip at the critical displacements
+    # of Wada et al.: (2 - nu) a / (16 pi) sliding, 1/(16 pi) rad twisting), each times its factor
+    sliding_stiffness: Literal["mindlin", "critical"] = "mindlin"
+    sliding_stiffness_factor: PositiveFloat = 1.0
+    twisting_stiffness: Literal["lubkin", "critical"] = "lubkin"
+    twisting_stiffness_factor: PositiveFloat = 1.0
 
     @model_validator(mode="after")
     def _intervals_fit(self) -> Numerics:
@@ -105,6 +117,11 @@ def _nonempty(values: list) -> list:
     if len(set(values)) != len(values):
         raise ValueError("an axis lists a value twice")
     return values
+
+
+# numerics keys that a run's identity leaves out while they keep their defaults (RunSpec.identity): the
+# contact keywords a deck leaves out then (model.contact_model)
+IDENTITY_OPTIONAL = OPTIONAL_DEFAULTS
 
 
 class Axes(_Strict):
@@ -232,9 +249,13 @@ class RunSpec(BaseModel):
         return Material(**self.material)
 
     def identity(self) -> dict:
-        """What determines the result: the spec without the sweep's name."""
+        """What determines the result: the spec without the sweep's name, and without the numerics added
+        later (IDENTITY_OPTIONAL) where they keep their defaults, so that such specs keep their ids."""
         data = self.model_dump(mode="json")
         data.pop("sweep")
+        for key, default in IDENTITY_OPTIONAL.items():
+            if data["numerics"].get(key) == default:
+                del data["numerics"][key]
         return data
 
     def run_id(self, versions: dict[str, str]) -> str:
