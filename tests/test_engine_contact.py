@@ -259,6 +259,13 @@ GOOD = ("pair_style gran model dust youngs_modulus 54e9 poisson_ratio 0.17 surfa
         (GOOD + " friction sticky", "friction"),
         (GOOD + " sliding maybe", "sliding"),
         (GOOD.replace("3.2e-9", "abc"), "rolling_yield_length"),
+        (GOOD + " rolling_twisting_friction sticky", "rolling_twisting_friction"),
+        (GOOD + " friction cdt", "friction"),  # cdt is a law of the torques only
+        (GOOD + " spring_reset none", "spring_reset"),
+        (GOOD + " sliding_stiffness lubkin", "sliding_stiffness"),
+        (GOOD + " twisting_stiffness mindlin", "twisting_stiffness"),
+        (GOOD + " sliding_stiffness_factor 0", "sliding_stiffness_factor"),
+        (GOOD + " twisting_stiffness_factor -2", "twisting_stiffness_factor"),
     ],
 )
 def test_bad_pair_style_names_keyword(pair_line, keyword, tmp_path):
