@@ -27,7 +27,7 @@ import re
 import tempfile
 from pathlib import Path
 
-from engine_throughput import LOOP, _last_thermo_value
+from engine_throughput import LOOP, last_thermo_value
 
 from dustcampaign.assembly.aggregate import build_aggregate
 from dustcampaign.assembly.datafile import write_data_file
@@ -69,7 +69,7 @@ def run_variant(workdir: Path, data: Path, engine: Path, keywords: dict, steps: 
                                                                     if profile else "")}
     return {"loop_s": float(seconds), "steps": int(nsteps), "atoms": int(natoms),
             "timers": {name: float(s) for name, s in TIMER.findall(text)},
-            "contacts": _last_thermo_value(text), "parts": parts}
+            "contacts": last_thermo_value(text), "parts": parts}
 
 
 def per_contact_ns(seconds: float, run: dict) -> float:

@@ -79,12 +79,12 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
     seconds, _, nsteps, natoms = loops[-1]
     pair = PAIR.findall(text)
     pair_share = float(pair[-1]) if pair else float("nan")
-    contacts = _last_thermo_value(text)
+    contacts = last_thermo_value(text)
     ns_per_contact = pair_share / 100 * float(seconds) / (contacts * int(nsteps)) * 1e9
     return int(nsteps) * int(natoms) / float(seconds), pair_share, contacts, ns_per_contact
 
 
-def _last_thermo_value(text: str) -> float:
+def last_thermo_value(text: str) -> float:
     """The last thermo line's last column (c_dust_ncontact): 2 x touching pairs at the end."""
     rows = [line.split() for line in text.splitlines()]
     rows = [w for w in rows if len(w) == 4 and w[0].isdigit()]

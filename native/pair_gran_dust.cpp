@@ -534,11 +534,10 @@ void PairGranDust::compute_force(int eflag, int vflag, int addflag)
   }
 }
 
-/* After a neighbour-list build, and in every run's setup (Neighbor::init restarts the count of builds,
-   so a count alone cannot tell a new list; LIGGGHTS's history is current there, store_history wrote it
-   at the end of the last run): one slot per pair whose LIGGGHTS history is open (its flag set), in
-   neighbour-list order, holding that history; no work is pending (store_history paid it). At most one slot per neighbour pair, so the arrays never grow until the next build. */
-void PairGranDust::load_contacts()
+/* Each neighbour pair with its LIGGGHTS contact flag and history, in neighbour-list order (`pair`
+   counts them): visit(i, j, pair, flag, history). load_contacts reads them, store_history writes them. */
+template <class Visit>
+void PairGranDust::for_each_pair_history(Visit visit)
 {
   const int inum = list->inum;
   int *ilist = list->ilist;
@@ -546,9 +545,23 @@ void PairGranDust::load_contacts()
   int **first_flag = listgranhistory->firstneigh;
   double **first_hist = listgranhistory->firstdouble;
   const int stride = dnum();
+  int pair = 0;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    for (int jj = 0; jj < numneigh[i]; jj++, pair++)
+      visit(i, list->firstneigh[i][jj] & NEIGHMASK, pair, first_flag[i][jj], &first_hist[i][stride * jj]);
+  }
+}
 
+/* After a neighbour-list build, and in every run's setup (Neighbor::init restarts the count of builds,
+   so a count alone cannot tell a new list; LIGGGHTS's history is current there, store_history wrote it
+   at the end of the last run): one slot per pair whose LIGGGHTS history is open (its flag set), in
+   neighbour-list order, holding that history; no work is pending (store_history paid it). At most one
+   slot per neighbour pair, so the arrays never grow until the next build. */
+void PairGranDust::load_contacts()
+{
   int npairs = 0;
-  for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
+  for (int ii = 0; ii < list->inum; ii++) npairs += list->numneigh[list->ilist[ii]];
   capacity_ = npairs + dust::BLOCK;
   slots_.assign(capacity_, ContactSlot());
   slot_state_.assign(capacity_, int(UNUSED));
@@ -557,22 +570,17 @@ void PairGranDust::load_contacts()
   pending_.assign(size_t(dust::N_WORK_CHANNELS) * capacity_, 0.0);
   free_slots_.clear();
   nslots_ = 0;
-  int pair = 0;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    for (int jj = 0; jj < numneigh[i]; jj++, pair++) {
-      if (!first_flag[i][jj]) continue;
-      const int s = new_slot(i, list->firstneigh[i][jj] & NEIGHMASK, jj, pair);
-      const double *h = &first_hist[i][stride * jj];
-      for (int k = 0; k < dust::history::COUNT; k++) hist_[size_t(k) * capacity_ + s] = h[k];
-    }
-  }
+  for_each_pair_history([this](int i, int j, int pair, int &flag, double *h) {
+    if (!flag) return;
+    const int s = new_slot(i, j, pair);
+    for (int k = 0; k < dust::history::COUNT; k++) hist_[size_t(k) * capacity_ + s] = h[k];
+  });
   loaded_calls_ = neighbor->ncalls;
   loaded_lastcall_ = neighbor->lastcall;
   dirty_ = false;
 }
 
-int PairGranDust::new_slot(int i, int j, int jj, int pair)
+int PairGranDust::new_slot(int i, int j, int pair)
 {
   int s = nslots_;
   if (!free_slots_.empty()) {
@@ -583,7 +591,6 @@ int PairGranDust::new_slot(int i, int j, int jj, int pair)
   }
   slots_[s].i = i;
   slots_[s].j = j;
-  slots_[s].jj = jj;
   slots_[s].pair = pair;
   slot_state_[s] = TOUCHING;
   slot_of_pair_[pair] = s;
@@ -617,7 +624,7 @@ void PairGranDust::walk()
       const bool touching = rsq < radsum * radsum;
       const int s = slot_of_pair[pair];
       if (s >= 0) state[s] = touching ? TOUCHING : BROKEN;
-      else if (touching) new_slot(i, j, jj, pair);
+      else if (touching) new_slot(i, j, pair);
     }
   }
 }
@@ -730,23 +737,12 @@ bool PairGranDust::store_history()
   if (energy)
     for (int s = 0; s < nslots_; s++)
       if (slot_state_[s] != UNUSED) pay_pending(s, energy, nlocal);
-  const int inum = list->inum;
-  int *ilist = list->ilist;
-  int *numneigh = list->numneigh;
-  int **first_flag = listgranhistory->firstneigh;
-  double **first_hist = listgranhistory->firstdouble;
-  const int stride = dnum();
-  int pair = 0;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    for (int jj = 0; jj < numneigh[i]; jj++, pair++) {
-      const int s = slot_of_pair_[pair];
-      double *h = &first_hist[i][stride * jj];
-      const bool open = s >= 0 && slot_state_[s] == TOUCHING;
-      first_flag[i][jj] = open;
-      for (int k = 0; k < dust::history::COUNT; k++) h[k] = open ? hist_[size_t(k) * capacity_ + s] : 0.0;
-    }
-  }
+  for_each_pair_history([this](int, int, int pair, int &flag, double *h) {
+    const int s = slot_of_pair_[pair];
+    const bool open = s >= 0 && slot_state_[s] == TOUCHING;
+    flag = open;
+    for (int k = 0; k < dust::history::COUNT; k++) h[k] = open ? hist_[size_t(k) * capacity_ + s] : 0.0;
+  });
   dirty_ = false;
   return true;
 }

@@ -70,7 +70,9 @@ class PairGranDust : public PairGran {
   void register_history();      // add_history_value for every unit's slots (settings)
   void load_contacts();         // after a neighbour-list build: LIGGGHTS's history into the slots
   void walk();                  // this step's touching pairs: contacts kept, new, broken
-  int new_slot(int i, int j, int jj, int pair);
+  int new_slot(int i, int j, int pair);
+  template <class Visit>
+  void for_each_pair_history(Visit visit);  // each neighbour pair's LIGGGHTS flag and history
   void gather(int first, int count, bool kinetic);  // slots first .. first + count - 1 into block_
   void scatter(int first, bool state);              // block_'s forces back; broken contacts freed
   void pay_pending(int slot, double **energy, int nlocal);  // a slot's pending work to its grains
@@ -85,8 +87,8 @@ class PairGranDust : public PairGran {
      loaded from LIGGGHTS's history in neighbour-list order after each build; a new contact takes a
      free slot, a broken one frees its slot. */
   struct ContactSlot {
-    int i, j, jj;  // grain i, neighbour j, j's index in i's neighbour list (and LIGGGHTS's history)
-    int pair;      // the pair's index in the neighbour list (slot_of_pair_)
+    int i, j;  // grain i, neighbour j
+    int pair;  // the pair's index in the neighbour list (slot_of_pair_)
   };
   enum { UNUSED = -1, BROKEN = 0, TOUCHING = 1 };
   std::vector<ContactSlot> slots_;

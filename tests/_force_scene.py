@@ -106,7 +106,11 @@ def run_scene(contact: dict, thermo_every: int, workdir: Path, skin: float = 0.3
     if not run.ok:
         raise RuntimeError(f"{workdir.name}: {engine.first_error(run.log_path) or run.returncode}")
     columns = ("id",) + FORCE_COLUMNS + (ENERGY_COLUMNS if contact["energy"] else ())
-    frames = list({frame.timestep: frame for frame in reversed(list(read_binary_dump(workdir / "forces.bin", columns)))}.values())[::-1]
+    frames, steps = [], set()
+    for frame in read_binary_dump(workdir / "forces.bin", columns):  # a step dumped twice: its first frame
+        if frame.timestep not in steps:
+            steps.add(frame.timestep)
+            frames.append(frame)
     out = {"steps": np.array([frame.timestep for frame in frames]),
            "forces": np.stack([frame.vector(FORCE_COLUMNS) for frame in frames])}
     if contact["energy"]:
