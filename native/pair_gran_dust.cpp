@@ -568,6 +568,7 @@ void PairGranDust::load_contacts()
   slot_of_pair_.assign(npairs, int(UNUSED));
   hist_.assign(size_t(dust::history::COUNT) * capacity_, 0.0);
   pending_.assign(size_t(dust::N_WORK_CHANNELS) * capacity_, 0.0);
+  geo_.assign(size_t(N_GEOMETRY) * capacity_, 0.0);
   free_slots_.clear();
   nslots_ = 0;
   for_each_pair_history([this](int i, int j, int pair, int &flag, double *h) {
@@ -598,43 +599,54 @@ int PairGranDust::new_slot(int i, int j, int pair)
 }
 
 /* Which pairs touch this step (delta > 0, Eq. 1): a pair with a slot is still touching or broke
-   this step; a touching pair without one is a new contact and gets a slot. */
+   this step; a touching pair without one is a new contact and gets a slot. The walk keeps each
+   slot's x_i - x_j, r^2 and radii (geo_), so that gather need not look them up again. */
 void PairGranDust::walk()
 {
-  double **x = atom->x;
-  double *radius = atom->radius;
+  const double *x = atom->x[0];  // LIGGGHTS's per-atom arrays are contiguous: atom i at 3 i
+  const double *radius = atom->radius;
   const int inum = list->inum;
   int *ilist = list->ilist;
   int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   int *slot_of_pair = slot_of_pair_.data();
   int *state = slot_state_.data();
+  double *geo[N_GEOMETRY];
+  for (int k = 0; k < N_GEOMETRY; k++) geo[k] = &geo_[size_t(k) * capacity_];
   int pair = 0;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     const double radi = radius[i];
-    const double xi[3] = {x[i][0], x[i][1], x[i][2]};
+    const double xi[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
     for (int jj = 0; jj < jnum; jj++, pair++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double del[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
+      const double del[3] = {xi[0] - x[3 * j], xi[1] - x[3 * j + 1], xi[2] - x[3 * j + 2]};
       const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      const double radsum = radi + radius[j];
+      const double radj = radius[j];
+      const double radsum = radi + radj;
       const bool touching = rsq < radsum * radsum;
-      const int s = slot_of_pair[pair];
+      int s = slot_of_pair[pair];
       if (s >= 0) state[s] = touching ? TOUCHING : BROKEN;
-      else if (touching) new_slot(i, j, pair);
+      else if (touching) s = new_slot(i, j, pair);
+      else continue;
+      geo[DEL_X][s] = del[0];
+      geo[DEL_Y][s] = del[1];
+      geo[DEL_Z][s] = del[2];
+      geo[RSQ][s] = rsq;
+      geo[RAD_I][s] = radi;
+      geo[RAD_J][s] = radj;
     }
   }
 }
 
-// slots first .. first + count - 1 into block_: positions, velocities, radii (masses for the kinetic
-// law) of their grains, and pointers to their history and pending work
+// slots first .. first + count - 1 into block_: the walk's geometry, the grains' velocities (masses
+// for the kinetic law), and pointers to their history and pending work
 void PairGranDust::gather(int first, int count, bool kinetic)
 {
-  double **x = atom->x, **v = atom->v, **omega = atom->omega;
-  double *radius = atom->radius, *rmass = atom->rmass;
+  const double *v = atom->v[0], *omega = atom->omega[0];  // contiguous: atom i at 3 i
+  const double *rmass = atom->rmass;
   dust::ContactBlock &b = block_;
   const ContactSlot *slot = &slots_[first];
   const int *state = &slot_state_[first];
@@ -642,22 +654,24 @@ void PairGranDust::gather(int first, int count, bool kinetic)
   b.nbroken = 0;
   for (int k = 0; k < dust::history::COUNT; k++) b.hist[k] = &hist_[size_t(k) * capacity_ + first];
   for (int ch = 0; ch < dust::N_WORK_CHANNELS; ch++) b.pending[ch] = &pending_[size_t(ch) * capacity_ + first];
+  // an unused slot keeps its last pair's geometry and grains: finite numbers, whose results nothing uses
+  const size_t bytes = sizeof(double) * count;
+  memcpy(b.del.x, &geo_[size_t(DEL_X) * capacity_ + first], bytes);
+  memcpy(b.del.y, &geo_[size_t(DEL_Y) * capacity_ + first], bytes);
+  memcpy(b.del.z, &geo_[size_t(DEL_Z) * capacity_ + first], bytes);
+  memcpy(b.rsq, &geo_[size_t(RSQ) * capacity_ + first], bytes);
+  memcpy(b.rad_i, &geo_[size_t(RAD_I) * capacity_ + first], bytes);
+  memcpy(b.rad_j, &geo_[size_t(RAD_J) * capacity_ + first], bytes);
   for (int c = 0; c < count; c++) {
-    const int i = slot[c].i, j = slot[c].j;  // an unused slot keeps its last pair: valid grains
-    const double radi = radius[i], radj = radius[j];
-    double del[3];
-    for (int k = 0; k < 3; k++) del[k] = x[i][k] - x[j][k];
+    const int i = slot[c].i, j = slot[c].j;
+    const double radi = b.rad_i[c], radj = b.rad_j[c];
+    const double *vi = v + 3 * i, *vj = v + 3 * j, *wi = omega + 3 * i, *wj = omega + 3 * j;
     b.touching[c] = state[c] == TOUCHING;
     b.active[c] = state[c] != UNUSED;
     b.nbroken += state[c] != TOUCHING;
-    b.rsq[c] = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-    b.rad_i[c] = radi;
-    b.rad_j[c] = radj;
-    b.del.put(c, dust::Vec3{del[0], del[1], del[2]});
-    b.v_rel.put(c, dust::Vec3{v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]});
-    b.lever_w.put(c, dust::Vec3{radi * omega[i][0] + radj * omega[j][0], radi * omega[i][1] + radj * omega[j][1],
-                                radi * omega[i][2] + radj * omega[j][2]});
-    b.w_rel.put(c, dust::Vec3{omega[i][0] - omega[j][0], omega[i][1] - omega[j][1], omega[i][2] - omega[j][2]});
+    b.v_rel.put(c, dust::Vec3{vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]});
+    b.lever_w.put(c, dust::Vec3{radi * wi[0] + radj * wj[0], radi * wi[1] + radj * wj[1], radi * wi[2] + radj * wj[2]});
+    b.w_rel.put(c, dust::Vec3{wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]});
     if (kinetic) {
       b.mass_i[c] = rmass[i];
       b.mass_j[c] = rmass[j];
@@ -682,7 +696,7 @@ void PairGranDust::pay_pending(int s, double **energy, int nlocal)
    A contact that broke this step pays its work and frees its slot. */
 void PairGranDust::scatter(int first, bool state)
 {
-  double **f = atom->f, **torque = atom->torque;
+  double *f = atom->f[0], *torque = atom->torque[0];  // contiguous: atom i at 3 i
   double **energy = fix_energy_ && set_.energy ? fix_energy_->array_atom : NULL;
   const int nlocal = atom->nlocal;
   const dust::ContactBlock &b = block_;
@@ -698,20 +712,22 @@ void PairGranDust::scatter(int first, bool state)
       }
       continue;
     }
-    f[i][0] += b.f_i.x[c];
-    f[i][1] += b.f_i.y[c];
-    f[i][2] += b.f_i.z[c];
-    torque[i][0] += b.t_i.x[c];
-    torque[i][1] += b.t_i.y[c];
-    torque[i][2] += b.t_i.z[c];
+    double *fi = f + 3 * i, *ti = torque + 3 * i;
+    fi[0] += b.f_i.x[c];
+    fi[1] += b.f_i.y[c];
+    fi[2] += b.f_i.z[c];
+    ti[0] += b.t_i.x[c];
+    ti[1] += b.t_i.y[c];
+    ti[2] += b.t_i.z[c];
     const bool j_local = j < nlocal;
     if (j_local) {
-      f[j][0] -= b.f_i.x[c];
-      f[j][1] -= b.f_i.y[c];
-      f[j][2] -= b.f_i.z[c];
-      torque[j][0] += b.t_j.x[c];
-      torque[j][1] += b.t_j.y[c];
-      torque[j][2] += b.t_j.z[c];
+      double *fj = f + 3 * j, *tj = torque + 3 * j;
+      fj[0] -= b.f_i.x[c];
+      fj[1] -= b.f_i.y[c];
+      fj[2] -= b.f_i.z[c];
+      tj[0] += b.t_j.x[c];
+      tj[1] += b.t_j.y[c];
+      tj[2] += b.t_j.z[c];
     }
     if (state) {
       pay_pending(s, energy, nlocal);

@@ -97,6 +97,8 @@ class PairGranDust : public PairGran {
   std::vector<int> slot_of_pair_;  // per neighbour pair (neighbour-list order): its slot, or UNUSED
   std::vector<double> hist_;       // dust::history::COUNT arrays of capacity_ elements
   std::vector<double> pending_;    // dust::N_WORK_CHANNELS arrays of capacity_ elements
+  enum { DEL_X = 0, DEL_Y, DEL_Z, RSQ, RAD_I, RAD_J, N_GEOMETRY };
+  std::vector<double> geo_;        // per slot, from this step's walk: x_i - x_j, r^2, r_i, r_j (N_GEOMETRY arrays)
   int nslots_, capacity_;
   bigint loaded_calls_, loaded_lastcall_;  // neighbor->ncalls and ->lastcall when the slots were loaded
   bool dirty_;                     // the slots hold what LIGGGHTS's history does not
