@@ -7,7 +7,9 @@
    dust/fragments (the fragment count and the two largest fragments) and fix dust/history (which the
    pair style creates itself) are registered.
    `liggghts-dust --dust-version` prints the engine version string and exits; `liggghts-dust
-   --dust-channels` prints the columns of fix dust_energy, in order, as a JSON list (dust_channels.h). */
+   --dust-channels` prints the columns of fix dust_energy, in order, as a JSON list (dust_channels.h);
+   `liggghts-dust --dust-keywords` prints the pair style's table of sub-models and their deck keywords
+   as JSON (SUB_MODELS in pair_gran_dust.cpp). */
 
 #include <mpi.h>
 
@@ -52,6 +54,10 @@ int main(int argc, char **argv)
   if (argc == 2 && strcmp(argv[1], "--dust-channels") == 0) {
     for (int k = 0; k < dust::N_CHANNELS; k++) printf("%s\"%s\"", k == 0 ? "[" : ", ", dust::channel_name(k));
     printf("]\n");
+    return 0;
+  }
+  if (argc == 2 && strcmp(argv[1], "--dust-keywords") == 0) {
+    PairGranDust::print_keywords(stdout);
     return 0;
   }
   MPI_Init(&argc, &argv);

@@ -161,8 +161,10 @@ const SubModel SUB_MODELS[] = {
       number("kinetic_reg", &S::kinetic_reg, POSITIVE, 2.0, "regularisation factor of the kinetic mode")},
      {}},
     {"output",
-     {on_off("energy", &S::energy, true, "energy channels in fix dust_energy"),
-      on_off("forces", &S::forces, true, "off: no contact forces at all (the benchmark floor)"),
+     {on_off("energy", &S::energy, true, "energy channels in fix dust_energy")},
+     {}},
+    {"diagnostics (benchmarks only)",
+     {on_off("forces", &S::forces, true, "off: no contact forces at all (the benchmark floor)"),
       on_off("profile", &S::profile, false, "time each part of the contact loop (printed at the end)")},
      {}},
 };
@@ -228,6 +230,71 @@ const Keyword *find_keyword(const char *key)
       if (strcmp(k.name, key) == 0) return &k;
   return NULL;
 }
+
+// a JSON string of text (the table's texts hold no control characters)
+std::string json_text(const char *text)
+{
+  std::string out = "\"";
+  for (const char *c = text; *c; c++) {
+    if (*c == '"' || *c == '\\') out += '\\';
+    out += *c;
+  }
+  return out + "\"";
+}
+
+// a JSON number, or null for an unset default and an infinite bound
+std::string json_number(double x)
+{
+  if (std::isnan(x) || std::isinf(x)) return "null";
+  char text[40];
+  snprintf(text, sizeof(text), "%.17g", x);
+  return text;
+}
+
+}  // namespace
+
+/* `liggghts-dust --dust-keywords`: SUB_MODELS as JSON, one object per sub-model with its keywords
+   (name, kind, meaning, required, default; a number's range, a choice's names) and its history
+   values, so that the Python side can check its decks against the engine's own table. */
+void PairGranDust::print_keywords(FILE *out)
+{
+  fprintf(out, "[");
+  for (int m = 0; m < NSUB_MODELS; m++) {
+    const SubModel &sub = SUB_MODELS[m];
+    fprintf(out, "%s\n {\"sub_model\": %s, \"keywords\": [", m == 0 ? "" : ",", json_text(sub.name).c_str());
+    for (size_t q = 0; q < sub.keywords.size(); q++) {
+      const Keyword &k = sub.keywords[q];
+      const char *kind = k.number ? "number" : k.flag ? "switch" : "choice";
+      std::string value;
+      if (k.number) value = json_number(k.default_value);
+      else if (k.flag) value = k.default_value != 0.0 ? "true" : "false";
+      for (const Choice &c : k.choices)
+        if (c.value == int(k.default_value)) value = json_text(c.name);
+      fprintf(out, "%s\n  {\"name\": %s, \"kind\": \"%s\", \"meaning\": %s, \"required\": %s, \"default\": %s",
+              q == 0 ? "" : ",", json_text(k.name).c_str(), kind, json_text(k.meaning).c_str(),
+              k.required ? "true" : "false", k.required ? "null" : value.c_str());
+      if (k.number)
+        fprintf(out, ", \"range\": {\"min\": %s, \"max\": %s, \"min_included\": %s, \"max_included\": %s}",
+                json_number(k.range.lo).c_str(), json_number(k.range.hi).c_str(), k.range.lo_included ? "true" : "false",
+                k.range.hi_included ? "true" : "false");
+      if (k.choice) {
+        fprintf(out, ", \"choices\": [");
+        for (size_t c = 0; c < k.choices.size(); c++) fprintf(out, "%s%s", c == 0 ? "" : ", ", json_text(k.choices[c].name).c_str());
+        fprintf(out, "]");
+      }
+      fprintf(out, "}");
+    }
+    fprintf(out, "], \"history\": [");
+    const UnitHistory &h = sub.history;
+    for (int v = 0; v < h.count; v++)
+      fprintf(out, "%s{\"name\": %s, \"offset\": %d, \"size\": %d}", v == 0 ? "" : ", ", json_text(h.values[v].name).c_str(),
+              h.slots + h.values[v].offset, h.values[v].size);
+    fprintf(out, "]}");
+  }
+  fprintf(out, "\n]\n");
+}
+
+namespace {
 
 void set_default(const Keyword &k, DustSettings &s)
 {

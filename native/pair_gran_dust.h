@@ -9,6 +9,7 @@
 #ifndef PAIR_GRAN_DUST_H
 #define PAIR_GRAN_DUST_H
 
+#include <cstdio>
 #include <vector>
 
 #include "pair_gran.h"
@@ -50,6 +51,7 @@ class PairGranDust : public PairGran {
   ~PairGranDust() override;
 
   static Pair *creator(class LAMMPS *lmp) { return new PairGranDust(lmp); }
+  static void print_keywords(FILE *out);  // the deck keywords of every sub-model, as JSON (liggghts-dust --dust-keywords)
 
   void settings(int narg, char **arg) override;
   void init_style() override;

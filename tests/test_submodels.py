@@ -73,3 +73,64 @@ def test_native_has_no_hand_numbered_slots_or_channel_count():
 def test_engine_channel_order_is_the_python_order():
     out = subprocess.run([str(engine_path()), "--dust-channels"], check=True, capture_output=True, text=True)
     assert json.loads(out.stdout) == [column.engine for column in ENERGY_COLUMNS]
+
+
+# ---- the deck's vocabulary: the engine's table of sub-models (--dust-keywords) against contact_params ----
+
+def engine_keywords() -> dict[str, dict]:
+    out = subprocess.run([str(engine_path()), "--dust-keywords"], check=True, capture_output=True, text=True)
+    table = json.loads(out.stdout)
+    return {k["name"]: {**k, "sub_model": sub["sub_model"]} for sub in table for k in sub["keywords"]}
+
+
+@pytest.mark.engine
+def test_contact_params_writes_exactly_the_engines_keywords():
+    """Every keyword of the engine's table is one contact_params writes (the benchmark-only diagnostics
+    aside), and nothing else: a keyword added to the C++ table only, or to Python only, fails here."""
+    from dustcampaign.model.contact_model import contact_params
+    from dustcampaign.model.materials import SILICA
+
+    engine = {name for name, k in engine_keywords().items() if not k["sub_model"].startswith("diagnostics")}
+    written = set(contact_params(SILICA, spring_damping=1e-10))
+    assert written == engine, f"engine only: {sorted(engine - written)}; Python only: {sorted(written - engine)}"
+
+
+@pytest.mark.engine
+def test_contact_params_defaults_choices_and_ranges_are_the_engines():
+    """Python's defaults, allowed names and accepted ranges of each keyword are the engine's: a value
+    on the boundary of the engine's range is refused by contact_params exactly when the engine refuses it."""
+    import inspect
+
+    from dustcampaign.errors import DustError
+    from dustcampaign.model import contact_model
+    from dustcampaign.model.materials import SILICA
+
+    keywords = engine_keywords()
+    signature = inspect.signature(contact_model.contact_params).parameters
+    choices = {"friction": contact_model.FRICTION_MODES, "rolling_twisting_friction": contact_model.TORQUE_FRICTION_MODES,
+               "spring_reset": contact_model.SPRING_RESETS, "sliding_stiffness": contact_model.SLIDING_STIFFNESSES,
+               "twisting_stiffness": contact_model.TWISTING_STIFFNESSES}
+    for name, allowed in choices.items():
+        assert tuple(keywords[name]["choices"]) == allowed, name
+    for name, default in contact_model.OPTIONAL_DEFAULTS.items():  # what cm.pair() leaves out of a deck
+        assert keywords[name]["default"] == default, name
+    checked = 0
+    for name, k in keywords.items():
+        if name not in signature or k["required"]:
+            continue  # set from the material, not a parameter of contact_params
+        default = signature[name].default
+        if k["default"] is not None:
+            assert default == k["default"], f"{name}: Python default {default!r}, engine {k['default']!r}"
+        if k["kind"] != "number":
+            continue
+        low, included = k["range"]["min"], k["range"]["min_included"]
+        refused_at_min = False
+        try:
+            contact_model.contact_params(SILICA, **{name: low})
+        except DustError:
+            refused_at_min = True
+        assert refused_at_min == (not included), f"{name} = {low}: Python refuses {refused_at_min}, engine {not included}"
+        with pytest.raises(DustError):
+            contact_model.contact_params(SILICA, **{name: low - 1.0})
+        checked += 1
+    assert checked >= 5  # kinetic_reg, spring_damping, the two stiffness factors, tangential_youngs_factor

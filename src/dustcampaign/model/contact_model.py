@@ -60,9 +60,11 @@ def contact_params(
         raise DustError(f"friction mode {friction!r} is not one of {list(FRICTION_MODES)}")
     damping = material.damping_a_orig if damping_a is None else float(damping_a)
     gamma = material.surface_energy if surface_energy is None else float(surface_energy)
-    for key, value in (("damping_a", damping), ("surface_energy", gamma), ("kinetic_reg", kinetic_reg)):
+    for key, value in (("damping_a", damping), ("surface_energy", gamma)):
         if not math.isfinite(value) or value < 0:
             raise DustError(f"contact parameter '{key}' must be a finite number >= 0, got {value!r}")
+    if not math.isfinite(kinetic_reg) or kinetic_reg <= 0:  # the engine's range (liggghts-dust --dust-keywords)
+        raise DustError(f"contact parameter 'kinetic_reg' must be a finite number > 0, got {kinetic_reg!r}")
     if spring_reset not in SPRING_RESETS:
         raise DustError(f"spring reset {spring_reset!r} is not one of {list(SPRING_RESETS)}")
     if not math.isfinite(tangential_youngs_factor) or tangential_youngs_factor <= 0:
