@@ -9,7 +9,10 @@ SNAPSHOT_APT_PACKAGES := libvulkan1 mesa-vulkan-drivers libegl1 libgl1 libopengl
 SETUP_STAMP := .setup.stamp
 STORE ?= store
 PYTEST_ARGS ?=
-IDENTIFY_CANDIDATES ?= default,static-Y1-total-reset,static-Y1,static-Y1-tangential-Y0.5,static-Y1-no-spring-damping,static-Y1-half-spring-damping,kinetic-Y1,kinetic-Y1-reg8
+# the readings scored by `make identify` (benchmarks/identification_plan.py); IDENTIFY_ARGS=--dry-run prints
+# the runs and core-hours of each, --only STATEMENTS runs a part (the table shows what is done)
+IDENTIFY_CANDIDATES ?= default,kinetic,cdt-static,cdt-kinetic,static-sliding-kinetic-torques,history,critical,stiffness-identified,history-stiffness-identified,cdt-static-sliding-identified
+IDENTIFY_ARGS ?=
 
 .PHONY: help setup native test test-fast smoke figures report bench identify paper reduced scaling clean
 
@@ -22,7 +25,7 @@ help:
 	@echo "make report   regenerate results/REPORT.md and results/report/ from the run records in results/ (no store, no engine)"
 	@echo "make scaling  run campaigns/scaling.yaml (160 small runs, under an hour on 2 cores), then make figures"
 	@echo "make bench    run the benchmarks (prints ratios)"
-	@echo "make identify run each reading of the paper's model against the paper's statements, and the timestep study (about 2 h on 2 cores)"
+	@echo "make identify score each reading of the paper's model against every statement of the paper, in \$$(STORE), resumable (about 70 core-hours; IDENTIFY_ARGS=--dry-run: the estimate)"
 	@echo "make reduced  run the reduced campaign (N = 400/800/1200, under an hour on 2 cores), then make figures"
 	@echo "make paper    run the paper's full campaign (450 runs; see campaign run --dry-run)"
 
@@ -78,9 +81,7 @@ bench: native
 	$(PYTHON) benchmarks/sticking_threshold.py
 
 identify: native
-	$(PYTHON) benchmarks/model_identification.py --candidates $(IDENTIFY_CANDIDATES) --section31 default
-	$(PYTHON) benchmarks/timestep_convergence.py --variants default,Y1-total-reset --repeats 24
-	$(PYTHON) benchmarks/aggregate_structure.py
+	$(PYTHON) benchmarks/model_identification.py --store $(STORE) --candidates $(IDENTIFY_CANDIDATES) $(IDENTIFY_ARGS)
 
 paper: native
 	campaign run campaigns/paper.yaml --store $(STORE)

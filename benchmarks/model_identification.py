@@ -1,266 +1,274 @@
-"""Which reading of the paper's contact model is the paper's? Each candidate against every checkable statement.
+"""Which reading of the paper's contact model is the paper's? Every reading scored against every
+quantitative statement of the paper at once, in one table.
 
-    nice python benchmarks/model_identification.py [--candidates static,kinetic,...] [--repeats 4]
-        [--section31 static,...] [--section31-repeats 2] [--section31-duration 12e-6] [--store DIR]
+    nice python benchmarks/model_identification.py [--candidates default,kinetic,...] [--only table1,beta,...]
+        [--dry-run [--probe]] [--store DIR] [--workers N] [--tiny]
 
-The paper (Umstätter & Urbassek 2021) leaves open how its friction laws (Eqs. 9-12, yield values only)
-are integrated and where "only half of Young's modulus" (its §2.2) entered. Each candidate below is one
-reading, a set of sweep keys; each is run on
+The readings (identification_plan): today's default, kinetic, reading 1 (cdt torques) with the static and
+with the kinetic sliding law, static sliding with kinetic torques, reading 2 (spring_reset history),
+reading 3 (the critical stiffnesses), and reading 4: the stiffness factors identified on Table 1, Fig. 9
+and Fig. 10 by a grid (identification_stiffness), alone, with the history reset, and (its sliding factor)
+with cdt torques. Each runs at its own timestep (identification_plan.candidate_timestep), printed with it.
 
-- Table 1's collision: N = 1250, v = 20 m/s, A = A_orig and 0.5 A_orig, `--repeats` orientations, run to
-  `--table1-duration` (default 6 us): the ten channel energies at 2 us, E_kin, E_rot and E_diss at 2 us
-  against the paper's, and Fig. 9's N_s(t): its maximum in 1-3.5 us (paper: "almost 1 at 1.5-2.5 us"),
-  and how far it falls afterwards ("particularly pronounced" at A_orig);
-- with `--section31`, the collision of §3.1 (N = 3750, v = 10 m/s, A_orig; "around 52 % of the grains
-  were ejected from the merged cluster"): N_1/2N over time, at the end, and the last time it is below 0.48;
-- with `--section31-fast`, the same at 30 m/s ("only 3.4 % of the grains are retained in the largest
-  fragment").
-
-It writes benchmarks/results/model_identification.{json,md}. Bounds (issue "model fidelity"): f_n, f_s,
-E_kin within 10 % of the paper's at both dampings, t_r, t_s, t_t within 25 %.
+The statements, their cells and bounds, and which identify and which only validate:
+identification_statements. The ranking rule (identification_score, fixed before any run):
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import tempfile
+import sys
 from pathlib import Path
 
-import numpy as np
-import yaml
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from dustcampaign.report.figures import PAPER_TABLE1
-from dustcampaign.store.store import Store
-from dustcampaign.store.summaries import run_summary
-from dustcampaign.workflow.campaign import run_program_sweep
+from identification_plan import (  # noqa: E402
+    ALL_CANDIDATES,
+    ASSUMED_BEST,
+    GRID_ORIENTATIONS,
+    IDENTIFIED_CANDIDATES,
+    STATEMENTS,
+    TABLE1_ORIENTATIONS,
+    RunSet,
+    candidate_numerics,
+    candidate_timestep,
+    coarse_grid,
+    grid_name,
+    refined_grid,
+    run_sets,
+    stiffness_keys,
+    table1_set,
+)
+from identification_score import RANKING_RULE, rank, reading_score  # noqa: E402
+from identification_statements import (  # noqa: E402
+    beta_cells,
+    fig6_cells,
+    fig9_cells,
+    fig10_cells,
+    section31_cells,
+    table1_cells,
+    timestep_cells,
+)
+from identification_stiffness import identify  # noqa: E402
+from identification_table import dry_run_text, markdown  # noqa: E402
 
+from dustcampaign.errors import DustError  # noqa: E402
+from dustcampaign.model.materials import resolve_material  # noqa: E402
+from dustcampaign.store.store import Store  # noqa: E402
+from dustcampaign.store.summaries import run_summary  # noqa: E402
+from dustcampaign.workflow.campaign import run_program_sweep, versions  # noqa: E402
+from dustcampaign.workflow.sweep import expand  # noqa: E402
+
+__doc__ += "\n" + RANKING_RULE + "\n"
 RESULTS = Path(__file__).resolve().parent / "results"
-
-# each candidate: the sweep `numerics` keys of its reading (README "Model"); "default" is the sweep defaults
-Y1_TOTAL = {"youngs_modulus_factor": 1.0, "spring_reset": "total"}
-Y1 = {"youngs_modulus_factor": 1.0}
-CANDIDATES: dict[str, dict] = {
-    "default": {},  # static springs, elastic reset, spring damping A, Y x 0.5 everywhere
-    "static-Y1-total-reset": Y1_TOTAL,  # the defaults before the timestep study
-    "static-Y1": Y1,
-    "static-Y1-tangential-Y0.5": {**Y1, "tangential_youngs_factor": 0.5},
-    "static-Y1-no-spring-damping": {**Y1, "spring_damping": 0.0},
-    "static-Y1-half-spring-damping": {**Y1, "spring_damping": 0.5},
-    "static-total-reset": {"spring_reset": "total"},
-    "static-no-spring-damping": {"spring_damping": 0.0},
-    "kinetic-Y1": {**Y1, "friction_mode": "kinetic"},
-    "kinetic-Y1-reg8": {**Y1, "friction_mode": "kinetic", "kinetic_reg": 8.0},
-    "kinetic-Y1-tangential-Y0.5": {**Y1, "friction_mode": "kinetic", "tangential_youngs_factor": 0.5},
-    "kinetic": {"friction_mode": "kinetic"},
-}
-# Table 1 quantities and the bound of each (relative)
-TABLE1_BOUNDS = {"W_f_n": 0.10, "W_f_s": 0.10, "W_t_r": 0.25, "W_t_s": 0.25, "W_t_t": 0.25, "E_kin": 0.10,
-                 "E_rot": None, "E_diss": None}
-OURS_KEY = {"W_f_n": "f_n", "W_f_s": "f_s", "W_t_r": "t_r", "W_t_s": "t_s", "W_t_t": "t_t", "E_kin": "E_kin",
-            "E_rot": "E_rot", "E_diss": "E_diss"}
-EJECTED_PAPER = 0.52  # §3.1: fraction of grains ejected from the merged cluster (N = 3750, 10 m/s, A_orig)
-RETAINED_30_PAPER = 0.034  # §3.1: "At 30 m/s, only 3.4 % of the grains are retained in the largest fragment"
+STATEMENT_ORDER = ("table1", "timestep", "beta", "fig6", "section31")  # cheap first; fig9, fig10: table1's runs
 
 
-def run_set(store_dir: Path, name: str, candidate: dict, axes: dict, duration: float) -> list[dict]:
-    numerics = {"duration": duration, "thermo_interval": 10e-9, "dump_interval": 0.05e-6,
-                "early_stop": {"enabled": False}, **candidate}
-    sweep = {"name": name, "axes": axes, "numerics": numerics}
-    run_ids, _ = run_program_sweep(store_dir, name, yaml.safe_dump(sweep, sort_keys=False))
-    store = Store(store_dir)
-    out = []
-    for run_id in run_ids:
-        if store.state(run_id) != "done":
-            continue
-        spec = json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]
-        out.append({"spec": spec, "summary": run_summary(store, run_id)})
-    return out
+class Runs:
+    """The store, and the runs of a run set as the identification reads them: run when asked, else only
+    what is done already (a killed identification resumes: done runs are never run again)."""
+
+    def __init__(self, store_dir: Path, run: bool, workers: int | None, need_engine: bool = True):
+        self.store_dir, self.run, self.workers = store_dir, run, workers
+        self.store = Store(store_dir)
+        try:
+            self.versions = versions()
+        except DustError:
+            if need_engine:
+                raise
+            from dustcampaign.engine.code_digest import run_code_digest
+
+            self.versions = {"code": run_code_digest(), "engine": None}
+
+    def planned(self, run_set: RunSet, candidate: str) -> list[tuple]:
+        """(spec, run id) of every run of the set, in the campaign's order."""
+        sweep = run_set.sweep(candidate)
+        specs = expand(sweep, resolve_material(sweep.material))
+        return [(spec, spec.run_id(self.versions)) for spec in specs]
+
+    def done(self, run_set: RunSet, candidate: str, execute: bool = True) -> list[dict]:
+        if self.run and execute:
+            run_program_sweep(self.store_dir, run_set.sweep_name(candidate), run_set.sweep_text(candidate),
+                              self.workers)
+        if self.versions["engine"] is None:
+            return []
+        out = []
+        for _, run_id in self.planned(run_set, candidate):
+            if self.store.state(run_id) == "done":
+                spec = json.loads((self.store.run_dir(run_id) / "spec.json").read_text())["spec"]
+                out.append({"run_id": run_id, "spec": spec, "summary": run_summary(self.store, run_id)})
+        return out
+
+    def run_ids(self, run_sets: list[RunSet], candidate: str) -> list[str]:
+        return [run_id for s in run_sets for _, run_id in self.planned(s, candidate)]
 
 
-def mean_se(values) -> tuple[float, float]:
-    a = np.asarray(values, dtype=float)
-    return float(a.mean()), float(a.std(ddof=1) / np.sqrt(len(a))) if len(a) > 1 else 0.0
-
-
-def table1_result(runs: list[dict]) -> dict:
-    """Per damping: each Table 1 quantity (ours mean ± se in pJ, paper, ratio) and Fig. 9's N_s(t)."""
+# ---------------------------------------------------------------------------
+# reading 4's grid
+# ---------------------------------------------------------------------------
+def grid_sets(points, orientations, scale: str) -> dict[tuple[float, float], tuple[str, RunSet, float]]:
     out = {}
-    for a, paper in PAPER_TABLE1.items():
-        chosen = [r for r in runs if np.isclose(r["spec"]["damping_ratio"], a)]
-        if not chosen:
-            continue
-        quantities = {}
-        for q, key in OURS_KEY.items():
-            ours, se = mean_se([r["summary"]["table1"][key] * 1e12 for r in chosen])
-            ref = paper[f"{q}_pJ"]
-            quantities[q] = {"ours_pJ": ours, "se_pJ": se, "paper_pJ": ref, "ratio": ours / ref,
-                             "ratio_se": se / abs(ref)}
-        peaks, peak_times, finals = [], [], []
-        for r in chosen:
-            t = np.asarray(r["summary"]["series"]["time"])
-            ns = np.asarray(r["summary"]["series"]["Ns"])
-            window = (t >= 1e-6) & (t <= 3.5e-6)
-            k = int(np.argmax(np.where(window, ns, -1.0)))
-            peaks.append(ns[k])
-            peak_times.append(t[k])
-            finals.append(ns[-1])
-        out[str(a)] = {"runs": len(chosen), "table1": quantities,
-                       "fig9": {"Ns_max": mean_se(peaks), "t_max_us": mean_se(np.asarray(peak_times) * 1e6),
-                                "Ns_end": mean_se(finals), "fall": mean_se(np.asarray(peaks) - np.asarray(finals)),
-                                "t_end_us": float(np.asarray(chosen[0]["summary"]["series"]["time"])[-1] * 1e6)}}
+    for s, t in points:
+        keys = stiffness_keys(s, t)
+        dt = candidate_timestep(keys)
+        out[(s, t)] = (grid_name(s, t), table1_set(keys, dt, orientations, scale), dt)
     return out
 
 
-def largest_fragment_series(runs: list[dict], times_us=(1, 2, 3, 4, 6, 8, 10, 12, 16)) -> dict:
-    """N_1/2N at the given times [us] (within each run's length), per orientation."""
+def stiffness_stage(runs: Runs, scale: str, execute: bool) -> dict:
+    def runs_of(points, orientations):  # a point counts once all its runs are done
+        out = {}
+        for point, (name, run_set, _) in grid_sets(points, orientations, scale).items():
+            done = runs.done(run_set, name, execute)
+            out[point] = done if len(done) == len(runs.planned(run_set, name)) else []
+        return out
+    result = identify(runs_of(coarse_grid(), GRID_ORIENTATIONS), lambda pts: runs_of(pts, TABLE1_ORIENTATIONS))
+    timesteps = {f"{s:g}/{t:g}": dt for (s, t), (_, _, dt) in grid_sets(
+        coarse_grid() + (refined_grid(result["coarse_best"]) if result.get("coarse_best") else []),
+        GRID_ORIENTATIONS, scale).items()}
+    return {**result, "timesteps": timesteps}
+
+
+# ---------------------------------------------------------------------------
+# one reading's cells
+# ---------------------------------------------------------------------------
+def beta_table(runs: Runs, run_set: RunSet, candidate: str):
+    from dustcampaign.report.results import campaign_table
+
+    ids = [run_id for _, run_id in runs.planned(run_set, candidate) if runs.store.state(run_id) == "done"]
+    return campaign_table(runs.store, ids) if ids else None
+
+
+def reading_cells(runs: Runs, name: str, numerics: dict, dt: float, only: set[str], scale: str) -> list:
+    """Every statement's cells of one reading; the statements in `only` are run first if asked to."""
+    sets = run_sets(numerics, dt, scale)
+    for statement in STATEMENT_ORDER:
+        if statement in only or (statement == "table1" and only & {"fig9", "fig10"}):
+            for run_set in sets[statement]:
+                runs.done(run_set, name)
+    table1 = runs.done(sets["table1"][0], name, execute=False)
+    fig6 = [r for s in sets["fig6"] for r in runs.done(s, name, execute=False)]
+    coarse, fine = (runs.done(s, name, execute=False) for s in sets["timestep"])
+    beta = beta_table(runs, sets["beta"][0], name) if runs.versions["engine"] else None
+    return (table1_cells(table1) + fig9_cells(table1) + fig10_cells(table1)
+            + section31_cells(runs.done(sets["section31"][0], name, execute=False))
+            + fig6_cells(fig6) + beta_cells(beta) + timestep_cells(coarse, fine, dt))
+
+
+def resolve_candidates(names: list[str], stage: dict) -> dict[str, dict]:
+    """name -> {"numerics", "timestep", "note"}; reading 4's candidates take the identified factors, or
+    (before the grid has run) the coarse best or ASSUMED_BEST, said in the note."""
+    identified, note = stage.get("identified"), ""
+    if identified is None:
+        identified = stage.get("coarse_best") or ASSUMED_BEST
+        note = (f"factors {identified[0]:g} / {identified[1]:g} assumed until the grid has run "
+                f"({'coarse best' if stage.get('coarse_best') else 'the quick scan of issue 25'})")
     out = {}
-    for t_us in times_us:
-        values = []
-        for r in runs:
-            s = r["summary"]["series"]
-            t = np.asarray(s["time"])
-            if t_us * 1e-6 <= t[-1] + 1e-12:
-                values.append(float(np.interp(t_us * 1e-6, t, np.asarray(s["N1"]) / (2.0 * r["spec"]["n_grains"]))))
-        if values:
-            out[f"{t_us:g}"] = values
+    for name in names:
+        numerics = candidate_numerics(name, tuple(identified))
+        out[name] = {"numerics": numerics, "timestep": candidate_timestep(numerics),
+                     "note": note if name in IDENTIFIED_CANDIDATES else ""}
     return out
 
 
-def section31_result(runs: list[dict]) -> dict:
-    """N_1/2N at the end and the last time it is below 1 - 0.52, per orientation and mean."""
-    ends, passes = [], []
-    for r in runs:
-        s = r["summary"]["series"]
-        t = np.asarray(s["time"])
-        largest = np.asarray(s["N1"]) / (2.0 * r["spec"]["n_grains"])
-        ends.append(float(largest[-1]))
-        below = np.nonzero(largest < 1.0 - EJECTED_PAPER)[0]
-        passes.append(float(t[below[-1]] * 1e6) if len(below) else float("nan"))
-    return {"runs": len(runs), "N1_over_2N_end": mean_se(ends), "per_orientation_end": ends,
-            "N1_over_2N_at_us": largest_fragment_series(runs),
-            "last_time_below_0.48_us": passes, "t_end_us": float(np.asarray(runs[0]["summary"]["series"]["time"])[-1] * 1e6)
-            if runs else None, "paper_N1_over_2N": 1.0 - EJECTED_PAPER}
+# ---------------------------------------------------------------------------
+# the dry run
+# ---------------------------------------------------------------------------
+def dry_run(runs: Runs, names: list[str], only: set[str], scale: str, probe: bool) -> dict:
+    """Per candidate and statement: runs, those already in the store, those to run that no row above
+    counts already (shared runs are counted once), and their core-hours (workflow.cost)."""
+    from dustcampaign.workflow.cost import estimate_cost, finished_runs, learning_dirs, recorded_runs
+
+    learned = finished_runs(runs.store)
+    for folder in learning_dirs(None):
+        learned.extend(recorded_runs(folder))
+    counted: set[str] = set()
+    rows = []
+
+    def row(candidate: str, statement: str, dt: float, planned: list[tuple]) -> None:
+        unique = dict((run_id, spec) for spec, run_id in planned)
+        in_store = {r for r in unique if runs.versions["engine"] and runs.store.state(r) == "done"}
+        new = {r: s for r, s in unique.items() if r not in in_store and r not in counted}
+        counted.update(unique)
+        sizes = estimate_cost(list(new.values()), runs.store, runs.versions["engine"], None if probe else False,
+                              runs=learned) if new else []
+        rows.append({"candidate": candidate, "statement": statement, "timestep_ps": dt * 1e12, "runs": len(unique),
+                     "in_store": len(in_store), "to_run": len(new),
+                     "core_hours": sum(size.core_seconds for size in sizes) / 3600.0})
+
+    stage = stiffness_stage(runs, scale, execute=False)
+    if set(names) & set(IDENTIFIED_CANDIDATES) and only & {"table1", "fig9", "fig10"}:
+        centre = stage.get("coarse_best") or ASSUMED_BEST
+        for label, points, orientations in (("grid, coarse", coarse_grid(), GRID_ORIENTATIONS),
+                                            ("grid, refined", refined_grid(centre), TABLE1_ORIENTATIONS)):
+            for (s, t), (name, rs, dt) in grid_sets(points, orientations, scale).items():
+                row("reading 4 grid", f"{label} {s:g}/{t:g}", dt, runs.planned(rs, name))
+    candidates = resolve_candidates(names, stage)
+    for name, cand in candidates.items():
+        sets = run_sets(cand["numerics"], cand["timestep"], scale)
+        for statement in STATEMENTS:
+            if statement in only:
+                row(name, statement, cand["timestep"], [p for s in sets[statement] for p in runs.planned(s, name)])
+    return {"rows": rows, "candidates": candidates, "learned_from": len(learned), "engine": runs.versions["engine"]}
 
 
-def score(t1: dict) -> dict:
-    """How many of the bounded Table 1 cells meet their bound, and the RMS of log(ours/paper) over all ten
-    channel cells plus E_kin at both dampings."""
-    met, total, logs = 0, 0, []
-    for per_a in t1.values():
-        for q, bound in TABLE1_BOUNDS.items():
-            ratio = per_a["table1"][q]["ratio"]
-            if q.startswith("W_") or q == "E_kin":
-                logs.append(np.log(ratio) if ratio > 0 else np.log(1e-3))
-            if bound is not None:
-                total += 1
-                met += abs(ratio - 1.0) <= bound
-    return {"bounds_met": met, "bounds_total": total, "rms_log_ratio": float(np.sqrt(np.mean(np.square(logs))))}
-
-
-def markdown(results: dict) -> str:
-    lines = ["## Table 1 (N = 1250, v = 20 m/s, at 2 us): ours / paper, A_orig | 0.5 A_orig", "",
-             "| candidate | f_n | f_s | t_r | t_s | t_t | E_kin | E_rot | E_diss | bounds met | rms log |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for name, res in results.items():
-        t1 = res["table1"]
-        cells = []
-        for q in OURS_KEY:
-            cells.append(" / ".join(f"{t1[a]['table1'][q]['ratio']:.2f}" for a in ("1.0", "0.5") if a in t1))
-        sc = res["score"]
-        lines.append(f"| {name} | " + " | ".join(cells) + f" | {sc['bounds_met']}/{sc['bounds_total']} | "
-                     f"{sc['rms_log_ratio']:.3f} |")
-    lines += ["", "## Fig. 9 (same runs): N_s maximum in 1-3.5 us, its time, N_s at the end, and the fall",
-              "(paper: N_s almost 1 at 1.5-2.5 us, then falls, more at A_orig)", "",
-              "| candidate | A | N_s max | t_max [us] | N_s end | fall | end [us] |", "|---|---|---|---|---|---|---|"]
-    for name, res in results.items():
-        for a, per_a in res["table1"].items():
-            f = per_a["fig9"]
-            lines.append(f"| {name} | {a} | {f['Ns_max'][0]:.3f} ± {f['Ns_max'][1]:.3f} | {f['t_max_us'][0]:.2f} | "
-                         f"{f['Ns_end'][0]:.3f} ± {f['Ns_end'][1]:.3f} | {f['fall'][0]:.3f} | {f['t_end_us']:.1f} |")
-    with31 = {n: r["section31"] for n, r in results.items() if r.get("section31")}
-    if with31:
-        lines += ["", "## §3.1 (N = 3750, v = 10 m/s, A_orig): N_1/2N (paper: about 0.48 at the end)", "",
-                  "| candidate | runs | N_1/2N at the end | per orientation | last time below 0.48 [us] | end [us] |",
-                  "|---|---|---|---|---|---|"]
-        for name, s in with31.items():
-            per = ", ".join(f"{v:.3f}" for v in s["per_orientation_end"])
-            passes = ", ".join(f"{v:.2f}" for v in s["last_time_below_0.48_us"])
-            lines.append(f"| {name} | {s['runs']} | {s['N1_over_2N_end'][0]:.3f} ± {s['N1_over_2N_end'][1]:.3f} | "
-                         f"{per} | {passes} | {s['t_end_us']:.1f} |")
-        lines += ["", "N_1/2N over time (mean of the orientations):", "",
-                  "| candidate | " + " | ".join(f"{t} us" for t in next(iter(with31.values()))["N1_over_2N_at_us"]) + " |",
-                  "|---|" + "---|" * len(next(iter(with31.values()))["N1_over_2N_at_us"])]
-        for name, s in with31.items():
-            lines.append(f"| {name} | " + " | ".join(f"{np.mean(v):.3f}" for v in s["N1_over_2N_at_us"].values()) + " |")
-    with30 = {n: r["section31_30"] for n, r in results.items() if r.get("section31_30")}
-    if with30:
-        lines += ["", "## §3.1 at 30 m/s (N = 3750, A_orig): N_1/2N (paper: 0.034)", "",
-                  "| candidate | runs | N_1/2N at the end | over time |", "|---|---|---|---|"]
-        for name, s in with30.items():
-            over = ", ".join(f"{t} us {np.mean(v):.3f}" for t, v in s["N1_over_2N_at_us"].items())
-            lines.append(f"| {name} | {s['runs']} | {s['N1_over_2N_end'][0]:.3f} ± {s['N1_over_2N_end'][1]:.3f} | {over} |")
-    return "\n".join(lines) + "\n"
-
-
-def main() -> None:
+# ---------------------------------------------------------------------------
+# the command line
+# ---------------------------------------------------------------------------
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--candidates", default="default,static-Y1-total-reset,kinetic", help=f"comma-separated, of {', '.join(CANDIDATES)}")
-    ap.add_argument("--repeats", type=int, default=4, help="orientations of the Table 1 collision")
-    ap.add_argument("--table1-duration", type=float, default=6e-6, help="simulated time of the Table 1 runs [s]")
-    ap.add_argument("--section31", default="", help="candidates also run on the §3.1 collision (comma-separated)")
-    ap.add_argument("--section31-repeats", type=int, default=2)
-    ap.add_argument("--section31-duration", type=float, default=16e-6)
-    ap.add_argument("--section31-fast", default="", help="candidates also run at 30 m/s (N = 3750, A_orig; paper: "
-                    "3.4 %% of the grains in the largest fragment)")
-    ap.add_argument("--section31-fast-duration", type=float, default=8e-6)
-    ap.add_argument("--store", default=None, help="store directory to keep and reuse (default: temporary)")
-    ap.add_argument("--output", default=str(RESULTS / "model_identification"), help="output path without suffix")
-    args = ap.parse_args()
+    ap.add_argument("--candidates", default=",".join(ALL_CANDIDATES), help=f"comma-separated, of {', '.join(ALL_CANDIDATES)}")
+    ap.add_argument("--only", default=",".join(STATEMENTS), help=f"statements to run, comma-separated, of {', '.join(STATEMENTS)} "
+                    "(fig9 and fig10 are table1's runs; reading 4's grid runs with table1, fig9 or fig10); "
+                    "the table shows every statement measured so far")
+    ap.add_argument("--dry-run", action="store_true", help="print the runs and core-hours per candidate and statement; run nothing")
+    ap.add_argument("--probe", action="store_true", help="with --dry-run: measure the engine's speed where nothing has")
+    ap.add_argument("--store", default="store", help="the store to run into and reuse (default: store, as make's STORE)")
+    ap.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+    ap.add_argument("--tiny", action="store_true", help="every scene at N = 40 and a few us (a check of the scoring, not a result)")
+    ap.add_argument("--output", default=None, help="output path without suffix (default: benchmarks/results/"
+                    "model_identification, or ..._tiny with --tiny)")
+    args = ap.parse_args(argv)
     names = [n for n in args.candidates.split(",") if n]
-    names31 = [n for n in args.section31.split(",") if n]
-    names30 = [n for n in args.section31_fast.split(",") if n]
-    unknown = [n for n in names + names31 + names30 if n not in CANDIDATES]
-    if unknown:
-        ap.error(f"unknown candidates {unknown}; known: {list(CANDIDATES)}")
+    only = {s for s in args.only.split(",") if s}
+    if unknown := [n for n in names if n not in ALL_CANDIDATES]:
+        ap.error(f"unknown candidates {unknown}; known: {list(ALL_CANDIDATES)}")
+    if unknown := sorted(only - set(STATEMENTS)):
+        ap.error(f"unknown statements {unknown}; known: {list(STATEMENTS)}")
+    scale = "tiny" if args.tiny else "paper"
+    out = Path(args.output or RESULTS / ("model_identification_tiny" if args.tiny else "model_identification"))
 
-    out = Path(args.output)
-    previous = json.loads(out.with_suffix(".json").read_text())["candidates"] if out.with_suffix(".json").is_file() else {}
-    results: dict[str, dict] = dict(previous)
-    with tempfile.TemporaryDirectory() as tmp:
-        root = Path(tmp)
-        store_dir = Path(args.store) if args.store else root / "store"
-        for name in dict.fromkeys(names + names31 + names30):
-            cand = CANDIDATES[name]
-            res = dict(results.get(name, {}), reading=cand)
-            if name in names:
-                runs = run_set(store_dir, f"id-{name}-table1", cand,
-                               {"n_grains": [1250], "velocity": [20.0], "damping_ratio": [0.5, 1.0],
-                                "repeats": args.repeats}, args.table1_duration)
-                res["table1"] = table1_result(runs)
-                res["score"] = score(res["table1"])
-                print(f"  {name}: Table 1 bounds met {res['score']['bounds_met']}/{res['score']['bounds_total']}, "
-                      f"rms log ratio {res['score']['rms_log_ratio']:.3f}", flush=True)
-            if name in names31:
-                runs = run_set(store_dir, f"id-{name}-sec31", cand,
-                               {"n_grains": [3750], "velocity": [10.0], "damping_ratio": [1.0],
-                                "repeats": args.section31_repeats}, args.section31_duration)
-                res["section31"] = section31_result(runs)
-                print(f"  {name}: §3.1 N_1/2N at the end {res['section31']['N1_over_2N_end'][0]:.3f}", flush=True)
-            if name in names30:
-                runs = run_set(store_dir, f"id-{name}-sec31-30", cand,
-                               {"n_grains": [3750], "velocity": [30.0], "damping_ratio": [1.0],
-                                "repeats": args.section31_repeats}, args.section31_fast_duration)
-                res["section31_30"] = {"runs": len(runs), "paper_N1_over_2N": RETAINED_30_PAPER,
-                                       "N1_over_2N_end": mean_se([r["summary"]["series"]["N1"][-1]
-                                                                  / (2.0 * r["spec"]["n_grains"]) for r in runs]),
-                                       "N1_over_2N_at_us": largest_fragment_series(runs, (1, 2, 3, 4, 6, 8))}
-                print(f"  {name}: 30 m/s N_1/2N at the end {res['section31_30']['N1_over_2N_end'][0]:.3f}", flush=True)
-            results[name] = res
-            out.parent.mkdir(parents=True, exist_ok=True)
-            out.with_suffix(".json").write_text(json.dumps({"candidates": results}, indent=1))
-            out.with_suffix(".md").write_text(markdown({n: r for n, r in results.items() if "table1" in r}))
-    print(markdown({n: r for n, r in results.items() if "table1" in r}))
+    runs = Runs(Path(args.store), run=not args.dry_run, workers=args.workers, need_engine=not args.dry_run)
+    if args.dry_run:
+        print(dry_run_text(dry_run(runs, names, only, scale, args.probe)))
+        return
+    wants_grid = bool(set(names) & set(IDENTIFIED_CANDIDATES)) and bool(only & {"table1", "fig9", "fig10"})
+    stage = stiffness_stage(runs, scale, execute=wants_grid)
+    if wants_grid:
+        print(f"  reading 4: coarse best {stage.get('coarse_best')}, identified {stage.get('identified')}", flush=True)
+    candidates = resolve_candidates(names, stage)
+    results = {}
+    for name, cand in candidates.items():
+        if name in IDENTIFIED_CANDIDATES and stage.get("identified") is None:
+            print(f"  {name}: skipped, the stiffness factors are not identified yet", flush=True)
+            continue
+        cells = reading_cells(runs, name, cand["numerics"], cand["timestep"], only, scale)
+        results[name] = {**cand, "cells": [c.to_dict() for c in cells], "score": reading_score(cells)}
+        score = results[name]["score"]
+        print(f"  {name} ({cand['timestep'] * 1e12:g} ps): {score['met']}/{score['scored']} cells met, "
+              f"rms log ratio {score['rms_log_ratio']:.3f}", flush=True)
+        write(out, results, stage, scale)
+    write(out, results, stage, scale)
+    print(out.with_suffix(".md").read_text())
+
+
+def write(out: Path, results: dict, stage: dict, scale: str) -> None:
+    ranking = rank({name: r["score"] for name, r in results.items()})
+    document = {"rule": RANKING_RULE, "scale": scale, "ranking": ranking, "readings": results, "stiffness": stage}
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".json").write_text(json.dumps(document, indent=1))
+    out.with_suffix(".md").write_text(markdown(document))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,107 @@
+"""The identification's outputs as text: the score table of benchmarks/results/model_identification.md (every
+reading against every cell, the ranking rule above it) and the dry run's runs and core-hours."""
+
+from __future__ import annotations
+
+import math
+
+from identification_score import ROLES
+
+
+def _value(cell: dict) -> str:
+    if cell["value"] is None or not math.isfinite(cell["value"]):
+        return "not run"
+    se = cell.get("se")
+    text = f"{cell['value']:.3g}" + (f" ± {se:.2g}" if se is not None and math.isfinite(se) else "")
+    if not cell["scored"]:
+        return text
+    return text + (" ✓" if cell["met"] else " ✗")
+
+
+def _row(cells: list[str]) -> str:
+    return "| " + " | ".join(cells) + " |"
+
+
+def _stiffness_section(stage: dict) -> list[str]:
+    lines = ["## Reading 4: the stiffness factors (identified on Table 1, Fig. 9 and Fig. 10)", "",
+             "Points are sliding factor / twisting factor; each at its own timestep; identifying cells met and the rms "
+             "of log(ours/paper) over them.", "",
+             "| stage | point | dt [ps] | runs | identifying cells met | rms log |", "|---|---|---|---|---|---|"]
+    for stage_name in ("coarse", "refined"):
+        for point, summary in stage.get(stage_name, {}).items():
+            dt = stage.get("timesteps", {}).get(point)
+            rms = summary["identify_rms_log_ratio"]
+            lines.append(_row([stage_name, point, f"{dt * 1e12:g}" if dt else "", str(summary["runs"]),
+                               str(summary["identify_met"]) if summary["runs"] else "",
+                               f"{rms:.3f}" if summary["runs"] and math.isfinite(rms) else ""]))
+    identified = stage.get("identified")
+    if identified:
+        choices = ", ".join(f"{s:g}/{t:g}" for s, t in stage.get("jackknife_choices", []))
+        lines += ["", f"Identified: sliding x {identified[0]:g}, twisting x {identified[1]:g}; with one orientation "
+                      f"left out in turn: {choices} (the grid's step: x 1.5)."]
+    else:
+        lines += ["", "Not identified yet: the grid has not run to its end."]
+    return lines + [""]
+
+
+def markdown(document: dict) -> str:
+    readings = document["readings"]
+    order = document["ranking"]
+    lines = ["# Which reading of the model is the paper's: every reading against every statement", ""]
+    if document.get("scale") == "tiny":
+        lines += ["**--tiny: every scene at N = 40 and a few us; a check of the scoring on real runs, not a result.**",
+                  ""]
+    lines += ["## Ranking rule (fixed before the runs)", "", document["rule"], "",
+              "Roles: " + "; ".join(f"**{role}**: {text}" for role, text in ROLES.items()) + ". Table 1, Fig. 9 and "
+              "Fig. 10 identify; §3.1, Fig. 6 and beta only validate; the timestep study is numerics. Fig. 6 is read "
+              "on a reduced grid: N = 1250 (beta's runs, 4 orientations) and N = 2500 (2 orientations), every "
+              "velocity and damping of campaigns/paper.yaml. ✓ / ✗: a scored cell met / not met; no mark: shown, "
+              "not scored. Bounds: benchmarks/identification_statements.py.", "",
+              "## The readings", "", "| reading | numerics keys | dt [ps] | note |", "|---|---|---|---|"]
+    for name in order:
+        r = readings[name]
+        keys = ", ".join(f"{k}: {v}" for k, v in r["numerics"].items()) or "(the defaults)"
+        lines.append(_row([name, keys, f"{r['timestep'] * 1e12:g}", r.get("note", "")]))
+    lines += [""] + _stiffness_section(document.get("stiffness", {}))
+    lines += ["## The score table", "", "Ours: mean ± standard error; columns in the order of the ranking.", "",
+              _row(["statement", "cell", "role", "paper", "bound", *order]),
+              "|" + "---|" * (5 + len(order))]
+    if order:
+        for k, cell in enumerate(readings[order[0]]["cells"]):
+            paper = "" if cell["paper"] is None else f"{cell['paper']:.4g}"
+            lines.append(_row([cell["statement"], cell["name"], cell["role"], paper, cell["bound_text"],
+                               *(_value(readings[name]["cells"][k]) for name in order)]))
+        scores = [readings[name]["score"] for name in order]
+        lines += [_row(["**score**", "cells met / scored", "", "", "", *(f"**{s['met']} / {s['scored']}**" for s in scores)]),
+                  _row(["", "identifying met", "identify", "", "", *(f"{s['met_identify']} / {s['scored_identify']}"
+                                                                     for s in scores)]),
+                  _row(["", "validating met", "validate", "", "", *(f"{s['met_validate']} / {s['scored_validate']}"
+                                                                    for s in scores)]),
+                  _row(["", "rms log(ours/paper)", "", "", "", *(f"{s['rms_log_ratio']:.3f}" for s in scores)]),
+                  _row(["", "converged in dt", "numerics", "", "", *("yes" if s["converged_in_dt"] else "no"
+                                                                     for s in scores)]),
+                  _row(["", "cells not run", "", "", "", *(str(s["not_run"]) for s in scores)]),
+                  _row(["", "rank", "", "", "", *(str(k + 1) for k in range(len(order)))])]
+    return "\n".join(lines) + "\n"
+
+
+def dry_run_text(report: dict) -> str:
+    lines = [f"Learned from {report['learned_from']} finished runs (the store and the committed records); engine "
+             f"{report['engine'] or 'not built (every run counts as to run)'}.", "",
+             f"{'candidate':32s} {'statement':26s} {'dt [ps]':>8s} {'runs':>5s} {'stored':>6s} {'to run':>6s} "
+             f"{'core-h':>7s}"]
+    totals: dict[str, list] = {}
+    for row in report["rows"]:
+        lines.append(f"{row['candidate']:32s} {row['statement']:26s} {row['timestep_ps']:8.3g} {row['runs']:5d} "
+                     f"{row['in_store']:6d} {row['to_run']:6d} {row['core_hours']:7.3g}")
+        total = totals.setdefault(row["candidate"], [0, 0.0])
+        total[0] += row["to_run"]
+        total[1] += row["core_hours"]
+    lines += ["", "Per candidate (runs to run that no row above counts; shared runs once):"]
+    for name, (count, hours) in totals.items():
+        note = report["candidates"].get(name, {}).get("note", "")
+        lines.append(f"  {name:32s} {count:5d} runs {hours:8.2f} core-hours" + (f"  ({note})" if note else ""))
+    count = sum(t[0] for t in totals.values())
+    hours = sum(t[1] for t in totals.values())
+    lines.append(f"  {'all':32s} {count:5d} runs {hours:8.2f} core-hours ({hours / 2:.1f} h on 2 cores)")
+    return "\n".join(lines)
