@@ -57,11 +57,18 @@ def markdown(document: dict) -> str:
               "on a reduced grid: N = 1250 (beta's runs, 4 orientations) and N = 2500 (2 orientations), every "
               "velocity and damping of campaigns/paper.yaml. ✓ / ✗: a scored cell met / not met; no mark: shown, "
               "not scored. Bounds: benchmarks/identification_statements.py.", "",
+              "Every run has the protocol of campaigns/paper.yaml (its early stop, departed grains removed, at most "
+              "60 us) at the reading's timestep: the largest of 50, 25, 12.5 ps ... at which its static springs pass "
+              "the sweep's check without error or warning at A_orig (benchmarks/identification_plan.py). The timestep "
+              "study: N = 300, 7 m/s, A_orig, 16 orientations, 10 us without early stop, at that dt and at dt/2.", "",
               "## The readings", "", "| reading | numerics keys | dt [ps] | note |", "|---|---|---|---|"]
     for name in order:
         r = readings[name]
         keys = ", ".join(f"{k}: {v}" for k, v in r["numerics"].items()) or "(the defaults)"
         lines.append(_row([name, keys, f"{r['timestep'] * 1e12:g}", r.get("note", "")]))
+    if document.get("not_identified_yet"):
+        lines.append(_row([", ".join(document["not_identified_yet"]), "reading 4's factors on top of the keys of "
+                           "benchmarks/identification_plan.py", "", "not scored yet: the grid has not run to its end"]))
     lines += [""] + _stiffness_section(document.get("stiffness", {}))
     lines += ["## The score table", "", "Ours: mean ± standard error; columns in the order of the ranking.", "",
               _row(["statement", "cell", "role", "paper", "bound", *order]),
@@ -77,7 +84,8 @@ def markdown(document: dict) -> str:
                                                                      for s in scores)]),
                   _row(["", "validating met", "validate", "", "", *(f"{s['met_validate']} / {s['scored_validate']}"
                                                                     for s in scores)]),
-                  _row(["", "rms log(ours/paper)", "", "", "", *(f"{s['rms_log_ratio']:.3f}" for s in scores)]),
+                  _row(["", "rms log(ours/paper)", "", "", "", *(f"{s['rms_log_ratio']:.3f}" if math.isfinite(s["rms_log_ratio"]) else ""
+                                                                     for s in scores)]),
                   _row(["", "converged in dt", "numerics", "", "", *("yes" if s["converged_in_dt"] else "no"
                                                                      for s in scores)]),
                   _row(["", "cells not run", "", "", "", *(str(s["not_run"]) for s in scores)]),
@@ -104,4 +112,7 @@ def dry_run_text(report: dict) -> str:
     count = sum(t[0] for t in totals.values())
     hours = sum(t[1] for t in totals.values())
     lines.append(f"  {'all':32s} {count:5d} runs {hours:8.2f} core-hours ({hours / 2:.1f} h on 2 cores)")
+    lines += ["", "Throughputs assumed (workflow/cost.py; simulated times: the finished runs' of the same protocol):"]
+    for size, found in report.get("throughputs", {}).items():
+        lines += [f"  {size}: {text}" for text in found]
     return "\n".join(lines)

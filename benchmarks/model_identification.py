@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -184,7 +185,7 @@ def dry_run(runs: Runs, names: list[str], only: set[str], scale: str, probe: boo
     for folder in learning_dirs(None):
         learned.extend(recorded_runs(folder))
     counted: set[str] = set()
-    rows = []
+    rows, sources = [], {}
 
     def row(candidate: str, statement: str, dt: float, planned: list[tuple]) -> None:
         unique = dict((run_id, spec) for spec, run_id in planned)
@@ -193,6 +194,9 @@ def dry_run(runs: Runs, names: list[str], only: set[str], scale: str, probe: boo
         counted.update(unique)
         sizes = estimate_cost(list(new.values()), runs.store, runs.versions["engine"], None if probe else False,
                               runs=learned) if new else []
+        for size in sizes:
+            sources.setdefault(f"N = {size.n_grains}", set()).add(
+                f"{size.throughput.particle_steps_per_s:.3g} particle-steps/s, {size.throughput.source}")
         rows.append({"candidate": candidate, "statement": statement, "timestep_ps": dt * 1e12, "runs": len(unique),
                      "in_store": len(in_store), "to_run": len(new),
                      "core_hours": sum(size.core_seconds for size in sizes) / 3600.0})
@@ -210,7 +214,8 @@ def dry_run(runs: Runs, names: list[str], only: set[str], scale: str, probe: boo
         for statement in STATEMENTS:
             if statement in only:
                 row(name, statement, cand["timestep"], [p for s in sets[statement] for p in runs.planned(s, name)])
-    return {"rows": rows, "candidates": candidates, "learned_from": len(learned), "engine": runs.versions["engine"]}
+    return {"rows": rows, "candidates": candidates, "learned_from": len(learned), "engine": runs.versions["engine"],
+            "throughputs": {size: sorted(found) for size, found in sorted(sources.items())}}
 
 
 # ---------------------------------------------------------------------------
@@ -223,6 +228,7 @@ def main(argv: list[str] | None = None) -> None:
                     "(fig9 and fig10 are table1's runs; reading 4's grid runs with table1, fig9 or fig10); "
                     "the table shows every statement measured so far")
     ap.add_argument("--dry-run", action="store_true", help="print the runs and core-hours per candidate and statement; run nothing")
+    ap.add_argument("--score-only", action="store_true", help="run nothing; score what the store holds")
     ap.add_argument("--probe", action="store_true", help="with --dry-run: measure the engine's speed where nothing has")
     ap.add_argument("--store", default="store", help="the store to run into and reuse (default: store, as make's STORE)")
     ap.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
@@ -239,36 +245,52 @@ def main(argv: list[str] | None = None) -> None:
     scale = "tiny" if args.tiny else "paper"
     out = Path(args.output or RESULTS / ("model_identification_tiny" if args.tiny else "model_identification"))
 
-    runs = Runs(Path(args.store), run=not args.dry_run, workers=args.workers, need_engine=not args.dry_run)
+    runs = Runs(Path(args.store), run=not (args.dry_run or args.score_only), workers=args.workers,
+                need_engine=not args.dry_run)
     if args.dry_run:
         print(dry_run_text(dry_run(runs, names, only, scale, args.probe)))
         return
-    wants_grid = bool(set(names) & set(IDENTIFIED_CANDIDATES)) and bool(only & {"table1", "fig9", "fig10"})
+    wants_grid = (runs.run and bool(set(names) & set(IDENTIFIED_CANDIDATES))
+                  and bool(only & {"table1", "fig9", "fig10"}))
     stage = stiffness_stage(runs, scale, execute=wants_grid)
     if wants_grid:
         print(f"  reading 4: coarse best {stage.get('coarse_best')}, identified {stage.get('identified')}", flush=True)
     candidates = resolve_candidates(names, stage)
-    results = {}
+    results, waiting = {}, []
     for name, cand in candidates.items():
         if name in IDENTIFIED_CANDIDATES and stage.get("identified") is None:
             print(f"  {name}: skipped, the stiffness factors are not identified yet", flush=True)
+            waiting.append(name)
             continue
         cells = reading_cells(runs, name, cand["numerics"], cand["timestep"], only, scale)
         results[name] = {**cand, "cells": [c.to_dict() for c in cells], "score": reading_score(cells)}
         score = results[name]["score"]
         print(f"  {name} ({cand['timestep'] * 1e12:g} ps): {score['met']}/{score['scored']} cells met, "
               f"rms log ratio {score['rms_log_ratio']:.3f}", flush=True)
-        write(out, results, stage, scale)
-    write(out, results, stage, scale)
+        write(out, results, stage, scale, waiting)
+    write(out, results, stage, scale, waiting)
     print(out.with_suffix(".md").read_text())
 
 
-def write(out: Path, results: dict, stage: dict, scale: str) -> None:
+def write(out: Path, results: dict, stage: dict, scale: str, waiting: list[str]) -> None:
     ranking = rank({name: r["score"] for name, r in results.items()})
-    document = {"rule": RANKING_RULE, "scale": scale, "ranking": ranking, "readings": results, "stiffness": stage}
+    document = {"rule": RANKING_RULE, "scale": scale, "ranking": ranking, "readings": results, "stiffness": stage,
+                "not_identified_yet": waiting}
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.with_suffix(".json").write_text(json.dumps(document, indent=1))
+    out.with_suffix(".json").write_text(json.dumps(finite_or_none(document), indent=1))
     out.with_suffix(".md").write_text(markdown(document))
+
+
+
+def finite_or_none(value):
+    """`value` with every NaN or infinity (a cell not run, an error of one orientation) as None: strict JSON."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_none(v) for v in value]
+    return value
 
 
 if __name__ == "__main__":

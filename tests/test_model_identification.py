@@ -179,3 +179,23 @@ def test_tiny_identification_scores_real_runs_and_resumes(tmp_path):
     model_identification.main(args)  # everything done: nothing runs again, and the table is the same
     assert sorted(Store(store).done_runs()) == runs_before
     assert json.loads(out.with_suffix(".json").read_text())["readings"] == first["readings"]
+
+
+def test_reading_4_takes_the_grid_point_nearest_the_paper_and_its_jackknife_choices():
+    import identification_stiffness as stiffness
+
+    def runs_at(scale_of):  # Table 1's scene, 4 orientations, every channel at `scale` x the paper's
+        return {p: [_run(s, a, scale) for s in range(4) for a in (1.0, 0.5)] for p, scale in scale_of.items()}
+
+    coarse = runs_at({p: (1.0 if p == (5.0, 3.0) else 0.6) for p in plan.coarse_grid()})
+    refined_points = []
+
+    def refined(points):
+        refined_points.extend(points)
+        return runs_at({p: (1.02 if p == (7.5, 3.0) else 0.8) for p in points})
+    result = stiffness.identify(coarse, refined)
+    assert result["coarse_best"] == (5.0, 3.0)
+    assert sorted(refined_points) == [(s, t) for s in (3.3, 5.0, 7.5) for t in (2.0, 3.0, 4.5)]
+    assert result["identified"] == (7.5, 3.0) and result["jackknife_choices"] == [(7.5, 3.0)] * 4
+    # a coarse point without its runs: nothing is chosen yet
+    assert "identified" not in stiffness.identify({**coarse, (8.0, 5.0): []}, refined)

@@ -5,7 +5,7 @@ The default reading (README "Model") puts the normal force channel and the kinet
 the paper's at both dampings, the sliding force channel within 10 % at A_orig and 12 % at 0.5 A_orig, and the
 rolling torque within 25 %; the sliding and twisting
 torques stay below the paper's (ours 0.50-0.66 and 0.36-0.54 of them over four orientations,
-benchmarks/results/model_identification.md): the paper's torques lie between our static springs and the
+benchmarks/results/model_identification_round1.md): the paper's torques lie between our static springs and the
 kinetic law, which no reading reaches. Those two are pinned to the band they have, so that a change of the
 model that moves them shows here.
 """
