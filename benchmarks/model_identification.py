@@ -90,8 +90,10 @@ class Runs:
 
     def done(self, run_set: RunSet, candidate: str, execute: bool = True) -> list[dict]:
         if self.run and execute:
-            run_program_sweep(self.store_dir, run_set.sweep_name(candidate), run_set.sweep_text(candidate),
-                              self.workers)
+            _, status = run_program_sweep(self.store_dir, run_set.sweep_name(candidate), run_set.sweep_text(candidate),
+                                          self.workers)
+            if status.get("first_failure"):  # scored without it; `campaign run --retry-failed` of the sweep retries
+                print(f"  {run_set.sweep_name(candidate)}: a run failed: {status['first_failure']}", flush=True)
         if self.versions["engine"] is None:
             return []
         out = []
