@@ -161,8 +161,9 @@ TABLE1_AXES = {"n_grains": [1250], "velocity": [20.0], "damping_ratio": [0.5, 1.
 SECTION31_AXES = {"n_grains": [3750], "velocity": [10.0, 30.0], "damping_ratio": [1.0], "repeats": [0, 1]}
 BETA_AXES = {"n_grains": [1250], "velocity": list(PAPER_VELOCITIES), "damping_ratio": list(PAPER_DAMPINGS),
              "repeats": [0, 1, 2, 3]}
-# Fig. 6 on a reduced grid: N = 1250 (beta's runs, 4 orientations) and N = 2500 at 2 orientations, every
-# velocity and damping of the paper; N = 3750 is left out (the size that fragments least)
+# Fig. 6 on a reduced grid: N = 1250 (beta's runs: every velocity and damping of the paper, 4 orientations).
+# FIG6_EXTRA_AXES (N = 2500 at 2 orientations) would add 90 runs, 60 % of a reading's cost: not in this
+# round; N = 3750 (the size that fragments least) is left out.
 FIG6_EXTRA_AXES = {"n_grains": [2500], "velocity": list(PAPER_VELOCITIES), "damping_ratio": list(PAPER_DAMPINGS),
                    "repeats": [0, 1]}
 TIMESTEP_STUDY = {"n": 300, "velocity": 7.0, "damping": 1.0, "repeats": 16, "duration": 10e-6}
@@ -206,7 +207,7 @@ def run_sets(numerics: dict, timestep: float, scale: str = "paper") -> dict[str,
              for dt in (timestep, timestep / 2.0)]
     sets = {"table1": [table1], "fig9": [table1], "fig10": [table1],
             "section31": [RunSet("section31", SECTION31_AXES, num)],
-            "fig6": [beta, RunSet("fig6-2500", FIG6_EXTRA_AXES, num)],
+            "fig6": [beta],
             "beta": [beta], "timestep": steps}
     if scale == "tiny":
         sets = {name: [tiny(s) for s in found] for name, found in sets.items()}
