@@ -71,6 +71,7 @@ def test_a_fig11_line_that_never_falls_to_half_says_so(tmp_path):
     records_of(tmp_path, "short", lambda s: s["n_grains"] == 150 and s["orientation_seed"] == 0, first_10_ns)
     markdown = section(tmp_path, "short")["markdown"]
     fig11 = markdown[markdown.index("### Fig. 11"):].split("\n### ")[0]
-    lines = [line for line in fig11.splitlines() if line.startswith("| a ")]
+    # panel (b) (20 m/s, A_orig, every N) has N = 150; (a) and (c) are of N = 2500, which nothing here stands in for
+    lines = [line for line in fig11.splitlines() if line.startswith("| b ")]
     assert lines and all("| not within the run |" in line for line in lines), lines
     assert not any("nan" in line for line in lines)

@@ -22,6 +22,7 @@ from ..analysis.energy import CHANNELS, POWER_SMOOTHING_S, smoothed_power
 from ..channels import BY_KEY
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
+from ..model.contact_model import OPTIONAL_DEFAULTS
 from ..model.materials import Material
 from ..store.frames import campaign_excerpt
 from ..store.records import Records, campaign_records
@@ -40,6 +41,16 @@ from .scaling import (
     fits_at_paper_alpha,
     jackknife_scaling,
 )
+from .statements import (
+    AGREES,
+    DETECTABLE,
+    DIFFERS,
+    MATERIAL_FRACTION,
+    RULE,
+    SIGMAS,
+    Statements,
+    number_verdict,
+)
 
 __all__ = ["PAPER_CAMPAIGN", "build_report", "campaign_section", "set_outcomes"]
 
@@ -56,8 +67,13 @@ FIG11_PANELS = (("a", "velocity", {"n_grains": 2500, "damping_ratio": 0.75}),
 PAPER_PASSAGE_20 = {1250: 0.63e-6, 2500: 0.79e-6, 3750: 0.9e-6}  # Sect. 3.4, at 20 m/s
 FIG11_TIME_SCALE = 0.2  # (c): "negligibly affected" read as times to E_kin = E/2 within 20 % of each other
 DISSIPATION_FRACTION = 0.9  # the dissipation time: E_diss reaches this fraction of its value at the end
-SIGMAS = 2.0  # "beyond our error": more than this many standard errors
-READOUT_TIMES_US = (5.0, 10.0, 20.0, 40.0)  # when N_s is read for the exponents-by-time table
+STAND_IN_N = 0.1  # a set of the paper's v and A, and N within this fraction of the paper's N, stands in for its set
+READOUT_TIMES_US = (5.0, 10.0, 20.0, 40.0)
+FRAGMENTING_X = 0.15  # Sect. 3.2: a collision with X below this is fragmenting
+NEARLY_ALL = 0.8  # Fig. 6's "nearly all collisions [...] become fragmenting" read as at least this share of the sets
+# when the paper's snapshots suggest its Sect. 3.1 numbers are read: Figs. 3-5 end at 3 us, where "the collision is
+# terminated"; and 2 us, the snapshot of Figs. 2-5 nearest the peak of N_s (Fig. 9: 1.5-2.5 us)
+SNAPSHOT_TIMES_US = (2.0, 3.0)  # when N_s is read for the exponents-by-time table
 # Sect. 2.3: "The results presented below are all averages over these 10 simulations"; a value of the
 # paper is then a mean of 10 runs, whose standard error we estimate from our own scatter per run
 PAPER_RUNS = 10
@@ -95,21 +111,24 @@ def _sets(table: pd.DataFrame) -> pd.DataFrame:
     return table[SET_KEYS].drop_duplicates().sort_values(SET_KEYS).reset_index(drop=True)
 
 
-def _nearest_set(table: pd.DataFrame, **wanted) -> tuple[dict | None, bool]:
-    """The set (N, v, A values for the keys in `wanted`) equal to `wanted`, else the nearest one
-    (N by log ratio, v and A by relative difference); (None, False) for an empty table. Second: exact?"""
+def _paper_set(table: pd.DataFrame, **wanted) -> tuple[dict | None, bool]:
+    """The set of `table` (its N, v, A values for the keys in `wanted`) equal to `wanted`, else the one that may
+    stand in for it: every value but N the same and N within STAND_IN_N of the wanted N (the nearest such);
+    (None, False) when there is neither. Second: exact? A set further off is no comparison with the paper's."""
     keys = list(wanted)
     cand = table[keys].drop_duplicates()
+    for k in keys:
+        if k != "n_grains":
+            cand = cand[np.isclose(cand[k].to_numpy(dtype=float), wanted[k])]
     if cand.empty:
         return None, False
-    exact = np.ones(len(cand), bool)
-    dist = np.zeros(len(cand))
-    for k in keys:
-        col = cand[k].to_numpy(dtype=float)
-        exact &= np.isclose(col, wanted[k])
-        dist += np.abs(np.log(col / wanted[k])) * (10.0 if k == "damping_ratio" else 1.0)
-    i = int(np.argmax(exact)) if exact.any() else int(np.argmin(dist))
-    return {k: cand.iloc[i][k].item() for k in keys}, bool(exact.any())
+    if "n_grains" not in wanted:
+        return {k: cand.iloc[0][k].item() for k in keys}, True
+    off = np.abs(cand["n_grains"].to_numpy(dtype=float) / wanted["n_grains"] - 1.0)
+    i = int(np.argmin(off))
+    if off[i] > STAND_IN_N:
+        return None, False
+    return {k: cand.iloc[i][k].item() for k in keys}, bool(off[i] == 0.0)
 
 
 def _select(table: pd.DataFrame, **values) -> pd.DataFrame:
@@ -211,11 +230,23 @@ class _Section:
         self.name, self.fig_dir, self.md_root = name, fig_dir, md_root
         self.lines: list[str] = []
         self.data: dict = {"campaign": name}
-        self.differences: list[str] = []
+        self.differences: list[str] = []  # material differences that are no statement of the paper's
+        self.statements = Statements()
         self.figures: list[Path] = []
 
     def add(self, *lines: str) -> None:
         self.lines.extend(lines)
+
+    def number(self, where: str, claim: str, ours: float, se: float | None, paper: float | tuple[float, float],
+               paper_text: str | None = None, unit: str = "", digits: int = 3, accuracy: float | None = None,
+               rounding: float = 0.0, detail: str = "") -> str:
+        """Judge our value ± se against the paper's (statements.number_verdict) and record the verdict line;
+        returns the verdict."""
+        verdict = number_verdict(ours, se, paper, accuracy, rounding)
+        ours_text = (_pm(ours, se, digits) if se is not None and math.isfinite(se) else f"{ours:.{digits}f}") + unit
+        if paper_text is None:
+            paper_text = f"{paper:.{digits}f}{unit}" if not isinstance(paper, tuple) else f"{paper[0]:g}-{paper[1]:g}"
+        return self.statements.add(where, claim, ours_text, paper_text, verdict, detail)
 
     def figure(self, path: Path, caption: str) -> None:
         self.figures.append(path)
@@ -284,14 +315,16 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict, held_back: list[d
                 f"{balance}.", "")
     else:
         sec.add("Not the paper's sizes: the paper ran N = 1250, 2500, 3750 at v = 10-30 m/s, A = 0.5, 0.75, "
-                "1.0 A_orig, 10 orientations. The paper's sets below are replaced by the nearest set of this "
-                "campaign, named as such.", "")
+                "1.0 A_orig, 10 orientations. A statement about one of the paper's sets is compared here only on "
+                f"that set or on one of the same v and A with N within {100 * STAND_IN_N:.0f} % of it (named as "
+                "standing in); any other is not compared, and the verdict lines at the end say which.", "")
 
 
 def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
     keys = {"friction_mode": ("numerics", "friction_mode"), "youngs_modulus_factor": ("numerics", "youngs_modulus_factor"),
             "spring_reset": ("numerics", "spring_reset"), "spring_damping": ("numerics", "spring_damping"),
             "tangential_youngs_factor": ("numerics", "tangential_youngs_factor"),
+            **{key: ("numerics", key) for key in OPTIONAL_DEFAULTS},
             "timestep [ps]": ("numerics", "timestep"), "duration [us]": ("numerics", "duration"),
             "dump interval (X, N_s series) [us]": ("numerics", "dump_interval"),
             "thermo interval (energies) [ns]": ("numerics", "thermo_interval"),
@@ -299,11 +332,14 @@ def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
             "fragments that left for good removed": ("numerics", "remove_departed")}
     scale = {"timestep [ps]": 1e12, "duration [us]": 1e6, "dump interval (X, N_s series) [us]": 1e6,
              "thermo interval (energies) [ns]": 1e9}
-    rows, reading = [], {}
+    rows, reading, unset = [], {}, []
     for label, (part, key) in keys.items():
         found = []
         for rec in records:
             value = rec["spec"][part].get(key)
+            if value is None and key in OPTIONAL_DEFAULTS:  # a record from before the key: its default, then
+                value = OPTIONAL_DEFAULTS[key]
+                unset.append(key)
             if key == "early_stop":
                 value = "on" if (value or {}).get("enabled") else "off"
             elif key == "remove_departed":
@@ -341,9 +377,31 @@ def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
     reading["cost"] = {"measure": field, "core_hours_per_orientation": {int(k): v for k, v in per_seed.items()}}
     reading["closure_max"] = float(np.nanmax(closure))
     sec.data["reading"] = reading
-    sec.add("### Model reading and timestep", "", _md_table(["", "value"], rows))
+    default = _default_reading(reading)
+    sec.add("### Model reading and timestep", "",
+            "The reading of the paper's contact model these records were made with (the README's \"Model\" says "
+            "what each choice means and why): "
+            + ("**the default reading**: static springs capped at the yield values of Eqs. 9-12 with Mindlin's "
+               "sliding and Lubkin's twisting stiffness, rolling and twisting by the same law as sliding, elastic "
+               "reset of a slipping spring, the springs damped with A, Y x 0.5 in the contact law."
+               if default else "**not the default reading**; see the table.")
+            + (" Keys marked * are not in these records' specs, which predate them; the engine ran them with the "
+               "value shown, their default." if unset else ""), "",
+            _md_table(["", "value"], [[f"{label}*" if label in unset else label, value] for label, value in rows]))
     if (closure > 1e-3).any():
         sec.differences.append(f"{int((closure > 1e-3).sum())} run(s) close their energy balance worse than 1e-3.")
+
+
+# the default reading of the contact model (workflow/sweep.py Numerics, README "Model"): the values the
+# committed records were made with
+DEFAULT_READING = {"friction_mode": ["static"], "youngs_modulus_factor": [0.5], "spring_reset": ["elastic"],
+                   "spring_damping": [1.0], "tangential_youngs_factor": [1.0],
+                   **{key: [value] for key, value in OPTIONAL_DEFAULTS.items()}}
+
+
+def _default_reading(reading: dict) -> bool:
+    """Whether every record of the campaign was made with the default reading (DEFAULT_READING)."""
+    return all(reading.get(key) == value for key, value in DEFAULT_READING.items())
 
 
 def _core_hours_by(records: list[dict], key: str, field: str) -> dict:
@@ -358,6 +416,7 @@ def _core_hours_by(records: list[dict], key: str, field: str) -> dict:
 
 _PAPER_VALUE = {"alpha": f"{PAPER_ALPHA_RANGE[0]}-{PAPER_ALPHA_RANGE[1]} (2/3 used)", "beta": f"{PAPER_BETA}",
                 "beta_at_paper_alpha": f"{PAPER_BETA}"}
+_EXPONENT_WHERE = {"alpha": "Sect. 3.2, Fig. 7", "beta": "Fig. 8", "beta_at_paper_alpha": "Fig. 8"}
 _EXPONENT_HEADER = ["exponent", "ours ± bootstrap", "16-84 %", "jackknife", "collapse quality S", "overlap", "paper",
                     "verdict"]
 
@@ -402,12 +461,20 @@ def _exponent_row(sec: _Section, label: str, key: str, fit: dict) -> list:
     else:
         verdict = "no error estimate (a set with one orientation)" + (f"; {gap:.3f} outside the paper's"
                                                                        if gap else "")
-    if beyond or jack_beyond:
-        sec.differences.append(f"{label} = {_pm(fit['value'], fit['stderr'])} (bootstrap"
-                               + (f"; jackknife ± {jack:.3f}" if jack else "") + f"), the paper's "
-                               f"{_PAPER_VALUE[key]}: "
-                               + ("beyond our error" if beyond and jack_beyond else "at the edge of our error")
-                               + f", {apart}.")
+    # beyond our error but within MATERIAL_FRACTION of the paper's value (its range's nearer edge): detectable only
+    edge = lo if fit["value"] < lo else hi
+    line = "beyond our error" if beyond and jack_beyond else "at the edge of our error"
+    if not (beyond or jack_beyond):
+        judged = AGREES if has_error else "no error estimate"
+    else:
+        judged = DETECTABLE if gap <= MATERIAL_FRACTION * abs(edge) else DIFFERS
+    of_x = label.endswith("from X")
+    sec.statements.add(_EXPONENT_WHERE[key] + (", X" if of_x else ", N_s"), label,
+                       _pm(fit["value"], fit["stderr"]) + (f" (jackknife ± {jack:.3f})" if jack else ""),
+                       _PAPER_VALUE[key], judged,
+                       f"{label} = {_pm(fit['value'], fit['stderr'])} (bootstrap"
+                       + (f"; jackknife ± {jack:.3f}" if jack else "")
+                       + f"), the paper's {_PAPER_VALUE[key]}: {line}, {apart}.")
     return [label, _pm(fit["value"], fit["stderr"]), _interval(fit),
             f"± {fit['jackknife']['stderr']:.3f}" if fit.get("jackknife") else "n/a",
             _fmt(fit["quality"]), f"{100 * fit['overlap_fraction']:.0f} %", _PAPER_VALUE[key], verdict]
@@ -421,7 +488,9 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
     if not sec.data["fit"]:
         note = files["fit_md"].read_text().splitlines()[-1] if files.get("fit_md") else "no fit"
         sec.add(f"Not determined: {note.removeprefix('not determined: ')}", "")
-        sec.differences.append("alpha and beta could not be fitted from this campaign.")
+        sec.statements.not_compared("Sect. 3.2, Figs. 7-8", "alpha and beta of the collapse",
+                                    f"alpha {_PAPER_VALUE['alpha']}, beta {PAPER_BETA}",
+                                    "not fitted: " + note.removeprefix("not determined: "))
         return
     _without_error_if_single_orientations(sec.data["fit"], table)
     # the second error: leave each orientation out in turn (only where every set has the same orientations)
@@ -482,12 +551,12 @@ def _x_and_size_fits(sec: _Section, table: pd.DataFrame, samples: int) -> None:
             f"The paper gives one beta = {PAPER_BETA} for all its sizes.{trend}", "")
 
 
-def _ns_at(series: dict, t_us: float) -> float:
-    """N_s of a run's frame series at its first frame at or after t_us from its first frame; a run that ended
-    sooner (stopped early, or at its duration) keeps its last value."""
+def _series_at(series: dict, key: str, t_us: float) -> float:
+    """`key` (Ns, X, N1) of a run's frame series at its first frame at or after t_us from its first frame; a run
+    that ended sooner (stopped early, or at its duration) keeps its last value."""
     t = (np.asarray(series["time"], dtype=float) - series["time"][0]) * _US
     k = min(int(np.searchsorted(t, t_us - 1e-6)), len(t) - 1)
-    return float(series["Ns"][k])
+    return float(series[key][k])
 
 
 def _exponents_by_time(sec: _Section, table: pd.DataFrame, series: dict) -> None:
@@ -501,7 +570,7 @@ def _exponents_by_time(sec: _Section, table: pd.DataFrame, series: dict) -> None
     longest_us = float(table["final_time_s"].max()) * _US
     for t_us in (*(t for t in READOUT_TIMES_US if t < longest_us), None):
         at_t = table if t_us is None else table.assign(
-            final_Ns=[_ns_at(series[run_id], t_us) for run_id in table["run_id"]])
+            final_Ns=[_series_at(series[run_id], "Ns", t_us) for run_id in table["run_id"]])
         label = "end of the run" if t_us is None else f"{t_us:g}"
         try:
             value = fits_at_paper_alpha(at_t, samples=0)
@@ -523,7 +592,7 @@ def _exponents_by_time(sec: _Section, table: pd.DataFrame, series: dict) -> None
             "The paper reads its runs at their end (60 us), after the re-assembly of Fig. 9.", "")
 
 
-def _scaling_figures(sec: _Section, table: pd.DataFrame, files: dict) -> None:
+def _scaling_figures(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None:
     pts = {q: curve_points(table, q) for q in ("final_Ns", "final_X")}
     fit = sec.data.get("fit", {})
     alpha = fit.get("alpha", {}).get("value")
@@ -538,7 +607,7 @@ def _scaling_figures(sec: _Section, table: pd.DataFrame, files: dict) -> None:
     sec.data["collapse"] = {"S_Ns_alpha0": s0, "S_Ns_alpha_paper": s23,
                             "S_X_alpha_paper": quality("final_X", PAPER_ALPHA)}
     outcomes = set_outcomes(table)
-    frag = {a: float((g["X"] < 0.15).mean()) for a, g in outcomes.groupby("damping_ratio")}
+    frag = {a: float((g["X"] < FRAGMENTING_X).mean()) for a, g in outcomes.groupby("damping_ratio")}
     sec.add("### Fig. 6: X and N_s against E/E_sep", "",
             "> Paper: \"this parameter does not allow to collapse all collision data on a single curve\"; "
             "\"with increasing velocity and decreasing grain numbers, more fragmentation occurs\"; \"by reducing "
@@ -550,6 +619,7 @@ def _scaling_figures(sec: _Section, table: pd.DataFrame, files: dict) -> None:
             "Sets with X < 0.15 (fragmentation regime): "
             + ", ".join(f"{100 * f:.0f} % at A = {a:g}" for a, f in frag.items()) + ".", "")
     sec.data["fragmenting_fraction"] = {str(a): f for a, f in frag.items()}
+    _fig6_statements(sec, table, series, s0, s23)
     sec.figure(files["fig6"], f"{sec.name}: Fig. 6")
     sec.add("### Fig. 7: against E/(E_sep (2N)^alpha)", "",
             "> Paper: \"our data collapse on a single curve for all N [...]; the best results were achieved with "
@@ -558,6 +628,13 @@ def _scaling_figures(sec: _Section, table: pd.DataFrame, files: dict) -> None:
             "Ours: alpha = " + (_pm(alpha, fit["alpha"]["stderr"]) if alpha is not None else "n/a")
             + f"; at alpha = 2/3, S(N_s) = {_fmt(s23)} and S(X) = {_fmt(sec.data['collapse']['S_X_alpha_paper'])} "
             "(same measure, each over its own scatter).", "")
+    s_x = sec.data["collapse"]["S_X_alpha_paper"]
+    if math.isfinite(s23) and math.isfinite(s_x):
+        sec.statements.claim("Sect. 3.2, Fig. 7", "data collapse works better with N_s than with X (read: a smaller "
+                             "collapse quality S at alpha = 2/3)", f"S(N_s) = {_fmt(s23)}, S(X) = {_fmt(s_x)}",
+                             "S(N_s) < S(X)", s23 < s_x,
+                             f"Fig. 7: at alpha = 2/3 N_s collapses worse than X (S = {_fmt(s23)} against "
+                             f"{_fmt(s_x)}, each over its own scatter); the paper: better with N_s.")
     sec.figure(files["fig7"], f"{sec.name}: Fig. 7")
     if "fig8" in files:
         beta = fit.get("beta")
@@ -569,6 +646,160 @@ def _scaling_figures(sec: _Section, table: pd.DataFrame, files: dict) -> None:
         sec.figure(files["fig8"], f"{sec.name}: Fig. 8")
     else:
         sec.add("### Fig. 8", "", "Not drawn: the campaign has a single damping A.", "")
+
+
+def _outcomes_at(table: pd.DataFrame, series: dict, t_us: float | None) -> pd.DataFrame:
+    """set_outcomes of X and N_s read at t_us after the start (_series_at), or at the end of the runs (None)."""
+    if t_us is None:
+        return set_outcomes(table)
+    return set_outcomes(table.assign(final_X=[_series_at(series[r], "X", t_us) for r in table["run_id"]],
+                                     final_Ns=[_series_at(series[r], "Ns", t_us) for r in table["run_id"]]))
+
+
+def fragmentation_steps(outcomes: pd.DataFrame, along: str, sign: int) -> dict:
+    """Neighbouring sets along `along` (N, v or A) with the other two fixed: how many steps move N_s by `sign`
+    (+1: N_s should grow along it, so X fall) and X the other way ("in_order" of "steps", per quantity), and
+    how many move the wrong way by more than SIGMAS combined standard errors ("reversed")."""
+    others = [k for k in SET_KEYS if k != along]
+    out = {}
+    for quantity, direction in (("Ns", sign), ("X", -sign)):
+        steps = in_order = reversed_ = 0
+        for _, line in outcomes.groupby(others, sort=True):
+            line = line.sort_values(along)
+            y, se = line[quantity].to_numpy(dtype=float), line[f"{quantity}_se"].to_numpy(dtype=float)
+            change = direction * np.diff(y)
+            steps += len(change)
+            in_order += int((change > 0).sum())
+            reversed_ += int((change < -SIGMAS * np.hypot(se[1:], se[:-1])).sum())
+        out[quantity] = {"steps": steps, "in_order": in_order, "reversed": reversed_}
+    return out
+
+
+def fragmenting_counts(outcomes: pd.DataFrame) -> dict:
+    """Per A: the sets, those whose mean X is below FRAGMENTING_X, and the count's bounds when the sets within
+    SIGMAS standard errors of it are counted either way ("surely", "possibly")."""
+    counts = {}
+    for a, sets in outcomes.groupby("damping_ratio", sort=True):
+        x, band = sets["X"].to_numpy(dtype=float), SIGMAS * sets["X_se"].to_numpy(dtype=float)
+        counts[float(a)] = {"sets": len(sets), "fragmenting": int((x < FRAGMENTING_X).sum()),
+                            "surely": int((x + band < FRAGMENTING_X).sum()),
+                            "possibly": int((x - band < FRAGMENTING_X).sum())}
+    return counts
+
+
+def _fig6_statements(sec: _Section, table: pd.DataFrame, series: dict, s0: float, s23: float) -> None:
+    """Fig. 6's statements as verdict lines: no collapse over N at alpha = 0, more fragmentation with v up
+    and N down (and A down), and nearly all sets fragmenting at 0.5 A_orig, read at the end of the runs and
+    at SNAPSHOT_TIMES_US."""
+    where = "Sect. 3.2, Fig. 6"
+    data: dict = {}
+    if math.isfinite(s0) and math.isfinite(s23):
+        holds = s0 > SIGMAS**2 and s0 > 2.0 * s23
+        sec.statements.claim(where, "E/E_sep \"does not allow to collapse all collision data on a single curve\" "
+                             f"(read: S at alpha = 0 above {SIGMAS**2:g}, the curves of N apart by more than "
+                             f"{SIGMAS:g} errors, and above twice S at alpha = 2/3)",
+                             f"S = {_fmt(s0)} at alpha = 0, {_fmt(s23)} at 2/3", "no collapse", holds,
+                             f"Fig. 6: N_s over E/E_sep collapses over N (S = {_fmt(s0)} at alpha = 0, "
+                             f"{_fmt(s23)} at 2/3); the paper: it does not.")
+        data["collapse"] = {"S_alpha0": s0, "S_alpha_paper": s23, "holds": holds}
+    outcomes = set_outcomes(table)
+    said = (("velocity", 1, "v", "\"with increasing velocity [...] more fragmentation occurs\""),
+            ("n_grains", -1, "N", "\"with [...] decreasing grain numbers, more fragmentation occurs\""),
+            ("damping_ratio", -1, "A", "\"with increasing dissipation [...] fragmentation is prevented\""))
+    data["steps"] = {}
+    for along, sign, name, claim in said:
+        if outcomes[along].nunique() < 2:
+            continue
+        steps = fragmentation_steps(outcomes, along, sign)
+        data["steps"][along] = steps
+        ns, x = steps["Ns"], steps["X"]
+        holds = ns["reversed"] == 0 and x["reversed"] == 0
+        ours = (f"steps in {name} with the others fixed, in order: N_s {ns['in_order']} of {ns['steps']}, X "
+                f"{x['in_order']} of {x['steps']}; the wrong way by more than {SIGMAS:g} errors: N_s {ns['reversed']}, "
+                f"X {x['reversed']}")
+        sec.statements.claim(where, f"{claim} (read: no step the wrong way beyond our error)", ours,
+                             "N_s up, X down" if sign > 0 else "N_s down, X up", holds,
+                             f"Fig. 6, {claim}: {ours}.")
+    data["fragmenting"] = {}
+    for t_us in (None, *SNAPSHOT_TIMES_US):
+        counts = fragmenting_counts(_outcomes_at(table, series, t_us))
+        label = "end" if t_us is None else f"{t_us:g}"
+        data["fragmenting"][label] = {str(a): c for a, c in counts.items()}
+        low = min(counts) if counts else None
+        if low is None or not np.isclose(low, 0.5):
+            continue
+        c = counts[low]
+        others = ", ".join(f"{k['fragmenting']} at {a:g}" for a, k in counts.items() if a != low)
+        when = "at the end of the runs" if t_us is None else f"read at {t_us:g} us"
+        ours = (f"{c['fragmenting']} of {c['sets']} sets ({c['surely']}-{c['possibly']} with the sets within "
+                f"{SIGMAS:g} errors of X = {FRAGMENTING_X:g} counted either way)" + (f"; {others} A_orig" if others
+                                                                                   else ""))
+        sec.statements.claim(where + f", {when}", "at 0.5 A_orig \"nearly all collisions [...] become fragmenting\" "
+                             f"(X < {FRAGMENTING_X:g}; read: at least {100 * NEARLY_ALL:.0f} % of the sets)", ours,
+                             "nearly all", c["fragmenting"] >= NEARLY_ALL * c["sets"],
+                             f"Fig. 6, {when}: at 0.5 A_orig {c['fragmenting']} of {c['sets']} sets fragmenting "
+                             f"(X < {FRAGMENTING_X:g}; {c['surely']}-{c['possibly']} with the sets within {SIGMAS:g} "
+                             "errors of it counted either way)" + (f", at the other A: {others} A_orig" if others else "")
+                             + "; the paper: nearly all.")
+    sec.data["fig6_statements"] = data
+
+
+def largest_fragment_share(table: pd.DataFrame, series: dict, t_us: float | None) -> np.ndarray:
+    """N_1 / 2N of each run of `table`: its largest fragment's share of all grains, at the end of the run (None)
+    or read at t_us (_series_at)."""
+    n1 = (table["N1"].to_numpy(dtype=float) if t_us is None
+          else np.array([_series_at(series[r], "N1", t_us) for r in table["run_id"]]))
+    return n1 / (2.0 * table["n_grains"].to_numpy(dtype=float))
+
+
+# Sect. 3.1: (N, v, A) of the collision, the paper's N_1 / 2N, its words
+SECTION31 = ((3750, 10.0, 1.0, 0.48, "\"around 52 % of the grains were ejected from the merged cluster\""),
+             (3750, 30.0, 1.0, 0.034, "\"At 30 m/s, only 3.4 % of the grains are retained in the largest fragment\""))
+
+
+def _section31(sec: _Section, table: pd.DataFrame, series: dict) -> None:
+    """Sect. 3.1's two numbers (N = 3750 at A_orig, 10 and 30 m/s): the largest fragment's share N_1 / 2N, mean
+    ± standard error over the orientations, at the end of the runs and at SNAPSHOT_TIMES_US."""
+    sec.add("### Sect. 3.1: the largest fragment", "",
+            "> Paper (N = 3750, A = A_orig): \"Already in this simulation [10 m/s], around 52% of the grains were "
+            "ejected from the merged cluster; this fraction keeps increasing with collision velocity. At 30 m/s, only "
+            "3.4% of the grains are retained in the largest fragment.\"", "",
+            "The paper gives no time. It says this after its snapshots of Figs. 3-5 (0, 1, 2, 3 and 10 us; Fig. 5 "
+            "ends at 3 us) and concludes from them that \"the collision is terminated within approximately 3 us\"; "
+            "its runs last 60 us. Ours are read at the end of each run and at "
+            + " and ".join(f"{t:g} us" for t in SNAPSHOT_TIMES_US)
+            + " (the first frame at or after it): N_1/2N, the largest fragment's share of all grains (52 % ejected: "
+            "0.48), mean ± standard error over the orientations.", "")
+    rows, data = [], {}
+    for n, v, a, paper, words in SECTION31:
+        chosen, exact = _paper_set(table, n_grains=n, velocity=v, damping_ratio=a)
+        claim = f"N = {n}, {v:g} m/s, A_orig: {words}"
+        if chosen is None:
+            sec.statements.not_compared("Sect. 3.1", claim, f"N_1/2N = {paper:g}",
+                                        f"no set N = {n}, v = {v:g} m/s, A = {a:g} A_orig in this campaign")
+            rows.append([_set_label(n, v, a), "", "not in this campaign", "", "", f"{paper:g}"])
+            continue
+        runs = _select(table, **chosen)
+        label = _set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"]) + ("" if exact else
+                                                                                               " (stands in)")
+        data[f"{v:g}"] = {"set": label, "runs": len(runs), "paper": paper}
+        for t_us in (None, *SNAPSHOT_TIMES_US):
+            share = largest_fragment_share(runs, series, t_us)
+            mean = float(share.mean())
+            se = float(share.std(ddof=1) / math.sqrt(len(share))) if len(share) > 1 else float("nan")
+            when = "end" if t_us is None else f"{t_us:g} us"
+            data[f"{v:g}"][when] = {"mean": mean, "se": se}
+            where = "Sect. 3.1, " + ("at the end of the runs" if t_us is None else f"read at {t_us:g} us")
+            verdict = sec.number(where, claim, mean, se, paper, f"{paper:g}",
+                                 detail=f"Sect. 3.1, {label}, {'at the end' if t_us is None else 'at ' + when}: "
+                                 f"N_1/2N = {_pm(mean, se)} against the paper's {paper:g}.")
+            ends = runs["final_time_s"].to_numpy(dtype=float) * _US
+            rows.append([label, len(runs), "end of the run" if t_us is None else when,
+                         f"{ends.min():.3g}-{ends.max():.3g}" if t_us is None else "", _pm(mean, se), f"{paper:g}",
+                         verdict])
+    sec.data["section31"] = data
+    sec.add(_md_table(["set", "runs", "read at", "run ends [us]", "N_1/2N", "paper", "verdict"],
+                      [r + [""] * (7 - len(r)) for r in rows]))
 
 
 def _sets_table(sec: _Section, table: pd.DataFrame) -> None:
@@ -585,12 +816,13 @@ def _sets_table(sec: _Section, table: pd.DataFrame) -> None:
 
 
 def _panels(fig, table: pd.DataFrame, sets):
-    """One axes per (panel, N, v, A) of `sets` in a row of `fig`, each with the set of `table` nearest to it
-    and whether it is that set exactly: (ax, its entry of `sets`, chosen set or None, exact)."""
+    """One axes per (panel, N, v, A) of `sets` in a row of `fig`, each with the set of `table` that is it or
+    stands in for it (_paper_set) and whether it is that set exactly: (ax, its entry of `sets`, chosen set or
+    None, exact)."""
     axes = fig.subplots(1, len(sets), squeeze=False)[0]
     for ax, entry in zip(axes, sets, strict=True):
         _, n, v, a = entry
-        chosen, exact = _nearest_set(table, n_grains=n, velocity=v, damping_ratio=a)
+        chosen, exact = _paper_set(table, n_grains=n, velocity=v, damping_ratio=a)
         yield ax, entry, chosen, exact
 
 
@@ -604,14 +836,19 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
     rows, missing, peaks = [], [], {}
     for ax, (panel, n, v, a), chosen, exact in _panels(fig, table, FIG9_SETS):
         runs = _select(table, **chosen) if chosen else table.iloc[:0]
-        if chosen is None or runs.empty or not exact and sec.name == PAPER_CAMPAIGN:
-            missing.append(f"({panel}) {_set_label(n, v, a)}: no runs in this campaign")
+        if chosen is None or runs.empty:
+            missing.append(f"({panel}) {_set_label(n, v, a)}: no runs in this campaign"
+                           + ("" if sec.name == PAPER_CAMPAIGN else f", nor of N within {100 * STAND_IN_N:.0f} % "
+                              "of it at that v and A: not compared"))
+            sec.statements.not_compared(f"Fig. 9{panel}", f"N_s(t) of {_set_label(n, v, a)}", "",
+                                        "no such set in this campaign")
             ax.text(0.5, 0.5, f"({panel}) {_set_label(n, v, a)}\nnot in this campaign", ha="center", va="center",
                     transform=ax.transAxes, fontsize=8)
             continue
         label = _set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"])
         if not exact:
-            missing.append(f"({panel}) {_set_label(n, v, a)} is not in this campaign; drawn: nearest set {label}")
+            missing.append(f"({panel}) {_set_label(n, v, a)} is not in this campaign; drawn: {label}, which stands "
+                           f"in for it (N within {100 * STAND_IN_N:.0f} %)")
         for rid in runs["run_id"]:
             if rid in series:
                 ax.plot(np.asarray(series[rid]["time"]) * _US, series[rid]["Ns"], color="0.75", lw=0.6)
@@ -627,12 +864,12 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
         peaks[panel] = peak
         ax.plot(t * _US, y, "k-", lw=1.6, label="mean")
         ax.plot(t[k] * _US, y[k], "rv", label=f"max {y[k]:.3f} at {t[k] * _US:.2g} µs")
-        ax.set_title(f"({panel}) {label}" + ("" if exact else " (nearest)"), fontsize=8)
+        ax.set_title(f"({panel}) {label}" + ("" if exact else " (stands in)"), fontsize=8)
         ax.set_xlabel("t [µs]")
         ax.set_ylabel("$N_s$")
         ax.set_ylim(-0.02, 1.02)
         ax.legend(fontsize=7, loc="upper right")
-        rows.append([panel, label + ("" if exact else " (nearest)"), len(runs), f"{peak['Ns_max']:.3f}",
+        rows.append([panel, label + ("" if exact else " (stands in)"), len(runs), f"{peak['Ns_max']:.3f}",
                      f"{peak['t_max_us']:.2f}", f"{peak['each_Ns_max']:.3f} at {peak['each_t_max_us']:.2f}",
                      f"{peak['Ns_end']:.3f} at {peak['t_end_us']:.3g}", f"{peak['frame_interval_us']:.2g}"])
     fig.suptitle(f"{sec.name}: Fig. 9, N_s(t); grey: each orientation, black: mean", fontsize=10)
@@ -647,17 +884,30 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
         sec.add("")
     for panel in ("a", "b"):
         p = peaks.get(panel)
-        if p and p["exact"] and not (p["Ns_max"] >= 0.9 and 1.5 - p["frame_interval_us"] <= p["t_max_us"]
-                                     <= 2.5 + p["frame_interval_us"]):
-            sec.differences.append(f"Fig. 9{panel}: our N_s peaks at {p['Ns_max']:.3f} at {p['t_max_us']:.2f} us; "
-                                   "the paper: almost 1 at 1.5-2.5 us.")
-    if "a" in peaks and "b" in peaks:
-        da = peaks["a"]["Ns_max"] - peaks["a"]["Ns_end"]
-        db = peaks["b"]["Ns_max"] - peaks["b"]["Ns_end"]
-        sec.add(f"Fall of N_s after its peak: {da:.3f} in (a), {db:.3f} in (b) (the paper: larger in b).", "")
-        if peaks["a"]["exact"] and peaks["b"]["exact"] and db <= da:
-            sec.differences.append(f"Fig. 9: N_s falls after its peak by {db:.3f} at A_orig and {da:.3f} at "
-                                   "0.5 A_orig; the paper has the larger fall at A_orig.")
+        if p:
+            sec.statements.claim(f"Fig. 9{panel}", f"{p['set']}: N_s \"goes up to almost 1 at times of 1.5-2.5 us\" "
+                                 "(read: a peak of the mean of at least 0.9, within a frame of 1.5-2.5 us)",
+                                 f"{p['Ns_max']:.3f} at {p['t_max_us']:.2f} us", "almost 1 at 1.5-2.5 us",
+                                 p["Ns_max"] >= 0.9 and 1.5 - p["frame_interval_us"] <= p["t_max_us"]
+                                 <= 2.5 + p["frame_interval_us"],
+                                 f"Fig. 9{panel}: our N_s peaks at {p['Ns_max']:.3f} at {p['t_max_us']:.2f} us; "
+                                 "the paper: almost 1 at 1.5-2.5 us.")
+    fall = {panel: p["Ns_max"] - p["Ns_end"] for panel, p in peaks.items()}
+    if "a" in fall and "b" in fall:
+        sec.add(f"Fall of N_s after its peak: {fall['a']:.3f} in (a), {fall['b']:.3f} in (b) (the paper: larger in b)"
+                + (f", {fall['c']:.3f} in (c)" if "c" in fall else "") + ".", "")
+        sec.statements.claim("Fig. 9a-b", "N_s decreases again after its peak, \"particularly pronounced for the "
+                             "higher value of the friction parameter\" (read: a larger fall from the peak to the "
+                             "end in b)", f"fall {fall['a']:.3f} (a), {fall['b']:.3f} (b)", "larger in b",
+                             fall["b"] > fall["a"],
+                             f"Fig. 9: N_s falls after its peak by {fall['b']:.3f} at A_orig and {fall['a']:.3f} at "
+                             "0.5 A_orig; the paper has the larger fall at A_orig.")
+    if "b" in fall and "c" in fall:
+        sec.statements.claim("Fig. 9c", "\"at lower collision velocities, contacts can form again\" (read: N_s "
+                             "falls more after its peak in c, 10 m/s, than in b, 20 m/s, both A_orig)",
+                             f"fall {fall['c']:.3f} (c), {fall['b']:.3f} (b)", "larger in c", fall["c"] > fall["b"],
+                             f"Fig. 9c: N_s falls after its peak by {fall['c']:.3f} at 10 m/s and {fall['b']:.3f} at "
+                             "20 m/s; the paper: contacts form again at lower velocity.")
     if "fig9" in files:
         sec.add(f"Every set: [{files['fig9'].name}]({os.path.relpath(files['fig9'], sec.md_root)}).", "")
         sec.figures.append(files["fig9"])
@@ -678,8 +928,14 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
     rows, found = [], {}
     for ax, (panel, n, v, a), chosen, exact in _panels(fig, table, FIG10_SETS):
         runs = _select(table, **chosen) if chosen else table.iloc[:0]
-        if chosen is None or runs.empty or (not exact and sec.name == PAPER_CAMPAIGN):
-            sec.add(f"- ({panel}) {_set_label(n, v, a)}: not in this campaign")
+        if chosen is None or runs.empty:
+            sec.add(f"- ({panel}) {_set_label(n, v, a)}: not in this campaign"
+                    + ("" if sec.name == PAPER_CAMPAIGN else f", nor a set of N within {100 * STAND_IN_N:.0f} % of it at "
+                       "that v and A: not compared"))
+            ax.text(0.5, 0.5, f"({panel}) {_set_label(n, v, a)}\nnot in this campaign", ha="center", va="center",
+                    transform=ax.transAxes, fontsize=8)
+            sec.statements.not_compared(f"Fig. 10{panel}", f"the power per channel of {_set_label(n, v, a)}", "",
+                                        "no such set in this campaign")
             continue
         label = _set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"])
         recs = [by_id[r] for r in runs["run_id"]]
@@ -687,7 +943,7 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
         for c in CHANNELS:
             ax.plot(t * _US, power[c] * _UW, lw=1.2, label=f"$P_{{{c.replace('_', '')}}}$")
         ax.axhline(0, color="0.6", lw=0.6)
-        ax.set_title(f"({panel}) {label}" + ("" if exact else " (nearest)"), fontsize=8)
+        ax.set_title(f"({panel}) {label}" + ("" if exact else " (stands in)"), fontsize=8)
         ax.set_xlabel("t [µs]")
         ax.set_ylabel("power [µW] (< 0: dissipated)")
         ax.legend(fontsize=7, loc="upper right")
@@ -715,10 +971,52 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
                     f"{_ratio(info['W_f_n_2us_pJ'], info['W_f_s_2us_pJ'], 2)}; t_s work {info['W_t_s_2us_pJ']:+.3g} pJ "
                     f"(paper: positive); {100 * DISSIPATION_FRACTION:.0f} % of the dissipation done at "
                     f"{info['dissipation_time_us']:.2f} us (mean over runs).")
-            if info["exact"] and info["W_t_s_2us_pJ"] <= 0:
-                sec.differences.append(f"Fig. 10{panel}: the sliding torque does net negative work ({info['W_t_s_2us_pJ']:.3g} pJ); "
-                                       "the paper has it positive.")
+            _fig10_statements(sec, panel, info, forces, torques)
         sec.add("")
+
+
+def _fig10_statements(sec: _Section, panel: str, info: dict, forces: float, torques: float) -> None:
+    """Fig. 10's four statements on one panel as verdict lines, each with the reading of its words."""
+    where = f"Fig. 10{panel}" + ("" if info["exact"] else f" ({info['set']} stands in)")
+    ratio = info["W_f_n_2us_pJ"] / info["W_f_s_2us_pJ"] if info["W_f_s_2us_pJ"] else math.nan
+    t_diss = info["dissipation_time_us"]
+    sec.statements.claim(where, "dissipation by forces \"is dominant over\" that by torques (read: more than twice "
+                         "their work by 2 us)", f"forces/torques {_ratio(forces, torques, 1)}", "dominant",
+                         torques == 0 or forces > 2.0 * torques,
+                         f"Fig. 10{panel}: forces do {_ratio(forces, torques, 1)} times the torques' work by 2 us; "
+                         "the paper: forces dominate.")
+    sec.statements.claim(where, "P_fn and P_fs \"of similar order of magnitude\" (read: work by 2 us within a "
+                         "factor 2 of each other)", f"f_n/f_s {ratio:.2f}", "similar", 0.5 <= ratio <= 2.0,
+                         f"Fig. 10{panel}: f_n/f_s = {ratio:.2f} by 2 us; the paper: of similar order.")
+    sec.statements.claim(where, "the sliding torque's power P_ts is positive (read: its work by 2 us)",
+                         f"{info['W_t_s_2us_pJ']:+.3g} pJ", "positive", info["W_t_s_2us_pJ"] > 0,
+                         f"Fig. 10{panel}: the sliding torque does net negative work ({info['W_t_s_2us_pJ']:.3g} pJ); "
+                         "the paper has it positive.")
+    sec.statements.claim(where, "\"the time scale for energy dissipation is around 2 us\" (read: "
+                         f"{100 * DISSIPATION_FRACTION:.0f} % of the dissipation done within 1-3 us)",
+                         f"{t_diss:.2f} us", "around 2 us", 1.0 <= t_diss <= 3.0,
+                         f"Fig. 10{panel}: {100 * DISSIPATION_FRACTION:.0f} % of the dissipation done at {t_diss:.2f} "
+                         "us; the paper: around 2 us.")
+
+
+def _table1_verdict(sec: _Section, a: float, name: str, ours: float, ours_se: float, runs: int, paper: float,
+                    scale: float, unit: str, where: str) -> tuple[float, str]:
+    """(z, verdict) of one Table 1 cell, recorded as a verdict line: z is (ours - paper) over the standard error of
+    that difference, ours and the paper's mean of PAPER_RUNS runs together, each taken to scatter as ours do;
+    E_fin within the paper's stated 1 % of E is at most detectable. `scale`: E in the cell's unit."""
+    diff_se = ours_se * math.sqrt(1.0 + runs / PAPER_RUNS)  # ours: sd / sqrt(n); the paper's: sd / sqrt(10)
+    z = (ours - paper) / diff_se if np.isfinite(diff_se) and diff_se > 0 else math.nan
+    accuracy = 0.01 * scale if name == "E_fin" else None  # Sect. 3.3: "within better than 1%"
+    verdict = number_verdict(ours, diff_se if math.isfinite(z) else None, paper, accuracy)
+    digits = 2 if unit == " pJ" else 4
+    detail = (f"Table 1, A = {a:g} A_orig, {name}: ours {_pm(ours, ours_se, digits)}{unit}, the paper's "
+              f"{paper:.{digits}f}{unit} (ratio {ours / paper:.3f}, z = {z:.1f}).")
+    if name == "E_fin":  # E_fin should equal E
+        detail += (f" E_fin should equal E = {scale:.{digits}f}{unit}; the paper's is off by {100 * (paper / scale - 1):+.2f} %"
+                   f" (its integration error, 'better than 1%'), ours by {100 * (ours / scale - 1):+.2f} %.")
+    sec.statements.add(where, f"A = {a:g} A_orig: {name}", f"{_pm(ours, ours_se, digits)}{unit}",
+                       f"{paper:.{digits}f}{unit}", verdict, detail)
+    return z, verdict
 
 
 def _table1(sec: _Section, table: pd.DataFrame) -> None:
@@ -726,46 +1024,59 @@ def _table1(sec: _Section, table: pd.DataFrame) -> None:
     balance = energy_balance_table(table)
     versus = _table1_versus(balance)
     cells = []
+    z_rule = ("z: (ours - paper) over the standard error of that difference, ours and the paper's together (the "
+              f"paper's values are means of its {PAPER_RUNS} orientations, Sect. 2.3, each taken to scatter as ours "
+              f"do); the verdict by the rule of the statements below (|z| > {SIGMAS:g}: beyond our error; within "
+              f"{100 * MATERIAL_FRACTION:.0f} % of the paper's, or E_fin within its stated 1 % of E: detectable only).")
     if not versus.empty:
-        sec.add("Ours: mean ± standard error over the orientations; ratio ours/paper; z: (ours - paper) over the "
-                "standard error of that difference, ours and the paper's together (the paper's values are means of "
-                f"its {PAPER_RUNS} orientations, Sect. 2.3, each taken to scatter as ours do); **differs** where "
-                f"|z| > {SIGMAS:g}.", "")
+        sec.add(f"Ours: mean ± standard error over the orientations; ratio ours/paper; {z_rule}", "")
         rows = []
         for r in versus.itertuples():
-            # ours: se = sd / sqrt(n); the paper's: sd / sqrt(PAPER_RUNS) = se sqrt(n / PAPER_RUNS)
-            diff_se = r.ours_se_pJ * math.sqrt(1.0 + r.runs / PAPER_RUNS)
-            z = (r.ours_pJ - r.paper_pJ) / diff_se if np.isfinite(diff_se) and diff_se > 0 else math.nan
-            differs = bool(abs(z) > SIGMAS)
             name = r.quantity.replace("_pJ", "").replace("W_", "")
+            if name == "collision_energy":  # an input (Eq. 13), the same in every run
+                rows.append([f"{r.damping_ratio:g}", name, r.runs, f"{r.ours_pJ:.2f}", f"{r.paper_pJ:.2f}",
+                             f"{r.ours_over_paper:.3f}", "n/a", "input (Eq. 13)"])
+                cells.append({"damping_ratio": r.damping_ratio, "quantity": r.quantity, "runs": r.runs,
+                              "ours_pJ": r.ours_pJ, "ours_se_pJ": r.ours_se_pJ, "paper_pJ": r.paper_pJ, "z": math.nan,
+                              "differs": False, "verdict": "input", **{c: getattr(r, c) for c in READING_COLUMNS}})
+                continue
+            e = PAPER_TABLE1[r.damping_ratio]["collision_energy_pJ"]
+            z, verdict = _table1_verdict(sec, r.damping_ratio, name, r.ours_pJ, r.ours_se_pJ, r.runs, r.paper_pJ, e,
+                                         " pJ", "Sect. 3.4, Table 1")
             rows.append([f"{r.damping_ratio:g}", name, r.runs, _pm(r.ours_pJ, r.ours_se_pJ, 2), f"{r.paper_pJ:.2f}",
-                         f"{r.ours_over_paper:.3f}", _fmt(z, 2), "**differs**" if differs else "within error"])
+                         f"{r.ours_over_paper:.3f}", _fmt(z, 2), verdict])
             cells.append({"damping_ratio": r.damping_ratio, "quantity": r.quantity, "runs": r.runs,
                           "ours_pJ": r.ours_pJ, "ours_se_pJ": r.ours_se_pJ, "paper_pJ": r.paper_pJ, "z": z,
-                          "differs": differs, **{c: getattr(r, c) for c in READING_COLUMNS}})
-            if differs and name != "collision_energy":
-                line = (f"Table 1, A = {r.damping_ratio:g} A_orig, {name}: ours {r.ours_pJ:.2f} ± {r.ours_se_pJ:.2f} "
-                        f"pJ, the paper's {r.paper_pJ:.2f} pJ (ratio {r.ours_over_paper:.3f}, z = {z:.1f}).")
-                if name == "E_fin":  # E_fin should equal E; the paper: "within better than 1%" (Sect. 3.3)
-                    e = PAPER_TABLE1[r.damping_ratio]["collision_energy_pJ"]
-                    line += (f" E_fin should equal E = {e:.2f} pJ; the paper's is off by {100 * (r.paper_pJ / e - 1):+.2f} %"
-                             f" (its integration error, 'better than 1%'), ours by {100 * (r.ours_pJ / e - 1):+.2f} %.")
-                sec.differences.append(line)
+                          "differs": bool(abs(z) > SIGMAS), "verdict": verdict,
+                          **{c: getattr(r, c) for c in READING_COLUMNS}})
         sec.add(_md_table(["A/A_orig", "quantity", "runs", "ours [pJ]", "paper [pJ]", "ours/paper", "z", "verdict"],
                           rows))
         missing = [a for a in PAPER_TABLE1 if not np.isclose(versus["damping_ratio"], a).any()]
         for a in missing:
             sec.add(f"- A = {a:g} A_orig: no N = 1250, 20 m/s runs in this campaign.", "")
+            sec.statements.not_compared("Sect. 3.4, Table 1", f"A = {a:g} A_orig: the energy balance at 2 us", "",
+                                        "no set N = 1250, v = 20 m/s at this A")
     else:
-        chosen, _ = _nearest_set(table, n_grains=PAPER_TABLE1_SET["n_grains"], velocity=PAPER_TABLE1_SET["velocity"])
-        sec.add(f"The set N = 1250, v = 20 m/s is not in this campaign. Nearest: N = {int(chosen['n_grains'])}, "
-                f"v = {chosen['velocity']:g} m/s; compared as fractions of the collision energy E "
-                "(each quantity / E, ours against the paper's), mean ± standard error.", "")
+        chosen, _ = _paper_set(table, n_grains=PAPER_TABLE1_SET["n_grains"], velocity=PAPER_TABLE1_SET["velocity"])
+        if chosen is None:
+            sec.add("Not compared: this campaign has no set at v = 20 m/s with N within "
+                    f"{100 * STAND_IN_N:.0f} % of 1250 (the paper's Table 1 is of N = 1250, 20 m/s; a set further "
+                    "off dissipates in other proportions).", "")
+            sec.statements.not_compared("Sect. 3.4, Table 1", "the energy balance at 2 us of N = 1250, 20 m/s", "",
+                                        f"no set at 20 m/s with N within {100 * STAND_IN_N:.0f} % of 1250")
+            sec.data["table1"] = cells
+            return
+        sec.add(f"The set N = 1250, v = 20 m/s is not in this campaign. It is stood in for by N = "
+                f"{int(chosen['n_grains'])}, v = {chosen['velocity']:g} m/s (N within {100 * STAND_IN_N:.0f} %), "
+                "compared as fractions of the collision energy E (each quantity / E, ours against the paper's), mean "
+                f"± standard error; {z_rule}", "")
         rows = []
         for a, paper in PAPER_TABLE1.items():
             runs = _select(table, n_grains=chosen["n_grains"], velocity=chosen["velocity"], damping_ratio=a)
             if runs.empty:
-                sec.add(f"- A = {a:g} A_orig: no runs of the nearest set.")
+                sec.add(f"- A = {a:g} A_orig: no runs of the set that stands in.")
+                sec.statements.not_compared("Sect. 3.4, Table 1", f"A = {a:g} A_orig: the energy balance at 2 us",
+                                            "", f"no set N = {int(chosen['n_grains'])}, 20 m/s at this A")
                 continue
             for quantity, value in paper.items():
                 if quantity == "collision_energy_pJ":
@@ -774,11 +1085,15 @@ def _table1(sec: _Section, table: pd.DataFrame) -> None:
                 frac = runs[col].to_numpy(dtype=float) / runs["collision_energy_J"].to_numpy(dtype=float)
                 se = float(frac.std(ddof=1) / np.sqrt(len(frac))) if len(frac) > 1 else float("nan")
                 ref = value / paper["collision_energy_pJ"]
-                rows.append([f"{a:g}", quantity.replace("_pJ", "").replace("W_", ""), len(runs),
-                             _pm(float(frac.mean()), se, 4), f"{ref:.4f}", f"{frac.mean() / ref:.3f}"])
+                name = quantity.replace("_pJ", "").replace("W_", "")
+                _, verdict = _table1_verdict(sec, a, name, float(frac.mean()), se, len(frac), ref, 1.0, " E",
+                                             f"Sect. 3.4, Table 1 (N = {int(chosen['n_grains'])} stands in)")
+                rows.append([f"{a:g}", name, len(runs), _pm(float(frac.mean()), se, 4), f"{ref:.4f}",
+                             f"{frac.mean() / ref:.3f}", verdict])
                 cells.append({"damping_ratio": a, "quantity": quantity, "runs": len(runs),
-                              "ours_fraction_of_E": float(frac.mean()), "ours_se": se, "paper_fraction_of_E": ref})
-        sec.add(_md_table(["A/A_orig", "quantity", "runs", "ours / E", "paper / E", "ratio"], rows))
+                              "ours_fraction_of_E": float(frac.mean()), "ours_se": se, "paper_fraction_of_E": ref,
+                              "verdict": verdict})
+        sec.add(_md_table(["A/A_orig", "quantity", "runs", "ours / E", "paper / E", "ratio", "verdict"], rows))
     sec.data["table1"] = cells
     sec.add("Every set's balance: " + f"`{os.path.relpath(sec.fig_dir / 'table1_energy_balance.md', sec.md_root)}`.", "")
 
@@ -797,11 +1112,14 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
     cmap = matplotlib.colormaps["viridis"]
     rows, found = [], {}
     for ax, (panel, vary, fixed) in zip(axes, FIG11_PANELS, strict=True):
-        chosen, exact = _nearest_set(table, **fixed)
+        chosen, exact = _paper_set(table, **fixed)
         sub = _select(table, **chosen) if chosen else table.iloc[:0]
-        if sub.empty or (not exact and sec.name == PAPER_CAMPAIGN):
+        if sub.empty:
             text = ", ".join(f"{_NAMES[k]} = {v:g}{_UNITS[k]}" for k, v in fixed.items())
-            sec.add(f"- ({panel}) {text}: not in this campaign")
+            sec.add(f"- ({panel}) {text}: not in this campaign"
+                    + ("" if sec.name == PAPER_CAMPAIGN or "n_grains" not in fixed else
+                       f", nor N within {100 * STAND_IN_N:.0f} % of it: not compared"))
+            sec.statements.not_compared(f"Fig. 11{panel}", f"E_kin(t)/E at {text}", "", "no such set in this campaign")
             ax.text(0.5, 0.5, f"({panel}) not in this campaign", ha="center", va="center", transform=ax.transAxes)
             continue
         title = ", ".join(f"{_NAMES[k]} = {v:g}{_UNITS[k]}" for k, v in chosen.items())
@@ -820,12 +1138,12 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
             line = {vary: float(value), "runs": len(runs), "Ekin_over_E_2us": at2, "Ekin_over_E_end": float(y[-1]),
                     "t_end_us": float(t[-1] * _US), "t_half_us": half * _US}
             found[panel]["lines"].append(line)
-            rows.append([panel, title + ("" if exact else " (nearest)"), f"{_NAMES[vary]} = {value:g}", len(runs),
+            rows.append([panel, title + ("" if exact else " (stands in)"), f"{_NAMES[vary]} = {value:g}", len(runs),
                          f"{half * _US:.3f}" if math.isfinite(half) else "not within the run", f"{at2:.4f}",
                          f"{line['Ekin_over_E_end']:.4f} at {line['t_end_us']:.3g}"])
         ax.set_yscale("log")
         ax.set_xlim(0, min(float(sub["final_time_s"].max()) * _US, 20.0))
-        ax.set_title(f"({panel}) {title}" + ("" if exact else " (nearest)"), fontsize=8)
+        ax.set_title(f"({panel}) {title}" + ("" if exact else " (stands in)"), fontsize=8)
         ax.set_xlabel("t [µs]")
         ax.set_ylabel("$E_{kin}/E$")
         ax.legend(fontsize=7, loc="upper right")
@@ -842,26 +1160,27 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
             "c": (-1, "dissipation proceeds for longer at larger A")}
     verdicts = []
 
-    def check(text: str, holds: bool) -> None:
+    def check(panel: str, measured: str, ours: str, claim: str, holds: bool) -> None:
+        text = f"({panel}) {measured} {ours}; the paper: {claim}"
         verdicts.append(f"{text}: {'holds' if holds else '**does not hold**'}")
-        if not holds:
-            sec.differences.append(f"Fig. 11{text}.")
+        stand_in = "" if found[panel]["exact"] else " (" + ", ".join(
+            f"{_NAMES[k]} = {v:g}" for k, v in found[panel]["fixed"].items()) + " stands in)"
+        sec.statements.claim(f"Fig. 11{panel}{stand_in}", measured, ours, claim, holds, f"Fig. 11{text}.")
 
     for panel, (sign, claim) in said.items():
         lines = found.get(panel, {}).get("lines", [])
-        if not found.get(panel, {}).get("exact") or len(lines) < 2:
+        if len(lines) < 2:
             continue
         ends = [line["Ekin_over_E_end"] for line in lines]
         vary = [k for k in lines[0] if k in _NAMES][0]
-        text = (f"({panel}) E_kin/E at the end {', '.join(f'{e:.3g}' for e in ends)} for increasing "
-                f"{_NAMES[vary]}; the paper: {claim}")
-        check(text, all(sign * (y - x) >= 0 for x, y in zip(ends, ends[1:], strict=False)))
-    lines = found.get("c", {}).get("lines", []) if found.get("c", {}).get("exact") else []
+        check(panel, f"E_kin/E at the end for increasing {_NAMES[vary]}", ", ".join(f"{e:.3g}" for e in ends), claim,
+              all(sign * (y - x) >= 0 for x, y in zip(ends, ends[1:], strict=False)))
+    lines = found.get("c", {}).get("lines", [])
     halves = [line["t_half_us"] for line in lines if math.isfinite(line["t_half_us"])]
     if len(halves) > 1:
-        text = (f"(c) E_kin falls to E/2 at {', '.join(f'{h:.3g}' for h in halves)} us for increasing A; the paper: the "
-                f"collision time scale only negligibly affected (read: within {100 * FIG11_TIME_SCALE:.0f} %)")
-        check(text, max(halves) <= (1.0 + FIG11_TIME_SCALE) * min(halves))
+        check("c", "E_kin falls to E/2 for increasing A at", f"{', '.join(f'{h:.3g}' for h in halves)} us",
+              f"the collision time scale only negligibly affected (read: within {100 * FIG11_TIME_SCALE:.0f} %)",
+              max(halves) <= (1.0 + FIG11_TIME_SCALE) * min(halves))
     if verdicts:
         sec.add("The paper's statements, checked on these lines:", "", *(f"- {v}" for v in verdicts), "")
 
@@ -889,9 +1208,22 @@ def _passage(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
             _md_table(["N", "v [m/s]", "t_pass [us]", "paper t_pass [us]", "runs", "t_diss [us]", "t_diss / t_pass"],
                       rows))
     for row in out:
-        if row["paper_t_pass_us"] and abs(row["t_pass_us"] - row["paper_t_pass_us"]) > 0.01:
-            sec.differences.append(f"t_pass at N = {row['n_grains']}: ours {row['t_pass_us']:.3f} us, "
-                                   f"the paper's {row['paper_t_pass_us']:.2f} us.")
+        if row["paper_t_pass_us"]:
+            given = f"{row['paper_t_pass_us']:g}"
+            rounding = 0.5 * 10.0 ** -len(given.partition(".")[2])  # half the paper's last digit
+            sec.number("Sect. 3.4, Eq. 19", f"t_pass at N = {row['n_grains']}, 20 m/s", row["t_pass_us"], None,
+                       row["paper_t_pass_us"], f"{given} us", " us", rounding=rounding,
+                       detail=f"t_pass at N = {row['n_grains']}: ours {row['t_pass_us']:.3f} us, the paper's {given} us.")
+    at20 = [row for row in out if np.isclose(row["velocity"], 20.0) and math.isfinite(row["ratio"])]
+    if at20:
+        ratios = [row["ratio"] for row in at20]
+        sec.statements.claim("Sect. 3.4", "at 20 m/s \"the collisions are indeed over after around (2-3) t_pass\" "
+                             f"(read: {100 * DISSIPATION_FRACTION:.0f} % of the dissipation done within 2-3 t_pass)",
+                             ", ".join(f"{r:.2f}" for r in ratios) + " t_pass (N = "
+                             + ", ".join(str(row["n_grains"]) for row in at20) + ")", "2-3 t_pass",
+                             all(2.0 <= r <= 3.0 for r in ratios),
+                             "Sect. 3.4: t_diss / t_pass = " + ", ".join(f"{r:.2f}" for r in ratios)
+                             + " at 20 m/s; the paper: 2-3.")
 
 
 def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path, samples: int = 200,
@@ -927,7 +1259,7 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
     _fit_section(sec, table, files, samples)
     _x_and_size_fits(sec, table, samples)
     _exponents_by_time(sec, table, series)
-    _scaling_figures(sec, table, files)
+    _scaling_figures(sec, table, series, files)
     _sets_table(sec, table)
     _fig9(sec, table, series, files)
     _fig10(sec, table, by_id)
@@ -938,15 +1270,44 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
         sec.figures.append(files["fig11"])
     _passage(sec, table, by_id)
     _figs2_5(sec, files, damaged_excerpts)
-    sec.add(f"### Where `{name}` differs from the paper beyond our error", "")
-    sec.add(*(f"- {d}" for d in sec.differences) if sec.differences else ("- nothing found beyond our error",))
-    sec.add("")
-    sec.data["differences"] = sec.differences
+    _section31(sec, table, series)
+    _inputs(sec, table, by_id)
+    _verdicts(sec)
     sec.data["seconds"] = time.perf_counter() - started
-    return {"name": name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": sec.differences,
+    return {"name": name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": sec.data["differences"],
+            "detectable": sec.data["detectable"],
             "figures": [str(p) for p in sec.figures],
             "problems": [f"{problem}; Figs. 2-5 of campaign {name} left out" for problem in damaged_excerpts]
             + [f"campaign {name}: {problem}" for problem in unmeasured]}
+
+
+def _verdicts(sec: _Section) -> None:
+    """The campaign's verdict lines, one per statement of the paper, and its differences from the paper in two
+    lists: those that matter, and those only detectable; then what it could not compare."""
+    st = sec.statements
+    material = [st.line_of(s) for s in st.material()] + sec.differences
+    detectable = [st.line_of(s) for s in st.detectable()]
+    uncompared = st.uncompared()
+    compared = len(st.lines) - len(uncompared)
+    sec.add("### The paper's statements, one verdict line each", "", RULE, "", st.markdown())
+    sec.add(f"### Where `{sec.name}` differs from the paper", "",
+            f"{compared} of the paper's statements compared, {len(uncompared)} not.", "",
+            "#### Material differences", "")
+    sec.add(*(f"- {d}" for d in material) if material else (
+        "- none among the statements compared" + (" (see below for those not compared)" if uncompared else ""),))
+    sec.add("", f"#### Only detectable: beyond {SIGMAS:g} standard errors, but within "
+            f"{100 * MATERIAL_FRACTION:.0f} % of the paper's value or within its stated accuracy", "")
+    sec.add(*(f"- {d}" for d in detectable) if detectable else ("- none",))
+    if uncompared:
+        sec.add("", "#### Not compared", "",
+                "Nothing is said here about these statements, for the reason given with each (a set the campaign "
+                "lacks, with none near enough to stand in, or a number the run records do not hold):", "")
+        sec.add(*(f"- {st.line_of(s)}" for s in uncompared))
+    sec.add("")
+    sec.data["statements"] = st.as_data()
+    sec.data["differences"] = material
+    sec.data["detectable"] = detectable
+    sec.data["not_compared"] = [s.claim for s in uncompared]
 
 
 def _with_outcome(records: list[dict]) -> tuple[list[dict], list[str]]:
@@ -969,7 +1330,8 @@ def _finite(value: object) -> bool:
 def _unreported(sec: _Section, text: str, problem: str | None = None) -> dict:
     """campaign_section's answer for a campaign it does not report: `text` in its place, `problem` to say so."""
     sec.add(text, "")
-    return {"name": sec.name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": [], "figures": [],
+    return {"name": sec.name, "markdown": "\n".join(sec.lines), "data": sec.data, "differences": [], "detectable": [],
+            "figures": [],
             "problems": [problem] if problem else []}
 
 
@@ -1007,11 +1369,63 @@ def _figs2_5(sec: _Section, files: dict, damaged_excerpts: list[str]) -> None:
     sec.add("Peaks of the maps on the plane through the collision axis (Eq. 18, sigma = 2 r):", "",
             _md_table(["t [us]", "grain density peak [um^-3]", "over t = 0", "contact density peak [um^-3]",
                        "contacts / grains"], rows))
+    _figs3_5_statements(sec, us, grains, contacts)
     if len(e_rel) == len(us):
         sec.add("Kinetic energy relative to the home aggregates (the energy map's total): "
                 + ", ".join(f"{e * _PJ:.3g} pJ at {t:.3g} us" for t, e in zip(us, e_rel, strict=True)) + ".", "")
     sec.add(f"Numbers: [{Path(files['fig3_5_json']).name}]({os.path.relpath(files['fig3_5_json'], sec.md_root)}).",
             "")
+
+
+def _figs3_5_statements(sec: _Section, us: list[float], grains: list[float], contacts: list[float]) -> None:
+    """Figs. 3-4's two statements on the density maps' peaks as verdict lines."""
+    if not grains or grains[0] <= 0:
+        return
+    rise = max(grains) / grains[0]
+    sec.statements.claim("Sect. 3.1, Fig. 3", "the grain density in the collision zone \"strongly increases - "
+                         "approximately by a factor of 2\" (read: its peak rises by 1.5-2.5 times)",
+                         f"{rise:.2f} times (largest peak over the first)", "about 2", 1.5 <= rise <= 2.5,
+                         f"Fig. 3: the grain density's peak rises {rise:.2f} times; the paper: about 2.")
+    at3 = [k for k, t in enumerate(us) if abs(t - 3.0) < 1e-6]
+    if at3:
+        k = at3[0]
+        first, then = contacts[0] / grains[0], contacts[k] / grains[k]
+        sec.statements.claim("Sect. 3.1, Fig. 4", "\"At 3 us, the contact density in the collision zone is even "
+                             "higher than the grain density, while initially, it had the same magnitude\" (read: "
+                             "the peaks' ratio above 1 at 3 us, within 0.5-2 at the start)",
+                             f"{then:.2f} at 3 us, {first:.2f} at the start", "above 1, about 1",
+                             then > 1.0 and 0.5 <= first <= 2.0,
+                             f"Fig. 4: contacts / grains (peaks) {then:.2f} at 3 us and {first:.2f} at the start; the "
+                             "paper: higher at 3 us, the same magnitude at the start.")
+
+
+# Sect. 2.2-2.3: the paper's inputs, from the campaign's material: N -> (R [um], E_sep [fJ]); E per grain at 10 m/s
+PAPER_INPUTS = {1250: (12.51, 85.6), 2500: (15.77, 171.6), 3750: (18.05, 257.0)}
+PAPER_E_PER_GRAIN_10 = 92.0  # fJ: "For a velocity of v = 10 m/s, it is E = 92.0 N fJ"
+PAPER_CONTACTS = {1250: 1251, 2500: 2506, 3750: 3754}
+
+
+def _inputs(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
+    """The paper's numbers of Sect. 2.2-2.3 that follow from the material and N alone (grain mass, E per grain,
+    aggregate radius R, E_sep) as verdict lines, within the paper's rounding; its contact counts are of the
+    aggregates, which the records do not hold."""
+    material = Material(**by_id[table["run_id"].iloc[0]]["spec"]["material"])
+    phi = float(table["filling_factor"].iloc[0])
+    where = "Sect. 2.2-2.3"
+    sec.number(where, "grain mass m", material.grain_mass * 1e15, None, 3.68, "3.68e-15 kg", "e-15 kg", 2,
+               rounding=0.005)
+    sec.number(where, "E per grain at 10 m/s (E = 92.0 N fJ)", material.collision_energy(1, 10.0) * 1e15, None,
+               PAPER_E_PER_GRAIN_10, unit=" fJ", digits=1, rounding=0.05)
+    for n in sorted(int(n) for n in table["n_grains"].unique() if int(n) in PAPER_INPUTS):
+        radius, e_sep = PAPER_INPUTS[n]
+        sec.number(where, f"aggregate radius R at N = {n}", material.aggregate_radius(n, phi) * 1e6, None, radius,
+                   unit=" um", digits=2, rounding=0.005)
+        sec.number(where, f"E_sep at N = {n} (ours: N_c = N contacts, Sect. 2.3)", material.separation_energy(n) * 1e15,
+                   None, e_sep, unit=" fJ", digits=1, rounding=0.05,
+                   detail=f"E_sep at N = {n}: ours {material.separation_energy(n) * 1e15:.1f} fJ with N_c = N (as the "
+                   f"paper says it holds), the paper's {e_sep} fJ, which is of its {PAPER_CONTACTS[n]} contacts.")
+        sec.statements.not_compared(where, f"contacts of the relaxed aggregate, N = {n}", str(PAPER_CONTACTS[n]),
+                                    "not in the run records, which keep no aggregate before the collision")
 
 
 def _ordered(names: list[str]) -> list[str]:
@@ -1043,18 +1457,30 @@ def build_report(records_dir: str | Path = "results", output: str | Path | None 
     return write_report(records_dir, output, samples, sections, names, started)
 
 
+def _source_checkout() -> Path | None:
+    """The project's source checkout this package runs from (its Makefile and tests beside src/), else None: an
+    installed package has neither, and the report then names no make target or test."""
+    root = Path(__file__).resolve().parents[3]
+    return root if (root / "Makefile").is_file() and (root / "tests" / "test_paper_report.py").is_file() else None
+
+
 def write_report(records_dir: Path, output: Path, samples: int, sections: list[dict], names: list[str],
                  started: float) -> dict:
     """REPORT.md and report/report.json from the campaigns' sections (campaign_section), in that order."""
     fig_root = output.parent / "report"
+    checkout = _source_checkout()
     lines = ["# Umstätter & Urbassek (2021) reproduced: the report", "",
              f"Generated by `campaign report --records {records_dir}"
-             + (f" --samples {samples}" if samples != 200 else "") + "` (`make report` runs it with 200 resamples) "
-             f"from the run records in "
+             + (f" --samples {samples}" if samples != 200 else "") + "`"
+             + (" (`make report` runs it with 200 resamples)" if checkout else "") + " from the run records in "
              f"`{records_dir}/` alone, no store or engine; {samples} bootstrap resamples. Every number below is "
-             "computed from those records; the paper's statements are quoted beside them. "
-             "`tests/test_paper_report.py` recomputes alpha, beta, X and N_s per set by a second route.", "",
-             "| campaign | runs | orientations per set | N | alpha | beta | differences listed |", "|---|---|---|---|---|---|---|"]
+             "computed from those records; the paper's statements are quoted beside them, and each campaign ends "
+             "with one verdict line per statement and its differences from the paper, those that matter apart from "
+             "those only detectable."
+             + (" In the source checkout, `tests/test_paper_report.py` recomputes alpha, beta, X and N_s per set by "
+                "a second route." if checkout else ""), "",
+             "| campaign | runs | orientations per set | N | alpha | beta | material differences | only detectable "
+             "| statements not compared |", "|---|---|---|---|---|---|---|---|---|"]
     for s in sections:
         d = s["data"]
         if "design" not in d:
@@ -1065,11 +1491,13 @@ def write_report(records_dir: Path, output: Path, samples: int, sections: list[d
                      f"{', '.join(str(int(n)) for n in d['design']['n_grains'])} | "
                      f"{_pm(fit['alpha']['value'], fit['alpha']['stderr']) if 'alpha' in fit else 'n/a'} | "
                      f"{_pm(fit['beta']['value'], fit['beta']['stderr']) if 'beta' in fit else 'n/a'} | "
-                     f"{len(s['differences'])} |")
+                     f"{len(s['differences'])} | {len(s['detectable'])} | {len(d.get('not_compared', []))} |")
     lines.append(f"\nThe paper: alpha in {PAPER_ALPHA_RANGE[0]}-{PAPER_ALPHA_RANGE[1]} (2/3 used), beta = {PAPER_BETA}.")
     if PAPER_CAMPAIGN not in names:
         lines.append(f"\nNo `{PAPER_CAMPAIGN}` campaign in `{records_dir}/` yet: the paper's own sizes (N = 1250, "
-                     "2500, 3750) have not been run; each campaign below stands in with its nearest sets.")
+                     "2500, 3750) have not been run. A campaign below compares a statement of the paper only where "
+                     f"it has the paper's set, or one of the same v and A with N within {100 * STAND_IN_N:.0f} %; each "
+                     "says which it could not compare.")
     lines.append("")
     for s in sections:
         lines.append(s["markdown"])
