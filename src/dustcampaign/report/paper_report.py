@@ -68,12 +68,12 @@ PAPER_PASSAGE_20 = {1250: 0.63e-6, 2500: 0.79e-6, 3750: 0.9e-6}  # Sect. 3.4, at
 FIG11_TIME_SCALE = 0.2  # (c): "negligibly affected" read as times to E_kin = E/2 within 20 % of each other
 DISSIPATION_FRACTION = 0.9  # the dissipation time: E_diss reaches this fraction of its value at the end
 STAND_IN_N = 0.1  # a set of the paper's v and A, and N within this fraction of the paper's N, stands in for its set
-READOUT_TIMES_US = (5.0, 10.0, 20.0, 40.0)
+READOUT_TIMES_US = (5.0, 10.0, 20.0, 40.0)  # when N_s is read for the exponents-by-time table
 FRAGMENTING_X = 0.15  # Sect. 3.2: a collision with X below this is fragmenting
 NEARLY_ALL = 0.8  # Fig. 6's "nearly all collisions [...] become fragmenting" read as at least this share of the sets
 # when the paper's snapshots suggest its Sect. 3.1 numbers are read: Figs. 3-5 end at 3 us, where "the collision is
 # terminated"; and 2 us, the snapshot of Figs. 2-5 nearest the peak of N_s (Fig. 9: 1.5-2.5 us)
-SNAPSHOT_TIMES_US = (2.0, 3.0)  # when N_s is read for the exponents-by-time table
+SNAPSHOT_TIMES_US = (2.0, 3.0)
 # Sect. 2.3: "The results presented below are all averages over these 10 simulations"; a value of the
 # paper is then a mean of 10 runs, whose standard error we estimate from our own scatter per run
 PAPER_RUNS = 10
@@ -442,7 +442,9 @@ def _interval(fit: dict) -> str:
 def _exponent_row(sec: _Section, label: str, key: str, fit: dict) -> list:
     """The table row of one fitted exponent (fit: ExponentFit.as_dict() with "jackknife") against the paper's
     value of `key` (alpha, beta, beta_at_paper_alpha): **differs** when more than SIGMAS errors away by both
-    the bootstrap and the jackknife, **at the edge** when by one (then also listed among the differences)."""
+    the bootstrap and the jackknife, **at the edge** when by one. Its verdict line: beyond (or at the edge of)
+    our error and more than MATERIAL_FRACTION from the paper's value (its range's nearer edge) differs, within
+    it detectable only."""
     lo, hi = PAPER_ALPHA_RANGE if key == "alpha" else (PAPER_BETA, PAPER_BETA)
     gap = max(lo - fit["value"], fit["value"] - hi, 0.0)
     has_error = (fit["stderr"] is not None and math.isfinite(fit["stderr"])
@@ -727,6 +729,9 @@ def _fig6_statements(sec: _Section, table: pd.DataFrame, series: dict, s0: float
         data["fragmenting"][label] = {str(a): c for a, c in counts.items()}
         low = min(counts) if counts else None
         if low is None or not np.isclose(low, 0.5):
+            if t_us is None:
+                sec.statements.not_compared(where, "at 0.5 A_orig \"nearly all collisions [...] become "
+                                            "fragmenting\"", "nearly all", "no set at A = 0.5 A_orig in this campaign")
             continue
         c = counts[low]
         others = ", ".join(f"{k['fragmenting']} at {a:g}" for a, k in counts.items() if a != low)
@@ -766,9 +771,9 @@ def _section31(sec: _Section, table: pd.DataFrame, series: dict) -> None:
             "3.4% of the grains are retained in the largest fragment.\"", "",
             "The paper gives no time. It says this after its snapshots of Figs. 3-5 (0, 1, 2, 3 and 10 us; Fig. 5 "
             "ends at 3 us) and concludes from them that \"the collision is terminated within approximately 3 us\"; "
-            "its runs last 60 us. Ours are read at the end of each run and at "
-            + " and ".join(f"{t:g} us" for t in SNAPSHOT_TIMES_US)
-            + " (the first frame at or after it): N_1/2N, the largest fragment's share of all grains (52 % ejected: "
+            "its runs last 60 us. Ours are read at the end of each run, at 3 us (the last of Figs. 3-5's snapshots "
+            "before 10 us and the paper's end of the collision) and at 2 us (the snapshot of Figs. 2-5 nearest the "
+            "peak of N_s, Fig. 9), each at the first frame at or after it: N_1/2N, the largest fragment's share of all grains (52 % ejected: "
             "0.48), mean ± standard error over the orientations.", "")
     rows, data = [], {}
     for n, v, a, paper, words in SECTION31:
@@ -885,7 +890,7 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
     for panel in ("a", "b"):
         p = peaks.get(panel)
         if p:
-            sec.statements.claim(f"Fig. 9{panel}", f"{p['set']}: N_s \"goes up to almost 1 at times of 1.5-2.5 us\" "
+            sec.statements.claim(f"Fig. 9{panel}" + ("" if p["exact"] else " (stands in)"), f"{p['set']}: N_s \"goes up to almost 1 at times of 1.5-2.5 us\" "
                                  "(read: a peak of the mean of at least 0.9, within a frame of 1.5-2.5 us)",
                                  f"{p['Ns_max']:.3f} at {p['t_max_us']:.2f} us", "almost 1 at 1.5-2.5 us",
                                  p["Ns_max"] >= 0.9 and 1.5 - p["frame_interval_us"] <= p["t_max_us"]

@@ -17,7 +17,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["MATERIAL_FRACTION", "SIGMAS", "Statements", "number_verdict", "RULE"]
+__all__ = ["AGREES", "DETECTABLE", "DIFFERS", "FAILS", "HOLDS", "MATERIAL_FRACTION", "NOT_COMPARED", "RULE", "SIGMAS",
+           "Statement", "Statements", "number_verdict"]
 
 SIGMAS = 2.0  # "beyond our error": more than this many standard errors
 MATERIAL_FRACTION = 0.05  # a difference beyond our error but within this fraction of the paper's value is detectable only
