@@ -28,6 +28,8 @@ from .energy import (
     translational_energy,
 )
 from .fragments import DEFAULT_TOL, fragment_labels, fragment_sizes, fragment_summary, outcome_class
+from .mass_transfer import outcome_class as transfer_class
+from .mass_transfer import target_fate
 
 __all__ = ["ChannelNames", "DEFAULT_CHANNEL_NAMES", "channel_names_from_options", "analyze_run"]
 
@@ -189,7 +191,7 @@ def analyze_run(
                     s_ch[c][i] = np.nansum(per_atom[col])
             if have_pot_atom:
                 s_pot[i] = np.nansum(per_atom[names.potential_per_atom])
-            last = (summ, labels, np.concatenate([m[ok], m[gone]]))
+            last = (summ, labels, np.concatenate([np.flatnonzero(ok), gone]))
             previous = fr
         if fr.omegas is None:
             notes.append("no omega columns in the dump: E_rot taken as 0")
@@ -257,11 +259,15 @@ def analyze_run(
                            "E_fin": None, "closure_error": None})
         table1["time"] = t_eval - t0
 
-        summ, labels, m_present = last
-        mass_sizes = fragment_sizes(labels, m_present)
+        summ, labels, order = last  # order: the grains the labels are of
+        mass_sizes = fragment_sizes(labels, m[order])
         agg_mass = float(m.sum()) / 2.0 if n_per_aggregate is None else float(n_per_aggregate * m.mean())
         outcome = outcome_class(float(mass_sizes[0]) if len(mass_sizes) else 0.0,
                                 float(mass_sizes[1]) if len(mass_sizes) > 1 else 0.0, agg_mass)
+        # the target's fate (analysis.mass_transfer) needs each grain's home aggregate
+        fate = target_fate(labels, home[order], m[order]) if home is not None else None
+        if fate is None:
+            notes.append("no home aggregates in run.h5: target_fate and outcome_class are None")
         out = {
             "run": str(rf.path),
             "n_frames": nf,
@@ -275,6 +281,8 @@ def analyze_run(
             "N2": int(summ["N2"]),
             "n_fragments": int(summ["n_fragments"]),
             "outcome": outcome,
+            "outcome_class": transfer_class(fate) if fate is not None else None,
+            "target_fate": fate.as_dict() if fate is not None else None,
             "size_distribution": summ["size_distribution"],
             "closure_error": table1["closure_error"],
             "closure_error_max": closure_max,

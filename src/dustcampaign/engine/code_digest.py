@@ -35,8 +35,8 @@ RUN_MODULES = (
     "engine.decks", "model.contact_model", "model.materials", "model.contact_graph", "workflow.sweep",
     "io.dumps", "io.runfile", "channels",  # engine output into run.h5, the names of its energy columns
 )
-ANALYSIS_MODULES = ("analysis.summary", "analysis.energy", "analysis.fragments", "model.contact_graph", "io.runfile",
-                    "io.dumps", "channels")
+ANALYSIS_MODULES = ("analysis.summary", "analysis.energy", "analysis.fragments", "analysis.mass_transfer",
+                    "model.contact_graph", "io.runfile", "io.dumps", "channels")
 PACKAGE = __name__.partition(".")[0]
 
 

@@ -17,6 +17,7 @@ from ..channels import WORK_CHANNELS
 from ..errors import DustError
 from ..io.atomic import atomic_path
 from ..model.materials import Material
+from ..model.pair import collision_energy, mean_separation_energy
 from ..store.store import SPEC_FILE, Store
 from ..store.summaries import run_summary
 
@@ -34,6 +35,11 @@ TABLE_COLUMNS = [
     # kinetic, rotational and stored potential energy, dissipated and final energy [J]
     "table1_time_s", *(c.table_column for c in WORK_CHANNELS),
     "E_kin_J", "E_rot_J", "E_pot_J", "E_diss_J", "E_fin_J",
+    # two sizes (model.pair, analysis.mass_transfer): the projectile's grains (the target's, n_grains, for equal
+    # sizes) and N_p / N_t; the class of Güttler et al. (2010); the target's remnant, the projectile mass on it,
+    # the target mass it lost [kg], and its mass change over the target's mass
+    "projectile_grains", "mass_ratio", "outcome_class", "remnant_mass_kg", "transferred_mass_kg",
+    "target_mass_lost_kg", "target_mass_change",
 ]
 TABLE1_COLUMNS = {**{c.table_column: c.key for c in WORK_CHANNELS},
                   "E_kin_J": "E_kin", "E_rot_J": "E_rot", "E_pot_J": "E_pot", "E_diss_J": "E_diss", "E_fin_J": "E_fin"}
@@ -49,9 +55,11 @@ def row_of(run_id: str, spec: dict, summary: dict, campaign: str | None = None) 
     record's)."""
     material = Material(**spec["material"])
     n = spec["n_grains"]
-    energy = material.collision_energy(n, spec["velocity"])
-    e_sep = material.separation_energy(n)  # N_c = N (paper §2.3)
+    n_p = spec.get("projectile_grains") or n  # equal sizes: no projectile_grains in the spec
+    energy = collision_energy(material, n, n_p, spec["velocity"])  # Eq. 13 for equal sizes
+    e_sep = mean_separation_energy(material, n, n_p)  # N_c = N (paper §2.3); Eq. 15 for equal sizes
     table1 = summary.get("table1") or {}
+    fate = summary.get("target_fate") or {}
     return {
         "campaign": campaign,
         "run_id": run_id,
@@ -80,6 +88,13 @@ def row_of(run_id: str, spec: dict, summary: dict, campaign: str | None = None) 
         "closure_error": summary.get("closure_error"),
         "table1_time_s": table1.get("time"),
         **{column: table1.get(key) for column, key in TABLE1_COLUMNS.items()},
+        "projectile_grains": n_p,
+        "mass_ratio": n_p / n,
+        "outcome_class": summary.get("outcome_class"),
+        "remnant_mass_kg": fate.get("remnant_mass"),
+        "transferred_mass_kg": fate.get("transferred_mass"),
+        "target_mass_lost_kg": fate.get("target_mass_lost"),
+        "target_mass_change": fate["target_mass_change"] / fate["target_mass"] if fate else None,
     }
 
 
@@ -124,7 +139,8 @@ def campaigns_of(store: Store) -> dict[str, str]:
 def table_of(rows: list[dict]) -> pd.DataFrame:
     """Table rows (row_of) as the campaign table, in its order."""
     table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
-    order = ["campaign", "n_grains", "velocity", "damping_ratio", "impact_parameter", "orientation_seed", "timestep"]
+    order = ["campaign", "n_grains", "projectile_grains", "velocity", "damping_ratio", "impact_parameter",
+             "orientation_seed", "timestep"]
     return table.sort_values(order).reset_index(drop=True)
 
 

@@ -23,6 +23,10 @@ set, would treat them as independent). A table without orientation seeds is resa
 
 The paper's protocol: alpha collapses the sizes N at each damping A (stratum = A), then beta,
 with alpha fixed, collapses all (N, A) curves into one (one stratum).
+
+A table of two sizes (a `projectile_grains` column, model.pair) has a curve per (N_t, N_p, A) and a set
+per (N_t, N_p, v, A); 2N becomes the N of model.pair.scaling_grains (`size`: N_t + N_p by default, or twice
+the smaller aggregate's), and one grain's share 1/(N_t + N_p). For equal sizes all of it is the above.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ import pandas as pd
 from scipy.optimize import minimize_scalar
 
 from ..errors import DustError
+from ..model.pair import ScalingSize, scaling_grains
 
 __all__ = [
     "PAPER_ALPHA",
@@ -52,6 +57,7 @@ __all__ = [
 PAPER_ALPHA = 2.0 / 3.0  # Sect. 3.2: "the best results were achieved with alpha in the range 0.6-0.7"
 PAPER_BETA = 0.8  # Fig. 8
 SET_KEYS = ["n_grains", "velocity", "damping_ratio"]  # one point of a curve: the orientations averaged
+PROJECTILE = "projectile_grains"  # a table of two sizes: its sets are (N_t, N_p, v, A)
 ORIENTATION = "orientation_seed"  # the bootstrap's and the jackknife's unit
 MIN_OVERLAP_FRACTION = 0.3  # of the overlap the curves could have (pairwise, the shorter range)
 OVERLAP_SAMPLES = 33  # points per overlap at which two curves are compared
@@ -59,10 +65,22 @@ ALPHA_BOUNDS, ALPHA_STEP = (0.0, 1.5), 0.02  # scanned range and grid step of al
 BETA_BOUNDS, BETA_STEP = (-1.0, 3.0), 0.04
 
 
-def scaling_variable(table: pd.DataFrame, alpha: float = 0.0, beta: float = 0.0) -> np.ndarray:
-    """s = E / (E_sep (2N)^alpha (A/A_orig)^beta) of every row (Figs. 6-8; E_sep = N E_break)."""
-    n = table["n_grains"].to_numpy(dtype=float)
-    return (table["E_over_Esep"].to_numpy(dtype=float) / (2.0 * n) ** alpha
+def _projectiles(table: pd.DataFrame) -> np.ndarray:
+    """N_p of every row: the projectile_grains column, else (equal sizes) n_grains."""
+    return table[PROJECTILE if PROJECTILE in table.columns else "n_grains"].to_numpy()
+
+
+def _scale(n: np.ndarray, n_p: np.ndarray, size: ScalingSize) -> np.ndarray:
+    """The N of N^alpha per row (model.pair.scaling_grains): 2N for equal sizes."""
+    return np.array([scaling_grains(int(a), int(b), size) for a, b in zip(n, n_p, strict=True)], dtype=float)
+
+
+def scaling_variable(table: pd.DataFrame, alpha: float = 0.0, beta: float = 0.0,
+                     size: ScalingSize = "total") -> np.ndarray:
+    """s = E / (E_sep (2N)^alpha (A/A_orig)^beta) of every row (Figs. 6-8; E_sep = N E_break); for two
+    sizes 2N is model.pair.scaling_grains of `size`."""
+    n = _scale(table["n_grains"].to_numpy(), _projectiles(table), size)
+    return (table["E_over_Esep"].to_numpy(dtype=float) / n ** alpha
             / table["damping_ratio"].to_numpy(dtype=float) ** beta)
 
 
@@ -83,11 +101,13 @@ class _Points:
     mean: np.ndarray
     sigma: np.ndarray
     runs: np.ndarray
+    projectile: np.ndarray  # N_p (N_t for equal sizes)
+    scale: np.ndarray  # the N of N^alpha (2N for equal sizes)
 
     def frame(self) -> pd.DataFrame:
         return pd.DataFrame({"n_grains": self.n_grains, "velocity": self.velocity, "damping_ratio": self.damping,
                              "mean": self.mean, "runs": self.runs, "E_over_Esep": self.e_over_esep,
-                             "sigma": self.sigma})
+                             "sigma": self.sigma, PROJECTILE: self.projectile, "scaling_grains": self.scale})
 
 
 class _Sets:
@@ -95,11 +115,15 @@ class _Sets:
     positions of its runs, and the quantity of every run; with orientation seeds, each set's
     positions per seed. The bootstrap resamples the positions (see the module docstring)."""
 
-    def __init__(self, table: pd.DataFrame, quantity: str):
+    def __init__(self, table: pd.DataFrame, quantity: str, size: ScalingSize = "total"):
         _check_columns(table, quantity)
-        self.rows = list(table.groupby(SET_KEYS, sort=True).indices.values())
+        keys = [*SET_KEYS, PROJECTILE] if PROJECTILE in table.columns else SET_KEYS
+        self.rows = list(table.groupby(keys, sort=True).indices.values())
         first = np.array([idx[0] for idx in self.rows], dtype=int)
         self.keys = {c: table[c].to_numpy()[first] for c in (*SET_KEYS, "E_over_Esep")}
+        self.keys["projectile"] = _projectiles(table)[first]
+        self.keys["scale"] = _scale(self.keys["n_grains"], self.keys["projectile"], size)
+        self.keys["grains"] = self.keys["n_grains"] + self.keys["projectile"]  # N_t + N_p, 2N for equal sizes
         self.values = table[quantity].to_numpy(dtype=float)
         self.seeds = self.by_seed = None
         if ORIENTATION in table.columns:
@@ -109,8 +133,8 @@ class _Sets:
 
     def points(self, picks: list[np.ndarray] | None = None) -> _Points:
         """The runs at `picks` (default: every run) averaged per set: mean, sigma = standard error of
-        the mean but at least one grain's share 1/(2N); runs without a value are left out, and so are
-        sets with none."""
+        the mean but at least one grain's share 1/(2N) (1/(N_t + N_p)); runs without a value are left out,
+        and so are sets with none."""
         picks = self.rows if picks is None else picks
         mean, sigma, runs, kept = [], [], [], []
         for k, idx in enumerate(picks):
@@ -120,12 +144,13 @@ class _Sets:
                 continue
             sem = values.std(ddof=1) / np.sqrt(len(values)) if len(values) > 1 else 0.0
             mean.append(values.mean())
-            sigma.append(max(sem, 1.0 / (2.0 * float(self.keys["n_grains"][k]))))
+            sigma.append(max(sem, 1.0 / float(self.keys["grains"][k])))
             runs.append(len(values))
             kept.append(k)
         keys = {c: v[kept] for c, v in self.keys.items()}
         return _Points(keys["n_grains"], keys["velocity"], keys["damping_ratio"], keys["E_over_Esep"],
-                       np.array(mean, dtype=float), np.array(sigma, dtype=float), np.array(runs, dtype=int))
+                       np.array(mean, dtype=float), np.array(sigma, dtype=float), np.array(runs, dtype=int),
+                       keys["projectile"], keys["scale"])
 
     def resamples(self, samples: int, seed: int):
         """`samples` bootstrap resamples: the orientation seeds drawn with replacement (as many as there
@@ -142,10 +167,10 @@ class _Sets:
                                for runs in self.by_seed])
 
 
-def curve_points(table: pd.DataFrame, quantity: str = "final_Ns") -> pd.DataFrame:
-    """The table averaged over orientations per (N, v, A): mean, sigma (standard error of the mean,
-    at least 1/(2N)), the number of runs, and E/E_sep."""
-    return _Sets(table, quantity).points().frame()
+def curve_points(table: pd.DataFrame, quantity: str = "final_Ns", size: ScalingSize = "total") -> pd.DataFrame:
+    """The table averaged over orientations per (N, v, A) (two sizes: (N_t, N_p, v, A)): mean, sigma
+    (standard error of the mean, at least 1/(2N)), the number of runs, E/E_sep, N_p and the N of N^alpha."""
+    return _Sets(table, quantity, size).points().frame()
 
 
 @dataclass
@@ -153,7 +178,7 @@ class _Curves:
     """Points grouped into curves (same N and A), each sorted by E/E_sep; `stratum` of each curve."""
 
     log_e: list[np.ndarray]  # log(E/E_sep)
-    log_scale: np.ndarray  # (curves, 2): (log 2N, log A) of each curve
+    log_scale: np.ndarray  # (curves, 2): (log 2N, log A) of each curve (2N: the N of N^alpha)
     y: list[np.ndarray]
     sigma: list[np.ndarray]
     # the pairs (p[k], q[k]), p < q, that are compared: same stratum, at least two points each
@@ -162,16 +187,18 @@ class _Curves:
 
     @classmethod
     def from_points(cls, points: _Points, stratify_by_damping: bool) -> _Curves:
-        order = np.lexsort((points.e_over_esep, points.damping, points.n_grains))  # by N, then A, then E
+        # by N (N_t, then N_p), then A, then E
+        order = np.lexsort((points.e_over_esep, points.damping, points.projectile, points.n_grains))
         n, a = points.n_grains[order].astype(float), points.damping[order].astype(float)
+        n_p, scale = points.projectile[order].astype(float), points.scale[order].astype(float)
         e, y, sigma = points.e_over_esep[order].astype(float), points.mean[order], points.sigma[order]
-        starts = np.flatnonzero(np.r_[True, (np.diff(n) != 0) | (np.diff(a) != 0)])
+        starts = np.flatnonzero(np.r_[True, (np.diff(n) != 0) | (np.diff(n_p) != 0) | (np.diff(a) != 0)])
         curves = [np.arange(s, t) for s, t in zip(starts, np.r_[starts[1:], len(n)], strict=True)]
         stratum = [a[c[0]] if stratify_by_damping else 0.0 for c in curves]
         pairs = [(p, q) for p in range(len(curves)) for q in range(p + 1, len(curves))
                  if stratum[q] == stratum[p] and len(curves[p]) >= 2 and len(curves[q]) >= 2]
         return cls([np.log(e[c]) for c in curves],
-                   np.array([(np.log(2.0 * n[c[0]]), np.log(a[c[0]])) for c in curves]).reshape(-1, 2),
+                   np.array([(np.log(scale[c[0]]), np.log(a[c[0]])) for c in curves]).reshape(-1, 2),
                    [y[c] for c in curves], [sigma[c] for c in curves],
                    np.array([p for p, _ in pairs], dtype=int), np.array([q for _, q in pairs], dtype=int))
 
@@ -210,8 +237,11 @@ class _Curves:
 def collapse_quality(points: pd.DataFrame, alpha: float, beta: float = 0.0, stratify_by_damping: bool = True) -> float:
     """S of the curve points (a curve_points table; see the module docstring) at the exponents
     (alpha, beta); inf when no two curves overlap."""
-    arrays = _Points(*(points[c].to_numpy() for c in ("n_grains", "velocity", "damping_ratio", "E_over_Esep",
-                                                      "mean", "sigma", "runs")))
+    columns = ("n_grains", "velocity", "damping_ratio", "E_over_Esep", "mean", "sigma", "runs")
+    n = points["n_grains"].to_numpy()
+    n_p = points[PROJECTILE].to_numpy() if PROJECTILE in points.columns else n
+    scale = points["scaling_grains"].to_numpy() if "scaling_grains" in points.columns else 2.0 * n
+    arrays = _Points(*(points[c].to_numpy() for c in columns), n_p, scale)
     return float(_Curves.from_points(arrays, stratify_by_damping).quality(alpha, beta)[0][0])
 
 
@@ -276,10 +306,11 @@ def _fit_one(points: _Points, name: str, stratify: bool, fixed: dict, bounds: tu
     return value, float(s[0]), float(overlap[0]) / possible, len(curves.y), grid, values
 
 
-def _exponent_fit(table, quantity, name, stratify, fixed_of, bounds, step, samples, seed) -> ExponentFit:
+def _exponent_fit(table, quantity, name, stratify, fixed_of, bounds, step, samples, seed,
+                  size: ScalingSize = "total") -> ExponentFit:
     """Fit `name` on the table's points and on each bootstrap resample; fixed_of(points, k) gives the
     other exponent for the table's points (k = None) and for resample k."""
-    sets = _Sets(table, quantity)
+    sets = _Sets(table, quantity, size)
     value, s, overlap_fraction, n_curves, grid, values = _fit_one(sets.points(), name, stratify,
                                                                   fixed_of(sets.points(), None), bounds, step)
     per_sample = np.full(samples, np.nan)
@@ -296,10 +327,11 @@ def _exponent_fit(table, quantity, name, stratify, fixed_of, bounds, step, sampl
 
 
 def fit_alpha(table: pd.DataFrame, quantity: str = "final_Ns", bounds: tuple[float, float] = ALPHA_BOUNDS,
-              step: float = ALPHA_STEP, samples: int = 200, seed: int = 0) -> ExponentFit:
-    """alpha that collapses the curves of different N at each damping A (Fig. 7), beta = 0."""
+              step: float = ALPHA_STEP, samples: int = 200, seed: int = 0, size: ScalingSize = "total") -> ExponentFit:
+    """alpha that collapses the curves of different N (two sizes: (N_t, N_p), with the N of N^alpha of
+    `size`) at each damping A (Fig. 7), beta = 0."""
     return _exponent_fit(table, quantity, "alpha", True, lambda points, k: {"beta": 0.0}, bounds, step, samples,
-                         seed)
+                         seed, size)
 
 
 def fit_beta(table: pd.DataFrame, alpha: float | None = None, quantity: str = "final_Ns",

@@ -85,8 +85,8 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
     material = sweep_material(sweep, sweep_path)
     check_timestep(material, sweep.numerics.timestep, sweep.axes.velocity, sweep.numerics.neighbor_skin, sweep_path)
     num = sweep.numerics
-    check_scene(material, sweep.axes.n_grains, sweep.axes.filling_factor, sweep.axes.velocity, num.neighbor_skin,
-                num.gap, num.duration, sweep_path)
+    check_scene(material, sweep.axes.n_grains + (sweep.axes.projectile_grains or []), sweep.axes.filling_factor,
+                sweep.axes.velocity, num.neighbor_skin, num.gap, num.duration, sweep_path)
     specs = expand(sweep, material)
     # the static springs at the sweep's strongest damping (the shortest relaxation time of their dashpots)
     stiffest = max(specs, key=lambda spec: spec.damping_ratio)
@@ -121,8 +121,8 @@ def dry_run_report(plan: Plan, retry_failed: bool, probe: bool = True, probe_sec
     return {
         "runs": len(set(plan.run_ids)),
         "to_run": len(todo),
-        "sizes": {str(size.n_grains): size.to_dict() for size in sizes},
-        "core_seconds_per_run": {str(size.n_grains): size.core_seconds / size.runs for size in sizes},
+        "sizes": {size.label: size.to_dict() for size in sizes},
+        "core_seconds_per_run": {size.label: size.core_seconds / size.runs for size in sizes},
         "total_core_hours": sum(size.core_seconds for size in sizes) / 3600.0,
         "engine_built": plan.versions["engine"] is not None,
     }
@@ -131,13 +131,21 @@ def dry_run_report(plan: Plan, retry_failed: bool, probe: bool = True, probe_sec
 # ---------------------------------------------------------------------------
 # aggregates
 # ---------------------------------------------------------------------------
-def aggregate_key(spec: RunSpec) -> tuple:
-    """What determines a run's aggregate: (N, phi, aggregate seed, material as JSON)."""
-    return spec.n_grains, spec.filling_factor, spec.aggregate_seed, json.dumps(spec.material, sort_keys=True)
+def aggregate_key(spec: RunSpec, n_grains: int | None = None) -> tuple:
+    """What determines a run's aggregate of `n_grains` (default: the target's): (N, phi, aggregate seed,
+    material as JSON). A projectile of another size is the aggregate of its own N, with the same key."""
+    n = spec.n_grains if n_grains is None else n_grains
+    return n, spec.filling_factor, spec.aggregate_seed, json.dumps(spec.material, sort_keys=True)
+
+
+def projectile_key(spec: RunSpec) -> tuple | None:
+    """aggregate_key of the run's projectile, or None when it is the target's rotated copy."""
+    return None if spec.projectile_grains is None else aggregate_key(spec, spec.projectile_grains)
 
 
 def aggregate_keys(specs: list[RunSpec]) -> list[tuple]:
-    return sorted({aggregate_key(s) for s in specs})
+    """Every distinct aggregate of the runs, targets and projectiles."""
+    return sorted({aggregate_key(s) for s in specs} | ({projectile_key(s) for s in specs} - {None}))
 
 
 def prepare_aggregates(specs: list[RunSpec], store: Store, console: Console) -> dict[tuple, Path]:
@@ -212,9 +220,11 @@ def run_campaign(
         agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
         tasks = []
         for spec, run_id in todo:  # absolute paths: workers may start in any directory
+            projectile = projectile_key(spec)
             tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root.absolute()),
                                  str(agg_paths[aggregate_key(spec)].absolute()), options.mpi_ranks, plan.versions,
-                                 plan.states[run_id]))
+                                 plan.states[run_id],
+                                 None if projectile is None else str(agg_paths[projectile].absolute())))
         labels = {run_id: spec.label() for spec, run_id in todo}
         results = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options)
     if records_dir is not None:

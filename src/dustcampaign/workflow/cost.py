@@ -1,6 +1,6 @@
 """What a sweep's runs will cost, from the runs this store, the run records and this machine have measured.
 
-A run costs 2N (T_sim / dt) particle-steps at the engine's throughput, in particle-steps per
+A run costs (N_t + N_p) (T_sim / dt) particle-steps (2N for equal sizes) at the engine's throughput, in particle-steps per
 core-second. Both are learned from finished runs: the store's (their timing.json) and those of run
 records (RECORDS/<campaign>/runs/, whose `timing` is that file; `recorded_runs`), each kept with where
 it came from, so that the estimate can say which runs it rests on.
@@ -13,7 +13,9 @@ it came from, so that the estimate can say which runs it rests on.
   by the engine built here, else by another engine (the estimate names it: a newer engine may be
   faster), else of a probe: the run's own deck on its relaxed aggregate for about PROBE_SECONDS, kept per
   engine, host and setting in the user's cache (PROBE_FILE; never in the store or the checkout), else of
-  the finished runs of the nearest size, else DEFAULT_THROUGHPUT, assumed.
+  the finished runs of the nearest size (in log of the scene's grains), else DEFAULT_THROUGHPUT, assumed.
+  A size of two aggregates (target and projectile) is never probed: its throughput per particle-step is
+  that of the nearest size measured, unless runs of that very pair have finished.
 
 Nothing here runs a campaign; `campaign run --dry-run` prints the estimate.
 """
@@ -66,12 +68,18 @@ class Throughput:
 class SizeCost:
     """The runs of one size still to do, and what they are expected to cost."""
 
-    n_grains: int
+    n_grains: int  # the target's
     runs: int
     throughput: Throughput
     simulated_time_s: float  # mean over these runs
     simulated_time_source: str
     core_seconds: float  # all of these runs
+    projectile_grains: int | None = None  # two sizes: the projectile's
+
+    @property
+    def label(self) -> str:
+        """"2500" for equal sizes, "2500+300" (target + projectile) for two."""
+        return f"{self.n_grains}" if self.projectile_grains is None else f"{self.n_grains}+{self.projectile_grains}"
 
     def to_dict(self) -> dict:
         return {"runs": self.runs, "throughput_particle_steps_per_s": self.throughput.particle_steps_per_s,
@@ -82,7 +90,18 @@ class SizeCost:
 
 def full_particle_steps(spec: RunSpec) -> float:
     """Particle-steps of a run that lasts its whole duration."""
-    return 2 * spec.n_grains * spec.numerics.duration / spec.numerics.timestep
+    return spec.total_grains * spec.numerics.duration / spec.numerics.timestep
+
+
+def size_words(spec: dict) -> str:
+    """"N = 1250" for equal sizes, "N = 2500+300" (target + projectile) for two, of a spec as JSON."""
+    n_p = spec.get("projectile_grains")
+    return f"N = {spec['n_grains']}" + ("" if n_p is None else f"+{n_p}")
+
+
+def scene_grains(spec: dict) -> int:
+    """N_t + N_p of a spec as JSON (2N for equal sizes, whose specs have no projectile_grains)."""
+    return spec["n_grains"] + (spec.get("projectile_grains") or spec["n_grains"])
 
 
 # ---------------------------------------------------------------------------
@@ -99,7 +118,10 @@ def speed_settings(spec: dict) -> dict:
 
 def speed_key(spec: dict) -> str:
     """speed_settings and the size, as one string."""
-    return json.dumps({"n_grains": spec["n_grains"], **speed_settings(spec)}, sort_keys=True)
+    sizes = {"n_grains": spec["n_grains"]}
+    if spec.get("projectile_grains") is not None:
+        sizes["projectile_grains"] = spec["projectile_grains"]
+    return json.dumps({**sizes, **speed_settings(spec)}, sort_keys=True)
 
 
 def stop_key(spec: dict) -> str:
@@ -110,12 +132,14 @@ def stop_key(spec: dict) -> str:
 
 def set_key(spec: dict) -> tuple:
     return (spec["n_grains"], spec["filling_factor"], spec["velocity"], spec["damping_ratio"],
-            spec["impact_parameter"], spec["material"]["name"])
+            spec["impact_parameter"], spec["material"]["name"], spec.get("projectile_grains") or spec["n_grains"])
 
 
 def set_label(key: tuple) -> str:
-    n, phi, v, damping, b, material = key
-    return f"N = {n}, v = {v:g} m/s, A = {damping:g}" + (f", b = {b:g}" if b else "") + f" ({material}, phi = {phi:g})"
+    n, phi, v, damping, b, material, n_p = key
+    sizes = f"{n}" if n_p == n else f"{n}+{n_p}"
+    return (f"N = {sizes}, v = {v:g} m/s, A = {damping:g}" + (f", b = {b:g}" if b else "")
+            + f" ({material}, phi = {phi:g})")
 
 
 def as_json(spec: RunSpec) -> dict:
@@ -233,17 +257,18 @@ def measured_throughput(runs: Iterable[FinishedRun], spec: RunSpec, engine: str 
                         other_engines: bool = False) -> Throughput | None:
     """Total particle-steps over total core-seconds of the finished runs made by this engine (with
     `other_engines`: by any other, when this one made none) with the speed settings of `spec`, or None."""
-    key = speed_key(as_json(spec))
+    key_spec = as_json(spec)
+    key = speed_key(key_spec)
     same = [run for run in runs if speed_key(run.spec) == key]
     mine = [run for run in same if run.engine == engine and engine is not None]
     if mine:
-        return Throughput(_rate(mine), f"measured from {len(mine)} finished runs of N = {spec.n_grains} "
+        return Throughput(_rate(mine), f"measured from {len(mine)} finished runs of {size_words(key_spec)} "
                                        f"({_where(mine)})")
     if not other_engines or not same:
         return None
     engines = ", ".join(sorted({run.engine or "unknown" for run in same}))
     now = f"the one built here is {engine}" if engine else "none is built here"
-    return Throughput(_rate(same), f"measured from {len(same)} finished runs of N = {spec.n_grains} "
+    return Throughput(_rate(same), f"measured from {len(same)} finished runs of {size_words(key_spec)} "
                                    f"({_where(same)}) by the engine {engines}, not this one ({now}; "
                                    "a newer engine may be faster: --probe measures it)")
 
@@ -256,11 +281,13 @@ def nearest_size_throughput(runs: Iterable[FinishedRun], spec: RunSpec, engine: 
     if not same:
         return None
     mine = [run for run in same if run.engine == engine and engine is not None] or same
-    n = min({run.spec["n_grains"] for run in mine}, key=lambda m: (abs(math.log(m / spec.n_grains)), m))
-    at_n = [run for run in mine if run.spec["n_grains"] == n]
+    grains = spec.total_grains
+    n = min({scene_grains(run.spec) for run in mine}, key=lambda m: (abs(math.log(m / grains)), m))
+    at_n = [run for run in mine if scene_grains(run.spec) == n]
     engines = ", ".join(sorted({run.engine or "unknown" for run in at_n}))
-    return Throughput(_rate(at_n), f"measured from {len(at_n)} finished runs of N = {n}, the nearest size "
-                                   f"measured, not N = {spec.n_grains} ({_where(at_n)}; engine {engines})")
+    return Throughput(_rate(at_n), f"measured from {len(at_n)} finished runs of {size_words(at_n[0].spec)}, the "
+                                   f"nearest size measured, not {size_words(as_json(spec))} ({_where(at_n)}; "
+                                   f"engine {engines})")
 
 
 def probe_file() -> Path:
@@ -309,7 +336,7 @@ def probe_throughput(store: Store, spec: RunSpec, engine: str, seconds: float = 
     cache (probe_file), or not kept if that cannot be written."""
     num = spec.numerics
     full_steps = max(1, round(num.duration / num.timestep))
-    steps = min(full_steps, math.ceil(seconds * expected / (2 * spec.n_grains)))  # never beyond a run
+    steps = min(full_steps, math.ceil(seconds * expected / spec.total_grains))  # never beyond a run
     probe = spec.model_copy(update={"numerics": num.model_copy(update={
         "duration": steps * num.timestep, "early_stop": EarlyStop(enabled=False)})})
     progress(f"  probing the engine at N = {spec.n_grains} (about {seconds:.0f} s of engine time; --no-probe "
@@ -317,7 +344,7 @@ def probe_throughput(store: Store, spec: RunSpec, engine: str, seconds: float = 
     with tempfile.TemporaryDirectory(prefix="dust-probe-") as tmp:
         workdir = Path(tmp)
         prepare_run(probe, probe_aggregate(store, spec, workdir, progress), workdir)
-        progress(f"    running {steps} steps of {2 * spec.n_grains} grains ...")
+        progress(f"    running {steps} steps of {spec.total_grains} grains ...")
         start = time.monotonic()
         try:
             run = run_deck(workdir / DECK_FILE, workdir, timeout=30 * seconds + 60)
@@ -329,7 +356,7 @@ def probe_throughput(store: Store, spec: RunSpec, engine: str, seconds: float = 
             raise DustError(f"throughput probe of N = {spec.n_grains}: the engine failed "
                             f"({first_error(run.log_path) or f'exit code {run.returncode}'})")
     record = {"engine": engine, "host": HOST, "settings": json.loads(speed_key(as_json(spec))),
-              "steps": steps, "engine_seconds": elapsed, "particle_steps_per_s": 2 * spec.n_grains * steps / elapsed,
+              "steps": steps, "engine_seconds": elapsed, "particle_steps_per_s": spec.total_grains * steps / elapsed,
               "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S")}
     progress(f"    {elapsed:.1f} s: {record['particle_steps_per_s']:.3g} particle-steps/s")
     path = probe_file()
@@ -366,7 +393,7 @@ def throughput_for(store: Store, runs: list[FinishedRun], spec: RunSpec, engine:
         found = cached_probe(store, spec, engine)
     if found is None and probe is not True:
         found = measured_throughput(runs, spec, engine, other_engines=True)
-    if found is None and engine is not None and probe is not False:
+    if found is None and engine is not None and probe is not False and spec.projectile_grains is None:
         near = nearest_size_throughput(runs, spec, engine)
         found = probe_throughput(store, spec, engine, probe_seconds, progress,
                                  near.particle_steps_per_s if near else DEFAULT_THROUGHPUT)
@@ -393,10 +420,11 @@ class TimeOrigin:
 def _distance(a: tuple, b: tuple) -> float:
     """How far set b is from set a: in log N, log v and A, and beyond any of those where their material,
     filling factor or impact parameter differ."""
-    n, phi, v, damping, offset, material = a
-    n2, phi2, v2, damping2, offset2, material2 = b
+    n, phi, v, damping, offset, material, n_p = a
+    n2, phi2, v2, damping2, offset2, material2, n_p2 = b
     apart = (phi != phi2) + (offset != offset2) + (material != material2)
-    return 1e3 * apart + math.log(n2 / n) ** 2 + math.log(v2 / v) ** 2 + (damping2 - damping) ** 2
+    return (1e3 * apart + math.log(n2 / n) ** 2 + math.log(n_p2 / n_p) ** 2 + math.log(v2 / v) ** 2
+            + (damping2 - damping) ** 2)
 
 
 class SimulatedTimes:
@@ -472,11 +500,11 @@ def estimate_cost(specs: list[RunSpec], store: Store, engine: str | None, probe:
     (None when it is not built: then nothing is measured by a probe); `probe`: throughput_for."""
     runs = finished_runs(store) if runs is None else runs
     times = SimulatedTimes(runs)
-    by_size: dict[int, list[RunSpec]] = defaultdict(list)
+    by_size: dict[tuple[int, int | None], list[RunSpec]] = defaultdict(list)
     for spec in specs:
-        by_size[spec.n_grains].append(spec)
+        by_size[spec.n_grains, spec.projectile_grains].append(spec)
     out = []
-    for n, group in sorted(by_size.items()):
+    for (n, n_p), group in sorted(by_size.items(), key=lambda item: (item[0][0], -(item[0][1] or item[0][0]))):
         throughputs: dict[str, Throughput] = {}  # one per speed setting of this size (usually one)
         work, core_seconds, simulated, origins = 0.0, 0.0, [], []
         for spec in group:
@@ -486,14 +514,14 @@ def estimate_cost(specs: list[RunSpec], store: Store, engine: str | None, probe:
             t_sim, origin = times.expected(spec)
             simulated.append(t_sim)
             origins.append(origin)
-            steps = 2 * n * t_sim / spec.numerics.timestep
+            steps = spec.total_grains * t_sim / spec.numerics.timestep
             work += steps
             core_seconds += steps / throughputs[key].particle_steps_per_s
         throughput = next(iter(throughputs.values()))
         if len(throughputs) > 1:
             throughput = Throughput(work / core_seconds, "; ".join(t.source for t in throughputs.values()))
         out.append(SizeCost(n, len(group), throughput, fmean(simulated), describe_simulated_time(origins),
-                            core_seconds))
+                            core_seconds, n_p))
     return out
 
 
@@ -546,8 +574,8 @@ def dry_run(plan, retry_failed: bool, probe: bool | None = None, probe_seconds: 
         "in_records": len(recorded),
         "to_run": len(todo),
         "learned_from": dict(Counter(run.source for run in runs)),
-        "sizes": {str(size.n_grains): size.to_dict() for size in sizes},
-        "core_seconds_per_run": {str(size.n_grains): size.core_seconds / size.runs for size in sizes},
+        "sizes": {size.label: size.to_dict() for size in sizes},
+        "core_seconds_per_run": {size.label: size.core_seconds / size.runs for size in sizes},
         "total_core_hours": sum(size.core_seconds for size in sizes) / 3600.0,
         "engine_built": engine is not None,
         "engine": engine,

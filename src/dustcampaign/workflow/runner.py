@@ -51,6 +51,7 @@ class RunTask:
     mpi_ranks: int
     versions: dict
     expected_state: str = "pending"  # the run's state when it was planned; it is skipped if that changed
+    projectile_path: str | None = None  # the projectile's aggregate; None: a rotated copy of the target
 
 
 @dataclass(frozen=True)
@@ -132,17 +133,26 @@ def run_plan(n_steps: int, chunk: int, dump_every: int) -> tuple[int, list[tuple
     return n_chunks, runs + [(n_steps - max(last_dump, start), n_steps)]
 
 
-def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path):
-    """Write the scene's data file and the deck into `workdir`; return each grain's home aggregate."""
+def prepare_run(spec: RunSpec, aggregate_path: Path, workdir: Path, projectile_path: Path | None = None):
+    """Write the scene's data file and the deck into `workdir`; return each grain's home aggregate. The
+    projectile is the aggregate at `projectile_path` (a run of two sizes), else a rotated copy of the target."""
     target = load_aggregate(aggregate_path)
+    projectile = None if projectile_path is None else load_aggregate(projectile_path)
+    if (projectile_path is None) != (spec.projectile_grains is None):
+        raise DustError(f"run {spec.label()}: a projectile aggregate is given exactly when the projectile's size "
+                        "differs from the target's")
     material = spec.material_obj()
     radius = material.aggregate_radius(spec.n_grains, spec.filling_factor)
+    # b / (R_t + R_p) of the sweep; R_t + R_p = 2R for equal sizes
+    radii = 2.0 * radius if projectile is None else radius + material.aggregate_radius(spec.projectile_n,
+                                                                                        spec.filling_factor)
     scene = collision_setup(
         target,
         velocity=spec.velocity,
         seed=spec.orientation_seed,
+        projectile=projectile,
         gap=spec.numerics.gap * material.grain_radius,
-        impact_parameter=spec.impact_parameter * 2.0 * radius,
+        impact_parameter=spec.impact_parameter * radii,
     )
     write_data_file(workdir / DATA_FILE, scene.positions, material.grain_radius, material.density,
                     velocities=scene.velocities)
@@ -197,7 +207,8 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
     try:
         scratch = store.scratch_dir(task.run_id)
         write_spec(scratch, task)
-        home = prepare_run(spec, Path(task.aggregate_path), scratch)
+        home = prepare_run(spec, Path(task.aggregate_path), scratch,
+                           None if task.projectile_path is None else Path(task.projectile_path))
         t0 = time.monotonic()
         try:
             result = run_deck(scratch / DECK_FILE, scratch, ranks=task.mpi_ranks, log_name=LOG_FILE,
@@ -214,8 +225,8 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
         write_run(scratch / RUN_FILE, scratch / DUMP_FILE, scratch / LOG_FILE, spec=json.loads(task.spec_json),
                   versions=task.versions, home=home)
         n_atoms, simulated = last_frame_summary(scratch / RUN_FILE)
-        if n_atoms != 2 * spec.n_grains:
-            raise EngineFailure(f"atoms lost: {n_atoms} of {2 * spec.n_grains} accounted for in the last frame "
+        if n_atoms != spec.total_grains:
+            raise EngineFailure(f"atoms lost: {n_atoms} of {spec.total_grains} accounted for in the last frame "
                                 "(present, or removed as having left for good)", None)
         (scratch / DUMP_FILE).unlink(missing_ok=True)  # its content is in run.h5
         write_json_atomic(scratch / TIMING_FILE, {
@@ -223,7 +234,7 @@ def _attempt(task: RunTask, store: Store) -> RunResult:
             # CPU seconds of the engine, all its ranks: its core-seconds even on oversubscribed cores
             "engine_cpu_time": result.cpu_time,
             "host": HOST, "simulated_time": simulated,
-            "particle_steps": 2 * spec.n_grains * simulated / spec.numerics.timestep,
+            "particle_steps": spec.total_grains * simulated / spec.numerics.timestep,
         })
         store.commit(scratch, task.run_id)
         return RunResult(task.run_id, "done", simulated, time.monotonic() - start, engine_time)

@@ -14,7 +14,15 @@ import re
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
 
 from ..errors import DustError
 from ..io.yamlfile import key_lines as _key_lines
@@ -26,7 +34,8 @@ from ..store.store import campaign_name_problem
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-AXIS_NAMES = ("n_grains", "filling_factor", "velocity", "damping_ratio", "repeats", "impact_parameter")
+AXIS_NAMES = ("n_grains", "projectile_grains", "filling_factor", "velocity", "damping_ratio", "repeats",
+              "impact_parameter")
 WALLTIME_PATTERN = re.compile(r"^(?:(\d+)-)?(\d+):([0-5]\d):([0-5]\d)$")  # [D-]HH:MM:SS
 MEMORY_PATTERN = re.compile(r"^\d+(?:\.\d+)?\s*[KMGT]i?B$")
 
@@ -125,7 +134,10 @@ IDENTITY_OPTIONAL = OPTIONAL_DEFAULTS
 
 
 class Axes(_Strict):
-    n_grains: list[Annotated[int, Field(ge=2, le=MAX_GRAINS)]]
+    n_grains: list[Annotated[int, Field(ge=2, le=MAX_GRAINS)]]  # the target's grains (and the projectile's, alone)
+    # the projectile's grains, when it is another aggregate than a rotated copy of the target (unequal sizes);
+    # left out: equal sizes, the paper's collisions
+    projectile_grains: list[Annotated[int, Field(ge=2, le=MAX_GRAINS)]] | None = None
     filling_factor: list[Annotated[float, Field(gt=0, lt=0.74)]] = [0.28]
     velocity: list[PositiveFloat]
     damping_ratio: list[NonNegativeFloat] = [1.0]  # A / A_orig
@@ -136,6 +148,16 @@ class Axes(_Strict):
     _check = field_validator("n_grains", "filling_factor", "velocity", "damping_ratio", "impact_parameter")(
         classmethod(lambda cls, v: _nonempty(v))
     )
+
+    @field_validator("projectile_grains")
+    @classmethod
+    def _projectiles(cls, v):
+        return None if v is None else _nonempty(v)
+
+    def values(self, name: str) -> list:
+        """The values of axis `name`; [None] for projectile_grains left out (each projectile the target's copy)."""
+        values = getattr(self, name)
+        return [None] if values is None else values
 
     @field_validator("repeats")
     @classmethod
@@ -208,7 +230,7 @@ class Sweep(_Strict):
         for group in self.zip:
             if len(group) < 2:
                 raise ValueError("a zip group needs at least two axes")
-            lengths = {name: len(getattr(self.axes, name)) for name in group}
+            lengths = {name: len(self.axes.values(name)) for name in group}
             if len(set(lengths.values())) != 1:
                 raise ValueError(f"axes zipped together need equal lengths, got {lengths}")
             if seen & set(group):
@@ -220,8 +242,8 @@ class Sweep(_Strict):
 def run_count(sweep: Sweep) -> int:
     """How many runs `expand` makes of the sweep (its zip groups vary together)."""
     zipped = {name for group in sweep.zip for name in group}
-    count = math.prod(len(getattr(sweep.axes, group[0])) for group in sweep.zip)
-    return count * math.prod(len(getattr(sweep.axes, name)) for name in AXIS_NAMES if name not in zipped)
+    count = math.prod(len(sweep.axes.values(group[0])) for group in sweep.zip)
+    return count * math.prod(len(sweep.axes.values(name)) for name in AXIS_NAMES if name not in zipped)
 
 
 class RunSpec(BaseModel):
@@ -239,6 +261,31 @@ class RunSpec(BaseModel):
     orientation_seed: int
     impact_parameter: float
     numerics: Numerics
+    # the projectile's grains when it differs from the target's (None: a rotated copy of the target, the
+    # paper's collisions); left out of the spec's JSON when None, so that equal sizes keep their ids
+    projectile_grains: int | None = None
+
+    @model_serializer(mode="wrap")
+    def _equal_sizes_as_before(self, handler) -> dict:
+        data = handler(self)
+        if data.get("projectile_grains") is None:
+            data.pop("projectile_grains", None)
+        return data
+
+    @property
+    def target_grains(self) -> int:
+        """N_t, the grains of the target (aggregate 0 of the scene)."""
+        return self.n_grains
+
+    @property
+    def projectile_n(self) -> int:
+        """N_p, the grains of the projectile (aggregate 1): projectile_grains, else the target's N."""
+        return self.n_grains if self.projectile_grains is None else self.projectile_grains
+
+    @property
+    def total_grains(self) -> int:
+        """N_t + N_p, the grains of the scene (2N for equal sizes)."""
+        return self.n_grains + self.projectile_n
 
     @property
     def damping_a(self) -> float:
@@ -264,8 +311,9 @@ class RunSpec(BaseModel):
         return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
     def label(self) -> str:
+        sizes = f"{self.n_grains}" if self.projectile_grains is None else f"{self.n_grains}+{self.projectile_grains}"
         return (
-            f"N={self.n_grains} v={self.velocity:g} A/Ao={self.damping_ratio:g} "
+            f"N={sizes} v={self.velocity:g} A/Ao={self.damping_ratio:g} "
             f"seed={self.orientation_seed}" + (f" b={self.impact_parameter:g}" if self.impact_parameter else "")
         )
 
@@ -309,11 +357,11 @@ def expand(sweep: Sweep, material: Material) -> list[RunSpec]:
     zipped = {name for group in sweep.zip for name in group}
     factors: list[list[dict]] = []
     for group in sweep.zip:
-        columns = [getattr(sweep.axes, name) for name in group]
+        columns = [sweep.axes.values(name) for name in group]
         factors.append([dict(zip(group, values, strict=True)) for values in zip(*columns, strict=True)])
     for name in AXIS_NAMES:
         if name not in zipped:
-            factors.append([{name: value} for value in getattr(sweep.axes, name)])
+            factors.append([{name: value} for value in sweep.axes.values(name)])
     # the material as the contact law sees it: the sweep's reading of the paper's Y on top of the file's
     simulated = material.with_factor(material.youngs_modulus_factor * sweep.numerics.youngs_modulus_factor)
     runs = []
@@ -321,6 +369,8 @@ def expand(sweep: Sweep, material: Material) -> list[RunSpec]:
         point: dict = {}
         for part in combination:
             point.update(part)
+        # a projectile of the target's size is the target's rotated copy: the equal-size run itself
+        projectile = None if point["projectile_grains"] == point["n_grains"] else point["projectile_grains"]
         runs.append(
             RunSpec(
                 sweep=sweep.name,
@@ -333,10 +383,11 @@ def expand(sweep: Sweep, material: Material) -> list[RunSpec]:
                 orientation_seed=point["repeats"],
                 impact_parameter=point["impact_parameter"],
                 numerics=sweep.numerics,
+                projectile_grains=projectile,
             )
         )
     # orientation first: a campaign stopped part-way has run every set of the design equally often
     # (each orientation of every set before the next orientation of any), a balanced design
-    runs.sort(key=lambda r: (r.orientation_seed, r.n_grains, r.filling_factor, r.velocity, r.damping_ratio,
-                             r.impact_parameter))
+    runs.sort(key=lambda r: (r.orientation_seed, r.n_grains, -r.projectile_n, r.filling_factor, r.velocity,
+                             r.damping_ratio, r.impact_parameter))
     return runs
