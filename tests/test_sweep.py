@@ -297,3 +297,103 @@ def test_new_readings_reach_the_deck_and_the_run_id(tmp_path):
 def test_new_readings_are_checked(tmp_path, key, value):
     with pytest.raises(DustError, match=f"numerics.{key}"):
         load_sweep(write(tmp_path, BASE + f"  {key}: {value}\n"))
+
+
+# Two sizes (issue 28). The digests below were taken with the code before the projectile_grains axis existed
+# (fixed versions, so only the specs count): of the ids of every run of each committed sweep in order, and of
+# their collision decks; and of the data file of smoke's first run on an unrelaxed aggregate of its 100 grains.
+# Equal sizes must keep all of them: the same runs, as before.
+BEFORE_TWO_SIZES = {
+    "paper": {"ids": "da66f22b54b0b974", "first": ["875b100d6471edd3", "e6ae5e512aeac751"], "decks": "e8a896f7bdb6cf31"},
+    "smoke": {"ids": "afca3a0a7a834522", "first": ["4cb5693c66bb1ab9", "4b81c2236568397b"], "decks": "b1cb2b1ed87e336d"},
+    "scaling": {"ids": "fd7a0993999f70a1", "first": ["9b4a66cc8b660f80", "2e56221aff8f828b"],
+                "decks": "67d131a43f20fd0e"},
+    "table1": {"ids": "b2fbe6948879c554", "first": ["4d5dc13b9703a0e6", "1f25a75bfaa742cc"],
+               "decks": "590c165e709b686d"},
+}
+SMOKE_FIRST_SCENE_DATA = "ae07c0cad3abd220"
+FIXED_VERSIONS = {"code": "fixed-code", "engine": "fixed-engine"}
+
+
+def _digest(parts) -> str:
+    import hashlib
+
+    return hashlib.sha256("".join(parts).encode()).hexdigest()[:16]
+
+
+def _campaign_specs(repo_root, name):
+    from dustcampaign.workflow.sweep import sweep_material
+
+    path = repo_root / "campaigns" / f"{name}.yaml"
+    sweep = load_sweep(path)
+    return expand(sweep, sweep_material(sweep, path))
+
+
+@pytest.mark.parametrize("name", sorted(BEFORE_TWO_SIZES))
+def test_equal_size_campaigns_keep_their_run_ids_and_decks(repo_root, name):
+    from dustcampaign.workflow.runner import deck_parameters
+
+    specs = _campaign_specs(repo_root, name)
+    ids = [spec.run_id(FIXED_VERSIONS) for spec in specs]
+    decks = [_digest([render_deck("collision.lmp.j2", deck_parameters(spec, spec.total_grains))]) for spec in specs]
+    assert {"ids": _digest(ids), "first": ids[:2], "decks": _digest(decks)} == BEFORE_TWO_SIZES[name]
+    assert all(spec.projectile_grains is None and "projectile_grains" not in spec.model_dump() for spec in specs)
+
+
+def test_equal_size_scene_data_is_as_before(repo_root, tmp_path):
+    import hashlib
+
+    from dustcampaign.assembly.aggregate import build_aggregate, save_aggregate
+    from dustcampaign.workflow.runner import DATA_FILE, prepare_run
+
+    spec = _campaign_specs(repo_root, "smoke")[0]
+    built = build_aggregate(spec.n_grains, spec.filling_factor, spec.aggregate_seed, spec.material_obj())
+    home = prepare_run(spec, save_aggregate(built, tmp_path / "agg.h5"), tmp_path)
+    assert hashlib.sha256((tmp_path / DATA_FILE).read_bytes()).hexdigest()[:16] == SMOKE_FIRST_SCENE_DATA
+    assert home.tolist() == [0] * 100 + [1] * 100
+
+
+TWO_SIZES = BASE.replace("  n_grains: [20, 40]\n", "  n_grains: [40]\n  projectile_grains: [40, 20, 10]\n")
+
+
+def test_a_projectile_of_the_targets_size_is_the_equal_size_run(tmp_path):
+    two = expand(load_sweep(write(tmp_path, TWO_SIZES)), SILICA)
+    equal = expand(load_sweep(write(tmp_path, BASE.replace("[20, 40]", "[40]"))), SILICA)
+    assert len(two) == 3 * len(equal) == 3 * 3 * 2 * 2
+    same = [spec for spec in two if spec.projectile_grains is None]
+    assert [s.run_id(FIXED_VERSIONS) for s in same] == [s.run_id(FIXED_VERSIONS) for s in equal]
+    others = [spec for spec in two if spec.projectile_grains is not None]
+    assert sorted({(s.target_grains, s.projectile_n, s.total_grains) for s in others}) == [(40, 10, 50), (40, 20, 60)]
+    assert len({s.run_id(FIXED_VERSIONS) for s in others}) == len(others) == 24
+    assert others[0].identity()["projectile_grains"] in (10, 20)
+    # orientation first, then the target, the largest projectile first
+    assert [(s.orientation_seed, s.projectile_n) for s in two[:7]] == [(0, 40)] * 6 + [(0, 20)]
+    assert "N=40+20" in next(s for s in two if s.projectile_n == 20).label()
+
+
+def test_a_projectile_axis_zips_with_the_targets(tmp_path):
+    text = BASE.replace("  n_grains: [20, 40]\n", "  n_grains: [30, 40]\n  projectile_grains: [10, 20]\n")
+    runs = expand(load_sweep(write(tmp_path, text + "zip: [[n_grains, projectile_grains]]\n")), SILICA)
+    assert sorted({(r.n_grains, r.projectile_n) for r in runs}) == [(30, 10), (40, 20)]
+
+
+@pytest.mark.parametrize(("value", "detail"), [("[]", "at least one value"), ("[1]", "greater than or equal to 2"),
+                                               ("[20, 20]", "twice"), ("300", "valid list")])
+def test_projectile_axis_is_checked(tmp_path, value, detail):
+    with pytest.raises(DustError, match=detail) as info:
+        load_sweep(write(tmp_path, BASE.replace("  n_grains: [20, 40]\n", f"  n_grains: [40]\n  projectile_grains: "
+                                                                           f"{value}\n")))
+    assert "axes.projectile_grains" in str(info.value)
+
+
+def test_mass_ratio_campaign(repo_root):
+    specs = _campaign_specs(repo_root, "mass_ratio")
+    assert len(specs) == 80
+    assert sorted({(s.n_grains, s.projectile_n) for s in specs}) == [(2500, n) for n in (150, 300, 625, 1250, 2500)]
+    assert sorted({s.velocity for s in specs}) == [5.0, 10.0, 20.0, 30.0]
+    assert {s.damping_ratio for s in specs} == {1.0} and {s.orientation_seed for s in specs} == {0, 1, 2, 3}
+    paper = {spec.run_id(FIXED_VERSIONS): spec for spec in _campaign_specs(repo_root, "paper")}
+    # the equal-size runs at the paper's velocities are the paper's own runs, and its protocol is the paper's
+    shared = [s for s in specs if s.run_id(FIXED_VERSIONS) in paper]
+    assert len(shared) == 3 * 4 and {s.velocity for s in shared} == {10.0, 20.0, 30.0}
+    assert all(s.numerics == next(iter(paper.values())).numerics for s in specs)
