@@ -1,8 +1,11 @@
 """The target's fate and the outcome class (analysis/mass_transfer.py): one synthetic fragment set per class,
 a target of 60 grains and a projectile of 20 (TOLERANCE: 2 grains)."""
 
+import json
+
 import numpy as np
 import pytest
+from conftest import run_sweep
 
 from dustcampaign.analysis.mass_transfer import CLASSES, outcome_class, target_fate
 
@@ -73,3 +76,44 @@ def test_bad_input_is_refused():
         target_fate([0, 0], [0, 2])
     with pytest.raises(ValueError, match="no grain of the target"):
         target_fate([0, 0], [1, 1])
+
+
+REAL_TINY_SWEEP = """\
+name: classes
+material: silica
+store: store
+axes:
+  n_grains: [60]
+  projectile_grains: [20]
+  velocity: [0.5, 2.0, 4.0, 15.0]
+numerics:
+  timestep: 50.0e-12
+  duration: 4.0e-6
+  thermo_interval: 10.0e-9
+  dump_interval: 0.1e-6
+  remove_departed: true
+  early_stop: {enabled: true, settle_time: 0.5e-6, check_interval: 0.1e-6, min_time: 1.0e-6}
+"""
+# measured here (orientation 0): at 0.5 m/s one body of 80 grains; at 2 m/s a remnant of 71 grains holding 18 of the
+# projectile's and 53 of the target's; at 4 m/s 47 (8 + 39, the target lost 21); at 15 m/s nothing above 2 grains
+REAL_TINY_CLASSES = {0.5: "sticking", 2.0: "mass transfer", 4.0: "erosion", 15.0: "fragmentation"}
+
+
+@pytest.mark.engine
+def test_real_tiny_runs_of_four_classes(tmp_path):
+    """A target of 60 grains and a projectile of 20 (about 30 s of engine time in all): a class per velocity."""
+    from dustcampaign.store.store import SPEC_FILE
+
+    runs = run_sweep(tmp_path, REAL_TINY_SWEEP, "classes")
+    assert len(runs) == 4
+    found = {}
+    for run_dir, summary in runs:
+        spec = json.loads((run_dir / SPEC_FILE).read_text())["spec"]
+        assert (spec["n_grains"], spec["projectile_grains"], summary["n_atoms"]) == (60, 20, 80)
+        fate = summary["target_fate"]
+        grain = fate["target_mass"] / 60
+        assert fate["projectile_mass"] == pytest.approx(20 * grain, rel=1e-12)
+        assert fate["remnant_mass"] == pytest.approx(fate["remnant_target_mass"] + fate["transferred_mass"], rel=1e-12)
+        found[spec["velocity"]] = (summary["outcome_class"], round(fate["target_mass_change"] / grain))
+    assert {v: cls for v, (cls, _) in found.items()} == REAL_TINY_CLASSES
+    assert found[0.5][1] == 20 and found[2.0][1] > 2 and found[4.0][1] < -2 and found[15.0][1] < -30

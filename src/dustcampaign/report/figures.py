@@ -1,6 +1,8 @@
 """A campaign's figures and tables from its table: Figs. 2-5 of one run when its frames are given
 (snapshots and density maps), Figs. 6-8 (X and N_s against E/E_sep and the scaled
-energies), the collapse quality S(alpha) and S(beta), Table 1 (energy balance) and the fitted exponents.
+energies), the collapse quality S(alpha) and S(beta), Table 1 (energy balance) and the fitted exponents;
+for a campaign of two sizes also the outcome map, the target's mass change and the collapse onto the
+equal sizes (mass_ratio.py).
 It draws and writes what results and scaling compute; it must not run the engine or analyse runs itself.
 """
 
@@ -13,12 +15,14 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 import pandas as pd
+from matplotlib.patches import Patch, Rectangle
 from matplotlib.ticker import FuncFormatter
 
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
 from ..io.runfile import RunFile
 from .plots import PAPER_DENSITY_TIMES, density_figure, new_figure, resolve_run_file, save_figure
+from .mass_ratio import collapse_onto_equal, collapse_table, has_two_sizes, mass_change, outcome_map
 from .results import READING_COLUMNS, TABLE1_COLUMNS, write_table
 from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling, scaling_variable
 
@@ -37,19 +41,33 @@ PAPER_TABLE1 = {
 }
 
 
+def _sizes(table: pd.DataFrame) -> list[tuple[int, int]]:
+    """The table's (N_t, N_p), N_p = N_t for equal sizes, sorted by N_t and then the largest N_p first."""
+    n_p = table["projectile_grains"] if "projectile_grains" in table.columns else table["n_grains"]
+    return sorted({(int(a), int(b)) for a, b in zip(table["n_grains"], n_p, strict=True)}, key=lambda s: (s[0], -s[1]))
+
+
+def _of_size(table: pd.DataFrame, size: tuple[int, int]) -> pd.Series:
+    n_p = table["projectile_grains"] if "projectile_grains" in table.columns else table["n_grains"]
+    return (table["n_grains"] == size[0]) & (n_p == size[1])
+
+
+def _size_label(size: tuple[int, int]) -> str:
+    return f"N = {size[0]}" if size[0] == size[1] else f"N = {size[0]}+{size[1]}"
+
+
 def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
-    """Set means with their standard errors, one marker per N and one colour per A."""
-    sizes = sorted(points["n_grains"].unique())
+    """Set means with their standard errors, one marker per N (per N_t + N_p) and one colour per A."""
     dampings = sorted(points["damping_ratio"].unique())
     palette = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
     colors = {a: palette[k % len(palette)] for k, a in enumerate(dampings)}
-    for i, n in enumerate(sizes):
+    for i, size in enumerate(_sizes(points)):
         for a in dampings:
-            curve = points[(points.n_grains == n) & (points.damping_ratio == a)].sort_values("E_over_Esep")
+            curve = points[_of_size(points, size) & (points.damping_ratio == a)].sort_values("E_over_Esep")
             if curve.empty:
                 continue
             ax.errorbar(scaling_variable(curve, alpha, beta), curve["mean"], yerr=curve["sigma"], fmt=_MARKERS[i % len(_MARKERS)] + "-", ms=4, lw=0.8,
-                        capsize=2, color=colors[a], label=f"N = {n}, A = {a:g} $A_{{orig}}$")
+                        capsize=2, color=colors[a], label=f"{_size_label(size)}, A = {a:g} $A_{{orig}}$")
     ax.set_xscale("log")
     ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
     ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label))
@@ -118,8 +136,8 @@ def _set_mean_series(runs: pd.DataFrame, series: dict, key: str, scale: np.ndarr
 
 def _time_series_plot(table: pd.DataFrame, series: dict, key: str, ylabel: str, relative: bool, title: str,
                       path: Path) -> Path:
-    """One panel per N; a line per (v, A), the mean over orientations (Figs. 9 and 11)."""
-    sizes = sorted(table["n_grains"].unique())
+    """One panel per N (per N_t + N_p); a line per (v, A), the mean over orientations (Figs. 9 and 11)."""
+    sizes = _sizes(table)
     velocities = sorted(table["velocity"].unique())
     dampings = sorted(table["damping_ratio"].unique())
     cols = min(len(sizes), 4)
@@ -128,17 +146,17 @@ def _time_series_plot(table: pd.DataFrame, series: dict, key: str, ylabel: str, 
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
     cmap = matplotlib.colormaps["viridis"]
     styles = ["-", "--", ":", "-."]
-    for ax, n in zip(axes, sizes, strict=False):
+    for ax, size in zip(axes, sizes, strict=False):
         for i, v in enumerate(velocities):
             for j, a in enumerate(dampings):
-                runs = table[(table.n_grains == n) & (table.velocity == v) & (table.damping_ratio == a)]
+                runs = table[_of_size(table, size) & (table.velocity == v) & (table.damping_ratio == a)]
                 if runs.empty or not any(r in series for r in runs["run_id"]):
                     continue
                 scale = runs["collision_energy_J"].to_numpy() if relative else np.ones(len(runs))
                 t, y = _set_mean_series(runs, series, key, scale)
                 ax.plot(t * 1e6, y, styles[j % len(styles)], color=cmap(i / max(len(velocities) - 1, 1)), lw=1,
                         label=f"{v:g} m/s, A = {a:g}")
-        ax.set_title(f"N = {n}", fontsize=10)
+        ax.set_title(_size_label(size), fontsize=10)
         ax.set_xlabel("t [µs]")
         ax.set_ylabel(ylabel)
     for ax in axes[len(sizes):]:
@@ -152,7 +170,8 @@ def energy_balance_table(table: pd.DataFrame) -> pd.DataFrame:
     """Table 1 per set (N, v, A) and model reading: the mean over orientations of the energies [pJ] and
     its standard error (`<quantity>_se`), with E and the relative closure error."""
     columns = ["collision_energy_J", *TABLE1_COLUMNS, "closure_error"]
-    sets = table.groupby(["n_grains", "velocity", "damping_ratio", *READING_COLUMNS], sort=True)
+    sizes = ["n_grains", "projectile_grains"] if has_two_sizes(table) else ["n_grains"]
+    sets = table.groupby([*sizes, "velocity", "damping_ratio", *READING_COLUMNS], sort=True)
     out = sets[columns].mean()
     errors = sets[list(TABLE1_COLUMNS)].sem()
     for column in TABLE1_COLUMNS:
@@ -224,6 +243,90 @@ def _figures_2_to_5(table: pd.DataFrame, run_dirs: dict[str, Path], out_dir: Pat
     return files
 
 
+CLASS_COLORS = {"sticking": "#1b9e77", "bouncing": "#7570b3", "mass transfer": "#66a61e", "erosion": "#e6ab02",
+                 "fragmentation": "#d95f02"}
+
+
+def _panel_keys(frame: pd.DataFrame) -> list[tuple[int, float]]:
+    return sorted({(int(n), float(a)) for n, a in zip(frame["n_grains"], frame["damping_ratio"], strict=True)})
+
+
+def outcome_map_figure(cells: pd.DataFrame, title: str, path: Path) -> Path:
+    """The outcome map (mass_ratio.outcome_map): velocity against mass ratio N_p/N_t, each cell coloured by its
+    majority class with its share (and runs) written in it; one panel per target N and damping."""
+    panels = _panel_keys(cells)
+    ratios = sorted(cells["mass_ratio"].unique())
+    velocities = sorted(cells["velocity"].unique())
+    fig = new_figure(max(4.5, 1.25 * len(ratios) + 2.2) * len(panels), 0.75 * len(velocities) + 2.2)
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    for ax, (n, a) in zip(axes, panels, strict=True):
+        part = cells[(cells.n_grains == n) & (cells.damping_ratio == a)]
+        for _, cell in part.iterrows():
+            x, y = ratios.index(cell["mass_ratio"]), velocities.index(cell["velocity"])
+            ax.add_patch(Rectangle((x - 0.5, y - 0.5), 1, 1, color=CLASS_COLORS[cell["majority"]],
+                                                      alpha=0.35 + 0.65 * float(cell["share"])))
+            ax.text(x, y, f"{cell['majority']}\n{100 * cell['share']:.0f} % of {int(cell['runs'])}", ha="center",
+                    va="center", fontsize=7)
+        ax.set_xlim(-0.5, len(ratios) - 0.5)
+        ax.set_ylim(-0.5, len(velocities) - 0.5)
+        ax.set_xticks(range(len(ratios)), [f"{r:.3g}" for r in ratios])
+        ax.set_yticks(range(len(velocities)), [f"{v:g}" for v in velocities])
+        ax.set_xlabel("mass ratio $N_p / N_t$")
+        ax.set_ylabel("v [m/s]")
+        ax.set_title(f"target N = {n}, A = {a:g} $A_{{orig}}$", fontsize=10)
+    handles = [Patch(color=color, label=cls) for cls, color in CLASS_COLORS.items()]
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=11)
+    return save_figure(fig, path)
+
+
+def mass_change_figure(change: pd.DataFrame, title: str, path: Path) -> Path:
+    """The target's mass change G / M_t (mass_ratio.mass_change) against velocity, a line per mass ratio, with
+    the standard error over orientations; one panel per target N and damping."""
+    panels = _panel_keys(change)
+    fig = new_figure(5.0 * len(panels), 3.9)
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    cmap = matplotlib.colormaps["viridis"]
+    ratios = sorted(change["mass_ratio"].unique())
+    for ax, (n, a) in zip(axes, panels, strict=True):
+        for k, ratio in enumerate(ratios):
+            line = change[(change.n_grains == n) & (change.damping_ratio == a) & (change.mass_ratio == ratio)]
+            line = line.sort_values("velocity")
+            ax.errorbar(line["velocity"], line["mass_change"], yerr=line["mass_change_se"].fillna(0.0), fmt="o-",
+                        ms=4, lw=1, capsize=2, color=cmap(k / max(len(ratios) - 1, 1)),
+                        label=f"$N_p/N_t$ = {ratio:.3g}")
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+        ax.set_xlabel("v [m/s]")
+        ax.set_ylabel("target's mass change $(M_L - M_t) / M_t$")
+        ax.set_title(f"target N = {n}, A = {a:g} $A_{{orig}}$", fontsize=10)
+        ax.legend(fontsize=7)
+    fig.suptitle(title, fontsize=11)
+    return save_figure(fig, path)
+
+
+def _two_size_files(table: pd.DataFrame, out_dir: Path, name: str, samples: int) -> dict[str, Path]:
+    """The outcome map, the target's mass change and the collapse onto the equal sizes of a two-size campaign."""
+    files: dict[str, Path] = {}
+    cells = outcome_map(table)
+    files["outcome_map_csv"] = write_table(cells, out_dir / "outcome_map.csv")
+    files["outcome_map"] = outcome_map_figure(cells, f"{name}: outcome map (majority class, its share)",
+                                              out_dir / "outcome_map.png")
+    change = mass_change(table)
+    files["mass_change_csv"] = write_table(change, out_dir / "target_mass_change.csv")
+    files["mass_change"] = mass_change_figure(change, f"{name}: the target's mass gain or loss",
+                                              out_dir / "target_mass_change.png")
+    if (table["projectile_grains"] == table["n_grains"]).any():
+        fits = [collapse_onto_equal(table, size=size, samples=samples) for size in ("total", "smaller")]
+        files["collapse_md"] = write_text_atomic(out_dir / "collapse_onto_equal.md",
+                                                 "# N_s against E / (E_sep N^alpha): unequal sizes onto the equal "
+                                                 f"ones\n\n{_markdown(collapse_table(fits))}")
+        files["collapse_json"] = write_text_atomic(out_dir / "collapse_onto_equal.json",
+                                                   json.dumps([f.as_dict() for f in fits], indent=1))
+    return files
+
+
 def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int = 200,
                      series: dict[str, dict] | None = None, run_dirs: dict[str, Path] | None = None) -> dict[str, Path]:
     """Every figure and table of one campaign's table into out_dir; returns name -> path. With the
@@ -253,6 +356,8 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
                                            f"{name}: Fig. 11, mean over orientations", out_dir / "fig11_Ekin_vs_time.png")
     if run_dirs:
         files.update(_figures_2_to_5(table, run_dirs, out_dir))
+    if has_two_sizes(table):
+        files.update(_two_size_files(table, out_dir, name, samples))
     files["fig6"] = _panels(table, [(0.0, 0.0, "against $E/E_{sep}$")], f"{name}: Fig. 6",
                             out_dir / "fig6_vs_E_over_Esep.png")
     try:
