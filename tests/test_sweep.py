@@ -375,6 +375,8 @@ def test_a_projectile_axis_zips_with_the_targets(tmp_path):
     text = BASE.replace("  n_grains: [20, 40]\n", "  n_grains: [30, 40]\n  projectile_grains: [10, 20]\n")
     runs = expand(load_sweep(write(tmp_path, text + "zip: [[n_grains, projectile_grains]]\n")), SILICA)
     assert sorted({(r.n_grains, r.projectile_n) for r in runs}) == [(30, 10), (40, 20)]
+    with pytest.raises(DustError, match="projectile_grains, which axes does not give"):
+        load_sweep(write(tmp_path, BASE + "zip: [[n_grains, projectile_grains]]\n"))
 
 
 @pytest.mark.parametrize(("value", "detail"), [("[]", "at least one value"), ("[1]", "greater than or equal to 2"),

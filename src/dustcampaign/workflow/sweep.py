@@ -230,6 +230,8 @@ class Sweep(_Strict):
         for group in self.zip:
             if len(group) < 2:
                 raise ValueError("a zip group needs at least two axes")
+            if "projectile_grains" in group and self.axes.projectile_grains is None:
+                raise ValueError("a zip group names projectile_grains, which axes does not give")
             lengths = {name: len(self.axes.values(name)) for name in group}
             if len(set(lengths.values())) != 1:
                 raise ValueError(f"axes zipped together need equal lengths, got {lengths}")
