@@ -163,6 +163,9 @@ def test_contact_check_cli_kinetic_json(tmp_path):
     yields = {row["name"]: row for row in rows}
     small = load_material(SMALL)
     assert yields["rolling_yield"]["measured"] == pytest.approx(small.rolling_torque, rel=1e-2)
+    assert (yields["sliding_yield"]["unit"], yields["rolling_yield"]["unit"]) == ("N", "N m")
+    # the slide's yield is Eq. 9 at its end's overlap; the note gives Eq. 9 at delta_0, as `materials` prints it
+    assert f"it is {small.sliding_force * 1e6:.4g} uN" in yields["sliding_yield"]["note"]
     assert yields["twisting_yield"]["measured"] == pytest.approx(small.twisting_torque, rel=1e-2)
     e_ref, _ = damped_restitution_reference(small, DAMPED_SPEED_FACTOR * sticking_velocity(small))
     assert 0 < yields["damped_restitution"]["measured"] < 1

@@ -166,3 +166,25 @@ def test_the_surface_energy_bound_is_where_delta0_is_a_tenth_of_the_radius():
     assert Material(**{**GOOD, "surface_energy": most * 0.999}).equilibrium_overlap < 0.1 * GOOD["grain_radius"]
     with pytest.raises(Exception, match="sink into one another"):
         Material(**{**GOOD, "surface_energy": most * 1.01})
+
+
+def test_materials_says_which_youngs_modulus_and_follows_the_factor():
+    """The title names the factor; at Y/2 (the runs' default) Eq. 9's F_s = Y pi a^2 / (4 (1 + nu)) with
+    a^3 proportional to 1/Y (Eq. 2 at delta_0, delta_0 proportional to Y^(-2/3)) scales as Y^(1/3)."""
+    full = CliRunner().invoke(main, ["materials", "--json"])
+    half = CliRunner().invoke(main, ["materials", "--json", "--youngs-factor", "0.5"])
+    f_full, f_half = json.loads(full.output), json.loads(half.output)
+    assert (f_full["youngs_modulus_factor"], f_half["youngs_modulus_factor"]) == (1.0, 0.5)
+    assert f_half["sliding_force_N"] / f_full["sliding_force_N"] == pytest.approx(0.5 ** (1 / 3), rel=1e-12)
+    assert f_full["sliding_force_N"] == pytest.approx(6.5832e-6, rel=1e-4)
+    text = CliRunner().invoke(main, ["materials"]).output
+    assert "Young's modulus factor 1 (the measured Y" in text and "youngs_modulus_factor, 0.5" in text
+    assert all(line == line.rstrip() for line in text.splitlines())  # no line padded to the widest
+
+
+def test_every_contact_check_scene_has_a_unit():
+    from dustcampaign.model.contact_check import SCENE_UNITS, SCENES, SceneResult
+
+    assert set(SCENE_UNITS) == set(SCENES)
+    res = SceneResult("sliding_yield", 5.6e-6, 5.6e-6, 0.0, 1e-2, True)
+    assert res.to_dict()["unit"] == "N" and "note" not in res.to_dict()

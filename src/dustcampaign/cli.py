@@ -89,6 +89,25 @@ def campaign_option(help: str):
 
 material_option = click.option("--material", "material_path", default=None,
                                help="silica (default), ice, or a material YAML file")
+youngs_factor_option = click.option(
+    "--youngs-factor", type=click.FloatRange(min=0, min_open=True), default=1.0, show_default=True,
+    help="a factor on the material's Young's modulus; runs use the sweep's numerics.youngs_modulus_factor "
+         "(0.5 by default: the paper's implementation used half of Y)")
+
+
+def material_with_factor(material_path: str | None, youngs_factor: float):
+    """The material of --material with --youngs-factor on its Young's modulus, and the line that says which Y
+    its values are computed with (both `materials` and `contact-check` print it)."""
+    from .workflow.sweep import Numerics
+
+    material = resolve_material(material_path)
+    material = material.with_factor(material.youngs_modulus_factor * youngs_factor)
+    runs = Numerics.model_fields["youngs_modulus_factor"].default
+    which = ("the measured Y, as the paper quotes its values" if material.youngs_modulus_factor == 1
+             else f"{material.youngs_modulus_factor:g} x the measured Y")
+    line = (f"Young's modulus factor {material.youngs_modulus_factor:g} ({which}; runs use the sweep's "
+            f"youngs_modulus_factor, {runs:g} unless set: --youngs-factor {runs:g} gives their values)")
+    return material, line
 
 
 def echo_json(data: object, indent: int | None = 2) -> None:
@@ -107,9 +126,12 @@ def echo_rows(title: str, rows: list[tuple[str, ...]], justify: str = "lrl") -> 
         table.add_column(justify="right" if justify[min(k, len(justify) - 1)] == "r" else "left")
     for row in rows:
         table.add_row(*row)
-    console = Console(file=click.get_text_stream("stdout"), highlight=False, width=1000)  # a pipe: no wrapping
+    console = Console(highlight=False, width=1000)  # a pipe: no wrapping
+    with console.capture() as captured:
+        console.print(Padding(table, (0, 0, 0, 2), expand=False))
     click.echo(title)
-    console.print(Padding(table, (0, 0, 0, 2), expand=False))
+    for line in captured.get().splitlines():  # rich pads every line to the widest: end each at its text
+        click.echo(line.rstrip())
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -146,20 +168,21 @@ _COLLISION_ROWS = [  # with --n (and --velocity)
 
 @main.command("materials")
 @material_option
+@youngs_factor_option
 @click.option("--n", "n_grains", type=click.IntRange(min=1), default=None, help="grains per aggregate")
 @click.option("--velocity", type=click.FloatRange(min=0, min_open=True), default=None, help="relative velocity [m/s]")
 @click.option("--phi", "filling_factor", type=click.FloatRange(0, 0.74, min_open=True), default=0.28,
               show_default=True, help="filling factor")
 @json_option()
 @user_errors
-def materials_cmd(material_path, n_grains, velocity, filling_factor, as_json):
+def materials_cmd(material_path, youngs_factor, n_grains, velocity, filling_factor, as_json):
     """Print a material's derived quantities (paper Eqs. 2, 6, 9-15, 19)."""
-    material = resolve_material(material_path)
+    material, factor_line = material_with_factor(material_path, youngs_factor)
     summary = derived_quantities(material, n_grains, velocity, filling_factor)
     if as_json:
-        echo_json(summary)
+        echo_json(summary | {"youngs_modulus_factor": material.youngs_modulus_factor})
         return
-    echo_rows(f"material: {material.name} (Y factor {material.youngs_modulus_factor:g})",
+    echo_rows(f"material: {material.name}\n{factor_line}",
               [(label, f"{summary[key] * scale:.5g}", unit) for key, label, unit, scale in _MATERIAL_ROWS + _COLLISION_ROWS
                if key in summary])
 
@@ -687,24 +710,28 @@ def export_cmd(source, records_dir, names):
 # ---------------------------------------------------------------------------
 @main.command("contact-check")
 @material_option
+@youngs_factor_option
 @click.option("--mode", type=click.Choice(["static", "kinetic"]), default="static", show_default=True,
               help="friction mode of the contact model")
 @click.option("--workdir", type=click.Path(file_okay=False), default=None,
               help="keep the scenes' decks and logs here (default: a temporary directory)")
 @json_option("print the JSON list of scene results")
 @user_errors
-def contact_check_cmd(material_path, mode, workdir, as_json):
+def contact_check_cmd(material_path, youngs_factor, mode, workdir, as_json):
     """Run the two-grain validation scenes through the engine; exit 0 only if all pass."""
     from .model.contact_check import contact_check
 
-    results = contact_check(resolve_material(material_path), mode, workdir=workdir)
+    material, factor_line = material_with_factor(material_path, youngs_factor)
+    results = contact_check(material, mode, workdir=workdir)
     if as_json:
         echo_json([res.to_dict() for res in results])
     else:
-        echo_rows(f"contact check ({mode} friction): {sum(res.passed for res in results)} of {len(results)} passed",
-                  [("ok" if res.passed else "FAIL", res.name, f"measured {res.measured:.6g}",
-                    f"expected {res.expected:.6g}", f"error {res.rel_error:.3g}", f"(tolerance {res.tolerance:g})",
-                    res.note) for res in results], justify="llrrrll")
+        echo_rows(f"contact check ({mode} friction, material {material.name}): {sum(res.passed for res in results)} "
+                  f"of {len(results)} passed\n{factor_line}\nvalues in SI units; error: relative, or absolute "
+                  "where the expected value is 0 or 1",
+                  [("ok" if res.passed else "FAIL", res.name, f"measured {res.measured:.6g} {res.unit}".rstrip(),
+                    f"expected {res.expected:.6g} {res.unit}".rstrip(), f"error {res.rel_error:.3g}",
+                    f"(tolerance {res.tolerance:g})", res.note) for res in results], justify="llrrrll")
     if not all(res.passed for res in results):
         sys.exit(1)
 

@@ -38,8 +38,26 @@ SCENES = (
 )
 
 
+# the unit of each scene's measured and expected value (SI; "" for a ratio)
+SCENE_UNITS = {
+    "pull_off_work": "J",
+    "equilibrium_overlap": "m",
+    "elastic_restitution": "",
+    "hertz_contact_time": "s",
+    "damped_restitution": "",
+    "sliding_yield": "N",
+    "rolling_yield": "N m",
+    "twisting_yield": "N m",
+    "resting_dimer": "E_break",
+    "energy_closure": "of E_0",
+}
+
+
 @dataclass
 class SceneResult:
+    """One scene's measured value against its reference, both in `unit` (SCENE_UNITS); `rel_error` is
+    relative, or absolute in `unit` where the reference is 0 or the scene says so."""
+
     name: str
     measured: float
     expected: float
@@ -48,8 +66,12 @@ class SceneResult:
     passed: bool
     note: str = ""
 
+    @property
+    def unit(self) -> str:
+        return SCENE_UNITS[self.name]
+
     def to_dict(self) -> dict:
-        out = asdict(self)
+        out = asdict(self) | {"unit": self.unit}
         if not out["note"]:
             del out["note"]
         return out
@@ -319,7 +341,10 @@ def sliding_yield(run: _Runner, mode: str) -> SceneResult:
     th = run.run("sliding_yield", c, grains, dt, steps)
     ft, _ = _tangential(th, 2, 1)
     delta = _overlap(th, 1, 2, r)[-1]
-    return _result("sliding_yield", float(np.linalg.norm(ft[-1])), m.sliding_force_at(delta), 1e-2)
+    # the driven grain moves across the contact, not around it: the overlap has shrunk by the end
+    note = (f"Eq. 9 at the overlap at the end of the slide, {delta * 1e9:.4g} nm; at delta_0 = {d0 * 1e9:.4g} nm "
+            f"it is {m.sliding_force * 1e6:.4g} uN, the value `campaign materials` prints")
+    return _result("sliding_yield", float(np.linalg.norm(ft[-1])), m.sliding_force_at(delta), 1e-2, note=note)
 
 
 def rolling_yield(run: _Runner, mode: str) -> SceneResult:
