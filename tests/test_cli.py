@@ -145,3 +145,24 @@ def test_a_reader_that_goes_away_ends_the_command_quietly():
     finally:
         os.close(write_end)
     assert (proc.returncode, proc.stderr) == (128 + signal.SIGPIPE, "")
+
+
+def test_durations_below_an_hour_are_in_minutes():
+    from dustcampaign.cli import hours_text
+
+    assert hours_text(0.355 / 60 / 2) == "0.18 minutes"  # one run of 0.355 core-minutes on 2 cores
+    assert hours_text(0.5, "core-") == "30 core-minutes"
+    assert hours_text(2.27) == "2.27 hours"
+
+
+def test_counts_stay_integers_when_a_run_has_none():
+    """A row without N1 (pandas would make every N1 a float: 1474.0) keeps the others whole numbers."""
+    from dustcampaign.report.results import TABLE_COLUMNS, table_of, table_records
+
+    rows = [dict.fromkeys(TABLE_COLUMNS, 0.1) | {"campaign": "c", "n_grains": 200, "orientation_seed": s,
+                                                 "N1": n1, "N2": 3, "n_fragments": 7, "timestep": 1e-10}
+            for s, n1 in ((0, 1474), (1, None))]
+    table = table_of(rows)
+    assert table["n_grains"].dtype == "int64" and str(table["N1"].dtype) == "Int64"
+    assert table[["n_grains", "N1"]].to_string(index=False).split() == ["n_grains", "N1", "200", "1474", "200", "<NA>"]
+    assert [r["N1"] for r in table_records(table)] == [1474, None]

@@ -110,6 +110,14 @@ def material_with_factor(material_path: str | None, youngs_factor: float):
     return material, line
 
 
+def hours_text(hours: float, prefix: str = "") -> str:
+    """A duration for people: `2.27 hours`, or in minutes below an hour (`11 minutes`, not `0.18 hours`);
+    `prefix` "core-" for core-hours."""
+    if hours >= 1:
+        return f"{hours:.2f} {prefix}hours"
+    return f"{hours * 60:.2g} {prefix}minutes"
+
+
 def echo_json(data: object, indent: int | None = 2) -> None:
     click.echo(json.dumps(data, indent=indent))
 
@@ -430,10 +438,10 @@ def _dry_run(sweep, store_dir, records_dir, retry_failed, probe, as_json, execut
                    f"{size['throughput_source']}")
         click.echo(f"    simulated time {size['simulated_time_s'] * 1e6:.3g} us per run (mean): "
                    f"{size['simulated_time_source']}")
-    click.echo(f"total: {report['total_core_hours']:.2f} core-hours")
+    click.echo(f"total: {hours_text(report['total_core_hours'], 'core-')}")
     if executor == "local":
         processes = workers or os.cpu_count() or 1
-        click.echo(f"  at least {report['total_core_hours'] / processes:.2f} hours of wall time with {processes} "
+        click.echo(f"  at least {hours_text(report['total_core_hours'] / processes)} of wall time with {processes} "
                    "local worker(s), one run per core, if nothing else uses the cores")
 
 

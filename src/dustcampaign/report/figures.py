@@ -18,6 +18,7 @@ from matplotlib.ticker import FuncFormatter
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
 from ..io.runfile import RunFile
+from .balance_markdown import balance_markdown
 from .plots import PAPER_DENSITY_TIMES, density_figure, new_figure, resolve_run_file, save_figure
 from .results import READING_COLUMNS, TABLE1_COLUMNS, write_table
 from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling, scaling_variable
@@ -237,9 +238,7 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
 
     balance = energy_balance_table(table)
     files["table1_csv"] = write_table(balance, out_dir / "table1_energy_balance.csv")
-    files["table1_md"] = write_text_atomic(out_dir / "table1_energy_balance.md",
-                                           f"# Table 1: energy balance per set, mean over orientations [pJ]\n\n"
-                                           f"{_markdown(balance)}")
+    files["table1_md"] = write_text_atomic(out_dir / "table1_energy_balance.md", balance_markdown(balance))
     versus = paper_table1_comparison(balance)
     if not versus.empty:
         files["table1_paper"] = write_text_atomic(out_dir / "table1_vs_paper.md",

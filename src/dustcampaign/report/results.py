@@ -121,9 +121,19 @@ def campaigns_of(store: Store) -> dict[str, str]:
     return {run_id: "+".join(names) for run_id, names in held.items()}
 
 
+COUNT_COLUMNS = ("n_grains", "orientation_seed", "N1", "N2", "n_fragments")  # whole numbers, printed as such
+
+
 def table_of(rows: list[dict]) -> pd.DataFrame:
-    """Table rows (row_of) as the campaign table, in its order."""
+    """Table rows (row_of) as the campaign table, in its order; counts are integers (pandas' Int64 where a
+    run has none, so that a missing N1 does not turn every N1 into 1474.0)."""
     table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
+    for column in COUNT_COLUMNS:
+        values = table[column]
+        if len(values) and values.notna().all():
+            table[column] = values.astype("int64")
+        elif len(values):
+            table[column] = values.astype("Int64")
     order = ["campaign", "n_grains", "velocity", "damping_ratio", "impact_parameter", "orientation_seed", "timestep"]
     return table.sort_values(order).reset_index(drop=True)
 
@@ -147,6 +157,7 @@ def table_records(table: pd.DataFrame) -> list[dict]:
         record = {}
         for column, value in row.items():
             value = value.item() if hasattr(value, "item") else value
+            value = None if value is pd.NA else value
             record[column] = None if isinstance(value, float) and not math.isfinite(value) else value
         records.append(record)
     return records
