@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from dustcampaign.analysis.summary import analyze_run, channel_names_from_options
+from dustcampaign.analysis.summary import ChannelNames, analyze_run, channel_names_from_options
 from dustcampaign.cli import main
 from dustcampaign.errors import DustError
 from dustcampaign.io.runfile import RunFile, iter_frames, write_run
@@ -22,6 +22,7 @@ COLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omeg
         "f_dust_energy[6]"]
 DT = 5e-11
 N = 40
+CHANNEL_NAMES = ["e_pot", "w_fn", "w_fs", "w_tr", "w_ts", "w_tt"]  # f_dust_energy[6], [1..5], sorted
 V0 = 10.0
 
 
@@ -72,7 +73,9 @@ def test_layout_and_stream(tmp_path):
     with h5py.File(out) as h5:
         assert h5["frames/positions"].shape == (11, 2 * N, 3)
         assert h5["frames/positions"].chunks == (1, 2 * N, 3)
-        assert sorted(h5["frames/extra"]) == sorted(COLS[13:])
+        assert sorted(h5["frames/extra"]) == CHANNEL_NAMES  # by channel: w_fn ... e_pot, not f_dust_energy[k]
+        assert [h5[f"frames/extra/{name}"].attrs["dump_column"] for name in CHANNEL_NAMES] == \
+            [f"f_dust_energy[{k}]" for k in (6, 1, 2, 3, 4, 5)]
         assert h5.attrs["format"] == "dustcampaign-run"
     with RunFile(out) as rf:
         assert rf.spec == SPEC and rf.versions == VERSIONS
@@ -84,7 +87,7 @@ def test_layout_and_stream(tmp_path):
     frames = iter_frames(out)
     first = next(frames)
     assert first.positions.shape == (2 * N, 3) and first.ids.tolist() == list(range(1, 2 * N + 1))
-    assert set(first.extra) == set(COLS[13:])
+    assert set(first.extra) == set(CHANNEL_NAMES)
     assert sum(1 for _ in frames) == 10
 
 
@@ -153,9 +156,8 @@ def test_the_h5md_view_links_the_datasets_and_names_their_units(tmp_path):
         part = h5["particles/all"]
         assert part["box"].attrs["dimension"] == 3 and list(part["box"].attrs["boundary"]) == ["none"] * 3
         for element, frames, unit in (("position", "positions", "m"), ("velocity", "velocities", "m s-1"),
-                                      ("angular_velocity", "omegas", "rad s-1"), ("id", "ids", None),
-                                      ("w_fn", "extra/f_dust_energy[1]", "J"),
-                                      ("e_pot", "extra/f_dust_energy[6]", "J")):
+                                      ("angular_velocity", "omegas", "rad s-1"), ("id", "ids", "1"),
+                                      ("w_fn", "extra/w_fn", "J"), ("e_pot", "extra/e_pot", "J")):
             assert part[f"{element}/value"] == h5[f"frames/{frames}"], f"{element} is a link, not a copy"
             assert part[f"{element}/step"] == h5["frames/step"] and part[f"{element}/time"] == h5["frames/time"]
             assert part[f"{element}/value"].attrs.get("unit") == unit
@@ -169,10 +171,10 @@ def test_the_h5md_view_links_the_datasets_and_names_their_units(tmp_path):
         assert obs["KinEng/step"] == obs["w_fn/step"] and obs["w_fn/time"].attrs["unit"] == "s"
 
 
-def test_mdanalysis_reads_a_run_as_h5md(tmp_path, monkeypatch):
-    """MDAnalysis's H5MD reader gives the positions, velocities, times and steps our reader gives, an
-    absent atom included; its unit table has no metres, so they are added and no unit converted."""
-    from MDAnalysis.coordinates.H5MD import H5MDReader
+def test_mdanalysis_reads_a_run_as_h5md(tmp_path):
+    """MDAnalysis's H5MD reader (as io.universe extends its unit table) gives the positions, velocities,
+    times and steps our reader gives, an absent atom included, in SI units: no unit converted."""
+    from dustcampaign.io.universe import _reader_class
 
     x, _ = two_clusters(5, seed=1)
     n = len(x)
@@ -181,8 +183,7 @@ def test_mdanalysis_reads_a_run_as_h5md(tmp_path, monkeypatch):
     dump = write_binary_dump(tmp_path / "d.bin", frames)
     out = write_run(tmp_path / "run.h5", dump, None, {}, {}, None, columns=["id", "x", "y", "z", "vx", "vy", "vz"],
                     dt=1e-9)
-    monkeypatch.setitem(H5MDReader._unit_translation["length"], "m", "m")
-    reader = H5MDReader(str(out), convert_units=False)
+    reader = _reader_class()(str(out), convert_units=False)
     try:
         assert reader.units["length"] == "m" and reader.units["velocity"] == "m/s" and reader.units["time"] == "s"
         with RunFile(out) as rf:
@@ -259,3 +260,91 @@ def test_cli_analyze_missing_file(tmp_path):
 def test_channel_name_options():
     names = channel_names_from_options(["f_n=Wn", "E_pot=Ep"])
     assert names.thermo["f_n"] == "Wn" and names.potential_thermo == "Ep" and names.thermo["t_t"] == "w_tt"
+
+
+# ---------------------------------------------------------------------------
+# a run file that explains itself, and files of format 2 read as the new ones
+# ---------------------------------------------------------------------------
+def _engine_like(tmp_path):
+    import _engine_like_run as scene
+
+    dump, log, home = scene.write_inputs(tmp_path / "inputs")
+    return write_run(tmp_path / "run.h5", dump, log, scene.SPEC, scene.VERSIONS, home), scene
+
+
+def test_every_dataset_has_a_unit_and_a_description(tmp_path):
+    out, scene = _engine_like(tmp_path)
+    with h5py.File(out) as h5:
+        named = [f"{group}/{name}" for group in ("atoms", "frames", "frames/extra", "thermo") for name in h5[group]
+                 if isinstance(h5[f"{group}/{name}"], h5py.Dataset)]  # (visititems sees a hard link once)
+        assert len(named) == 2 + 2 + 7 + 6 + 18
+        assert {name: sorted(k for k in h5[name].attrs if k in ("unit", "description")) for name in named} == \
+            {name: ["description", "unit"] for name in named}
+        units = {name: h5[name].attrs["unit"] for name in named}
+        assert {units[k] for k in ("thermo/Time", "frames/time")} == {"s"} and units["frames/box"] == "m"
+        assert units["thermo/Step"] == units["frames/step"] == units["thermo/n_fragments"] == "1"
+        assert units["atoms/radius"] == "m" and units["atoms/mass"] == "kg" and units["frames/extra/w_fs"] == "J"
+        assert "aggregate" in h5["atoms/home"].attrs["description"]
+        # the spec's grains where the dump has no radius or mass column
+        np.testing.assert_array_equal(h5["atoms/radius"][()], np.full(20, R))
+        np.testing.assert_allclose(h5["atoms/mass"][()], 4 / 3 * np.pi * R**3 * 2000.0, rtol=1e-15)
+        # full names, not the log's Atoms and n_fragme; counts are integers
+        assert {"n_atoms", "n_fragments"} <= set(h5["thermo"]) and not {"Atoms", "n_fragme"} & set(h5["thermo"])
+        assert h5["thermo/n_fragments"].attrs["log_column"] == "n_fragme"
+        assert h5["thermo/n_fragments"].dtype == h5["thermo/n1"].dtype == h5["thermo/n_atoms"].dtype == np.int64
+        assert h5["thermo/n_fragments"][()].tolist() == [2, 2, 2, 2, 11]
+        assert sorted(h5["observables"]) == sorted(set(h5["thermo"]) - {"Step", "Time"})
+        assert sorted(h5["particles/all"]) == sorted(["box", "position", "velocity", "angular_velocity", "id",
+                                                      *CHANNEL_NAMES, "species", "mass", "radius", "home"])
+
+
+def test_a_run_file_of_format_2_reads_as_a_new_one(tmp_path, repo_root):
+    """tests/data/run_format2.h5 (the old writer's file of the same inputs): the same thermo and extra
+    columns under the full names, and the same analysis to the last bit."""
+    new, scene = _engine_like(tmp_path)
+    old = repo_root / "tests" / "data" / "run_format2.h5"
+    with RunFile(old) as rf_old, RunFile(new) as rf_new:
+        assert rf_old.h5.attrs["format_version"] == 2 and rf_new.h5.attrs["format_version"] == 3
+        assert "n_fragme" in rf_old.h5["thermo"] and "f_dust_energy[1]" in rf_old.h5["frames/extra"]
+        old_thermo, new_thermo = rf_old.thermo(), rf_new.thermo()
+        assert sorted(old_thermo) == sorted(new_thermo)
+        for name in new_thermo:
+            np.testing.assert_array_equal(old_thermo[name], new_thermo[name])
+        assert rf_old.extra_names == rf_new.extra_names == CHANNEL_NAMES
+        for i in range(rf_new.n_frames):
+            a, b = rf_old.frame(i), rf_new.frame(i, extra=["w_fn", "f_dust_energy[2]"])
+            np.testing.assert_array_equal(a.extra["w_fn"], b.extra["w_fn"])
+            np.testing.assert_array_equal(a.extra["w_fs"], b.extra["f_dust_energy[2]"])
+    analysed = [analyze_run(path, time=2e-7, series=True) for path in (old, new)]
+    assert analysed[0]["channel_source"] == "thermo" and analysed[0]["table1"]["f_n"] < 0
+    assert json.dumps(analysed[0], sort_keys=True).replace(str(old), "RUN") == \
+        json.dumps(analysed[1], sort_keys=True).replace(str(new), "RUN")
+    from dustcampaign.channels import CHANNELS
+
+    no_thermo = ChannelNames(thermo={c: f"no_{c}" for c in CHANNELS}, potential_thermo="no_e_pot")  # per grain then
+    per_grain = [analyze_run(path, time=2e-7, names=no_thermo) for path in (old, new)]
+    assert [res["channel_source"] for res in per_grain] == ["per_atom", "per_atom"]
+    assert per_grain[0]["table1"] == per_grain[1]["table1"]
+    assert per_grain[0]["table1"]["f_s"] == pytest.approx(analysed[0]["table1"]["f_s"], rel=1e-12)
+
+
+@pytest.mark.parametrize("fixture", ["new", "format2"])
+def test_one_call_opens_a_run_as_an_mdanalysis_universe(tmp_path, repo_root, fixture):
+    """dustcampaign.universe: atoms with ids, radii, masses and their home aggregate as residue; frames in
+    SI units (m, m/s, s), as RunFile reads them."""
+    import dustcampaign
+
+    path = _engine_like(tmp_path)[0] if fixture == "new" else repo_root / "tests" / "data" / "run_format2.h5"
+    u = dustcampaign.universe(path)
+    with RunFile(path) as rf:
+        assert (len(u.atoms), u.trajectory.n_frames) == (20, rf.n_frames) == (20, 5)
+        np.testing.assert_array_equal(u.atoms.ids, rf.ids)
+        np.testing.assert_allclose(u.atoms.radii, R, rtol=1e-6)
+        np.testing.assert_allclose(u.atoms.masses, 4 / 3 * np.pi * R**3 * 2000.0, rtol=1e-12)
+        assert [len(u.select_atoms(f"resid {k}")) for k in (1, 2)] == [10, 10]
+        np.testing.assert_array_equal(u.select_atoms("resid 2").ids, rf.ids[rf.atoms("home") == 1])
+        assert u.trajectory.units["length"] == "m" and u.trajectory.units["time"] == "s"
+        for ts, ours in zip(u.trajectory, rf.frames(), strict=True):
+            assert ts.time == pytest.approx(ours.time)
+            np.testing.assert_allclose(ts.positions, ours.positions, rtol=1e-6)
+            np.testing.assert_allclose(ts.velocities, ours.velocities, rtol=1e-6)

@@ -5,7 +5,7 @@ run the engine or write anything.
 Where the channels are is configurable (`ChannelNames`); the defaults follow native/README.md and
 liggghts_templates/contact_model.j2: thermo columns w_fn w_fs w_tr w_ts w_tt (cumulative work done, J)
 and e_pot (stored elastic + adhesive energy, J), which LIGGGHTS prints for `v_w_fn` etc. (it drops
-the v_ prefix); failing those, the per-atom dump columns f_dust_energy[1..5] and f_dust_energy[6]
+the v_ prefix); failing those, the per-grain columns of the same names in run.h5 (the dump's f_dust_energy[1..6])
 summed over atoms.
 """
 
@@ -19,7 +19,7 @@ import numpy as np
 
 from ..channels import POTENTIAL, WORK_CHANNELS
 from ..errors import DustError
-from ..io.runfile import RunFile
+from ..io.runfile import RunFile, grain_mass
 from .energy import (
     CHANNELS,
     energy_balance,
@@ -36,18 +36,14 @@ def _default_thermo() -> dict[str, str]:
     return {c.key: c.engine for c in WORK_CHANNELS}
 
 
-def _default_per_atom() -> dict[str, str]:
-    return {c.key: c.per_atom for c in WORK_CHANNELS}
-
-
 @dataclass(frozen=True)
 class ChannelNames:
     """Where analysis finds the channel work and the potential energy (thermo first, then per-atom)."""
 
     thermo: Mapping[str, str] = field(default_factory=_default_thermo)
     potential_thermo: str = POTENTIAL.engine
-    per_atom: Mapping[str, str] = field(default_factory=_default_per_atom)
-    potential_per_atom: str = POTENTIAL.per_atom
+    per_atom: Mapping[str, str] = field(default_factory=_default_thermo)  # run.h5 names them as the thermo does
+    potential_per_atom: str = POTENTIAL.engine
 
     def as_dict(self) -> dict:
         return {"thermo": dict(self.thermo), "potential_thermo": self.potential_thermo,
@@ -92,14 +88,14 @@ def _grain_constants(rf: RunFile, radius: float | None, mass: float | None) -> t
     m = rf.atoms("mass")
     spec = rf.spec
     mat = spec.get("material") if isinstance(spec.get("material"), Mapping) else {}
-    if radius is not None:
+    if radius is not None:  # files of format 2 have no radius or mass: the spec's then
         r = np.full(n, float(radius))
     elif r is None and "grain_radius" in mat:
         r = np.full(n, float(mat["grain_radius"]))
     if mass is not None:
         m = np.full(n, float(mass))
     elif m is None and r is not None and "density" in mat:
-        m = 4.0 / 3.0 * np.pi * r**3 * float(mat["density"])
+        m = grain_mass(r, float(mat["density"]))
     if r is None or m is None:
         raise DustError(f"{rf.path}: no grain radius/mass: dump the 'radius' and 'mass' columns, or put "
                         "material.grain_radius and material.density in the spec")

@@ -1,41 +1,50 @@
 """Write a run's `run.h5` from its dump, log, spec and versions (atomically, deterministically), and
 stream it back frame by frame. It must not analyse physics, run the engine or hold every frame at once.
 
-Layout (format "dustcampaign-run", version 2; SI units)::
+Layout (format "dustcampaign-run", version 3; SI units, each dataset with a `unit` attribute (UDUNITS
+spelling: "m", "m s-1", "J"; "1" for a count or a ratio) and a `description`)::
 
     /                  attrs: format, format_version, spec (JSON), versions (JSON), columns (JSON list,
                        the dump's per-atom columns in order), dt, dump_file, log_file (base names)
     /atoms/id          (N,)      atom ids of the first frame, ascending: the atom axis of every array
-    /atoms/home        (N,)      home aggregate of each atom (absent if none was given)
-    /atoms/radius|mass|type (N,) when dumped; assumed constant (checked on every frame)
+    /atoms/home        (N,)      the aggregate each grain started in: 0 the one moving to +x, 1 the other
+                                 (absent if none was given)
+    /atoms/radius|mass (N,)      [m], [kg]: dumped, else the spec's material (grain_radius, density), one
+                                 value for every grain; assumed constant (checked on every frame)
+    /atoms/type        (N,)      LIGGGHTS atom type, when dumped
     /frames/step       (F,)      int64 timestep
     /frames/time       (F,)      step * dt [s]
-    /frames/box        (F, 3, 2) box lo/hi
+    /frames/box        (F, 3, 2) box lo/hi along x, y, z [m] (an open box: it shrink-wraps the grains)
     /frames/ids        (F, N)    id on each row, -1 where that atom is absent from the frame (rows NaN)
-    /frames/positions  (F, N, 3) x y z (or xu yu zu)
-    /frames/velocities (F, N, 3) vx vy vz
-    /frames/omegas     (F, N, 3) omegax omegay omegaz
-    /frames/extra/NAME (F, N)    every other dump column, under its dump name (e.g. f_W_fn)
-    /thermo/NAME       (T,)      the log's thermo columns (see dumps.read_thermo)
+    /frames/positions  (F, N, 3) x y z (or xu yu zu) [m]
+    /frames/velocities (F, N, 3) vx vy vz [m s-1]
+    /frames/omegas     (F, N, 3) omegax omegay omegaz [rad s-1]
+    /frames/extra/NAME (F, N)    every other dump column: a per-grain energy channel under its channel's
+                                 name (w_fn ... w_tt, e_pot, e_spring [J]; attribute dump_column: its dump
+                                 name, f_dust_energy[k]), any other under its dump name
+    /thermo/NAME       (T,)      the log's thermo columns (see dumps.read_thermo) under their full names
+                                 (THERMO_COLUMNS: Time, e_kin, ..., n_fragments, n_atoms; attribute
+                                 log_column where the log's header printed it otherwise); counts int64
 
-and the same data as H5MD 1.1 (https://nongnu.org/h5md/), whose datasets are hard links to the ones
-above (nothing is stored twice; `unit` attributes, SI, on both names)::
+Files of format version 2 (the committed stores' and records') name the per-grain channels
+f_dust_energy[k] and keep the log's truncated names (n_fragme, Atoms); RunFile reads both under the
+names above, so the analysis sees one layout.
+
+The same data as H5MD 1.1 (https://nongnu.org/h5md/), whose datasets are hard links to the ones
+above (nothing is stored twice)::
 
     /h5md                          version [1, 1], author, creator, modules/units (system SI)
     /particles/all/box             dimension 3, boundary [none, none, none] (no edges: open box)
     /particles/all/ELEMENT/{step,time,value}   position (m), velocity (m s-1), angular_velocity
-                                   (rad s-1), id (fill value -1: the atom is absent) and, for each
-                                   extra column, its name (f_dust_energy[k] as the channel's: w_fn ...
-                                   e_spring, J); step and time are /frames/step and /frames/time
+                                   (rad s-1), id (fill value -1: the atom is absent) and each extra
+                                   column under its name above; step and time are /frames/step and /time
     /particles/all/species         (N,) /atoms/type, or 0 for every atom when the dump has no type
-    /particles/all/{mass,radius,home}   /atoms/mass (kg), /atoms/radius (m), /atoms/home, when present
-    /observables/NAME/{step,time,value} every thermo column but Step (the step of them all) and Time;
-                                   e_* and w_* in J
+    /particles/all/{mass,radius,home}   /atoms/mass (kg), /atoms/radius (m), /atoms/home
+    /observables/NAME/{step,time,value} every thermo column but Step (the step of them all) and Time
 
 Strings are HDF5 variable-length (ASCII), as MDAnalysis writes and reads them (H5MD asks for fixed
-length). MDAnalysis's H5MD reader opens the file with `convert_units=False` once its unit table knows
-metres (`H5MDReader._unit_translation["length"]["m"] = "m"`); it reads an observable at the index of
-the frame, so its `ts.data` holds thermo rows, not the frame's thermo.
+length). `dustcampaign.universe(path)` (io.universe) opens a run as an MDAnalysis Universe in these
+SI units.
 
 Determinism: no HDF5 timestamps (track_times=False), chunks fixed at one frame, no compression, JSON
 with sorted keys; parsing the same inputs twice gives byte-identical files.
@@ -53,7 +62,7 @@ import h5py
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..channels import ENERGY_COLUMNS
+from ..channels import ENERGY_COLUMNS, POTENTIAL, SPRING, WORK_CHANNELS
 from ..errors import DustError
 from .atomic import atomic_path
 from .dumps import (
@@ -65,16 +74,57 @@ from .dumps import (
     timestep_from_log,
 )
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "write_run", "RunFile", "RunFrame", "iter_frames", "check_layout"]
+__all__ = ["FORMAT", "FORMAT_VERSION", "write_run", "RunFile", "RunFrame", "iter_frames", "check_layout",
+           "spec_grain_constants", "grain_mass", "thermo_name", "extra_name"]
 
 FORMAT = "dustcampaign-run"
-FORMAT_VERSION = 2  # 2: with the H5MD view
+FORMAT_VERSION = 3  # 2: with the H5MD view; 3: full names, units and descriptions on every dataset
 H5MD_VERSION = (1, 1)
 CHANNEL_COLUMNS = {c.per_atom: c.engine for c in ENERGY_COLUMNS}  # the per-atom energy channels (channels.py)
-# /frames datasets and their H5MD elements and units
-_H5MD_ELEMENTS = {"positions": ("position", "m"), "velocities": ("velocity", "m s-1"),
-                  "omegas": ("angular_velocity", "rad s-1"), "ids": ("id", None)}
-_H5MD_CONSTANTS = {"mass": "kg", "radius": "m", "home": None}
+_CHANNEL_WORDS = {c.engine: c.label for c in WORK_CHANNELS} | {POTENTIAL.engine: "elastic and adhesive energy stored",
+                                                                SPRING.engine: "energy stored in the friction springs"}
+
+# every dataset but the thermo columns: (unit, description); the unit in UDUNITS spelling, "1" a count
+DATASETS = {
+    "atoms/id": ("1", "LIGGGHTS atom id of each row of every per-atom array, ascending"),
+    "atoms/home": ("1", "the aggregate the grain started in: 0 the one moving to +x, 1 the one moving to -x"),
+    "atoms/radius": ("m", "grain radius"),
+    "atoms/mass": ("kg", "grain mass"),
+    "atoms/type": ("1", "LIGGGHTS atom type"),
+    "frames/step": ("1", "timestep number of the frame; time = step * dt (attribute dt of /, s)"),
+    "frames/time": ("s", "time of the frame, step * dt"),
+    "frames/box": ("m", "box bounds [lo, hi] along x, y, z; an open box that shrink-wraps the grains"),
+    "frames/ids": ("1", "atom id on each row, -1 where the atom is absent from the frame (its rows are NaN)"),
+    "frames/positions": ("m", "grain centres x, y, z"),
+    "frames/velocities": ("m s-1", "grain velocities"),
+    "frames/omegas": ("rad s-1", "grain angular velocities"),
+}
+# the thermo columns of the collision deck (liggghts_templates/collision.lmp.j2): full name -> (unit, description)
+THERMO_COLUMNS = {
+    "Step": ("1", "timestep number"),
+    "Time": ("s", "simulated time"),
+    "n_atoms": ("1", "grains still integrated (those removed as having left for good are not)"),
+    "e_kin": ("J", "translational kinetic energy of the integrated grains"),
+    "e_rot": ("J", "rotational kinetic energy of the integrated grains"),
+    "e_pot": ("J", "elastic and adhesive energy stored in the contacts"),
+    "e_spring": ("J", "energy stored in the friction springs"),
+    "e_total": ("J", "e_kin + e_rot + e_pot + e_spring minus the work of the channels: constant if energy closes"),
+    **{c.engine: ("J", f"work done by the {c.label} since the start (negative: dissipated)") for c in WORK_CHANNELS},
+    "n_fragments": ("1", "fragments (contact-connected clusters) at the last check"),
+    "n1": ("1", "grains in the largest fragment at the last check"),
+    "n2": ("1", "grains in the second largest fragment at the last check"),
+    "e_int1": ("J", "internal kinetic energy of the largest fragment (its rigid motion removed)"),
+    "e_int2": ("J", "internal kinetic energy of the second largest fragment"),
+    "n_left": ("1", "grains removed as having left for good"),
+    "e_left": ("J", "kinetic energy the removed grains took with them"),
+}
+# the log's header names that are not the full ones: LIGGGHTS prints a thermo keyword's own name (atoms as
+# Atoms) and cuts a variable's name to 8 characters (v_n_fragments as n_fragme)
+LOG_THERMO_NAMES = {"Atoms": "n_atoms", "n_fragme": "n_fragments"}
+_COUNT_COLUMNS = {name for name, (unit, _) in THERMO_COLUMNS.items() if unit == "1"}
+# /frames datasets and their H5MD elements
+_H5MD_ELEMENTS = {"positions": "position", "velocities": "velocity", "omegas": "angular_velocity", "ids": "id"}
+_H5MD_CONSTANTS = ("mass", "radius", "home")
 
 _VECTORS = {
     "positions": (("x", "y", "z"), ("xu", "yu", "zu")),
@@ -86,6 +136,47 @@ _CONSTANT = ("radius", "mass", "type")
 
 def _json(obj: object) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
+
+
+def thermo_name(log_name: str) -> str:
+    """The full name of a thermo column as the log's header prints it (n_fragme: n_fragments)."""
+    return LOG_THERMO_NAMES.get(log_name, log_name)
+
+
+def extra_name(dump_column: str) -> str:
+    """The name of a per-atom dump column in run.h5: an energy channel's (w_fn, e_pot, ...) for
+    f_dust_energy[k], else the dump's own."""
+    return CHANNEL_COLUMNS.get(dump_column, dump_column)
+
+
+def grain_mass(radius, density: float):
+    """The mass of a sphere of `radius` [m] (a number or an array) and `density` [kg m-3], 4/3 pi r^3 rho [kg]."""
+    return 4.0 / 3.0 * np.pi * radius**3 * density
+
+
+def spec_grain_constants(spec: Mapping, n: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """(radius [m], mass [kg]) of each of `n` grains from a spec's material (grain_radius, density), or
+    None; the mass as the analysis computes it from the radius (grain_mass), to the last bit."""
+    material = spec.get("material") if isinstance(spec.get("material"), Mapping) else {}
+    if "grain_radius" not in material or "density" not in material:
+        return None
+    radius = np.full(n, float(material["grain_radius"]))
+    return radius, grain_mass(radius, float(material["density"]))
+
+
+def _describe(dataset: h5py.Dataset, unit: str | None, description: str, **more: str) -> None:
+    if unit is not None:
+        dataset.attrs["unit"] = unit
+    dataset.attrs["description"] = description
+    for key, value in more.items():
+        dataset.attrs[key] = value
+
+
+def _thermo_values(name: str, values: np.ndarray) -> np.ndarray:
+    """A count column as int64 when every value is a whole number (a column some sections lack stays float)."""
+    if name in _COUNT_COLUMNS and len(values) and np.all(np.isfinite(values)) and np.all(values == np.rint(values)):
+        return np.rint(values).astype(np.int64)
+    return values
 
 
 def _resolve_dt(dt: float | None, thermo: Mapping[str, np.ndarray], log_path: Path | None) -> float:
@@ -109,7 +200,7 @@ class _Writer:
     """Lays out the frame datasets once the first frame is known."""
 
     def __init__(self, h5: h5py.File, first: DumpFrame, home: np.ndarray | None, dt: float,
-                 dump_path: Path, n_frames: int = 0) -> None:
+                 dump_path: Path, n_frames: int = 0, grains: Mapping | None = None) -> None:
         self.h5, self.dt, self.dump_path = h5, dt, dump_path
         cols = first.columns
         if "id" not in cols:
@@ -141,6 +232,11 @@ class _Writer:
             vals = first.data[:, i]
             self.const_values[c] = vals.copy()
             self._ds(atoms, c, data=vals.astype(np.int64) if c == "type" else vals)
+        from_spec = spec_grain_constants(grains, n) if grains is not None else None
+        if from_spec is not None:  # the spec's grain radius and mass, where the dump has none
+            for c, values in zip(("radius", "mass"), from_spec, strict=True):
+                if c not in atoms:
+                    self._ds(atoms, c, data=values)
         g = h5.create_group("frames")
         self.g = g
         f = n_frames  # datasets start at the scanned frame count and grow only if more frames come
@@ -157,7 +253,7 @@ class _Writer:
         if self.extra:
             ge = g.create_group("extra")
             for c in self.extra:
-                ds["extra/" + c] = self._ds(ge, c, shape=(f, n), maxshape=(None, n), dtype=np.float64,
+                ds["extra/" + c] = self._ds(ge, extra_name(c), shape=(f, n), maxshape=(None, n), dtype=np.float64,
                                             chunks=(1, n))
         self.count = 0
 
@@ -225,6 +321,8 @@ def write_run(
     `columns`: the dump's per-atom columns; default: from the dump command echoed in the log (binary)
     or the dump's own header (text). `home`: home aggregate of each atom in ascending id order.
     `dt`: timestep [s]; default from the thermo (dt or time column) or the log's `timestep` command.
+    Where the dump has no radius or mass column, /atoms gets those of the spec's material
+    (spec_grain_constants), if it has one.
     The file appears under its name only when complete: it is written to a temporary file in the same
     directory and renamed; on any error the temporary file is removed and nothing named `out_path`
     is created. Errors in the inputs raise DustError naming the file (and frame).
@@ -254,16 +352,34 @@ def write_run(
             for fr in read_dump(dump_path, columns):
                 if writer is None:
                     h5.attrs["columns"] = _json(list(fr.columns))
-                    writer = _Writer(h5, fr, home_arr, step_dt, dump_path, n_frames)
+                    writer = _Writer(h5, fr, home_arr, step_dt, dump_path, n_frames, spec)
                 writer.add(fr)
             if writer is None:
                 raise DustError(f"{dump_path}: the dump holds no frame")
             writer.finish()
             gt = h5.create_group("thermo")
-            for name, values in thermo.items():
-                gt.create_dataset(name, data=values, track_times=False)
+            for log_name, values in thermo.items():
+                name = thermo_name(log_name)
+                ds = gt.create_dataset(name, data=_thermo_values(name, values), track_times=False)
+                unit, description = THERMO_COLUMNS.get(name, (None, "a thermo column of the log"))
+                _describe(ds, unit, description, **({"log_column": log_name} if log_name != name else {}))
+            _describe_frames(h5, writer.extra)
             _write_h5md(h5, step_dt)
     return out_path
+
+
+def _describe_frames(h5: h5py.File, extra: Mapping[str, int]) -> None:
+    """Units and descriptions of /atoms and /frames (DATASETS), and of each extra column."""
+    for name, (unit, description) in DATASETS.items():
+        if name in h5:
+            _describe(h5[name], unit, description)
+    for column in extra:
+        name = extra_name(column)
+        if name in _CHANNEL_WORDS:
+            _describe(h5[f"frames/extra/{name}"], "J", f"per grain: {_CHANNEL_WORDS[name]}"
+                      + (" (its half of each contact's)" if name != SPRING.engine else ""), dump_column=column)
+        else:
+            _describe(h5[f"frames/extra/{name}"], None, "a per-atom column of the dump", dump_column=column)
 
 
 def _write_h5md(h5: h5py.File, dt: float) -> None:
@@ -284,24 +400,20 @@ def _write_h5md(h5: h5py.File, dt: float) -> None:
     box = particles.create_group("box")
     box.attrs["dimension"] = np.int32(3)
     box.attrs["boundary"] = ["none"] * 3
-    frames["time"].attrs["unit"] = "s"
     elements = {name: _H5MD_ELEMENTS[name] for name in _H5MD_ELEMENTS if name in frames}
-    elements.update({f"extra/{c}": (CHANNEL_COLUMNS.get(c, c), "J" if c in CHANNEL_COLUMNS else None)
-                     for c in frames.get("extra", ())})
-    for name, (element, unit) in elements.items():
+    elements.update({f"extra/{name}": name for name in frames.get("extra", ())})
+    for name, element in elements.items():
         group = particles.create_group(element)
         group["step"], group["time"], group["value"] = frames["step"], frames["time"], frames[name]
-        if unit:
-            frames[name].attrs["unit"] = unit
     if "type" in atoms:
         particles["species"] = atoms["type"]
     else:
-        particles.create_dataset("species", data=np.zeros(len(atoms["id"]), dtype=np.int32), track_times=False)
-    for name, unit in _H5MD_CONSTANTS.items():
+        species = particles.create_dataset("species", data=np.zeros(len(atoms["id"]), dtype=np.int32),
+                                           track_times=False)
+        _describe(species, "1", "every grain of one species (the dump has no type)")
+    for name in _H5MD_CONSTANTS:
         if name in atoms:
             particles[name] = atoms[name]
-            if unit:
-                atoms[name].attrs["unit"] = unit
 
     thermo = h5["thermo"]
     if "Step" not in thermo:
@@ -316,12 +428,11 @@ def _write_h5md(h5: h5py.File, dt: float) -> None:
             step = group.create_dataset("step", data=np.rint(thermo["Step"][()]).astype(np.int64),
                                         track_times=False)
             time = group.create_dataset("time", data=step[()] * dt, track_times=False)
-            time.attrs["unit"] = "s"
+            _describe(step, "1", "timestep number of each thermo line")
+            _describe(time, "s", "time of each thermo line, step * dt")
         else:
             group["step"], group["time"] = step, time
         group["value"] = thermo[name]
-        if name.startswith(("e_", "w_")):
-            thermo[name].attrs["unit"] = "J"
 
 
 def _package_version() -> str:
@@ -353,7 +464,9 @@ class RunFrame:
 
 
 class RunFile:
-    """Read access to run.h5; use as a context manager. Frames are read one at a time."""
+    """Read access to run.h5; use as a context manager. Frames are read one at a time. Files of every
+    format version read the same: thermo columns and extra per-atom columns under their full names
+    (thermo_name, extra_name), whatever names the file stores them under."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
@@ -403,6 +516,10 @@ class RunFile:
         key = f"atoms/{name}"
         return self.h5[key][()] if key in self.h5 else None
 
+    def _stored_extra(self) -> dict[str, str]:
+        """Full name (extra_name) -> the name the file stores the extra column under."""
+        return {extra_name(c): c for c in self.h5["frames/extra"]} if "frames/extra" in self.h5 else {}
+
     @property
     def times(self) -> np.ndarray:
         return self.h5["frames/time"][()]
@@ -413,15 +530,18 @@ class RunFile:
 
     @property
     def extra_names(self) -> list[str]:
-        return sorted(self.h5["frames/extra"]) if "frames/extra" in self.h5 else []
+        """The extra per-atom columns, by full name (w_fn ... e_pot for the energy channels)."""
+        return sorted(self._stored_extra())
 
     def thermo(self) -> dict[str, np.ndarray]:
-        return {k: v[()] for k, v in self.h5["thermo"].items()}
+        """The thermo columns by full name (Time, e_kin, ..., n_fragments, n_atoms), in the file's order."""
+        return {thermo_name(k): v[()] for k, v in self.h5["thermo"].items()}
 
     def frame(self, i: int, extra: Sequence[str] | None = None) -> RunFrame:
-        """Frame `i`; `extra` selects extra columns (default all)."""
+        """Frame `i`; `extra` selects extra columns by full name, or by their dump name (default all)."""
         g = self.h5["frames"]
-        names = self.extra_names if extra is None else list(extra)
+        stored = self._stored_extra()
+        names = sorted(stored) if extra is None else list(extra)
         return RunFrame(
             index=i,
             step=int(g["step"][i]),
@@ -430,7 +550,7 @@ class RunFile:
             positions=g["positions"][i],
             velocities=g["velocities"][i] if "velocities" in g else None,
             omegas=g["omegas"][i] if "omegas" in g else None,
-            extra={n: g["extra"][n][i] for n in names},
+            extra={n: g["extra"][stored.get(extra_name(n), n)][i] for n in names},
         )
 
     def frames(self, extra: Sequence[str] | None = None) -> Iterator[RunFrame]:

@@ -55,7 +55,7 @@ MANIFEST_FILE = "campaign.json"
 MAX_RECORD_BYTES = 100_000
 MAX_RECORD_JSON_BYTES = 100 * MAX_RECORD_BYTES  # decompressed; the paper's records take at most 0.6 MB
 SIGNIFICANT_DIGITS = 6
-THERMO_LEFT_OUT = ("Step", "Atoms")  # time says when; the atom count is the spec's
+THERMO_LEFT_OUT = ("Step", "n_atoms")  # time says when; the atom count is the spec's (RunFile names Atoms so)
 TIMING_FILE = "timing.json"
 
 
