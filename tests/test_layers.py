@@ -18,7 +18,7 @@ PACKAGE = "dustcampaign"
 # bottom to top; a subpackage (its name) is one layer, a top-level module is listed by its own name
 LAYERS: list[tuple[str, set[str]]] = [
     # exceptions, where files are, input bounds, the names of the energy channels
-    ("foundation", {"__init__", "errors", "paths", "limits", "channels"}),
+    ("foundation", {"errors", "paths", "limits", "channels"}),
     ("io", {"io"}),  # file formats: YAML, dumps, thermo, run.h5
     ("engine", {"engine"}),  # build and launch liggghts-dust, render decks, code digests
     ("model", {"model"}),  # materials, contact parameters, two-grain checks
@@ -27,7 +27,8 @@ LAYERS: list[tuple[str, set[str]]] = [
     ("store", {"store"}),  # run store, integrity, locks, records, cached summaries
     ("workflow", {"workflow"}),  # sweep, runner, campaign, cost, executors
     ("report", {"report"}),  # campaign table, scaling fit, plots, figures
-    ("interface", {"cli", "__main__", "testing"}),  # the command line; helpers for tests and benchmarks
+    # the command line; the Python interface (api, exposed by the package's __init__); helpers for tests
+    ("interface", {"cli", "__main__", "api", "__init__", "testing"}),
 ]
 
 
