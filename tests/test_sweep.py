@@ -297,3 +297,46 @@ def test_new_readings_reach_the_deck_and_the_run_id(tmp_path):
 def test_new_readings_are_checked(tmp_path, key, value):
     with pytest.raises(DustError, match=f"numerics.{key}"):
         load_sweep(write(tmp_path, BASE + f"  {key}: {value}\n"))
+
+
+# The run ids of every committed campaign, at fixed versions, as the sweep defaults of the records' time give
+# them: a change of a default (or of what enters a run's identity) moves these, and the committed campaigns
+# would then no longer find their runs. (sha256 of the ids joined by spaces, first 16 hex digits; run count.)
+PINNED_CAMPAIGN_IDS = {
+    "paper": (450, "09ede77c919d9897"),
+    "reduced": (135, "9e456071fea18082"),
+    "scaling": (160, "85dadeabdc028e55"),
+    "smoke": (16, "9aad54e1b1f4452b"),
+    "table1": (20, "c190a4989937cc6a"),
+}
+
+
+def test_committed_campaigns_keep_their_run_ids(repo_root):
+    import hashlib
+
+    from dustcampaign.workflow.sweep import sweep_material
+
+    versions = {"code": "pinned", "engine": "pinned"}
+    got = {}
+    for path in sorted((repo_root / "campaigns").glob("*.yaml")):
+        sweep = load_sweep(path)
+        ids = [spec.run_id(versions) for spec in expand(sweep, sweep_material(sweep, path))]
+        got[path.stem] = (len(ids), hashlib.sha256(" ".join(ids).encode()).hexdigest()[:16])
+    assert got == PINNED_CAMPAIGN_IDS
+
+
+def test_the_committed_paper_records_are_the_expansion_of_its_sweep(repo_root):
+    """Each of the 450 records in results/paper is a run of campaigns/paper.yaml: its id is the sweep's
+    spec hashed with the record's own versions (those of the code and engine that made it)."""
+    import gzip
+    import json
+
+    from dustcampaign.workflow.sweep import sweep_material
+
+    committed = json.loads((repo_root / "results" / "paper" / "campaign.json").read_text())["run_ids"]
+    first = sorted((repo_root / "results" / "paper" / "runs").glob("*.json.gz"))[0]
+    versions = json.loads(gzip.open(first).read())["record"]["versions"]
+    path = repo_root / "campaigns" / "paper.yaml"
+    sweep = load_sweep(path)
+    assert sorted(spec.run_id(versions) for spec in expand(sweep, sweep_material(sweep, path))) == sorted(committed)
+    assert len(set(committed)) == 450
