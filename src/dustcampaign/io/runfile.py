@@ -81,8 +81,8 @@ FORMAT = "dustcampaign-run"
 FORMAT_VERSION = 3  # 2: with the H5MD view; 3: full names, units and descriptions on every dataset
 H5MD_VERSION = (1, 1)
 CHANNEL_COLUMNS = {c.per_atom: c.engine for c in ENERGY_COLUMNS}  # the per-atom energy channels (channels.py)
-_CHANNEL_WORDS = {c.engine: c.label for c in WORK_CHANNELS} | {POTENTIAL.engine: "elastic and adhesive energy stored",
-                                                                SPRING.engine: "energy stored in the friction springs"}
+_CHANNEL_WORDS = {c.engine: f"work done by the {c.label} since the start (negative: dissipated)" for c in WORK_CHANNELS} | {
+    POTENTIAL.engine: "elastic and adhesive energy stored in its contacts", SPRING.engine: "energy stored in its friction springs"}
 
 # every dataset but the thermo columns: (unit, description); the unit in UDUNITS spelling, "1" a count
 DATASETS = {
@@ -376,8 +376,8 @@ def _describe_frames(h5: h5py.File, extra: Mapping[str, int]) -> None:
     for column in extra:
         name = extra_name(column)
         if name in _CHANNEL_WORDS:
-            _describe(h5[f"frames/extra/{name}"], "J", f"per grain: {_CHANNEL_WORDS[name]}"
-                      + (" (its half of each contact's)" if name != SPRING.engine else ""), dump_column=column)
+            _describe(h5[f"frames/extra/{name}"], "J", f"per grain, its half of each of its contacts': {_CHANNEL_WORDS[name]}",
+                      dump_column=column)
         else:
             _describe(h5[f"frames/extra/{name}"], None, "a per-atom column of the dump", dump_column=column)
 
