@@ -1,9 +1,9 @@
 # The study of Umstätter & Urbassek (2021): 3 sizes x 5 velocities x 3 dampings x 10 orientations = 450 runs,
-# with the default reading of the model (README "Model") and the default protocol: 100 ps steps (the paper's 50 ps
+# with the default reading of the model (README "The model") and the study's protocol: 100 ps steps (the paper's 50 ps
 # halved in cost within the timestep convergence study, benchmarks/results/timestep_convergence.md), at most 60 us,
 # ended once N_s and X have settled, and fragments that have left for good taken out of the integration (README
-# "Sweep files"; benchmarks/paper_cost.py measures what the protocol costs in N_s and X against the paper's full
-# 60 us of 50 ps steps). Runs go orientation by orientation, so a part of the campaign is a balanced design;
+# "Sweep files"; a sweep's defaults are the paper's own protocol, 60 us of 50 ps steps; benchmarks/paper_cost.py
+# measures what this protocol costs in N_s and X against it). Runs go orientation by orientation, so a part of the campaign is a balanced design;
 # `campaign run --dry-run` says what it costs on your machine.
 name: paper
 description: Umstaetter & Urbassek 2021, silica, phi = 0.28, head-on
