@@ -41,9 +41,20 @@ def write_sweep(tmp_path, name="t", velocities="[5.0]", repeats=2, timestep="50.
     return path
 
 
-def campaign(*args, check=True, **kwargs):
+SOURCES = Path(__file__).resolve().parents[1] / "src"
+
+
+def this_checkout(env: dict | None) -> dict:
+    """`env` (else this process's) with this checkout's sources first on PYTHONPATH, as an absolute path: a
+    command run in another directory imports this code, not whichever checkout pip installed."""
+    env = dict(os.environ if env is None else env)
+    env["PYTHONPATH"] = os.pathsep.join([str(SOURCES), *filter(None, [env.get("PYTHONPATH")])])
+    return env
+
+
+def campaign(*args, check=True, env=None, **kwargs):
     proc = subprocess.run([sys.executable, "-m", "dustcampaign.cli", *map(str, args)], capture_output=True,
-                          text=True, timeout=600, **kwargs)
+                          text=True, timeout=600, env=this_checkout(env), **kwargs)
     if check and proc.returncode != 0:
         raise AssertionError(f"campaign {args} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
     return proc
@@ -53,6 +64,7 @@ def campaign(*args, check=True, **kwargs):
 def campaign_in_background(*args, **kwargs):
     """`campaign ARGS` started, not waited for; yields the Popen (text stdout/stderr) and kills it if the
     test leaves while it runs."""
+    kwargs["env"] = this_checkout(kwargs.get("env"))
     proc = subprocess.Popen([sys.executable, "-m", "dustcampaign.cli", *map(str, args)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, **kwargs)
     try:

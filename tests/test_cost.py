@@ -152,9 +152,9 @@ def test_dry_run_prints_what_it_assumed(tmp_path, store, monkeypatch, no_committ
     assert "N = 20: 6 runs, 0.01 core-minutes each" in text
     assert "throughput 1.6e+07 particle-steps/s per core: measured from 1 finished runs of N = 20 (1 in the store" in text
     assert "simulated time 12 us per run (mean): 3 runs at the mean of its own (N, v, A) set's" in text
-    assert "total: 0.00 core-hours" in text
+    assert "total: 0.06 core-minutes" in text  # 6 runs of 0.6 s: said in minutes, not "0.00 core-hours"
     two = dry_run(path, "--workers", "2").stdout
-    assert f"at least {6 * 0.6 / 3600 / 2:.2f} hours of wall time with 2 local worker(s)" in two
+    assert f"at least {6 * 0.6 / 60 / 2:.2f} minutes of wall time with 2 local worker(s)" in two
     assert not (store.root / PROBE_FILE).exists()  # measured: nothing probed
 
 

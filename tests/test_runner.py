@@ -39,7 +39,7 @@ def full_disk_for_failures(monkeypatch):
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
         write_json_atomic(path, data)
 
-    def prepare_fails(spec, aggregate_path, workdir):
+    def prepare_fails(spec, aggregate_path, workdir, projectile_path=None):
         raise DustError("the aggregate is gone")
 
     monkeypatch.setattr(runner, "write_json_atomic", no_space)
@@ -87,7 +87,7 @@ def engine_script(tmp_path, monkeypatch, script: str) -> None:
     engine.write_text(f"#!/bin/sh\n{script}\n")
     engine.chmod(0o755)
     monkeypatch.setenv("DUSTCAMPAIGN_ENGINE", str(tmp_path))
-    monkeypatch.setattr(runner, "prepare_run", lambda spec, aggregate_path, workdir: None)
+    monkeypatch.setattr(runner, "prepare_run", lambda spec, aggregate_path, workdir, projectile_path=None: None)
 
 
 def test_an_engine_killed_by_a_signal_is_named(store, tmp_path, monkeypatch):
