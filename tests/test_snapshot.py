@@ -250,3 +250,98 @@ def test_a_failed_run_is_called_failed_not_damaged(tmp_path):
         assert result.exit_code == 2
         assert result.output == (f"error: {store.run_dir(run_id)}: a failed run, with no run.h5 (engine exited with "
                                  "code 1: ERROR: Lost atoms); `campaign run SWEEP --retry-failed` runs it again\n")
+
+
+OFF_CENTRE_SPEC = {**SPEC, "material": {**SPEC["material"], "name": "ice"}, "impact_parameter": 0.5}
+OFFSET = 8 * R  # the projectile's offset along +y
+
+
+@pytest.fixture(scope="module")
+def off_centre_dir(tmp_path_factory):
+    """The run of run_dir with aggregate 1 offset by OFFSET along +y (as assembly.scene offsets the
+    projectile) and an impact parameter in its spec; in its last frame two grains of aggregate 1 are
+    gone (removed as departed) and one has flown 100 R up along y (outside the picture)."""
+    work = tmp_path_factory.mktemp("offcentre")
+    ids = np.arange(1, 41)
+    frames = []
+    for k in range(N_FRAMES):
+        x = _positions(k)
+        x[39] = _positions(k - 1 if k else 0)[39]  # not the fixture's flight along z
+        x[20:, 1] += OFFSET
+        keep = np.ones(40, bool)
+        if k == N_FRAMES - 1:
+            x[37, 1] += 100 * R
+            keep[[38, 39]] = False
+        v = np.zeros((40, 3))
+        frames.append((k * EVERY, np.column_stack([ids, np.ones(40), x, v, np.full(40, R), np.full(40, MASS)])[keep]))
+    dump = write_binary_dump(work / "dump.bin", frames)
+    steps = np.arange(0, (N_FRAMES - 1) * EVERY + 1, 200, dtype=float)
+    log = write_log(work / "log.liggghts", "dump.bin", COLUMNS, {"Step": steps, "e_kin": np.ones_like(steps)}, DT)
+    run = work / "runs" / "offcentre"
+    write_run(run / "run.h5", dump, log, OFF_CENTRE_SPEC, {"code": "test"}, np.repeat([0, 1], 20))
+    return run
+
+
+def test_an_off_centre_collision_shows_its_offset(off_centre_dir):
+    """Seen along z with y up, the projectile's grains lie OFFSET above the target's, and each drawn
+    grain's centre pixel has its aggregate's colour; the title names the material and b."""
+    with RunFile(off_centre_dir / "run.h5") as rf:
+        assert snapshot.view_axis(rf.spec) == snapshot.OFF_CENTRE
+        title = snapshot._describe(rf)
+    assert "ice" in title and "impact parameter b = 0.5" in title
+    with RunFile(off_centre_dir / "run.h5") as rf:
+        shot = snapshot._load_shot(rf, 0, 0.0, rf.atoms("radius"), rf.atoms("home"), 0.0)
+    key = snapshot.make_key([shot], "home")
+    view = snapshot.make_view([shot], shot, 8 * R, snapshot.OFF_CENTRE)  # a slab holding every grain
+    assert view.vertical == 1 and view.depth == 2
+    fig = new_figure(6, 5)
+    ax = fig.subplots()
+    snapshot._draw(ax, shot, key, view, "matplotlib")
+    fig.canvas.draw()
+    image = np.asarray(fig.canvas.buffer_rgba())[..., :3] / 255.0
+    labels = [(text.get_bbox_patch() or text).get_window_extent() for text in ax.texts]
+    colours = snapshot.grain_colors(shot, key)
+    checked = 0
+    for x, rgba in zip(shot.positions * 1e6, colours, strict=True):
+        px, py = ax.transData.transform((x[0], x[1]))  # x right, y up
+        if any(label.contains(px, py) for label in labels):
+            continue
+        np.testing.assert_allclose(image[image.shape[0] - int(round(py)), int(round(px))], rgba[:3], atol=0.02)
+        checked += 1
+    assert checked >= 30
+    assert np.mean(shot.positions[shot.home == 1, 1]) - np.mean(shot.positions[shot.home == 0, 1]) == pytest.approx(OFFSET)
+
+
+def test_each_panel_counts_the_grains_it_does_not_show(off_centre_dir):
+    with RunFile(off_centre_dir / "run.h5") as rf:
+        r, home = rf.atoms("radius"), rf.atoms("home")
+        shots = [snapshot._load_shot(rf, i, w, r, home, 0.0) for w, i in snapshot.select_frames(rf.times, [0.0, 5e-7])]
+    view = snapshot.make_view(shots, shots[0], None, snapshot.OFF_CENTRE)
+    assert [s.removed for s in shots] == [0, 2]
+    assert snapshot.hidden_grains(shots[0], view) == ""
+    assert snapshot.hidden_grains(shots[1], view) == "not shown: 2 grains removed as departed, 1 grain outside the picture"
+
+
+def test_the_row_keeps_title_letters_legend_and_labels_apart(off_centre_dir, tmp_path, monkeypatch):
+    """The `home` strip of three panels: the title overlaps no panel's letter, the legend no axis label."""
+    drawn = []
+    real = snapshot.save_figure
+    monkeypatch.setattr(snapshot, "save_figure", lambda fig, path: drawn.append(fig) or real(fig, path))
+    snapshot.snapshot_run(off_centre_dir, tmp_path / "row", times=[0.0, 2e-7, 5e-7], color="home",
+                          renderer="matplotlib", panels=False)
+    fig = drawn[-1]
+    renderer = fig.canvas.get_renderer()
+    title = fig._suptitle.get_window_extent(renderer)
+    legend = fig.legends[0].get_window_extent(renderer)
+    axes = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    assert len(axes) == 3
+    assert [ax.texts[-1].get_text()[:3] for ax in axes] == ["(a)", "(b)", "(c)"]  # letters with the times
+    for ax in axes:
+        assert not title.overlaps(ax.get_window_extent(renderer))
+        for text in (*ax.texts, ax.xaxis.label, ax.yaxis.label):
+            if text.get_text():
+                box = text.get_window_extent(renderer)
+                assert not title.overlaps(box) and not legend.overlaps(box), text.get_text()
+    assert axes[0].get_ylabel().startswith("y [µm]")
+    assert "not shown: 2 grains removed as departed" in axes[2].get_xlabel()
+    assert "ice" in fig._suptitle.get_text() and "b = 0.5" in fig._suptitle.get_text()

@@ -15,6 +15,7 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 import pandas as pd
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.ticker import FuncFormatter
 
@@ -22,14 +23,21 @@ from ..errors import DustError
 from ..io.atomic import write_text_atomic
 from ..io.runfile import RunFile
 from .balance_markdown import balance_markdown
-from .plots import PAPER_DENSITY_TIMES, density_figure, new_figure, resolve_run_file, save_figure
 from .mass_ratio import collapse_onto_equal, collapse_table, has_two_sizes, mass_change, outcome_map
+from .plots import PAPER_DENSITY_TIMES, density_figure, new_figure, resolve_run_file, save_figure
 from .results import READING_COLUMNS, TABLE1_COLUMNS, write_table
 from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling, scaling_variable
+from .style import (
+    colour_and_style_handles,
+    damping_style,
+    label_panel,
+    log_ticks,
+    ordered_colors,
+    outside_legend,
+)
 
 __all__ = ["campaign_figures", "energy_balance_table", "paper_table1_comparison"]
 
-_MARKERS = "osD^v<>pP*X"
 _QUANTITIES = (("final_X", "X (Eq. 16)"), ("final_Ns", "$N_s$ (Eq. 17)"))
 _PJ = 1e12
 # Table 1 of the paper [pJ]: N = 1250, v = 20 m/s, at 2 us, per A / A_orig (mean of its collisions)
@@ -58,28 +66,32 @@ def _size_label(size: tuple[int, int]) -> str:
 
 
 def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
-    """Set means with their standard errors, one marker per N (per N_t + N_p) and one colour per A."""
+    """Set means with their standard errors: one colour per N (per N_t + N_p; style.ordered_colors), one
+    line style and marker per A (style.damping_style); the x axis logarithmic with at least three labels."""
+    sizes = _sizes(points)
     dampings = sorted(points["damping_ratio"].unique())
-    palette = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
-    colors = {a: palette[k % len(palette)] for k, a in enumerate(dampings)}
-    for i, size in enumerate(_sizes(points)):
-        for a in dampings:
+    colors = dict(zip(sizes, ordered_colors(len(sizes)), strict=True))
+    for size in sizes:
+        for k, a in enumerate(dampings):
             curve = points[_of_size(points, size) & (points.damping_ratio == a)].sort_values("E_over_Esep")
             if curve.empty:
                 continue
-            ax.errorbar(scaling_variable(curve, alpha, beta), curve["mean"], yerr=curve["sigma"], fmt=_MARKERS[i % len(_MARKERS)] + "-", ms=4, lw=0.8,
-                        capsize=2, color=colors[a], label=f"{_size_label(size)}, A = {a:g} $A_{{orig}}$")
+            ax.errorbar(scaling_variable(curve, alpha, beta), curve["mean"], yerr=curve["sigma"], ms=5, lw=1.2,
+                        capsize=2, color=colors[size], label=f"{_size_label(size)}, A = {a:g} $A_{{orig}}$",
+                        **damping_style(k))
     ax.set_xscale("log")
-    ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
-    ax.xaxis.set_minor_formatter(FuncFormatter(_minor_label))
+    ax.grid(alpha=0.25, which="major")
+    log_ticks(ax.xaxis)
 
 
-def _minor_label(value: float, _pos) -> str:
-    """Minor ticks of a log axis labelled at 2 and 5 times a power of ten only."""
-    if value <= 0:
-        return ""
-    mantissa = round(value / 10 ** math.floor(math.log10(value)), 6)
-    return f"{value:g}" if mantissa in (2.0, 5.0) else ""
+def _sets_legend(fig, points: pd.DataFrame) -> None:
+    """One legend for all panels, beside them: the colour of each N, the line and marker of each A."""
+    sizes = _sizes(points)
+    dampings = sorted(points["damping_ratio"].unique())
+    handles = colour_and_style_handles(
+        [(_size_label(size), c) for size, c in zip(sizes, ordered_colors(len(sizes)), strict=True)],
+        [(f"A = {a:g} $A_{{orig}}$", damping_style(k)) for k, a in enumerate(dampings)])
+    outside_legend(fig, handles, where="bottom")
 
 
 def _axis_label(alpha: float, beta: float) -> str:
@@ -91,39 +103,79 @@ def _axis_label(alpha: float, beta: float) -> str:
     return text + "]$"
 
 
-def _panels(table: pd.DataFrame, columns: list[tuple[float, float, str]], title: str, path: Path) -> Path:
-    """Rows X and N_s, one column per (alpha, beta, heading)."""
-    fig = new_figure(5.2 * len(columns), 7.2)
+def panels_figure(table: pd.DataFrame, columns: list[tuple[float, float, str]], title: str):
+    """Rows X and N_s, one column per (alpha, beta, heading): the Figure of Figs. 6-8, its panels lettered
+    (a), (b), ... row by row and its legend beside them."""
+    fig = new_figure(4.6 * len(columns) + 1.0, 7.8)
     axes = fig.subplots(2, len(columns), squeeze=False)
+    points = {}
     for row, (quantity, label) in enumerate(_QUANTITIES):
-        points = curve_points(table, quantity)
+        points[quantity] = curve_points(table, quantity)
         for col, (alpha, beta, heading) in enumerate(columns):
             ax = axes[row][col]
-            _scatter_sets(ax, points, alpha, beta)
+            _scatter_sets(ax, points[quantity], alpha, beta)
             ax.set_xlabel(_axis_label(alpha, beta))
             ax.set_ylabel(label)
-            if row == 0:
-                ax.set_title(heading, fontsize=10)
-    axes[0][0].legend(fontsize=7, ncol=2)
-    fig.suptitle(title, fontsize=11)
-    return save_figure(fig, path)
+            label_panel(ax, row * len(columns) + col, heading)
+    _sets_legend(fig, points[_QUANTITIES[0][0]])
+    fig.suptitle(title + "\nfinal values, mean ± standard error over the orientations", fontsize=10)
+    return fig
+
+
+def _panels(table: pd.DataFrame, columns: list[tuple[float, float, str]], title: str, path: Path) -> Path:
+    return save_figure(panels_figure(table, columns, title), path)
+
+
+_QUALITY_TITLES = {
+    "alpha": "$\\alpha$: the sizes N collapsed at each A ($\\beta$ = 0)",
+    "beta": "$\\beta$: all (N, A) curves collapsed, at the fitted $\\alpha$",
+    "beta_at_paper_alpha": "$\\beta$: all (N, A) curves collapsed, at $\\alpha$ = 2/3",
+}
+_QUALITY_ZOOM = 6.0  # the lower row spans the fit ± this many bootstrap errors
+
+
+def quality_figure(fits: dict[str, ExponentFit], paper: dict[str, float]):
+    """S(exponent) of each fit: the whole scan above, the fit ± its bootstrap error (the band) and the
+    paper's value below, zoomed so that the band is seen; S explained in the title."""
+    fig = new_figure(4.8 * len(fits), 6.4)
+    axes = fig.subplots(2, len(fits), squeeze=False)
+    for col, (key, fit) in enumerate(fits.items()):
+        finite = np.isfinite(fit.scan_quality)
+        x, s = fit.scan_x[finite], fit.scan_quality[finite]
+        for row, ax in enumerate(axes[:, col]):
+            ax.semilogy(x, s, "k-", lw=1.2, label="S against the exponent")
+            if np.isfinite(fit.stderr):
+                ax.axvspan(fit.value - fit.stderr, fit.value + fit.stderr, color="tab:red", alpha=0.3, lw=0,
+                           label="fit ± bootstrap error")
+            ax.axvline(fit.value, color="tab:red", lw=1.2, label="fitted value (minimum of S)")
+            ax.axvline(paper[fit.name], color="tab:blue", ls="--", lw=1.2, label="the paper's value")
+            ax.axhline(1.0, color="0.5", ls=":", lw=1, label="S = 1: agree within their errors")
+            ax.set_xlabel(f"$\\{fit.name}$")
+            ax.set_ylabel("collapse quality S")
+            if row == 1:
+                width = _QUALITY_ZOOM * (fit.stderr if np.isfinite(fit.stderr) and fit.stderr > 0 else 0.02)
+                lo = min(fit.value - width, paper[fit.name] - 0.2 * width)
+                hi = max(fit.value + width, paper[fit.name] + 0.2 * width)
+                near = (x >= lo) & (x <= hi)
+                ax.set_xlim(lo, hi)
+                ax.set_ylim(0.7, max(2.0, 1.5 * float(np.max(s[near], initial=fit.quality))))
+            else:
+                ax.set_ylim(0.7, None)
+            log_ticks(ax.yaxis)
+            ax.grid(alpha=0.25, which="major")
+        label_panel(axes[0, col], col, _QUALITY_TITLES.get(key, key.replace("_", " ")))
+        label_panel(axes[1, col], len(fits) + col, f"near the minimum: fit {fit.value:.3f} ± {fit.stderr:.3f}, paper "
+                    f"{paper[fit.name]:.3g}\nS = {fit.quality:.3g} at the fit: the curves about "
+                    f"{math.sqrt(fit.quality):.2g} errors apart")
+    outside_legend(fig, axes[1, 0].get_legend_handles_labels()[0], where="bottom", ncol=5)
+    fig.suptitle("collapse quality S: the mean over pairs of curves of (y$_p$ - y$_q$)$^2$ / ($\\sigma_p^2$ + "
+                 "$\\sigma_q^2$) where they overlap; S about 1: the curves agree within their errors, S = k: they "
+                 "differ by about $\\sqrt{k}$ errors", fontsize=9)
+    return fig
 
 
 def _quality_plot(fits: dict[str, ExponentFit], paper: dict[str, float], path: Path) -> Path:
-    fig = new_figure(5.0 * len(fits), 3.8)
-    axes = fig.subplots(1, len(fits), squeeze=False)[0]
-    for ax, (key, fit) in zip(axes, fits.items(), strict=True):
-        finite = np.isfinite(fit.scan_quality)
-        ax.semilogy(fit.scan_x[finite], fit.scan_quality[finite], "k-", lw=1)
-        ax.axvline(fit.value, color="tab:red", label=f"fit {fit.value:.3f} ± {fit.stderr:.3f}")
-        if np.isfinite(fit.stderr):
-            ax.axvspan(fit.value - fit.stderr, fit.value + fit.stderr, color="tab:red", alpha=0.2)
-        ax.axvline(paper[fit.name], color="tab:blue", ls="--", label=f"paper {paper[fit.name]:.3g}")
-        ax.set_xlabel(f"$\\{fit.name}$")
-        ax.set_ylabel("collapse quality S")
-        ax.set_title(key.replace("_", " "), fontsize=10)
-        ax.legend(fontsize=8)
-    return save_figure(fig, path)
+    return save_figure(quality_figure(fits, paper), path)
 
 
 def _set_mean_series(runs: pd.DataFrame, series: dict, key: str, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -135,36 +187,71 @@ def _set_mean_series(runs: pd.DataFrame, series: dict, key: str, scale: np.ndarr
     return times, np.mean([np.interp(times, t, y) for t, y in traces], axis=0)
 
 
-def _time_series_plot(table: pd.DataFrame, series: dict, key: str, ylabel: str, relative: bool, title: str,
-                      path: Path) -> Path:
-    """One panel per N (per N_t + N_p); a line per (v, A), the mean over orientations (Figs. 9 and 11)."""
+EARLY_STOP_NOTE = ("dot: a line ends where the last run of its set ended, stopped early once its fragments and "
+                   "kinetic energy had settled;\nthe mean holds each shorter run's last value")
+
+
+def mark_early_ends(ax, ends: list[tuple[float, float, tuple]], t_max: float) -> bool:
+    """A dot at the end (t, y, colour) of each line that ends before t_max (an early stop); True if any."""
+    early = [(t, y, c) for t, y, c in ends if t < t_max * (1 - 1e-6)]
+    for t, y, c in early:
+        ax.plot([t], [y], "o", ms=3.5, color=c, zorder=3)
+    return bool(early)
+
+
+def time_series_figure(table: pd.DataFrame, series: dict, key: str, ylabel: str, relative: bool, title: str):
+    """One panel per N (per N_t + N_p), lettered; a line per (v, A), the mean over orientations (Figs. 9 and 11): colour
+    the velocity, line style the damping, a dot where a line ends early; the legend beside the panels."""
     sizes = _sizes(table)
     velocities = sorted(table["velocity"].unique())
     dampings = sorted(table["damping_ratio"].unique())
+    colors = dict(zip(velocities, ordered_colors(len(velocities)), strict=True))
     cols = min(len(sizes), 4)
     rows = -(-len(sizes) // cols)
-    fig = new_figure(4.2 * cols, 3.4 * rows)
-    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
-    cmap = matplotlib.colormaps["viridis"]
-    styles = ["-", "--", ":", "-."]
-    for ax, size in zip(axes, sizes, strict=False):
-        for i, v in enumerate(velocities):
+    fig = new_figure(4.4 * cols + 0.6, 3.4 * rows + 1.2)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharey=True).ravel())
+    ends: dict[int, list] = {}
+    for p, (ax, size) in enumerate(zip(axes, sizes, strict=False)):
+        ends[p] = []
+        for v in velocities:
             for j, a in enumerate(dampings):
                 runs = table[_of_size(table, size) & (table.velocity == v) & (table.damping_ratio == a)]
                 if runs.empty or not any(r in series for r in runs["run_id"]):
                     continue
                 scale = runs["collision_energy_J"].to_numpy() if relative else np.ones(len(runs))
                 t, y = _set_mean_series(runs, series, key, scale)
-                ax.plot(t * 1e6, y, styles[j % len(styles)], color=cmap(i / max(len(velocities) - 1, 1)), lw=1,
-                        label=f"{v:g} m/s, A = {a:g}")
-        ax.set_title(_size_label(size), fontsize=10)
+                ax.plot(t * 1e6, y, color=colors[v], lw=1.2, linestyle=damping_style(j)["linestyle"])
+                ends[p].append((float(t[-1] * 1e6), float(y[-1]), colors[v]))
+        label_panel(ax, p, _size_label(size))
         ax.set_xlabel("t [µs]")
-        ax.set_ylabel(ylabel)
+        if p % cols == 0:
+            ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.25)
+    if relative:
+        for ax in axes[:len(sizes)]:
+            ax.set_yscale("log")
+    t_max = max((t for e in ends.values() for t, _, _ in e), default=0.0)
+    early = False
+    for p, ax in enumerate(axes[:len(sizes)]):
+        early |= mark_early_ends(ax, ends[p], t_max)
+        if relative:
+            log_ticks(ax.yaxis)
     for ax in axes[len(sizes):]:
         ax.set_visible(False)
-    axes[0].legend(fontsize=6, ncol=2)
-    fig.suptitle(title, fontsize=11)
-    return save_figure(fig, path)
+    handles = colour_and_style_handles([(f"v = {v:g} m/s", colors[v]) for v in velocities],
+                                       [(f"A = {a:g} $A_{{orig}}$", damping_style(j)) for j, a in enumerate(dampings)],
+                                       marker=False)
+    if early:
+        handles.append(Line2D([], [], color="0.3", marker="o", ms=3.5, ls="none",
+                              label="ended early\n(early stop)"))
+    outside_legend(fig, handles, where="bottom")
+    fig.suptitle(title + (f"\n{EARLY_STOP_NOTE}" if early else ""), fontsize=10)
+    return fig
+
+
+def _time_series_plot(table: pd.DataFrame, series: dict, key: str, ylabel: str, relative: bool, title: str,
+                      path: Path) -> Path:
+    return save_figure(time_series_figure(table, series, key, ylabel, relative, title), path)
 
 
 def energy_balance_table(table: pd.DataFrame) -> pd.DataFrame:
@@ -349,10 +436,12 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
                                                   f"{_markdown(versus)}")
 
     if series:
-        files["fig9"] = _time_series_plot(table, series, "Ns", "$N_s$", False, f"{name}: Fig. 9, mean over orientations",
+        files["fig9"] = _time_series_plot(table, series, "Ns", "$N_s$", False,
+                                          f"{name}: Fig. 9, $N_s(t)$ of every set, mean over orientations",
                                           out_dir / "fig9_Ns_vs_time.png")
         files["fig11"] = _time_series_plot(table, series, "E_kin", "$E_{kin} / E$", True,
-                                           f"{name}: Fig. 11, mean over orientations", out_dir / "fig11_Ekin_vs_time.png")
+                                           f"{name}: Fig. 11, $E_{{kin}}(t)/E$ of every set, mean over orientations",
+                                           out_dir / "fig11_Ekin_vs_time.png")
     if run_dirs:
         files.update(_figures_2_to_5(table, run_dirs, out_dir))
     if has_two_sizes(table):

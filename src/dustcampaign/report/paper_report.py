@@ -14,7 +14,6 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 import pandas as pd
 
@@ -27,9 +26,17 @@ from ..model.materials import Material
 from ..store.frames import campaign_excerpt
 from ..store.records import Records, campaign_records
 from ..store.settings import mixed_settings
-from .figures import PAPER_TABLE1, PAPER_TABLE1_SET, _set_mean_series, campaign_figures, energy_balance_table
+from .figures import (
+    EARLY_STOP_NOTE,
+    PAPER_TABLE1,
+    PAPER_TABLE1_SET,
+    _set_mean_series,
+    campaign_figures,
+    energy_balance_table,
+    mark_early_ends,
+)
 from .figures import paper_table1_comparison as _table1_versus
-from .plots import new_figure, save_figure
+from .plots import CHANNEL_COLORS, new_figure, save_figure
 from .results import READING_COLUMNS, records_series, records_table
 from .scaling import (
     PAPER_ALPHA,
@@ -51,6 +58,7 @@ from .statements import (
     Statements,
     number_verdict,
 )
+from .style import log_ticks, ordered_colors, outside_legend
 
 __all__ = ["PAPER_CAMPAIGN", "build_report", "campaign_section", "set_outcomes"]
 
@@ -837,8 +845,9 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
             "fragmentation. However, at later times, N_s decreases again [...]. This process is particularly "
             "pronounced for the higher value of the friction parameter\" (a: 0.5 A_orig, b: A_orig); (c) N = 3750 "
             "at 10 m/s, A_orig: at lower velocity contacts can form again.", "")
-    fig = new_figure(12.6, 3.6)
+    fig = new_figure(12.6, 4.2)
     rows, missing, peaks = [], [], {}
+    early = False
     for ax, (panel, n, v, a), chosen, exact in _panels(fig, table, FIG9_SETS):
         runs = _select(table, **chosen) if chosen else table.iloc[:0]
         if chosen is None or runs.empty:
@@ -854,10 +863,13 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
         if not exact:
             missing.append(f"({panel}) {_set_label(n, v, a)} is not in this campaign; drawn: {label}, which stands "
                            f"in for it (N within {100 * STAND_IN_N:.0f} %)")
+        each_end = []
         for rid in runs["run_id"]:
             if rid in series:
-                ax.plot(np.asarray(series[rid]["time"]) * _US, series[rid]["Ns"], color="0.75", lw=0.6)
+                ax.plot(np.asarray(series[rid]["time"]) * _US, series[rid]["Ns"], color="0.72", lw=0.7)
+                each_end.append((float(series[rid]["time"][-1]) * _US, float(series[rid]["Ns"][-1]), "0.55"))
         t, y = _set_mean_series(runs, series, "Ns", np.ones(len(runs)))
+        early |= mark_early_ends(ax, each_end, float(t[-1]) * _US)
         k = int(np.nanargmax(y))
         each = [(float(np.asarray(series[r]["time"])[int(np.nanargmax(np.asarray(series[r]["Ns"], dtype=float)))]),
                  float(np.nanmax(np.asarray(series[r]["Ns"], dtype=float)))) for r in runs["run_id"] if r in series]
@@ -867,17 +879,24 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
                 "each_Ns_max": float(np.mean([e[1] for e in each])),
                 "frame_interval_us": float(np.median(np.diff(t)) * _US) if len(t) > 1 else float("nan")}
         peaks[panel] = peak
-        ax.plot(t * _US, y, "k-", lw=1.6, label="mean")
-        ax.plot(t[k] * _US, y[k], "rv", label=f"max {y[k]:.3f} at {t[k] * _US:.2g} µs")
-        ax.set_title(f"({panel}) {label}" + ("" if exact else " (stands in)"), fontsize=8)
+        ax.plot(t * _US, y, "k-", lw=1.6, label="mean over the orientations")
+        ax.plot(t[k] * _US, y[k], "rv", label=f"its maximum, {y[k]:.3f} at {t[k] * _US:.2g} µs")
+        ax.plot([], [], color="0.72", lw=0.7, label="each orientation")
+        ax.set_title(f"({panel}) {label}" + ("" if exact else " (stands in)"), fontsize=8, loc="left")
         ax.set_xlabel("t [µs]")
         ax.set_ylabel("$N_s$")
         ax.set_ylim(-0.02, 1.02)
-        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.25)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, frameon=False)
         rows.append([panel, label + ("" if exact else " (stands in)"), len(runs), f"{peak['Ns_max']:.3f}",
                      f"{peak['t_max_us']:.2f}", f"{peak['each_Ns_max']:.3f} at {peak['each_t_max_us']:.2f}",
                      f"{peak['Ns_end']:.3f} at {peak['t_end_us']:.3g}", f"{peak['frame_interval_us']:.2g}"])
-    fig.suptitle(f"{sec.name}: Fig. 9, N_s(t); grey: each orientation, black: mean", fontsize=10)
+    fig.suptitle(f"{sec.name}: Fig. 9, $N_s(t)$; grey: each orientation, black: their mean"
+                 + ("\ndot: a grey line ends where the early stop ended that run, once its fragments and kinetic "
+                    "energy had settled; the mean holds its last value" if early else ""), fontsize=10)
+    drawn = [ax for ax in fig.axes if ax.lines]
+    for ax in drawn:  # one time axis for the panels, which compare
+        ax.set_xlim(0, max(a.get_xlim()[1] for a in drawn))
     sec.data["fig9"] = peaks
     sec.figure(save_figure(fig, sec.fig_dir / "fig9_paper_sets.png"), f"{sec.name}: Fig. 9")
     if rows:
@@ -929,7 +948,7 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
             "torques (P_t). [...] normal-force dissipation (P_fn) and sliding-force dissipation (P_fs) is of similar "
             "order of magnitude\"; the sliding torque P_ts is positive; \"the time scale for energy dissipation is "
             "around 2 us\".", "")
-    fig = new_figure(11.0, 3.8)
+    fig = new_figure(11.0, 4.4)
     rows, found = [], {}
     for ax, (panel, n, v, a), chosen, exact in _panels(fig, table, FIG10_SETS):
         runs = _select(table, **chosen) if chosen else table.iloc[:0]
@@ -946,12 +965,13 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
         recs = [by_id[r] for r in runs["run_id"]]
         t, power = _mean_power(recs, 6e-6)
         for c in CHANNELS:
-            ax.plot(t * _US, power[c] * _UW, lw=1.2, label=f"$P_{{{c.replace('_', '')}}}$")
+            ax.plot(t * _US, power[c] * _UW, lw=1.4, color=CHANNEL_COLORS[c],
+                    label=f"$P_{{\\mathrm{{{BY_KEY[c].subscript}}}}}$ {BY_KEY[c].label}")
         ax.axhline(0, color="0.6", lw=0.6)
-        ax.set_title(f"({panel}) {label}" + ("" if exact else " (stands in)"), fontsize=8)
+        ax.set_title(f"({panel}) {label}" + ("" if exact else " (stands in)"), fontsize=8, loc="left")
         ax.set_xlabel("t [µs]")
         ax.set_ylabel("power [µW] (< 0: dissipated)")
-        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.25)
         t_diss = [d for d in (_dissipation_time(r) for r in recs) if d is not None]
         info = {"set": label, "exact": exact, "runs": len(runs), "dissipation_time_us": float(np.mean(t_diss) * _US)}
         for c in CHANNELS:
@@ -963,6 +983,9 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
         for c in CHANNELS:
             rows.append([panel if c == "f_n" else "", label if c == "f_n" else "", c,
                          f"{info[f'peak_{c}_uW']:.4g}", f"{info[f'peak_{c}_t_us']:.3f}", f"{info[f'W_{c}_2us_pJ']:.4g}"])
+    if found:
+        outside_legend(fig, fig.axes[0].get_legend_handles_labels()[0] or fig.axes[-1].get_legend_handles_labels()[0],
+                       where="bottom", ncol=len(CHANNELS))
     fig.suptitle(f"{sec.name}: Fig. 10, power per channel, Gaussian {POWER_SMOOTHING_S * 1e9:g} ns, mean over "
                  "orientations", fontsize=10)
     sec.data["fig10"] = found
@@ -1112,10 +1135,10 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
             "affected by the dissipation constant A [...] affects the collision time scale only negligibly. However, "
             "energy dissipation proceeds for longer time scales for large values of A\".", "")
     thermo = _kinetic_series(records)
-    fig = new_figure(12.6, 3.6)
-    axes = fig.subplots(1, 3, squeeze=False)[0]
-    cmap = matplotlib.colormaps["viridis"]
+    fig = new_figure(12.6, 4.4)
+    axes = fig.subplots(1, 3, squeeze=False, sharey=True)[0]
     rows, found = [], {}
+    t_max, ends, early = 0.0, {}, False
     for ax, (panel, vary, fixed) in zip(axes, FIG11_PANELS, strict=True):
         chosen, exact = _paper_set(table, **fixed)
         sub = _select(table, **chosen) if chosen else table.iloc[:0]
@@ -1129,15 +1152,18 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
             continue
         title = ", ".join(f"{_NAMES[k]} = {v:g}{_UNITS[k]}" for k, v in chosen.items())
         values = sorted(sub[vary].unique())
+        colors = ordered_colors(len(values))
         found[panel] = {"fixed": chosen, "exact": exact, "lines": []}
+        ends[panel] = (ax, [])
         for i, value in enumerate(values):
             runs = _select(sub, **{vary: value})
             runs = runs[runs["run_id"].isin(thermo)]
             if runs.empty:
                 continue
             t, y = _set_mean_series(runs, thermo, "E_kin", runs["collision_energy_J"].to_numpy())
-            ax.plot(t * _US, y, color=cmap(i / max(len(values) - 1, 1)), lw=1.1,
-                    label=f"{_NAMES[vary]} = {value:g}{_UNITS[vary]}")
+            ax.plot(t * _US, y, color=colors[i], lw=1.5, label=f"{_NAMES[vary]} = {value:g}{_UNITS[vary]}")
+            ends[panel][1].append((float(t[-1] * _US), float(y[-1]), colors[i]))
+            t_max = max(t_max, float(t[-1] * _US))
             at2 = float(np.interp(2e-6, t, y))
             half = float(t[int(np.argmax(y <= 0.5 * y[0]))]) if (y <= 0.5 * y[0]).any() else float("nan")
             line = {vary: float(value), "runs": len(runs), "Ekin_over_E_2us": at2, "Ekin_over_E_end": float(y[-1]),
@@ -1147,13 +1173,19 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
                          f"{half * _US:.3f}" if math.isfinite(half) else "not within the run", f"{at2:.4f}",
                          f"{line['Ekin_over_E_end']:.4f} at {line['t_end_us']:.3g}"])
         ax.set_yscale("log")
-        ax.set_xlim(0, min(float(sub["final_time_s"].max()) * _US, 20.0))
-        ax.set_title(f"({panel}) {title}" + ("" if exact else " (stands in)"), fontsize=8)
+        ax.set_title(f"({panel}) {title}" + ("" if exact else " (stands in)"), fontsize=8, loc="left")
         ax.set_xlabel("t [µs]")
-        ax.set_ylabel("$E_{kin}/E$")
-        ax.legend(fontsize=7, loc="upper right")
-    fig.suptitle(f"{sec.name}: Fig. 11, E_kin(t)/E of every grain (the departed at their state when deleted), mean "
-                 "over orientations", fontsize=10)
+        ax.grid(alpha=0.25)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=min(len(values), 3),
+                  frameon=False)
+    axes[0].set_ylabel("$E_{kin}/E$")
+    for ax, lines in ends.values():  # one time axis for all panels: the longest line's end
+        ax.set_xlim(0, t_max)
+        early |= mark_early_ends(ax, lines, t_max)
+    if ends:
+        log_ticks(axes[0].yaxis)
+    fig.suptitle(f"{sec.name}: Fig. 11, $E_{{kin}}(t)/E$ of every grain (the departed at their state when deleted), "
+                 "mean over orientations" + (f"\n{EARLY_STOP_NOTE}" if early else ""), fontsize=10)
     sec.data["fig11"] = found
     sec.figure(save_figure(fig, sec.fig_dir / "fig11_paper_panels.png"), f"{sec.name}: Fig. 11")
     if rows:
@@ -1361,7 +1393,8 @@ def _figs2_5(sec: _Section, files: dict, damaged_excerpts: list[str]) -> None:
             "according to their velocity\".", "",
             f"Ours: run `{facts['run_id']}`, from the frames kept in the records folder; the run ends where the "
             f"early stop ended it, at {us[-1]:.3g} us (the paper's runs last 60 us), so its last panel stands for "
-            "the paper's 50 us.", "")
+            "the paper's 50 us. Under each panel: the grains it does not show, those removed from the run as "
+            "departed and those flung outside the picture.", "")
     sec.figure(files["fig2"], f"{sec.name}: Fig. 2")
     sec.add("> Paper, Figs. 3-5: \"the grain density in the collision zone strongly increases - approximately by "
             "a factor of 2\"; \"At 3 us, the contact density in the collision zone is even higher than the grain "

@@ -27,7 +27,7 @@ from ..errors import DustError
 from ..io.atomic import atomic_path
 from ..io.runfile import RunFile
 
-__all__ = ["DEFAULT_TIMES", "PAPER_DENSITY_TIMES", "FIGURES", "parse_times", "resolve_run_file", "plot_run",
+__all__ = ["CHANNEL_COLORS", "DEFAULT_TIMES", "PAPER_DENSITY_TIMES", "FIGURES", "parse_times", "resolve_run_file", "plot_run",
            "density_figure", "new_figure", "save_figure"]
 
 DEFAULT_TIMES = (0.0, 1e-6, 2e-6, 3e-6)  # the times of the paper's Figs. 3-5 (a-d) [s]
@@ -38,7 +38,8 @@ RUN_FILE = "run.h5"
 # thermo columns of the kinetic energies (liggghts_templates/contact_model.j2: v_e_kin, v_e_rot) and of the
 # energy the grains deleted as departed took with them, kinetic and spin (collision.lmp.j2: v_e_left)
 _THERMO_KIN, _THERMO_ROT, _THERMO_LEFT = "e_kin", "e_rot", "e_left"
-_CHANNEL_COLOR = {"f_n": "tab:blue", "f_s": "tab:orange", "t_r": "tab:green", "t_s": "tab:red", "t_t": "tab:purple"}
+# one colour per dissipation channel, in every figure that draws them
+CHANNEL_COLORS = {"f_n": "tab:blue", "f_s": "tab:orange", "t_r": "tab:green", "t_s": "tab:red", "t_t": "tab:purple"}
 _PJ, _UW, _US, _UM = 1e12, 1e6, 1e6, 1e6  # J -> pJ, W -> uW, s -> us, m -> um
 _DPI = 120
 
@@ -192,7 +193,7 @@ def _plot_energy(rf: RunFile, names: ChannelNames, series: dict, t0: float, titl
     if have_channels:
         work = {c: th[names.thermo[c]] for c in CHANNELS}
         for c in CHANNELS:
-            ax1.plot(t * _US, -work[c] * _PJ, color=_CHANNEL_COLOR[c], lw=1.5,
+            ax1.plot(t * _US, -work[c] * _PJ, color=CHANNEL_COLORS[c], lw=1.5,
                      label=f"$-W_{{\\mathrm{{{BY_KEY[c].subscript}}}}}$ ({BY_KEY[c].label})")
         if source == "thermo":
             closure = (e_kin + e_rot + (e_pot if e_pot is not None else 0.0) + (e_left if e_left is not None else 0.0)
@@ -206,7 +207,7 @@ def _plot_energy(rf: RunFile, names: ChannelNames, series: dict, t0: float, titl
             ax1.plot(t * _US, closure * _PJ, "--", color="tab:cyan", lw=2, label=label)
         powers = {c: smoothed_power(t, work[c], POWER_SMOOTHING_S) for c in CHANNELS}
         for c in CHANNELS:
-            ax2.plot(t * _US, powers[c] * _UW, color=_CHANNEL_COLOR[c], lw=1.5,
+            ax2.plot(t * _US, powers[c] * _UW, color=CHANNEL_COLORS[c], lw=1.5,
                      label=f"$P_{{\\mathrm{{{BY_KEY[c].subscript}}}}}$ ({BY_KEY[c].label})")
         ax2.plot(t * _US, sum(powers.values()) * _UW, color="k", lw=1, alpha=0.6, label="sum")
         ax2.axhline(0.0, color="0.6", lw=0.8)

@@ -5,12 +5,18 @@ It draws what run.h5 holds (and the fragment labels of fragments.py); it must no
 Frames are those run.h5 holds, one per dump interval: each requested time (seconds after the first
 frame) gets the nearest frame, and the panel states that frame's own time.
 
-Two renderers draw the same view (along +y: the collision axis x to the right, z up, lengths in um):
+Two renderers draw the same view, the collision axis x to the right and lengths in um. A head-on
+collision is seen along +y (z up); an off-centre one along -z with y up, as the projectile is offset by
+the impact parameter along +y (assembly.scene), so that the offset lies in the picture's plane and the
+slab below passes through both aggregates' centres:
 
 - ``ovito``: every grain as a shaded sphere, ray-traced headless by OVITO's Tachyon renderer (PyPI
   ``ovito``, the ``[snapshot]`` extra; on Debian it needs ``libvulkan1`` and ``mesa-vulkan-drivers``);
-- ``matplotlib``: the grains of a slab |y - y_c| < w/2 through the collision axis (default w = 6 r),
-  as circles of their true radius, the farther ones drawn first.
+- ``matplotlib``: the grains of a slab of width w (default 6 r) through the collision axis, normal to
+  the line of sight, as circles of their true radius, the farther ones drawn first.
+
+Each panel says how many grains it does not show: those removed from the run as departed (absent from
+the frame) and those outside the picture's window (see make_view).
 
 ``auto`` takes OVITO when it can be imported and the fallback otherwise. The colours are computed here,
 for both renderers alike: ``speed`` |v| [m/s] on one scale for every panel (0 to the 99th percentile
@@ -45,8 +51,9 @@ from ..io.runfile import RunFile
 from ..store.frames import figure_run
 from .plots import _frame_indices, new_figure, resolve_run_file, save_figure
 
-__all__ = ["PAPER_TIMES", "COLOR_MODES", "RENDERERS", "Shot", "select_frames", "default_times",
-           "grain_colors", "ovito_available", "snapshot_run", "figure_run_of", "figure2"]
+__all__ = ["PAPER_TIMES", "COLOR_MODES", "RENDERERS", "HEAD_ON", "OFF_CENTRE", "Shot", "View", "select_frames",
+           "default_times", "grain_colors", "hidden_grains", "make_view", "view_axis", "ovito_available", "snapshot_run",
+           "figure_run_of", "figure2"]
 
 PAPER_TIMES = (0.0, 2e-6, 4e-6, 10e-6, 50e-6)  # Fig. 2 a-e [s]
 COLOR_MODES = ("speed", "home", "fragment")
@@ -71,6 +78,7 @@ class Shot:
     radius: np.ndarray    # (n,) [m]
     speed: np.ndarray     # (n,) |v| [m/s] (NaN when the run has no velocities)
     home: np.ndarray | None
+    removed: int = 0      # grains absent from the frame (removed from the run as departed)
     labels: np.ndarray | None = None  # fragment labels (color="fragment")
     image: np.ndarray | None = None   # the OVITO rendering, once made (the panel's and the row's)
 
@@ -92,19 +100,36 @@ class Key:
                          shrink=0.85, extend="max" if self.clipped else "neither", **kw)
 
 
+HEAD_ON, OFF_CENTRE = 2, 1  # the picture's vertical axis: z for a head-on collision, y (the offset) otherwise
+_AXIS_NAMES = "xyz"
+
+
 @dataclass
 class View:
-    """The picture's window in the x-z plane [m] and the slab's centre and width along y."""
+    """The picture's window [m] in the plane of x (horizontal) and `vertical` (z, or y for an off-centre
+    collision), and the slab's centre and width along the line of sight (the third axis)."""
 
     center: np.ndarray
     half_x: float
-    half_z: float
+    half_z: float  # half height, along `vertical`
     slab: float
+    vertical: int = HEAD_ON
+
+    @property
+    def depth(self) -> int:
+        """The axis along the line of sight: y when z is up, z when y is up."""
+        return 3 - self.vertical
 
     @property
     def extent(self) -> tuple[float, float, float, float]:
-        cx, _, cz = self.center
-        return (cx - self.half_x, cx + self.half_x, cz - self.half_z, cz + self.half_z)
+        cx, cv = self.center[0], self.center[self.vertical]
+        return (cx - self.half_x, cx + self.half_x, cv - self.half_z, cv + self.half_z)
+
+    def outside(self, shot: Shot) -> int:
+        """How many of the shot's grains have their centre outside the window."""
+        x0, x1, v0, v1 = self.extent
+        x, v = shot.positions[:, 0], shot.positions[:, self.vertical]
+        return int(np.sum((x < x0) | (x > x1) | (v < v0) | (v > v1)))
 
 
 # ---------------------------------------------------------------------------
@@ -134,7 +159,8 @@ def _load_shot(rf: RunFile, index: int, requested: float, radius: np.ndarray, ho
     ok = fr.present & np.all(np.isfinite(fr.positions), axis=1)
     v = fr.velocities[ok] if fr.velocities is not None else np.full((int(ok.sum()), 3), np.nan)
     return Shot(index=index, requested=requested, time=fr.time - t0, positions=fr.positions[ok],
-                radius=radius[ok], speed=np.linalg.norm(v, axis=1), home=None if home is None else home[ok])
+                radius=radius[ok], speed=np.linalg.norm(v, axis=1), home=None if home is None else home[ok],
+                removed=int((~ok).sum()))
 
 
 def make_key(shots: Sequence[Shot], mode: str) -> Key:
@@ -177,20 +203,28 @@ def grain_colors(shot: Shot, key: Key) -> np.ndarray:
     return palette[np.minimum(shot.labels, len(_PALETTE))]
 
 
-def make_view(shots: Sequence[Shot], first: Shot, slab: float | None) -> View:
-    """A window common to all panels: centred on the first frame's centre of the grains (which momentum
+def make_view(shots: Sequence[Shot], first: Shot, slab: float | None, vertical: int = HEAD_ON) -> View:
+    """A window common to all panels, in the plane of x and `vertical` (HEAD_ON: z; OFF_CENTRE: y, the
+    impact parameter's offset): centred on the first frame's centre of the grains (which momentum
     conservation keeps in place), holding all of the first frame's grains and 99 % of every other
-    frame's (fragments flung far leave the picture rather than shrink the aggregates), 5 % margin."""
+    frame's (fragments flung far leave the picture rather than shrink the aggregates; each panel counts
+    them), 5 % margin."""
     center = first.positions.mean(axis=0)
     half_x = half_z = 0.0
     for s in [first, *shots]:
         dx = np.abs(s.positions[:, 0] - center[0]) + s.radius
-        dz = np.abs(s.positions[:, 2] - center[2]) + s.radius
+        dz = np.abs(s.positions[:, vertical] - center[vertical]) + s.radius
         q = 100.0 if s is first else 99.0
         half_x, half_z = max(half_x, np.percentile(dx, q)), max(half_z, np.percentile(dz, q))
     r = float(np.median(first.radius))
     return View(center=center, half_x=1.05 * half_x, half_z=1.05 * half_z,
-                slab=_SLAB_RADII * r if slab is None else float(slab))
+                slab=_SLAB_RADII * r if slab is None else float(slab), vertical=vertical)
+
+
+def view_axis(spec: dict) -> int:
+    """The picture's vertical axis for a run of this spec: OFF_CENTRE when it has an impact parameter."""
+    b = spec.get("impact_parameter") if isinstance(spec, dict) else None
+    return OFF_CENTRE if isinstance(b, (int, float)) and b > 0 else HEAD_ON
 
 
 # ---------------------------------------------------------------------------
@@ -247,11 +281,17 @@ def ovito_image(shot: Shot, colors: np.ndarray, view: View, size_px: int, qualit
     particles.create_property("Color", data=np.ascontiguousarray(colors[:, :3]))
     data.objects.append(particles)
     pipeline = pipeline_mod.Pipeline(source=pipeline_mod.StaticSource(data=data))
-    cx, cy, cz = view.center
+    d = view.depth
     # orthographic: the camera's distance only has to put every grain in front of it
-    depth = float(np.max(np.abs(shot.positions[:, 1] - cy), initial=0.0)) + 4 * max(view.half_x, view.half_z)
-    viewport = vis.Viewport(type=vis.Viewport.Type.Ortho, camera_pos=(cx, cy - depth, cz), camera_dir=(0, 1, 0),
-                            camera_up=(0, 0, 1), fov=view.half_z)
+    distance = float(np.max(np.abs(shot.positions[:, d] - view.center[d]), initial=0.0)) + 4 * max(view.half_x,
+                                                                                                   view.half_z)
+    # head-on: along +y from -y, z up; off-centre: along -z from +z, y up (x to the right in both)
+    look = np.zeros(3)
+    look[d] = 1.0 if d == 1 else -1.0
+    up = np.zeros(3)
+    up[view.vertical] = 1.0
+    viewport = vis.Viewport(type=vis.Viewport.Type.Ortho, camera_pos=tuple(view.center - distance * look),
+                            camera_dir=tuple(look), camera_up=tuple(up), fov=view.half_z)
     scale = size_px / max(view.half_x, view.half_z)
     width_px, height_px = max(1, round(scale * view.half_x)), max(1, round(scale * view.half_z))
     renderer = vis.TachyonRenderer(ambient_occlusion=quality, ambient_occlusion_samples=4,
@@ -269,17 +309,21 @@ def ovito_image(shot: Shot, colors: np.ndarray, view: View, size_px: int, qualit
 
 def _draw_slab(ax, shot: Shot, colors: np.ndarray, view: View) -> None:
     """The grains of the slab as circles of their true radius in data coordinates (um), far ones first."""
-    y = shot.positions[:, 1] - view.center[1]
-    inside = np.abs(y) < 0.5 * view.slab
-    order = np.argsort(-y[inside])  # the camera looks along +y: larger y is farther
-    x = shot.positions[inside][order] * _UM
+    along = shot.positions[:, view.depth] - view.center[view.depth]  # along the line of sight
+    inside = np.abs(along) < 0.5 * view.slab
+    # head-on the camera looks along +y (larger y farther), off-centre along -z (smaller z farther)
+    order = np.argsort(-along[inside] if view.depth == 1 else along[inside])
+    x = shot.positions[inside][order][:, [0, view.vertical]] * _UM
     d = 2 * shot.radius[inside][order] * _UM
-    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=x[:, [0, 2]],
+    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=x,
                                         offset_transform=ax.transData, facecolors=colors[inside][order],
                                         edgecolors="0.15", linewidths=0.3))
 
 
-def _draw(ax, shot: Shot, key: Key, view: View, renderer: str, size_px: int = 800, quality: bool = True) -> None:
+def _draw(ax, shot: Shot, key: Key, view: View, renderer: str, size_px: int = 800, quality: bool = True,
+          letter: str = "") -> None:
+    """The shot in `ax`: its grains, the time (after the panel's `letter`) top left and, for the
+    matplotlib slab, its width bottom right."""
     colors = grain_colors(shot, key)
     x0, x1, z0, z1 = (e * _UM for e in view.extent)
     if renderer == "ovito":
@@ -289,29 +333,55 @@ def _draw(ax, shot: Shot, key: Key, view: View, renderer: str, size_px: int = 80
     else:
         _draw_slab(ax, shot, colors, view)
         r = float(np.median(shot.radius)) if len(shot.radius) else 0.0
-        ax.text(0.99, 0.01, f"slab |y| < {0.5 * view.slab / r:.3g} r" if r else "slab", transform=ax.transAxes,
-                ha="right", va="bottom", fontsize=7, color="0.35")
+        ax.text(0.99, 0.01, f"slab |{_AXIS_NAMES[view.depth]}| < {0.5 * view.slab / r:.3g} r" if r else "slab",
+                transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="0.35")
     ax.set_xlim(x0, x1)
     ax.set_ylim(z0, z1)
     ax.set_aspect("equal")
-    ax.annotate(f"t = {shot.time * _US:.3g} µs", (0, 1), xycoords="axes fraction", xytext=(6, -6),
+    ax.annotate(f"{letter} t = {shot.time * _US:.3g} µs".strip(), (0, 1), xycoords="axes fraction", xytext=(6, -6),
                 textcoords="offset points", ha="left", va="top", fontsize=10, fontweight="bold",
                 bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1.5})
+
+
+def hidden_grains(shot: Shot, view: View, sep: str = ", ") -> str:
+    """What a panel does not show, in words ("" if it shows every grain): the grains removed from the
+    run as departed and those outside the window, one per `sep`."""
+    outside = view.outside(shot)
+    hidden = ([f"{_grains(shot.removed)} removed as departed"] if shot.removed else []) + (
+        [f"{_grains(outside)} outside the picture"] if outside else [])
+    return "not shown: " + sep.join(hidden) if hidden else ""
+
+
+def _grains(count: int) -> str:
+    return f"{count} grain" + ("" if count == 1 else "s")
 
 
 def _legend(fig_or_ax, key: Key, **kw) -> None:
     if key.entries:
         fig_or_ax.legend(handles=[Patch(facecolor=c, edgecolor="0.15", label=label) for label, c in key.entries],
-                         fontsize=7, **kw)
+                         fontsize=8, frameon=False, **kw)
 
 
 def _describe(rf: RunFile) -> str:
+    """The run in words: material, N, v, A, the impact parameter and the orientation."""
     spec = rf.spec
     try:
-        return (f"N = {spec['n_grains']}, v = {spec['velocity']:g} m/s, A = {spec['damping_ratio']:g} A_orig, "
-                f"orientation {spec['orientation_seed']}")
+        text = f"N = {spec['n_grains']}, v = {spec['velocity']:g} m/s, A = {spec['damping_ratio']:g} A_orig"
+        seed = spec["orientation_seed"]
     except (KeyError, TypeError, ValueError):
         return rf.path.parent.name
+    material = spec.get("material", {}).get("name") if isinstance(spec.get("material"), dict) else None
+    b = spec.get("impact_parameter", 0.0)
+    impact = (f"impact parameter b = {b:g} (R$_1$ + R$_2$), offset along +y" if isinstance(b, (int, float)) and b > 0
+              else "head-on (b = 0)")
+    return ", ".join(part for part in (material, text, impact, f"orientation {seed}") if part)
+
+
+def _axis_labels(ax, view: View, hidden: str = "", vertical: bool = True) -> None:
+    """x (and, if `vertical`, the vertical axis) named; below x, what the panel does not show."""
+    ax.set_xlabel("x [µm] (collision axis)" + (f"\n{hidden}" if hidden else ""))
+    if vertical:
+        ax.set_ylabel("y [µm] (impact-parameter offset)" if view.vertical == OFF_CENTRE else "z [µm]")
 
 
 # ---------------------------------------------------------------------------
@@ -321,31 +391,44 @@ def _panel_figure(shot: Shot, key: Key, view: View, renderer: str, title: str, s
                   quality: bool = True):
     """One panel with its axes in um, the time, the colour bar (or legend) and the run in the title."""
     aspect = view.half_z / view.half_x
-    fig = new_figure(min(max(3.6 / aspect + 1.8, 4.4), 8.5), 4.4 + 0.3 * bool(key.entries))
+    fig = new_figure(min(max(3.6 / aspect + 1.8, 5.0), 8.5), 5.0 + 0.3 * bool(key.entries))
     ax = fig.subplots()
     _draw(ax, shot, key, view, renderer, size_px, quality)
-    ax.set_xlabel("x [µm] (collision axis)")
-    ax.set_ylabel("z [µm]")
-    fig.suptitle(title, fontsize=7)
+    _axis_labels(ax, view, hidden_grains(shot, view))
+    fig.suptitle(_wrapped(title, 70), fontsize=8)
     key.colorbar(fig, ax)
     _legend(fig, key, loc="outside lower center", ncol=min(len(key.entries), 3) or 1)
     return fig
 
 
+def _wrapped(title: str, width: int) -> str:
+    """The title broken after commas into lines of about `width` characters."""
+    lines, line = [], ""
+    for part in title.split(", "):
+        if line and len(line) + len(part) + 2 > width:
+            lines.append(line + ",")
+            line = part
+        else:
+            line = f"{line}, {part}" if line else part
+    return "\n".join([*lines, line])
+
+
 def _row(shots: Sequence[Shot], key: Key, view: View, renderer: str, title: str, path: Path) -> Path:
-    """All panels side by side (a, b, c, ...), one colour bar."""
+    """All panels side by side, lettered (a), (b), ... with their times; one colour bar or legend."""
     n = len(shots)
     aspect = view.half_z / view.half_x
-    fig = new_figure(min(3.2 * n + 1.2, 22.0), 3.2 * aspect + 1.0)
+    width = min(3.2 * n + 1.2, 22.0)
+    panel = (width - 1.9) / n - 0.1  # an axes' width: less the colour bar (or its room), the y label, the gaps
+    hidden = [hidden_grains(shot, view, sep=",\n") for shot in shots]
+    lines = max((h.count("\n") + 1 for h in hidden if h), default=0)
+    fig = new_figure(width, panel * aspect + 1.5 + 0.3 * bool(key.entries) + 0.22 * lines)
     axes = np.atleast_1d(fig.subplots(1, n, sharey=True, squeeze=False)[0])
     for k, (ax, shot) in enumerate(zip(axes, shots, strict=True)):
-        _draw(ax, shot, key, view, renderer)
-        ax.set_title(f"({chr(ord('a') + k)})", fontsize=10, loc="left")
-        ax.set_xlabel("x [µm]")
-    axes[0].set_ylabel("z [µm]")
+        _draw(ax, shot, key, view, renderer, letter=f"({chr(ord('a') + k)})")
+        _axis_labels(ax, view, hidden[k], vertical=k == 0)
     key.colorbar(fig, list(axes), pad=0.01)
     _legend(fig, key, loc="outside lower center", ncol=min(len(key.entries), 5) or 1)
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(_wrapped(title, int(11 * width)), fontsize=10)
     return save_figure(fig, path)
 
 
@@ -428,8 +511,10 @@ def _snapshot(path: Path, out: Path, times, color: str, used: str, movie_path: P
         shots = [_load_shot(rf, i, w, radius, home, t0) for w, i in chosen]
         first = shots[0] if shots[0].index == 0 else _load_shot(rf, 0, 0.0, radius, home, t0)
         key = make_key(shots, color)
-        view = make_view(shots, first, slab)
-        title = f"{heading}{_describe(rf)} ({'OVITO' if used == 'ovito' else 'matplotlib slab'}, colour: {color})"
+        view = make_view(shots, first, slab, view_axis(rf.spec))
+        seen = "seen along +y" if view.vertical == HEAD_ON else "seen along -z"
+        title = (f"{heading}{_describe(rf)}, {seen} ({'OVITO' if used == 'ovito' else 'matplotlib slab'}, "
+                 f"colour: {color})")
         drawn = []
         if panels:  # the panels of an earlier call (other times) would pass for this one's
             for stale in out.glob("snapshot_[0-9][0-9]_*us.png"):
