@@ -54,11 +54,16 @@ def run_dir(tmp_path_factory):
         v[:, 0] = SPEEDS
         frames.append((k * EVERY, np.column_stack([ids, np.ones(40), _positions(k), v, np.full(40, R),
                                                    np.full(40, MASS)])))
+    return _write_run(work, frames, SPEC, "synthetic")
+
+
+def _write_run(work, frames, spec, name):
+    """RUN/run.h5 of the dump frames [(step, rows of COLUMNS)], with a thermo and the home labels."""
     dump = write_binary_dump(work / "dump.bin", frames)
     steps = np.arange(0, (N_FRAMES - 1) * EVERY + 1, 200, dtype=float)
     log = write_log(work / "log.liggghts", "dump.bin", COLUMNS, {"Step": steps, "e_kin": np.ones_like(steps)}, DT)
-    run = work / "runs" / "synthetic"
-    write_run(run / "run.h5", dump, log, SPEC, {"code": "test"}, np.repeat([0, 1], 20))
+    run = work / "runs" / name
+    write_run(run / "run.h5", dump, log, spec, {"code": "test"}, np.repeat([0, 1], 20))
     return run
 
 
@@ -274,12 +279,7 @@ def off_centre_dir(tmp_path_factory):
             keep[[38, 39]] = False
         v = np.zeros((40, 3))
         frames.append((k * EVERY, np.column_stack([ids, np.ones(40), x, v, np.full(40, R), np.full(40, MASS)])[keep]))
-    dump = write_binary_dump(work / "dump.bin", frames)
-    steps = np.arange(0, (N_FRAMES - 1) * EVERY + 1, 200, dtype=float)
-    log = write_log(work / "log.liggghts", "dump.bin", COLUMNS, {"Step": steps, "e_kin": np.ones_like(steps)}, DT)
-    run = work / "runs" / "offcentre"
-    write_run(run / "run.h5", dump, log, OFF_CENTRE_SPEC, {"code": "test"}, np.repeat([0, 1], 20))
-    return run
+    return _write_run(work, frames, OFF_CENTRE_SPEC, "offcentre")
 
 
 def test_an_off_centre_collision_shows_its_offset(off_centre_dir):
