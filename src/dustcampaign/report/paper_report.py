@@ -839,6 +839,12 @@ def _panels(fig, table: pd.DataFrame, sets):
         yield ax, entry, chosen, exact
 
 
+def _empty_panel(ax, text: str) -> None:
+    """A panel whose set the campaign lacks: the text alone, without axes that would read as data."""
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, fontsize=8)
+    ax.set_axis_off()
+
+
 def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None:
     sec.add("### Fig. 9: N_s(t)", "",
             "> Paper: for N = 1250 at 20 m/s \"N_s goes up to almost 1 at times of 1.5-2.5 us, indicating complete "
@@ -856,8 +862,7 @@ def _fig9(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None
                               "of it at that v and A: not compared"))
             sec.statements.not_compared(f"Fig. 9{panel}", f"N_s(t) of {_set_label(n, v, a)}", "",
                                         "no such set in this campaign")
-            ax.text(0.5, 0.5, f"({panel}) {_set_label(n, v, a)}\nnot in this campaign", ha="center", va="center",
-                    transform=ax.transAxes, fontsize=8)
+            _empty_panel(ax, f"({panel}) {_set_label(n, v, a)}\nnot in this campaign")
             continue
         label = _set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"])
         if not exact:
@@ -956,8 +961,7 @@ def _fig10(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
             sec.add(f"- ({panel}) {_set_label(n, v, a)}: not in this campaign"
                     + ("" if sec.name == PAPER_CAMPAIGN else f", nor a set of N within {100 * STAND_IN_N:.0f} % of it at "
                        "that v and A: not compared"))
-            ax.text(0.5, 0.5, f"({panel}) {_set_label(n, v, a)}\nnot in this campaign", ha="center", va="center",
-                    transform=ax.transAxes, fontsize=8)
+            _empty_panel(ax, f"({panel}) {_set_label(n, v, a)}\nnot in this campaign")
             sec.statements.not_compared(f"Fig. 10{panel}", f"the power per channel of {_set_label(n, v, a)}", "",
                                         "no such set in this campaign")
             continue
@@ -1148,7 +1152,7 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
                     + ("" if sec.name == PAPER_CAMPAIGN or "n_grains" not in fixed else
                        f", nor N within {100 * STAND_IN_N:.0f} % of it: not compared"))
             sec.statements.not_compared(f"Fig. 11{panel}", f"E_kin(t)/E at {text}", "", "no such set in this campaign")
-            ax.text(0.5, 0.5, f"({panel}) not in this campaign", ha="center", va="center", transform=ax.transAxes)
+            _empty_panel(ax, f"({panel}) {text}\nnot in this campaign")
             continue
         title = ", ".join(f"{_NAMES[k]} = {v:g}{_UNITS[k]}" for k, v in chosen.items())
         values = sorted(sub[vary].unique())
@@ -1178,12 +1182,14 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
         ax.grid(alpha=0.25)
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=min(len(values), 3),
                   frameon=False)
-    axes[0].set_ylabel("$E_{kin}/E$")
     for ax, lines in ends.values():  # one time axis for all panels: the longest line's end
         ax.set_xlim(0, t_max)
         early |= mark_early_ends(ax, lines, t_max)
-    if ends:
-        log_ticks(axes[0].yaxis)
+    if ends:  # the shared E_kin/E scale, named and labelled on the first panel drawn
+        first = next(iter(ends.values()))[0]
+        first.set_ylabel("$E_{kin}/E$")
+        first.yaxis.set_tick_params(labelleft=True)
+        log_ticks(first.yaxis)
     fig.suptitle(f"{sec.name}: Fig. 11, $E_{{kin}}(t)/E$ of every grain (the departed at their state when deleted), "
                  "mean over orientations" + (f"\n{EARLY_STOP_NOTE}" if early else ""), fontsize=10)
     sec.data["fig11"] = found
