@@ -13,7 +13,15 @@ from dustcampaign.report import style
 from dustcampaign.report.figures import EARLY_STOP_NOTE, panels_figure, quality_figure, time_series_figure
 from dustcampaign.report.plots import new_figure
 from dustcampaign.report.scaling import PAPER_ALPHA, PAPER_BETA, fit_scaling
-from test_figures import full_table
+from test_figures import full_table as _synthetic_table
+
+
+def full_table():
+    """The synthetic campaign of test_figures as a records table has it: equal sizes, N_p = N."""
+    table = _synthetic_table()
+    table["projectile_grains"] = table["n_grains"]
+    table["mass_ratio"] = 1.0
+    return table
 
 
 def _drawn(fig):
