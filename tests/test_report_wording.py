@@ -1,6 +1,7 @@
-"""The report's words on small or odd campaigns: one orientation is singular, a run without a final X or
-N_s is left out and named (a set's mean and its count of runs are of the same runs), and a Fig. 11 line
-whose kinetic energy never falls to half in the run says so instead of printing nan."""
+"""The report's words on small or odd campaigns: one orientation is singular and judges no step of Fig. 6,
+a run without a final X or N_s is left out and named (a set's mean and its count of runs are of the same
+runs), and a Fig. 11 line whose kinetic energy never falls to half in the run says so instead of printing
+nan."""
 
 from __future__ import annotations
 
@@ -75,3 +76,19 @@ def test_a_fig11_line_that_never_falls_to_half_says_so(tmp_path):
     lines = [line for line in fig11.splitlines() if line.startswith("| b ")]
     assert lines and all("| not within the run |" in line for line in lines), lines
     assert not any("nan" in line for line in lines)
+
+
+def _fig6_step_verdicts(out: dict) -> list[str]:
+    return [s["verdict"] for s in out["data"]["statements"]
+            if s["where"] == "Sect. 3.2, Fig. 6" and "no step the wrong way" in s["claim"]]
+
+
+def test_one_orientation_per_set_judges_no_step_of_fig6(tmp_path):
+    # one orientation: a set's standard error is none, so a step the wrong way cannot be told from the scatter
+    records_of(tmp_path, "one", lambda s: s["n_grains"] in (150, 300) and s["orientation_seed"] == 0)
+    one = _fig6_step_verdicts(section(tmp_path, "one"))
+    assert one and set(one) == {"not compared"}
+    # two orientations of the same sets: every step is judged
+    records_of(tmp_path, "two", lambda s: s["n_grains"] in (150, 300) and s["orientation_seed"] < 2)
+    two = _fig6_step_verdicts(section(tmp_path, "two"))
+    assert len(two) == len(one) and set(two) <= {"holds", "**does not hold**"}

@@ -699,8 +699,8 @@ def fragmenting_counts(outcomes: pd.DataFrame) -> dict:
 
 def _fig6_statements(sec: _Section, table: pd.DataFrame, series: dict, s0: float, s23: float) -> None:
     """Fig. 6's statements as verdict lines: no collapse over N at alpha = 0, more fragmentation with v up
-    and N down (and A down), and nearly all sets fragmenting at 0.5 A_orig, read at the end of the runs and
-    at SNAPSHOT_TIMES_US."""
+    and N down (and A down; not compared when a set has one orientation, so no standard error), and nearly
+    all sets fragmenting at 0.5 A_orig, read at the end of the runs and at SNAPSHOT_TIMES_US."""
     where = "Sect. 3.2, Fig. 6"
     data: dict = {}
     if math.isfinite(s0) and math.isfinite(s23):
@@ -717,8 +717,14 @@ def _fig6_statements(sec: _Section, table: pd.DataFrame, series: dict, s0: float
             ("n_grains", -1, "N", "\"with [...] decreasing grain numbers, more fragmentation occurs\""),
             ("damping_ratio", -1, "A", "\"with increasing dissipation [...] fragmentation is prevented\""))
     data["steps"] = {}
+    single = int(outcomes["runs"].min()) < 2
     for along, sign, name, claim in said:
         if outcomes[along].nunique() < 2:
+            continue
+        if single:  # a set of one orientation has no standard error: no step can be told from the scatter
+            sec.statements.not_compared(where, f"{claim} (read: no step the wrong way beyond our error)",
+                                        "N_s up, X down" if sign > 0 else "N_s down, X up",
+                                        "a set with one orientation has no standard error to judge a step by")
             continue
         steps = fragmentation_steps(outcomes, along, sign)
         data["steps"][along] = steps
