@@ -204,6 +204,8 @@ def test_analyze_run_closes_and_finds_fragments(tmp_path):
     run = write_run(tmp_path / "run" / "run.h5", dump, log, SPEC, VERSIONS, home)
     res = analyze_run(run)
     assert res["channel_source"] == "thermo" and res["potential_source"] == "thermo"
+    # grains per aggregate, a count: `campaign analyze --json` prints it as such (it printed N = 60.0)
+    assert json.loads(json.dumps({"N": res["N"]})) == {"N": len(home) // 2} and isinstance(res["N"], int)
     t1 = res["table1"]
     assert t1["time"] == pytest.approx(2e-6)
     assert t1["E"] == pytest.approx(e0)

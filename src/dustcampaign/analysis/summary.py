@@ -268,7 +268,7 @@ def analyze_run(
             "run": str(rf.path),
             "n_frames": nf,
             "n_atoms": n_atoms,
-            "N": n_agg,
+            "N": int(n_agg) if float(n_agg).is_integer() else n_agg,  # grains per aggregate: a count where it is one
             "contact_tol": tol,
             "final_time": float(times[-1] - t0),
             "final_X": float(summ["X"]),
