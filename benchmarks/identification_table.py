@@ -54,7 +54,7 @@ def markdown(document: dict) -> str:
     lines += ["## Ranking rule (fixed before the runs)", "", document["rule"], "",
               "Roles: " + "; ".join(f"**{role}**: {text}" for role, text in ROLES.items()) + ". Table 1, Fig. 9 and "
               "Fig. 10 identify; §3.1, Fig. 6 and beta only validate; the timestep study is numerics. Fig. 6 is read "
-              "on a reduced grid: N = 1250 (beta's runs, 4 orientations) and N = 2500 (2 orientations), every "
+              "on a reduced grid: N = 1250 alone (beta's runs, 4 orientations), every "
               "velocity and damping of campaigns/paper.yaml. ✓ / ✗: a scored cell met / not met; no mark: shown, "
               "not scored. Bounds: benchmarks/identification_statements.py.", "",
               "Every run has the protocol of campaigns/paper.yaml (its early stop, departed grains removed, at most "
@@ -74,10 +74,16 @@ def markdown(document: dict) -> str:
               _row(["statement", "cell", "role", "paper", "bound", *order]),
               "|" + "---|" * (5 + len(order))]
     if order:
-        for k, cell in enumerate(readings[order[0]]["cells"]):
+        # a reading's cells by (statement, cell): a reading whose runs are missing may lack some of them
+        by_key = {name: {(c["statement"], c["name"]): c for c in readings[name]["cells"]} for name in order}
+        rows = []
+        for name in order:
+            rows += [c for c in readings[name]["cells"] if (c["statement"], c["name"]) not in {(r["statement"], r["name"]) for r in rows}]
+        for cell in rows:
             paper = "" if cell["paper"] is None else f"{cell['paper']:.4g}"
+            key = (cell["statement"], cell["name"])
             lines.append(_row([cell["statement"], cell["name"], cell["role"], paper, cell["bound_text"],
-                               *(_value(readings[name]["cells"][k]) for name in order)]))
+                               *(_value(by_key[name][key]) if key in by_key[name] else "not run" for name in order)]))
         scores = [readings[name]["score"] for name in order]
         lines += [_row(["**score**", "cells met / scored", "", "", "", *(f"**{s['met']} / {s['scored']}**" for s in scores)]),
                   _row(["", "identifying met", "identify", "", "", *(f"{s['met_identify']} / {s['scored_identify']}"

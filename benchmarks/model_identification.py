@@ -150,13 +150,18 @@ def reading_cells(runs: Runs, name: str, numerics: dict, dt: float, only: set[st
         if statement in only or (statement == "table1" and only & {"fig9", "fig10"}):
             for run_set in sets[statement]:
                 runs.done(run_set, name)
-    table1 = runs.done(sets["table1"][0], name, execute=False)
-    fig6 = [r for s in sets["fig6"] for r in runs.done(s, name, execute=False)]
-    coarse, fine = (runs.done(s, name, execute=False) for s in sets["timestep"])
-    beta = beta_table(runs, sets["beta"][0], name) if runs.versions["engine"] else None
+    def complete(run_sets_of: list[RunSet]) -> list[dict]:
+        """The done runs of a statement's run sets, or none while any is missing: a statement is scored on
+        all its runs or not at all (Fig. 6 from the Table 1 runs alone would be one set per damping)."""
+        done = [r for s in run_sets_of for r in runs.done(s, name, execute=False)]
+        return done if len(done) == sum(len(runs.planned(s, name)) for s in run_sets_of) else []
+
+    table1 = complete(sets["table1"])
+    coarse, fine = complete(sets["timestep"][:1]), complete(sets["timestep"][1:])
+    beta = (beta_table(runs, sets["beta"][0], name) if runs.versions["engine"] and complete(sets["beta"]) else None)
     return (table1_cells(table1) + fig9_cells(table1) + fig10_cells(table1)
-            + section31_cells(runs.done(sets["section31"][0], name, execute=False))
-            + fig6_cells(fig6) + beta_cells(beta) + timestep_cells(coarse, fine, dt))
+            + section31_cells(complete(sets["section31"]))
+            + fig6_cells(complete(sets["fig6"])) + beta_cells(beta) + timestep_cells(coarse, fine, dt))
 
 
 def resolve_candidates(names: list[str], stage: dict) -> dict[str, dict]:
