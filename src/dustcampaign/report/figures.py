@@ -22,6 +22,7 @@ from matplotlib.ticker import FuncFormatter
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
 from ..io.runfile import RunFile
+from ..model.pair import SCALING_SIZES, ScalingSize
 from .balance_markdown import balance_markdown
 from .mass_ratio import collapse_onto_equal, collapse_table, has_two_sizes, mass_change, outcome_map
 from .plots import PAPER_DENSITY_TIMES, density_figure, new_figure, resolve_run_file, save_figure
@@ -36,7 +37,7 @@ from .style import (
     outside_legend,
 )
 
-__all__ = ["campaign_figures", "energy_balance_table", "paper_table1_comparison"]
+__all__ = ["campaign_figures", "collapse_figure", "energy_balance_table", "paper_table1_comparison"]
 
 _QUANTITIES = (("final_X", "X (Eq. 16)"), ("final_Ns", "$N_s$ (Eq. 17)"))
 _PJ = 1e12
@@ -65,9 +66,10 @@ def _size_label(size: tuple[int, int]) -> str:
     return f"N = {size[0]}" if size[0] == size[1] else f"N = {size[0]}+{size[1]}"
 
 
-def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
+def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float, scaling_size: ScalingSize = "total") -> None:
     """Set means with their standard errors: one colour per N (per N_t + N_p; style.ordered_colors), one
-    line style and marker per A (style.damping_style); the x axis logarithmic with at least three labels."""
+    line style and marker per A (style.damping_style); the x axis logarithmic with at least three labels;
+    `scaling_size`: the N of N^alpha for two sizes (model.pair.scaling_grains)."""
     sizes = _sizes(points)
     dampings = sorted(points["damping_ratio"].unique())
     colors = dict(zip(sizes, ordered_colors(len(sizes)), strict=True))
@@ -76,7 +78,7 @@ def _scatter_sets(ax, points: pd.DataFrame, alpha: float, beta: float) -> None:
             curve = points[_of_size(points, size) & (points.damping_ratio == a)].sort_values("E_over_Esep")
             if curve.empty:
                 continue
-            ax.errorbar(scaling_variable(curve, alpha, beta), curve["mean"], yerr=curve["sigma"], ms=5, lw=1.2,
+            ax.errorbar(scaling_variable(curve, alpha, beta, scaling_size), curve["mean"], yerr=curve["sigma"], ms=5, lw=1.2,
                         capsize=2, color=colors[size], label=f"{_size_label(size)}, A = {a:g} $A_{{orig}}$",
                         **damping_style(k))
     ax.set_xscale("log")
@@ -172,6 +174,25 @@ def quality_figure(fits: dict[str, ExponentFit], paper: dict[str, float]):
                  "$\\sigma_q^2$) where they overlap; S about 1: the curves agree within their errors, S = k: they "
                  "differ by about $\\sqrt{k}$ errors", fontsize=9)
     return fig
+
+
+def collapse_figure(table: pd.DataFrame, alphas: dict[ScalingSize, float], title: str, path: Path) -> Path:
+    """N_s of every (N_t, N_p) curve against E / (E_sep N^alpha), a panel per choice of N (model.pair.SCALING_SIZES)
+    at its fitted alpha (`alphas`; a choice without one is drawn at the paper's 2/3)."""
+    fig = new_figure(4.6 * len(SCALING_SIZES) + 1.0, 4.6)
+    axes = fig.subplots(1, len(SCALING_SIZES), squeeze=False)[0]
+    for k, (ax, size) in enumerate(zip(axes, SCALING_SIZES, strict=True)):
+        alpha = alphas.get(size, PAPER_ALPHA)
+        points = curve_points(table, "final_Ns", size)
+        _scatter_sets(ax, points, alpha, 0.0, size)
+        n = "N_t + N_p" if size == "total" else "2\\,\\min(N_t, N_p)"
+        ax.set_xlabel(f"$E / [E_{{sep}} ({n})^{{{alpha:.3g}}}]$")
+        ax.set_ylabel("$N_s$ (Eq. 17)")
+        label_panel(ax, k, f"N = {'N_t + N_p' if size == 'total' else '2 min(N_t, N_p)'}: $\\alpha$ = {alpha:.3f}"
+                    + ("" if size in alphas else " (not fitted: 2/3)"))
+    _sets_legend(fig, points)
+    fig.suptitle(title + "\nfinal values, mean ± standard error over the orientations", fontsize=10)
+    return save_figure(fig, path)
 
 
 def _quality_plot(fits: dict[str, ExponentFit], paper: dict[str, float], path: Path) -> Path:

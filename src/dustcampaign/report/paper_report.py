@@ -23,6 +23,7 @@ from ..errors import DustError
 from ..io.atomic import write_text_atomic
 from ..model.contact_model import OPTIONAL_DEFAULTS
 from ..model.materials import Material
+from ..model.pair import passage_time as pair_passage_time
 from ..store.frames import campaign_excerpt
 from ..store.records import Records, campaign_records
 from ..store.settings import mixed_settings
@@ -36,6 +37,8 @@ from .figures import (
     mark_early_ends,
 )
 from .figures import paper_table1_comparison as _table1_versus
+from .mass_ratio import has_two_sizes
+from .mass_ratio_section import mass_ratio_section
 from .plots import CHANNEL_COLORS, new_figure, save_figure
 from .results import READING_COLUMNS, records_series, records_table
 from .scaling import (
@@ -44,6 +47,7 @@ from .scaling import (
     SET_KEYS,
     collapse_quality,
     curve_points,
+    fit_alpha,
     fit_beta,
     fits_at_paper_alpha,
     jackknife_scaling,
@@ -59,6 +63,9 @@ from .statements import (
     number_verdict,
 )
 from .style import log_ticks, ordered_colors, outside_legend
+from .text import fmt as _fmt
+from .text import md_table as _md_table
+from .text import plus_minus as _pm
 
 __all__ = ["PAPER_CAMPAIGN", "build_report", "campaign_section", "set_outcomes"]
 
@@ -93,30 +100,25 @@ _UNITS = {"n_grains": "", "velocity": " m/s", "damping_ratio": " A_orig"}
 # ---------------------------------------------------------------------------
 # small helpers
 # ---------------------------------------------------------------------------
-def _fmt(value, digits: int = 3) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "n/a"
-    return f"{value:.{digits}g}"
-
-
-def _pm(value: float, err: float, digits: int = 3) -> str:
-    if err is None or not math.isfinite(err):
-        return f"{value:.{digits}f}"
-    return f"{value:.{digits}f} ± {err:.{digits}f}"
-
-
-def _md_table(header: list[str], rows: list[list]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines) + "\n"
-
-
 def _set_label(n, v, a) -> str:
     return f"N = {int(n)}, v = {v:g} m/s, A = {a:g} A_orig"
 
 
-def _sets(table: pd.DataFrame) -> pd.DataFrame:
-    return table[SET_KEYS].drop_duplicates().sort_values(SET_KEYS).reset_index(drop=True)
+def _set_keys(table: pd.DataFrame) -> list[str]:
+    """The keys of one set (the orientations averaged): N, v, A, and for a campaign of two sizes also N_p, so
+    that each (N_t, N_p) stays apart (N is then the target's)."""
+    return ["n_grains", "projectile_grains", "velocity", "damping_ratio"] if has_two_sizes(table) else SET_KEYS
+
+
+def _equal_sizes(table: pd.DataFrame) -> pd.DataFrame:
+    """The runs of equal sizes (N_p = N_t), on which the paper's statements are judged: all of an equal-size
+    campaign's."""
+    return table[table["projectile_grains"] == table["n_grains"]] if has_two_sizes(table) else table
+
+
+def _projectile_of(spec: dict) -> int:
+    """N_p of a run spec; an equal-size spec has no projectile_grains (its projectile is N)."""
+    return spec.get("projectile_grains") or spec["n_grains"]
 
 
 def _paper_set(table: pd.DataFrame, **wanted) -> tuple[dict | None, bool]:
@@ -167,8 +169,9 @@ def _channel_columns(record: dict) -> dict[str, str]:
 # numbers
 # ---------------------------------------------------------------------------
 def set_outcomes(table: pd.DataFrame) -> pd.DataFrame:
-    """Per set (N, v, A): runs, E/E_sep, mean and standard error of the mean of final X and N_s."""
-    grouped = table.groupby(SET_KEYS, sort=True)
+    """Per set (N, v, A; two sizes: (N_t, N_p, v, A)): runs, E/E_sep, mean and standard error of the mean of
+    final X and N_s."""
+    grouped = table.groupby(_set_keys(table), sort=True)
     out = grouped.agg(runs=("final_Ns", "size"), E_over_Esep=("E_over_Esep", "first"),
                       X=("final_X", "mean"), X_std=("final_X", "std"),
                       Ns=("final_Ns", "mean"), Ns_std=("final_Ns", "std")).reset_index()
@@ -262,11 +265,11 @@ class _Section:
 
 
 def _balanced_part(records: list[dict]) -> tuple[list[dict], list[dict]]:
-    """(the records of the orientation seeds every set (N, v, A) has, the others). A campaign run in parts
+    """(the records of the orientation seeds every set (N, v, A; two sizes: and N_p) has, the others). A campaign run in parts
     stops part-way through an orientation; its runs of that orientation wait here until every set has
     one. Where no seed is common to all sets, nothing is held back."""
     def set_of(r):
-        return tuple(float(r["spec"][k]) for k in SET_KEYS)
+        return (*(float(r["spec"][k]) for k in SET_KEYS), _projectile_of(r["spec"]))
 
     seeds_of: dict[tuple, set] = {}
     for r in records:
@@ -279,7 +282,8 @@ def _balanced_part(records: list[dict]) -> tuple[list[dict], list[dict]]:
 
 
 def _design(sec: _Section, table: pd.DataFrame, damaged: dict, held_back: list[dict]) -> None:
-    sets = table.groupby(SET_KEYS).size()
+    two_sizes = has_two_sizes(table)
+    sets = table.groupby(_set_keys(table)).size()
     per_set = sorted(set(sets.tolist()))
     seeds = sorted(table["orientation_seed"].unique().tolist())
     orient = f"{per_set[0]}" if len(per_set) == 1 else f"{per_set[0]}-{per_set[-1]} (unbalanced)"
@@ -288,13 +292,19 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict, held_back: list[d
     sec.data["design"] = {"runs": len(table), "sets": len(sets), "orientations_per_set": per_set,
                           "orientation_seeds": seeds, "damaged": len(damaged), "held_back": len(held_back),
                           **{k: values[k] for k in SET_KEYS}}
-    sec.add(f"{len(table)} run records, {len(sets)} sets (N, v, A), **{orient} orientation{'' if orient == '1' else 's'} "
+    if two_sizes:
+        sec.data["design"]["projectile_grains"] = sorted(int(n) for n in table["projectile_grains"].unique())
+    sec.add(f"{len(table)} run records, {len(sets)} sets {'(N_t, N_p, v, A)' if two_sizes else '(N, v, A)'}, **{orient} orientation{'' if orient == '1' else 's'} "
             "per set** "
             f"(seeds {', '.join(str(s) for s in seeds)}); {len(damaged)} damaged record(s) left out"
             + (f"; {len(held_back)} record(s) of orientation(s) {', '.join(str(s) for s in waiting)}, which not "
                "every set has yet (the campaign's next part), held back from everything below" if held_back else "")
             + ".", "",
-            f"- N = {', '.join(str(int(n)) for n in values['n_grains'])} grains per aggregate",
+            f"- N = {', '.join(str(int(n)) for n in values['n_grains'])} grains per aggregate"
+            + (" (the target, N_t)" if two_sizes else ""),
+            *([f"- N_p = {', '.join(str(n) for n in sec.data['design']['projectile_grains'])} grains in the projectile "
+               f"(mass ratio N_p/N_t = {', '.join(f'{r:.3g}' for r in sorted(table['mass_ratio'].unique()))})"]
+              if two_sizes else []),
             f"- v = {', '.join(f'{v:g}' for v in values['velocity'])} m/s",
             f"- A = {', '.join(f'{a:g}' for a in values['damping_ratio'])} A_orig", "")
     if sec.name == PAPER_CAMPAIGN:
@@ -321,6 +331,15 @@ def _design(sec: _Section, table: pd.DataFrame, damaged: dict, held_back: list[d
                 f"{full * PAPER_DESIGN['orientations']} runs; here {len(table)} "
                 f"({'every value of N, v and A present' if not missing else 'missing: ' + ', '.join(missing)}); "
                 f"{balance}.", "")
+    elif two_sizes:
+        equal = _equal_sizes(table)
+        sec.add("A campaign of two sizes, a target of N_t grains and a projectile of N_p: every set below keeps its "
+                "(N_t, N_p) apart. The paper's statements are about two equal aggregates, so they are judged here on "
+                f"this campaign's {len(equal)} runs of equal sizes only (N = "
+                f"{', '.join(str(int(n)) for n in sorted(equal['n_grains'].unique())) or 'none'}), by the rule for a "
+                "campaign of other sizes than the paper's: a statement about one of the paper's sets is compared on "
+                f"that set or on one of the same v and A with N within {100 * STAND_IN_N:.0f} % of it; the unequal "
+                "runs are in the mass-ratio section.", "")
     else:
         sec.add("Not the paper's sizes: the paper ran N = 1250, 2500, 3750 at v = 10-30 m/s, A = 0.5, 0.75, "
                 "1.0 A_orig, 10 orientations. A statement about one of the paper's sets is compared here only on "
@@ -382,6 +401,11 @@ def _reading(sec: _Section, records: list[dict], table: pd.DataFrame) -> None:
     rows.append([f"{label} per run, by N [core-min]",
                  ", ".join(f"N = {int(n)}: {60 * hours / runs_of_n[n]:.2f}"
                            for n, hours in _core_hours_by(records, "n_grains", field).items())])
+    if has_two_sizes(table):
+        runs_of_p = table.groupby("projectile_grains").size()
+        rows.append([f"{label} per run, by N_p [core-min]",
+                     ", ".join(f"N_p = {int(n)}: {60 * hours / runs_of_p[n]:.2f}"
+                               for n, hours in _core_hours_by(records, "projectile_grains", field).items())])
     reading["cost"] = {"measure": field, "core_hours_per_orientation": {int(k): v for k, v in per_seed.items()}}
     reading["closure_max"] = float(np.nanmax(closure))
     sec.data["reading"] = reading
@@ -417,7 +441,7 @@ def _core_hours_by(records: list[dict], key: str, field: str) -> dict:
     and key order; a record without it counts nothing."""
     hours: dict = {}
     for r in records:
-        value = r["spec"][key]
+        value = _projectile_of(r["spec"]) if key == "projectile_grains" else r["spec"][key]
         hours[value] = hours.get(value, 0.0) + ((r.get("timing") or {}).get(field) or 0.0) / 3600
     return dict(sorted(hours.items()))
 
@@ -430,14 +454,14 @@ _EXPONENT_HEADER = ["exponent", "ours ± bootstrap", "16-84 %", "jackknife", "co
 
 
 def _same_seeds_in_every_set(table: pd.DataFrame) -> bool:
-    seeds = table.groupby(SET_KEYS)["orientation_seed"].agg(lambda s: tuple(sorted(s)))
+    seeds = table.groupby(_set_keys(table))["orientation_seed"].agg(lambda s: tuple(sorted(s)))
     return seeds.nunique() == 1
 
 
 def _without_error_if_single_orientations(fits: dict, table: pd.DataFrame) -> None:
     """A set with one orientation leaves the bootstrap nothing to resample there: its spread would count only
     the sets with more, so without at least two orientations in every set there is no error, and no verdict."""
-    if int(table.groupby(SET_KEYS).size().min()) < 2:
+    if int(table.groupby(_set_keys(table)).size().min()) < 2:
         for fit in fits.values():
             fit["stderr"], fit["interval"] = None, None
 
@@ -503,6 +527,9 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
                                     "not fitted: " + note.removeprefix("not determined: "))
         return
     _without_error_if_single_orientations(sec.data["fit"], table)
+    if has_two_sizes(table):
+        _two_size_fit(sec, table)
+        return
     # the second error: leave each orientation out in turn (only where every set has the same orientations)
     jackknife = jackknife_scaling(table) if _same_seeds_in_every_set(table) else {}
     rows = []
@@ -520,6 +547,24 @@ def _fit_section(sec: _Section, table: pd.DataFrame, files: dict, samples: int) 
         sec.figure(files["quality"], f"{sec.name}: collapse quality S(alpha), S(beta)")
         sec.add("The collapse-quality curves S(alpha) at beta = 0 (sizes collapsed at each A) and S(beta) at "
                 "the fitted alpha (all curves into one); S about 1 means curves agree within their scatter.", "")
+
+
+def _two_size_fit(sec: _Section, table: pd.DataFrame) -> None:
+    """A campaign of two sizes: `campaign figures`' alpha collapses every (N_t, N_p) curve with N = N_t + N_p;
+    it is not the paper's alpha (of equal sizes N, which a campaign with one equal size cannot fit), so it is
+    given, and the paper's statement is not compared on it; the mass-ratio section tests the collapse."""
+    fit = sec.data["fit"]["alpha"]
+    fit["jackknife"] = (jackknife_scaling(table, fits=lambda part, q, samples: {"alpha": fit_alpha(part, q, samples=samples)})
+                        .get("alpha") if _same_seeds_in_every_set(table) else None)
+    jack = fit["jackknife"]["stderr"] if fit["jackknife"] else None
+    sec.add("alpha fitted to collapse this campaign's (N_t, N_p) curves at each A with N = N_t + N_p in N^alpha "
+            f"(N_s at the end of the runs): {_pm(fit['value'], fit['stderr'])} (bootstrap over the orientations"
+            + (f"; jackknife ± {jack:.3f}" if jack else "") + f"), S = {_fmt(fit['quality'])}, 16-84 % "
+            f"{_interval(fit)}. This is not the paper's alpha, which is of equal sizes; the mass-ratio section above "
+            "fits it with the equal-size runs for both choices of N.", "")
+    sec.statements.not_compared(_EXPONENT_WHERE["alpha"] + ", N_s", "alpha", _PAPER_VALUE["alpha"],
+                                "a campaign of two sizes: its alpha is of the (N_t, N_p) curves, not the paper's of "
+                                "equal sizes N (see the mass-ratio section)")
 
 
 def _x_and_size_fits(sec: _Section, table: pd.DataFrame, samples: int) -> None:
@@ -602,9 +647,14 @@ def _exponents_by_time(sec: _Section, table: pd.DataFrame, series: dict) -> None
             "The paper reads its runs at their end (60 us), after the re-assembly of Fig. 9.", "")
 
 
-def _scaling_figures(sec: _Section, table: pd.DataFrame, series: dict, files: dict) -> None:
+def _scaling_figures(sec: _Section, table: pd.DataFrame, equal: pd.DataFrame, series: dict, files: dict) -> None:
+    """Figs. 6-8 (`files`, of every run) and the paper's statements on them, judged on the runs of equal sizes
+    (`equal`: all of `table` for an equal-size campaign)."""
+    two_sizes = has_two_sizes(table)
+    table = equal
     pts = {q: curve_points(table, q) for q in ("final_Ns", "final_X")}
-    fit = sec.data.get("fit", {})
+    # a campaign of two sizes: its fitted alpha is of the (N_t, N_p) curves, not of the equal sizes judged here
+    fit = {} if two_sizes else sec.data.get("fit", {})
     alpha = fit.get("alpha", {}).get("value")
 
     def quality(q, a, b=0.0, strat=True):
@@ -623,6 +673,8 @@ def _scaling_figures(sec: _Section, table: pd.DataFrame, series: dict, files: di
             "\"with increasing velocity and decreasing grain numbers, more fragmentation occurs\"; \"by reducing "
             "the friction coefficient by a factor of 0.5, nearly all collisions [...] become fragmenting\" "
             "(X < 0.15).", "",
+            *([f"The figures show every (N_t, N_p); the numbers and verdicts here are of the {len(table)} equal-size "
+               "runs only (the unequal ones: the mass-ratio section).", ""] if two_sizes else []),
             f"Ours: collapse quality of N_s over the sizes at alpha = 0: S = {_fmt(s0)} (against "
             f"{_fmt(s23)} at alpha = 2/3"
             + (f" and {_fmt(fit['alpha']['quality'])} at the fitted alpha" if alpha is not None else "") + "). "
@@ -670,7 +722,7 @@ def fragmentation_steps(outcomes: pd.DataFrame, along: str, sign: int) -> dict:
     """Neighbouring sets along `along` (N, v or A) with the other two fixed: how many steps move N_s by `sign`
     (+1: N_s should grow along it, so X fall) and X the other way ("in_order" of "steps", per quantity), and
     how many move the wrong way by more than SIGMAS combined standard errors ("reversed")."""
-    others = [k for k in SET_KEYS if k != along]
+    others = [k for k in _set_keys(outcomes) if k != along]
     out = {}
     for quantity, direction in (("Ns", sign), ("X", -sign)):
         steps = in_order = reversed_ = 0
@@ -824,14 +876,20 @@ def _section31(sec: _Section, table: pd.DataFrame, series: dict) -> None:
 def _sets_table(sec: _Section, table: pd.DataFrame) -> None:
     out = set_outcomes(table)
     alpha = sec.data.get("fit", {}).get("alpha", {}).get("value", PAPER_ALPHA)
-    s = out["E_over_Esep"] / (2.0 * out["n_grains"]) ** alpha
-    rows = [[int(r.n_grains), f"{r.velocity:g}", f"{r.damping_ratio:g}", int(r.runs), f"{r.E_over_Esep:.4g}",
-             f"{si:.4g}", _pm(r.X, r.X_se), _pm(r.Ns, r.Ns_se)] for r, si in zip(out.itertuples(), s, strict=True)]
+    two_sizes = has_two_sizes(table)
+    # the N of N^alpha: 2N, for two sizes N_t + N_p (the fit's, scaling.fit_alpha's default)
+    n_scaling = out["n_grains"] + (out["projectile_grains"] if two_sizes else out["n_grains"])
+    s = out["E_over_Esep"] / n_scaling ** alpha
+    rows = [[int(r.n_grains), *([int(r.projectile_grains)] if two_sizes else []), f"{r.velocity:g}",
+             f"{r.damping_ratio:g}", int(r.runs), f"{r.E_over_Esep:.4g}", f"{si:.4g}", _pm(r.X, r.X_se),
+             _pm(r.Ns, r.Ns_se)] for r, si in zip(out.itertuples(), s, strict=True)]
     sec.data["sets"] = [{k: (v.item() if hasattr(v, "item") else v) for k, v in row.items()}
                         for row in out.to_dict(orient="records")]
-    sec.add("### X and N_s per set (N, v, A)", "",
+    sizes = ["N_t", "N_p"] if two_sizes else ["N"]
+    scaled = f"E/(E_sep (N_t + N_p)^{alpha:.3f})" if two_sizes else f"E/(E_sep (2N)^{alpha:.3f})"
+    sec.add(f"### X and N_s per set ({', '.join(sizes)}, v, A)", "",
             "Final values, mean ± standard error over the orientations (Figs. 6-8 plot these).", "",
-            _md_table(["N", "v [m/s]", "A/A_orig", "runs", "E/E_sep", f"E/(E_sep (2N)^{alpha:.3f})", "X", "N_s"], rows))
+            _md_table([*sizes, "v [m/s]", "A/A_orig", "runs", "E/E_sep", scaled, "X", "N_s"], rows))
 
 
 def _panels(fig, table: pd.DataFrame, sets):
@@ -1235,26 +1293,32 @@ def _fig11(sec: _Section, table: pd.DataFrame, records: list[dict]) -> None:
 
 
 def _passage(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
+    """Passage times per (N, v) (two sizes: (N_t, N_p, v), t_pass of the smaller aggregate, model.pair); the
+    paper's statements on the equal sizes only."""
     rows, out = [], []
-    for (n, v), runs in table.groupby(["n_grains", "velocity"], sort=True):
+    two_sizes = has_two_sizes(table)
+    for (n, n_p, v), runs in table.groupby(["n_grains", "projectile_grains", "velocity"], sort=True):
         material = Material(**by_id[runs["run_id"].iloc[0]]["spec"]["material"])
-        t_pass = material.passage_time(int(n), float(v), float(runs["filling_factor"].iloc[0]))
+        t_pass = pair_passage_time(material, int(n), int(n_p), float(v), float(runs["filling_factor"].iloc[0]))
         t_diss = [d for d in (_dissipation_time(by_id[r]) for r in runs["run_id"]) if d is not None]
         mean = float(np.mean(t_diss)) if t_diss else float("nan")
-        paper = PAPER_PASSAGE_20.get(int(n)) if np.isclose(v, 20.0) else None
-        out.append({"n_grains": int(n), "velocity": float(v), "t_pass_us": t_pass * _US, "t_diss_us": mean * _US,
-                    "ratio": mean / t_pass, "paper_t_pass_us": paper * _US if paper else None})
-        rows.append([int(n), f"{v:g}", f"{t_pass * _US:.3f}", f"{paper * _US:.2f}" if paper else "", len(t_diss),
-                     f"{mean * _US:.3f}", f"{mean / t_pass:.2f}"])
+        paper = PAPER_PASSAGE_20.get(int(n)) if np.isclose(v, 20.0) and n == n_p else None
+        out.append({"n_grains": int(n), **({"projectile_grains": int(n_p)} if two_sizes else {}), "velocity": float(v),
+                    "t_pass_us": t_pass * _US, "t_diss_us": mean * _US, "ratio": mean / t_pass,
+                    "paper_t_pass_us": paper * _US if paper else None})
+        rows.append([int(n), *([int(n_p)] if two_sizes else []), f"{v:g}", f"{t_pass * _US:.3f}",
+                     f"{paper * _US:.2f}" if paper else "", len(t_diss), f"{mean * _US:.3f}", f"{mean / t_pass:.2f}"])
     sec.data["passage"] = out
     sec.add("### Passage times (Eq. 19)", "",
             "> Paper: \"t_pass = 0.63 (0.79, 0.9) us for cluster sizes of N = 1250 (2500, 3750) grains\" at 20 m/s; "
             "\"the collisions are indeed over after around (2-3) t_pass\"; the time scale of dissipation is \"around "
             "three times the cluster passage time\".", "",
-            f"Ours: t_pass = R/v with R = r (N/phi)^(1/3); t_diss: the time at which the dissipated energy reaches "
+            "Ours: t_pass = R/v with R = r (N/phi)^(1/3)"
+            + (" of the smaller aggregate (model.pair.passage_time)" if two_sizes else "")
+            + f"; t_diss: the time at which the dissipated energy reaches "
             f"{100 * DISSIPATION_FRACTION:.0f} % of its value at the end of the run (thermo), mean over all runs "
-            "of (N, v).", "",
-            _md_table(["N", "v [m/s]", "t_pass [us]", "paper t_pass [us]", "runs", "t_diss [us]", "t_diss / t_pass"],
+            + ("of (N_t, N_p, v); the paper's statements on the equal sizes only." if two_sizes else "of (N, v)."), "",
+            _md_table([*(["N_t", "N_p"] if two_sizes else ["N"]), "v [m/s]", "t_pass [us]", "paper t_pass [us]", "runs", "t_diss [us]", "t_diss / t_pass"],
                       rows))
     for row in out:
         if row["paper_t_pass_us"]:
@@ -1263,7 +1327,8 @@ def _passage(sec: _Section, table: pd.DataFrame, by_id: dict) -> None:
             sec.number("Sect. 3.4, Eq. 19", f"t_pass at N = {row['n_grains']}, 20 m/s", row["t_pass_us"], None,
                        row["paper_t_pass_us"], f"{given} us", " us", rounding=rounding,
                        detail=f"t_pass at N = {row['n_grains']}: ours {row['t_pass_us']:.3f} us, the paper's {given} us.")
-    at20 = [row for row in out if np.isclose(row["velocity"], 20.0) and math.isfinite(row["ratio"])]
+    at20 = [row for row in out if np.isclose(row["velocity"], 20.0) and math.isfinite(row["ratio"])
+            and row.get("projectile_grains", row["n_grains"]) == row["n_grains"]]
     if at20:
         ratios = [row["ratio"] for row in at20]
         sec.statements.claim("Sect. 3.4", "at 20 m/s \"the collisions are indeed over after around (2-3) t_pass\" "
@@ -1305,21 +1370,33 @@ def campaign_section(records_dir: Path, name: str, fig_root: Path, md_root: Path
         excerpt, damaged_excerpts = campaign_excerpt(records_dir, name)
         files = campaign_figures(table, sec.fig_dir, name, samples=samples, series=series,
                                  run_dirs=dict([excerpt]) if excerpt else None)
+    if has_two_sizes(table):
+        mass_ratio_section(sec, table, [r["spec"] for r in records], files, Path(records_dir), samples, PAPER_CAMPAIGN)
+    # the paper's statements are of equal sizes: a campaign of two sizes is judged on its equal-size runs
+    equal = _equal_sizes(table)
     _fit_section(sec, table, files, samples)
     _x_and_size_fits(sec, table, samples)
     _exponents_by_time(sec, table, series)
-    _scaling_figures(sec, table, series, files)
+    if equal.empty:
+        sec.add("### Figs. 6-11, Table 1, Sect. 3.1", "", "Not compared: this campaign has no run of equal sizes, the "
+                "paper's collisions.", "")
+        sec.statements.not_compared("Figs. 6-11, Table 1, Sect. 3.1", "the statements about two equal aggregates", "",
+                                    "no run of equal sizes in this campaign")
+    else:
+        _scaling_figures(sec, table, equal, series, files)
     _sets_table(sec, table)
-    _fig9(sec, table, series, files)
-    _fig10(sec, table, by_id)
-    _table1(sec, table)
-    _fig11(sec, table, records)
+    if not equal.empty:
+        _fig9(sec, equal, series, files)
+        _fig10(sec, equal, by_id)
+        _table1(sec, equal)
+        _fig11(sec, equal, records)
     if "fig11" in files:
         sec.add(f"Every set: [{files['fig11'].name}]({os.path.relpath(files['fig11'], sec.md_root)}).", "")
         sec.figures.append(files["fig11"])
     _passage(sec, table, by_id)
     _figs2_5(sec, files, damaged_excerpts)
-    _section31(sec, table, series)
+    if not equal.empty:
+        _section31(sec, equal, series)
     _inputs(sec, table, by_id)
     _verdicts(sec)
     sec.data["seconds"] = time.perf_counter() - started

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 # what varies from run to run of one sweep: its axes (sweep.AXIS_NAMES, `repeats` as the orientation seed),
 # and the name of the sweep that ran it first (runs of one spec are shared by campaigns)
-PER_RUN_KEYS = ("sweep", "n_grains", "filling_factor", "velocity", "damping_ratio", "orientation_seed",
+PER_RUN_KEYS = ("sweep", "n_grains", "projectile_grains", "filling_factor", "velocity", "damping_ratio", "orientation_seed",
                 "impact_parameter")
 
 
