@@ -27,7 +27,7 @@ from dustcampaign.store.integrity import json_digest
 RESULTS = Path(__file__).resolve().parent.parent / "results"
 SCALING = RESULTS / "scaling" / "runs"
 SAMPLES = 6
-SET = ["n", "v", "a"]
+SET = ["n", "np", "v", "a"]  # np: the projectile's grains (n for equal sizes)
 
 
 # ---------------------------------------------------------------------------
@@ -39,7 +39,9 @@ def _read(path: Path) -> dict:
 
 def second_table(campaign_dir: Path) -> pd.DataFrame:
     """One row per record: set, seed, final X and N_s, E/E_sep = (pi/3) r^3 rho v^2 / E_break (Eqs. 13-15,
-    N_c = N, E_break with the measured Y), in the order (N, v, A, b, seed, dt)."""
+    N_c = N, E_break with the measured Y), in the order (N, N_p, v, A, b, seed, dt). Two sizes: E of the reduced
+    mass, N_mu (pi/3) r^3 rho v^2 with N_mu = 2 N_t N_p / (N_t + N_p), over the E_sep of the mean size
+    (N_t + N_p) / 2, so E/E_sep is the equal sizes' times 4 N_t N_p / (N_t + N_p)^2."""
     rows = []
     for path in sorted((campaign_dir / "runs").glob("*.json.gz")):
         rec = _read(path)
@@ -48,36 +50,39 @@ def second_table(campaign_dir: Path) -> pd.DataFrame:
         k = 12.0 / 5.0 * 1.5 ** (2.0 / 3.0) * math.pi ** (5.0 / 3.0)
         e_break = k * (mat["surface_energy"] ** 5 * mat["grain_radius"] ** 4 / modulus ** 2) ** (1.0 / 3.0)
         e_grain = math.pi / 3.0 * mat["grain_radius"] ** 3 * mat["density"] * spec["velocity"] ** 2
-        rows.append({"run_id": rec["run_id"], "n": spec["n_grains"], "v": spec["velocity"], "a": spec["damping_ratio"],
+        n, n_p = spec["n_grains"], spec.get("projectile_grains", spec["n_grains"])
+        rows.append({"run_id": rec["run_id"], "n": n, "np": n_p, "v": spec["velocity"], "a": spec["damping_ratio"],
                      "b": spec["impact_parameter"], "seed": spec["orientation_seed"],
-                     "dt": spec["numerics"]["timestep"], "e": e_grain / e_break, "Ns": summ["final_Ns"],
+                     "dt": spec["numerics"]["timestep"], "e": e_grain / e_break * 4 * n * n_p / (n + n_p) ** 2,
+                     "Ns": summ["final_Ns"],
                      "X": summ["final_X"], "table1": summ["table1"],
                      "cpu_s": rec["timing"].get("engine_cpu_time"), "wall_s": rec["timing"].get("wall_time"),
                      "frames": list(zip(rec["series"]["time"], rec["series"]["Ns"], strict=True))})
     frame = pd.DataFrame(rows)
     # the report's part: the seeds that every set has (a next orientation under way is held back)
-    common = set.intersection(*(set(g) for _, g in frame.groupby(["n", "v", "a"])["seed"]))
+    common = set.intersection(*(set(g) for _, g in frame.groupby(SET)["seed"]))
     frame = frame[frame.seed.isin(common)]
-    return frame.sort_values(["n", "v", "a", "b", "seed", "dt"]).reset_index(drop=True)
+    return frame.sort_values([*SET, "b", "seed", "dt"]).reset_index(drop=True)
 
 
 def _points(frame: pd.DataFrame, q: str) -> list[tuple]:
-    """[(n, a, log e sorted, mean, sigma)] per curve (n, a): sigma = max(std/sqrt(k), 1/(2n))."""
+    """[(n + np, a, log e sorted, mean, sigma)] per curve (n, np, a): sigma = max(std/sqrt(k), 1/(n + np)); n + np
+    is 2N for equal sizes, the N of N^alpha (N_t + N_p for two sizes)."""
     curves = []
-    for (n, a), c in frame.groupby(["n", "a"], sort=True):
+    for (n, n_p, a), c in frame.groupby(["n", "np", "a"], sort=True):
         xs, ys, ss = [], [], []
         for e, g in sorted(c.groupby("e"), key=lambda item: item[0]):
             vals = g[q].to_numpy(dtype=float)
             sd = vals.std(ddof=1) if len(vals) > 1 else 0.0
             xs.append(math.log(e))
             ys.append(vals.mean())
-            ss.append(max(sd / math.sqrt(len(vals)), 1.0 / (2.0 * n)))
-        curves.append((n, a, np.array(xs), np.array(ys), np.array(ss)))
+            ss.append(max(sd / math.sqrt(len(vals)), 1.0 / (n + n_p)))
+        curves.append((n + n_p, a, np.array(xs), np.array(ys), np.array(ss)))
     return curves
 
 
 def _quality(curves, alpha, beta, by_a) -> float:
-    shifted = [(c[1] if by_a else 0.0, c[2] - alpha * math.log(2 * c[0]) - beta * math.log(c[1]), c[3], c[4])
+    shifted = [(c[1] if by_a else 0.0, c[2] - alpha * math.log(c[0]) - beta * math.log(c[1]), c[3], c[4])
                for c in curves]
     num = tot = poss = 0.0
     for i, (sp, xp, yp, ep) in enumerate(shifted):
@@ -293,6 +298,7 @@ def test_committed_report_matches_its_records():
         means = frame.groupby(SET, sort=True)[["Ns", "X"]].mean().reset_index()
         for row, ref in zip(campaign["sets"], means.itertuples(), strict=True):
             assert (row["n_grains"], row["velocity"], row["damping_ratio"]) == (ref.n, ref.v, ref.a)
+            assert row.get("projectile_grains", row["n_grains"]) == ref.np  # two sizes: each N_p its own set
             assert row["Ns"] == pytest.approx(ref.Ns, abs=1e-12)
             assert row["X"] == pytest.approx(ref.X, abs=1e-12)
         # what each orientation cost here: engine CPU time, or wall time where some record lacks it
