@@ -14,7 +14,9 @@ physics of its own beyond what report.mass_ratio and report.scaling compute.
 
 from __future__ import annotations
 
+import json
 import math
+import os
 from pathlib import Path
 
 import pandas as pd
@@ -170,7 +172,22 @@ def _fit_row(fit: CollapseFit, verdict: str) -> list:
             f"{fmt(worst[1])} (N_p/N_t = {worst[0]:.3g})" if math.isfinite(worst[1]) else "n/a", verdict]
 
 
-def _collapse(sec, table: pd.DataFrame, companions: pd.DataFrame, entered: str, samples: int) -> None:
+def _alone(sec, files: dict) -> str:
+    """What `campaign figures` found fitting the campaign's runs alone (its collapse_onto_equal.json), where it did."""
+    if "collapse_json" not in files:
+        return ""
+    fits = {f["size"]: f for f in json.loads(Path(files["collapse_json"]).read_text()) if "alpha" in f}
+    if not fits:
+        return ""
+    return ("On this campaign's runs alone (`campaign figures`, "
+            f"[{Path(files['collapse_json']).name}]({os.path.relpath(files['collapse_json'], sec.md_root)})): "
+            + "; ".join(f"{SIZE_LABEL[size]}: alpha = {plus_minus(f['alpha']['value'], f['alpha']['stderr'])}, "
+                        f"S = {fmt(f['alpha']['quality'])}" for size, f in fits.items())
+            + "; with one target size the two choices are nearly degenerate (each finds its own alpha), which the "
+            "equal-size runs of other sizes, 2N under both, resolve.")
+
+
+def _collapse(sec, table: pd.DataFrame, companions: pd.DataFrame, entered: str, samples: int, files: dict) -> None:
     sec.add("#### Does a scaling variable collapse the unequal runs onto the equal ones?", "",
             "N_s at the end of the runs against s = E / (E_sep N^alpha) (E in the centre-of-mass frame, E_sep of the "
             "pair's mean size: model.pair), alpha fitted to collapse every (N_t, N_p) curve at each A as alpha is for "
@@ -199,8 +216,8 @@ def _collapse(sec, table: pd.DataFrame, companions: pd.DataFrame, entered: str, 
         worst = max(fit.quality_per_ratio.items(), key=lambda kv: kv[1], default=(math.nan, fit.fit.quality))
         jack = f"; jackknife ± {fit.jackknife_stderr:.3f}" if math.isfinite(fit.jackknife_stderr) else ""
         line = (f"{SIZE_LABEL[fit.size]}: alpha = {plus_minus(fit.fit.value, fit.fit.stderr)} (bootstrap{jack}), S = {fmt(fit.fit.quality)} over all curves, worst mass ratio "
-                f"{worst[0]:.3g} with S = {fmt(worst[1])}, against the limit {fmt(limit)}: {word} the unequal runs "
-                "onto the equal ones")
+                f"{worst[0]:.3g} with S = {fmt(worst[1])}, against the limit {fmt(limit)} (the larger "
+                f"{max(fit.fit.quality, worst[1]) / limit:.2f} times it): {word} the unequal runs onto the equal ones")
         if "alpha" in reference:
             gap = fit.fit.value - reference["alpha"]
             err = math.hypot(fit.fit.stderr, reference["stderr"])
@@ -225,6 +242,7 @@ def _collapse(sec, table: pd.DataFrame, companions: pd.DataFrame, entered: str, 
     else:
         ref_text = f"The equal-size curves alone are not fitted ({reference['problem']}): the reference S is 1."
     sec.add(ref_text, "",
+            *([_alone(sec, files), ""] if _alone(sec, files) else []),
             md_table(["N in N^alpha", "alpha ± bootstrap", "jackknife", "S at the fit", "S at alpha = 2/3",
                       "worst mass ratio's S", "verdict"], rows),
             COLLAPSE_RULE, "", "The verdict lines:", "", *(f"- {v}" for v in verdicts), "")
@@ -235,7 +253,7 @@ def _collapse(sec, table: pd.DataFrame, companions: pd.DataFrame, entered: str, 
     sec.data["mass_ratio"]["collapse"] = data
     path = collapse_figure(combined, {f.size: f.fit.value for f in fits if f.fit is not None},
                            f"{sec.name}: N_s against E / (E_sep N^alpha), each choice of N at its fitted alpha",
-                           sec.fig_dir / "collapse_onto_equal.png")
+                           sec.fig_dir / "collapse_with_equal_sizes.png")
     sec.figure(path, f"{sec.name}: the collapse onto the equal sizes")
 
 
@@ -268,4 +286,4 @@ def mass_ratio_section(sec, table: pd.DataFrame, specs: list[dict], files: dict,
         sec.figure(files["mass_change"], f"{sec.name}: the target's mass change")
     companions, entered, shared = equal_size_companions(records_dir, sec.name, table, specs, equal_campaign)
     sec.data["mass_ratio"]["shared_with_" + equal_campaign] = shared
-    _collapse(sec, table, companions, entered, samples)
+    _collapse(sec, table, companions, entered, samples, files)
