@@ -164,7 +164,7 @@ def test_inputs_are_the_papers_formulas(paper):
 
 def test_committed_report_lists_material_apart_from_detectable(paper):
     section, _ = paper
-    text = (RESULTS / "REPORT.md").read_text().split("## Campaign `scaling`")[0]
+    text = (RESULTS / "REPORT.md").read_text().split("## Campaign `paper`")[1].split("\n## Campaign `")[0]
     material = text.split("#### Material differences")[1].split("#### Only detectable")[0]
     detectable = text.split("#### Only detectable")[1].split("## ")[0]
     # Table 1's f_n at A_orig: 1.1 % off, 4.6 errors: detectable only; t_s: 35 % off: material
