@@ -10,6 +10,7 @@ analysis.mass_transfer) and nothing else; the figures are drawn by report.figure
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import pandas as pd
@@ -17,7 +18,15 @@ import pandas as pd
 from ..analysis.mass_transfer import CLASSES
 from ..errors import DustError
 from ..model.pair import SCALING_SIZES, ScalingSize
-from .scaling import PAPER_ALPHA, ExponentFit, collapse_quality, curve_points, fit_alpha, jackknife_scaling
+from .scaling import (
+    PAPER_ALPHA,
+    ExponentFit,
+    alpha_only,
+    collapse_quality,
+    curve_points,
+    fit_alpha,
+    jackknife_scaling,
+)
 
 __all__ = ["has_two_sizes", "outcome_map", "mass_change", "CollapseFit", "collapse_onto_equal", "collapse_table"]
 
@@ -114,11 +123,8 @@ def collapse_onto_equal(table: pd.DataFrame, quantity: str = "final_Ns", size: S
         per_ratio[float(ratio)] = collapse_quality(curve_points(pair, quantity, size), fit.value)
     stderr = float("nan")
     if jackknife:
-        def fits(part, q, samples):
-            return {"alpha": fit_alpha(part, q, samples=samples, size=size)}
-
         try:
-            stderr = jackknife_scaling(table, quantity, fits=fits).get("alpha", {}).get("stderr", float("nan"))
+            stderr = jackknife_scaling(table, quantity, fits=partial(alpha_only, size=size)).get("alpha", {}).get("stderr", float("nan"))
         except DustError:
             pass
     return CollapseFit(size, fit, stderr, paper_quality, per_ratio)

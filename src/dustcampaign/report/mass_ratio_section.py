@@ -30,10 +30,11 @@ from ..store.settings import settings_difference
 from .figures import collapse_figure
 from .mass_ratio import CollapseFit, collapse_onto_equal, mass_change, outcome_map
 from .results import records_table
-from .scaling import fit_alpha, jackknife_scaling
+from .scaling import alpha_only, fit_alpha, jackknife_scaling
 from .text import fmt, md_table, plus_minus
 
-__all__ = ["COLLAPSE_FACTOR", "COLLAPSE_RULE", "collapses", "equal_size_companions", "mass_ratio_section"]
+__all__ = ["COLLAPSE_FACTOR", "COLLAPSE_RULE", "collapses", "equal_size_companions", "mass_ratio_section",
+           "projectile_of"]
 
 # a choice of N collapses the unequal runs onto the equal ones when S (report.scaling) of every curve at its
 # fitted alpha, and S of the equal curves with each mass ratio's curve alone, are at most this many times the
@@ -49,7 +50,8 @@ COLLAPSE_RULE = (f"A choice of N **collapses** the unequal runs onto the equal o
                  "equal size only. Otherwise it **does not collapse** them.")
 
 
-def _projectile(spec: dict) -> int:
+def projectile_of(spec: dict) -> int:
+    """N_p of a run spec; an equal-size spec has no projectile_grains (its projectile is N)."""
     return spec.get("projectile_grains") or spec["n_grains"]
 
 
@@ -83,7 +85,7 @@ def equal_size_companions(records_dir: Path, name: str, table: pd.DataFrame, spe
     dampings = set(table["damping_ratio"].tolist())
     reference = _with_defaults(specs[0])
     candidates = [r for r in records
-                  if _projectile(r["spec"]) == r["spec"]["n_grains"] and r["spec"]["orientation_seed"] in seeds
+                  if projectile_of(r["spec"]) == r["spec"]["n_grains"] and r["spec"]["orientation_seed"] in seeds
                   and r["spec"]["damping_ratio"] in dampings and r["run_id"] not in set(table["run_id"])
                   and isinstance(r["summary"].get("final_Ns"), (int, float)) and math.isfinite(r["summary"]["final_Ns"])
                   and settings_difference(_with_defaults(r["spec"]), reference) is None]
@@ -120,7 +122,7 @@ def _equal_reference(equal: pd.DataFrame, samples: int) -> dict:
         fit = fit_alpha(equal, samples=samples)
     except DustError as exc:
         return {"problem": str(exc)}
-    jack = jackknife_scaling(equal, fits=lambda part, q, samples: {"alpha": fit_alpha(part, q, samples=samples)})
+    jack = jackknife_scaling(equal, fits=alpha_only)
     return {"alpha": fit.value, "stderr": fit.stderr, "jackknife_stderr": jack.get("alpha", {}).get("stderr"),
             "quality": fit.quality, "curves": fit.n_curves}
 

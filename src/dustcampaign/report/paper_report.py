@@ -38,16 +38,16 @@ from .figures import (
 )
 from .figures import paper_table1_comparison as _table1_versus
 from .mass_ratio import has_two_sizes
-from .mass_ratio_section import mass_ratio_section
+from .mass_ratio_section import mass_ratio_section, projectile_of
 from .plots import CHANNEL_COLORS, new_figure, save_figure
 from .results import READING_COLUMNS, records_series, records_table
 from .scaling import (
     PAPER_ALPHA,
     PAPER_BETA,
     SET_KEYS,
+    alpha_only,
     collapse_quality,
     curve_points,
-    fit_alpha,
     fit_beta,
     fits_at_paper_alpha,
     jackknife_scaling,
@@ -114,11 +114,6 @@ def _equal_sizes(table: pd.DataFrame) -> pd.DataFrame:
     """The runs of equal sizes (N_p = N_t), on which the paper's statements are judged: all of an equal-size
     campaign's."""
     return table[table["projectile_grains"] == table["n_grains"]] if has_two_sizes(table) else table
-
-
-def _projectile_of(spec: dict) -> int:
-    """N_p of a run spec; an equal-size spec has no projectile_grains (its projectile is N)."""
-    return spec.get("projectile_grains") or spec["n_grains"]
 
 
 def _paper_set(table: pd.DataFrame, **wanted) -> tuple[dict | None, bool]:
@@ -269,7 +264,7 @@ def _balanced_part(records: list[dict]) -> tuple[list[dict], list[dict]]:
     stops part-way through an orientation; its runs of that orientation wait here until every set has
     one. Where no seed is common to all sets, nothing is held back."""
     def set_of(r):
-        return (*(float(r["spec"][k]) for k in SET_KEYS), _projectile_of(r["spec"]))
+        return (*(float(r["spec"][k]) for k in SET_KEYS), projectile_of(r["spec"]))
 
     seeds_of: dict[tuple, set] = {}
     for r in records:
@@ -441,7 +436,7 @@ def _core_hours_by(records: list[dict], key: str, field: str) -> dict:
     and key order; a record without it counts nothing."""
     hours: dict = {}
     for r in records:
-        value = _projectile_of(r["spec"]) if key == "projectile_grains" else r["spec"][key]
+        value = projectile_of(r["spec"]) if key == "projectile_grains" else r["spec"][key]
         hours[value] = hours.get(value, 0.0) + ((r.get("timing") or {}).get(field) or 0.0) / 3600
     return dict(sorted(hours.items()))
 
@@ -554,8 +549,7 @@ def _two_size_fit(sec: _Section, table: pd.DataFrame) -> None:
     it is not the paper's alpha (of equal sizes N, which a campaign with one equal size cannot fit), so it is
     given, and the paper's statement is not compared on it; the mass-ratio section tests the collapse."""
     fit = sec.data["fit"]["alpha"]
-    fit["jackknife"] = (jackknife_scaling(table, fits=lambda part, q, samples: {"alpha": fit_alpha(part, q, samples=samples)})
-                        .get("alpha") if _same_seeds_in_every_set(table) else None)
+    fit["jackknife"] = jackknife_scaling(table, fits=alpha_only).get("alpha") if _same_seeds_in_every_set(table) else None
     jack = fit["jackknife"]["stderr"] if fit["jackknife"] else None
     sec.add("alpha fitted to collapse this campaign's (N_t, N_p) curves at each A with N = N_t + N_p in N^alpha "
             f"(N_s at the end of the runs): {_pm(fit['value'], fit['stderr'])} (bootstrap over the orientations"

@@ -51,6 +51,7 @@ __all__ = [
     "fit_beta",
     "fit_scaling",
     "fits_at_paper_alpha",
+    "alpha_only",
     "jackknife_scaling",
 ]
 
@@ -366,6 +367,12 @@ def fit_scaling(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 
         result["beta"] = fit_beta(table, None, quantity, samples=samples, seed=seed, alpha_fit=alpha)
         result["beta_at_paper_alpha"] = fit_beta(table, PAPER_ALPHA, quantity, samples=samples, seed=seed)
     return result
+
+
+def alpha_only(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 200, seed: int = 0,
+               size: ScalingSize = "total") -> dict[str, ExponentFit]:
+    """{"alpha": fit_alpha}: the fits of jackknife_scaling for alpha alone (`size`: the N of N^alpha)."""
+    return {"alpha": fit_alpha(table, quantity, samples=samples, seed=seed, size=size)}
 
 
 def fits_at_paper_alpha(table: pd.DataFrame, quantity: str = "final_Ns", samples: int = 200,
