@@ -17,7 +17,6 @@ import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
-from matplotlib.ticker import FuncFormatter
 
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
@@ -406,7 +405,7 @@ def mass_change_figure(change: pd.DataFrame, title: str, path: Path) -> Path:
                         label=f"$N_p/N_t$ = {ratio:.3g}")
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set_xscale("log")
-        ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+        log_ticks(ax.xaxis)
         ax.set_xlabel("v [m/s]")
         ax.set_ylabel("target's mass change $(M_L - M_t) / M_t$")
         ax.set_title(f"target N = {n}, A = {a:g} $A_{{orig}}$", fontsize=10)
