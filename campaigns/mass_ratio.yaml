@@ -1,8 +1,9 @@
 # Beyond the paper: a target of N = 2500 grains against projectiles of 2500, 1250, 625, 300 and 150 grains
 # (mass ratios 1 to 0.06) at 5, 10, 20 and 30 m/s, A = A_orig, 4 orientations: 5 x 4 x 4 = 80 runs, with the
-# default protocol of campaigns/paper.yaml (100 ps steps, at most 60 us, ended once the outcome has settled,
+# study's protocol, that of campaigns/paper.yaml (100 ps steps, at most 60 us, ended once the outcome has settled,
 # departed fragments removed). The projectile of 2500 grains is the target's rotated copy, the paper's
-# collision: those runs are the paper's own at 10, 20 and 30 m/s (the same run ids). Each run is classified
+# collision: those runs are the paper's own specs at 10, 20 and 30 m/s (the same run ids under the same code
+# and engine versions). Each run is classified
 # (sticking, bouncing, mass transfer, erosion, fragmentation; analysis/mass_transfer.py) and the map of the
 # classes, the target's mass gain or loss and the collapse onto the equal sizes are in `campaign figures`.
 # `campaign run campaigns/mass_ratio.yaml --dry-run` says what it costs on your machine.
