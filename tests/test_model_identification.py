@@ -199,3 +199,28 @@ def test_reading_4_takes_the_grid_point_nearest_the_paper_and_its_jackknife_choi
     assert result["identified"] == (7.5, 3.0) and result["jackknife_choices"] == [(7.5, 3.0)] * 4
     # a coarse point without its runs: nothing is chosen yet
     assert "identified" not in stiffness.identify({**coarse, (8.0, 5.0): []}, refined)
+
+
+def test_a_statement_is_scored_only_on_all_its_runs():
+    """Table 1's 8 runs are also 8 of beta's (and Fig. 6's) 60: with only those done, Table 1 is scored and
+    Fig. 6 is not run, instead of being read from one set per damping."""
+    import model_identification
+
+    table1_runs = [_run(s, a, 1.0) for s in range(4) for a in (1.0, 0.5)]
+
+    class Runs:  # the store as reading_cells sees it: the planned runs of a set and those done
+        versions = {"engine": None}
+
+        def planned(self, run_set, candidate):
+            return [None] * (8 if run_set.scene == "table1" else 60 if run_set.scene == "beta" else 4)
+
+        def done(self, run_set, candidate, execute=True):
+            return table1_runs if run_set.scene in ("table1", "beta") else []
+
+    cells = model_identification.reading_cells(Runs(), "default", {}, 50e-12, set(), "paper")
+    by_statement = {}
+    for c in cells:
+        by_statement.setdefault(c.statement, []).append(c.value)
+    assert all(v is not None for v in by_statement["Table 1"])
+    assert by_statement["Fig. 6"] and all(v is None for v in by_statement["Fig. 6"])
+    assert all(v is None for v in by_statement["§3.1"])
