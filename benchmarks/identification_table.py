@@ -76,12 +76,12 @@ def markdown(document: dict) -> str:
     if order:
         # a reading's cells by (statement, cell): a reading whose runs are missing may lack some of them
         by_key = {name: {(c["statement"], c["name"]): c for c in readings[name]["cells"]} for name in order}
-        rows = []
+        rows = {}  # every cell any reading has, in the order the readings give them
         for name in order:
-            rows += [c for c in readings[name]["cells"] if (c["statement"], c["name"]) not in {(r["statement"], r["name"]) for r in rows}]
-        for cell in rows:
+            for c in readings[name]["cells"]:
+                rows.setdefault((c["statement"], c["name"]), c)
+        for key, cell in rows.items():
             paper = "" if cell["paper"] is None else f"{cell['paper']:.4g}"
-            key = (cell["statement"], cell["name"])
             lines.append(_row([cell["statement"], cell["name"], cell["role"], paper, cell["bound_text"],
                                *(_value(by_key[name][key]) if key in by_key[name] else "not run" for name in order)]))
         scores = [readings[name]["score"] for name in order]

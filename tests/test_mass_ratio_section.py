@@ -74,13 +74,18 @@ def test_sets_keep_each_projectile_apart(report):
     assert "N_s 3 of 3" in fig6["ours"]
 
 
+def _runs_of(raw, cell):
+    """The records' runs of one (mass ratio, velocity) cell of the section (projectiles of N_p of 60)."""
+    return raw[(raw.np == round(cell["mass_ratio"] * 60)) & (raw.v == cell["velocity"])]
+
+
 def test_outcome_map_cells_are_the_records_classes(report):
     _root, text, data = report
     raw = _raw(FIXTURE / NAME)
     cells = data["mass_ratio"]["outcome_map"]
     assert len(cells) == 12
     for cell in cells:
-        runs = raw[(raw.np == round(cell["mass_ratio"] * 60)) & (raw.v == cell["velocity"])]
+        runs = _runs_of(raw, cell)
         counts = runs["cls"].value_counts()
         assert cell["runs"] == len(runs) == 2
         assert cell["majority"] == counts.index[0] and cell["share"] == counts.iloc[0] / len(runs)
@@ -98,7 +103,7 @@ def test_mass_change_is_the_records_mean_with_its_error(report):
     rows = data["mass_ratio"]["mass_change"]
     assert len(rows) == 12
     for row in rows:
-        gains = raw[(raw.np == round(row["mass_ratio"] * 60)) & (raw.v == row["velocity"])]["gain"].to_numpy()
+        gains = _runs_of(raw, row)["gain"].to_numpy()
         assert row["mass_change"] == pytest.approx(gains.mean(), abs=1e-12)
         assert row["mass_change_se"] == pytest.approx(gains.std(ddof=1) / np.sqrt(2), abs=1e-12)
     sticking = [r for r in rows if r["velocity"] == 0.5]  # the whole projectile on the target: G = N_p / N_t

@@ -5,8 +5,8 @@ import json
 
 import numpy as np
 import pytest
-from conftest import run_sweep
 
+from conftest import run_sweep
 from dustcampaign.analysis.mass_transfer import CLASSES, outcome_class, target_fate
 
 

@@ -91,8 +91,8 @@ def test_the_example_notebook_runs_on_a_few_records(repo_root, tmp_path, monkeyp
     out = tmp_path / "figures"
     nb = _cells(repo_root, records, out)
     try:
-        import nbclient  # noqa: F401
         import ipykernel  # noqa: F401
+        import nbclient  # noqa: F401
         texts = _run_with_nbclient(nb, tmp_path, monkeypatch)
     except ImportError:
         texts = _run_as_script(nb, tmp_path, monkeypatch)
@@ -107,4 +107,4 @@ def test_the_example_notebook_runs_on_a_few_records(repo_root, tmp_path, monkeyp
     assert {"fig6_vs_E_over_Esep.png", "table1_energy_balance.md", "scaling_fit.md"} <= {p.name for p in out.iterdir()}
     frames = texts['from pathlib import Path']
     assert frames.startswith(f"Run({FIGURE_RUN}: N = 3750, v = 10 m/s") and "7500 grains present" not in frames
-    assert f"frames; the last at t = " in frames
+    assert "frames; the last at t = " in frames
