@@ -16,7 +16,7 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from ..errors import DustError
 from . import poolworker
@@ -177,6 +177,64 @@ def run_slurm(
         cluster.close()
 
 
+class Executor(Protocol):
+    """Where tasks run: `run` yields (task, result) as tasks finish, a task the workers could not carry
+    out as (task, TaskLost). Locally `on_start` is called as a task starts; on Dask and Slurm, where
+    starts are not reported, `on_wait` is called about once a second instead."""
+
+    def run(self, func: Callable[[Any], Any], tasks: list[Any], on_start: Callable[[Any], None] | None = None,
+            on_wait: Callable[[], None] | None = None) -> Iterator[tuple[Any, Any]]: ...
+
+
+@dataclass(frozen=True)
+class LocalExecutor:
+    """Processes on this machine, `workers` at a time (default: one a core)."""
+
+    workers: int | None = None
+
+    def run(self, func, tasks, on_start=None, on_wait=None):
+        return run_local(func, tasks, self.workers or default_workers(), on_start)
+
+
+@dataclass(frozen=True)
+class DaskExecutor:
+    """The Dask cluster at `scheduler` (tcp://HOST:PORT); asked for only when there are tasks."""
+
+    scheduler: str | None = None
+
+    def run(self, func, tasks, on_start=None, on_wait=None):
+        if not self.scheduler:
+            raise DustError("--executor dask needs --scheduler tcp://HOST:PORT")
+        return run_dask(func, tasks, self.scheduler, on_wait=on_wait)
+
+
+@dataclass(frozen=True)
+class SlurmExecutor:
+    """Slurm jobs of the resources `slurm`, their job script and output in `log_dir`."""
+
+    slurm: Cluster
+    log_dir: Path
+
+    def run(self, func, tasks, on_start=None, on_wait=None):
+        return run_slurm(func, tasks, self.slurm, self.log_dir, on_wait=on_wait)
+
+
+EXECUTORS = ("local", "dask", "slurm")
+
+
+def make_executor(kind: str = "local", workers: int | None = None, scheduler: str | None = None,
+                  slurm: Cluster | None = None, log_dir: Path | None = None) -> Executor:
+    """The executor `kind` names: local (`workers`), dask (`scheduler`) or slurm (the jobs' resources
+    `slurm` and `log_dir`, for the job script and the jobs' output)."""
+    if kind == "local":
+        return LocalExecutor(workers)
+    if kind == "dask":
+        return DaskExecutor(scheduler)
+    if kind == "slurm":
+        return SlurmExecutor(slurm, log_dir)
+    raise DustError(f"unknown executor {kind!r} (choose {', '.join(EXECUTORS[:-1])} or {EXECUTORS[-1]})")
+
+
 def run_tasks(
     func: Callable[[Any], Any],
     tasks: Iterable[Any],
@@ -188,18 +246,8 @@ def run_tasks(
     slurm: Cluster | None = None,
     log_dir: Path | None = None,
 ) -> Iterator[tuple[Any, Any]]:
-    """Yield (task, result) as tasks finish. Locally `on_start` is called as a task starts; on Dask
-    and Slurm, where starts are not reported, `on_wait` is called about once a second instead.
-    Slurm needs `slurm` (the jobs' resources) and `log_dir` (for the job script and the jobs' output)."""
+    """Yield (task, result) as tasks finish on the executor `executor` names (make_executor)."""
     tasks = list(tasks)
     if not tasks:
         return iter(())
-    if executor == "local":
-        return run_local(func, tasks, workers or default_workers(), on_start)
-    if executor == "dask":
-        if not scheduler:
-            raise DustError("--executor dask needs --scheduler tcp://HOST:PORT")
-        return run_dask(func, tasks, scheduler, on_wait=on_wait)
-    if executor == "slurm":
-        return run_slurm(func, tasks, slurm, log_dir, on_wait=on_wait)
-    raise DustError(f"unknown executor {executor!r} (choose local, dask or slurm)")
+    return make_executor(executor, workers, scheduler, slurm, log_dir).run(func, tasks, on_start, on_wait)
