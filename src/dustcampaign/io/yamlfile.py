@@ -40,7 +40,11 @@ _Loader.add_implicit_resolver(
 def read_yaml(path: Path, kind: str) -> tuple[yaml.Node | None, object]:
     """(node, data) of the `kind` file at `path` ('material', 'sweep', ...): the composed node
     (with line marks) and the Python data built from it."""
-    text = _read_text(Path(path), kind)
+    return parse_yaml(read_text(Path(path), kind), path, kind)
+
+
+def parse_yaml(text: str, path: Path, kind: str) -> tuple[yaml.Node | None, object]:
+    """read_yaml of `text`, the content of the `kind` file at `path` (which messages name)."""
     loader = _Loader(text)
     try:
         node = loader.get_single_node()
@@ -59,7 +63,8 @@ def read_yaml(path: Path, kind: str) -> tuple[yaml.Node | None, object]:
         loader.dispose()
 
 
-def _read_text(path: Path, kind: str) -> str:
+def read_text(path: Path, kind: str) -> str:
+    """The text of the `kind` YAML file at `path`; DustError if it cannot be one (too large, binary, not UTF-8)."""
     try:
         with open(path, "rb") as fh:
             raw = fh.read(MAX_YAML_BYTES + 1)

@@ -26,7 +26,7 @@ from pydantic import (
 
 from ..errors import DustError
 from ..io.yamlfile import key_lines as _key_lines
-from ..io.yamlfile import read_yaml, validated
+from ..io.yamlfile import parse_yaml, read_text, validated
 from ..limits import MAX_ENGINE_STEPS, MAX_GRAINS, MAX_REPEATS, MAX_RUNS
 from ..model.contact_model import OPTIONAL_DEFAULTS
 from ..model.materials import Material, resolve_material, shipped_material
@@ -322,8 +322,13 @@ class RunSpec(BaseModel):
 
 def load_sweep(path: str | Path) -> Sweep:
     """Parse and validate a sweep file; raise one DustError naming the file, key and line of each problem."""
+    return parse_sweep(read_text(Path(path), "sweep"), path)
+
+
+def parse_sweep(text: str, path: str | Path) -> Sweep:
+    """load_sweep of `text`, the content of the sweep file at `path` (which messages name)."""
     path = Path(path)
-    node, data = read_yaml(path, "sweep")
+    node, data = parse_yaml(text, path, "sweep")
     if not isinstance(data, dict):
         raise DustError(f"{path}: a sweep file must be a mapping with keys 'name', 'axes', ...")
     sweep = validated(Sweep, data, path, node)
