@@ -410,7 +410,7 @@ def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, wal
 def _dry_run(sweep, store_dir, records_dir, retry_failed, probe, as_json, executor, workers) -> None:
     """`campaign run --dry-run`: the runs to do and what they cost (workflow/cost.py), each step said as it begins."""
     from .workflow.campaign import plan_campaign
-    from .workflow.cost import dry_run
+    from .workflow.cost import done_where, dry_run
 
     def progress(text: str) -> None:
         if not as_json:
@@ -425,9 +425,7 @@ def _dry_run(sweep, store_dir, records_dir, retry_failed, probe, as_json, execut
         echo_json(report)
         return
     if report["engine_built"]:
-        records = f", {report['in_records']} with a record in {records_dir} (done)" if records_dir is not None else ""
-        click.echo(f"{report['runs']} runs: {report['in_store']} done in {plan.store.root}{records}, "
-                   f"{report['to_run']} to run")
+        click.echo(f"{report['runs']} runs: {done_where(report, plan.store, records_dir)}, {report['to_run']} to run")
     else:
         click.echo(f"{report['runs']} runs, all to run (engine not built)")
     learned = "; ".join(f"{count} in {source}" for source, count in report["learned_from"].items())
@@ -454,31 +452,19 @@ def _dry_run(sweep, store_dir, records_dir, retry_failed, probe, as_json, execut
 def status_cmd(store_dir, as_json, records_dir):
     """Count the done, failed, pending and damaged runs of every campaign recorded in the store (and
     in --records), and those running now."""
-    from pathlib import Path
-
+    from .store.source import counting_source
     from .store.store import Store
     from .workflow.campaign import status_line
 
-    store = Store(store_dir)
-    if records_dir is not None:
-        from .store.records import Records, damaged_records
-        from .store.records import status as records_status
-
-        status = records_status(Path(records_dir), store)
-        warn_misnamed(records_dir)
-        for run_id, reason in damaged_records(Path(records_dir)).items():
-            warn(f"record of {run_id}: {reason}")
-        for problem in Records(records_dir).damaged_manifests().values():
-            warn(f"{problem}; only the runs it holds records of are counted")
-    else:
-        status = store.status()
-    for problem in store.damaged_campaigns().values():
-        warn(f"{problem}; its runs are not counted")
+    source = counting_source(Store(store_dir), records_dir)
+    status = source.status()
+    for note in source.notes():
+        warn(note)
     if as_json:
         echo_json(status, indent=None)
         return
-    click.echo(f"{status_line(status)} runs in {store_dir}" + (f" and {records_dir}" if records_dir else ""))
-    for run_id, reason in (store.damaged(store.campaign_run_ids()) if store.root.is_dir() else {}).items():
+    click.echo(f"{status_line(status)} runs in {' and '.join(source.places())}")
+    for run_id, reason in source.damaged().items():
         click.echo(f"  damaged {run_id}: {reason}")
 
 
@@ -496,46 +482,21 @@ def table_cmd(store_dir, output, names, as_json, records_dir):
     per run and campaign)."""
     from pathlib import Path
 
-    from .report.results import table_and_skipped, table_of, table_records, write_table
-    from .store.store import Store
+    from .report.results import records_table, table_records, write_table
+    from .store.source import campaigns_results, reading_source
 
-    if records_dir is not None:
-        from .report.results import records_table
-        from .store.records import Records, campaign_records
-
-        records = Records(records_dir)
-        warn_misnamed(records_dir)
-        if not records.campaign_names():
-            raise DustError(f"{records_dir}: no run records here (`campaign export STORE --to {records_dir}`)")
-        known_names(names, records.campaign_names(), records_dir)
-        loaded, skipped = [], {}
-        for name in names or records.campaign_names():
-            found, damaged = campaign_records(records.root, name)
-            loaded.extend({**record, "campaign": name} for record in found)
-            skipped.update(damaged)
-        warn_skipped(skipped)
-        if not loaded:
-            raise DustError(f"{records_dir}: no valid run record here" + (f" ({len(skipped)} damaged)" if skipped else "")
-                            + f"; `campaign export STORE --to {records_dir}` writes them", exit_code=1)
-        table = records_table(loaded)
-        path = write_table(table, Path(output) if output else records.root / "tables" / "campaign.csv")
-    else:
-        store = Store(store_dir)
-        if not store.root.is_dir():
-            raise DustError(f"{store_dir}: no store here (run `campaign run SWEEP` first)")
-        damaged_campaigns = store.damaged_campaigns()
-        for problem in damaged_campaigns.values():
-            warn(f"{problem}; its runs are left out")
-        known_names(names, store.campaign_names(), store_dir)
-        rows, skipped = [], {}
-        for name in names or store.campaign_names():
-            if name not in damaged_campaigns:
-                found, damaged = table_and_skipped(store, campaign=name)
-                rows.extend(found.to_dict(orient="records"))
-                skipped.update(damaged)
-        warn_skipped(skipped)
-        table = table_of(rows)
-        path = write_table(table, Path(output) if output else store.root / "tables" / "campaign.csv")
+    source = reading_source(store_dir, records_dir)
+    for problem in source.warnings():
+        warn(problem)
+    source.check()
+    known_names(names, source.campaign_names(), source.where)
+    results, skipped, unreadable = campaigns_results(source, list(names) or source.campaign_names())
+    for problem in unreadable.values():
+        warn(f"{problem}; its runs are left out")
+    warn_skipped(skipped)
+    source.check_found(results, skipped)
+    table = records_table(results)
+    path = write_table(table, Path(output) if output else source.tables_dir / "campaign.csv")
     if as_json:
         echo_json(table_records(table), indent=1)
         return
@@ -559,8 +520,8 @@ def warn_misnamed(records_dir: str) -> None:
     """A warning for each folder of a records directory that looks like a campaign's but cannot be named so."""
     from .store.records import Records
 
-    for name, problem in Records(records_dir).misnamed().items():
-        warn(f"{Path(records_dir) / name}: {problem}; its records are not read")
+    for problem in Records(records_dir).warnings():
+        warn(problem)
 
 
 def warn_skipped(skipped: dict[str, str], campaign: str | None = None) -> None:
@@ -586,34 +547,36 @@ def figures_cmd(store_dir, out_dir, names, samples, records_dir):
     from pathlib import Path
 
     from .report.figures import campaign_figures
-    from .report.results import run_series, table_and_skipped
-    from .store.store import Store
+    from .report.results import records_series, records_table
+    from .store.settings import mixed_settings
+    from .store.source import reading_source
 
-    if records_dir is not None:
-        _figures_from_records(Path(records_dir), Path(out_dir), list(names), samples)
-        return
-    store = Store(store_dir)
-    if not store.root.is_dir():
-        raise DustError(f"{store_dir}: no store here; run a campaign first (`make smoke`, or "
-                        "`campaign run campaigns/scaling.yaml` for a scaling study)")
-    names = list(names) or store.campaign_names()
-    if not names:
-        raise DustError(f"{store_dir}: no campaign recorded in this store (run `campaign run SWEEP` first)")
-    for name in names:
+    source = reading_source(store_dir, records_dir)
+    for problem in source.warnings():
+        warn(problem)
+    source.check(need_campaigns=not names)
+    mixed = {}
+    for name in list(names) or source.campaign_names():
         try:
-            run_ids = store.campaign_run_ids(name)
+            results, skipped = source.finished(name)
         except DustError as exc:
             warn(f"{exc}; campaign {name} skipped")
             continue
-        table, skipped = table_and_skipped(store, run_ids)
         warn_skipped(skipped, name)
-        if table.empty:
-            click.echo(f"{name}: no finished runs yet; skipped")
+        if not results:
+            click.echo(f"{name}: no {source.held}; skipped")
             continue
-        files = campaign_figures(table, Path(out_dir) / name, name, samples=samples,
-                                 series=run_series(store, list(table["run_id"])),
-                                 run_dirs={run_id: store.run_dir(run_id) for run_id in table["run_id"]})
+        mixed[name] = mixed_settings([result["spec"] for result in results])
+        if mixed[name]:
+            warn(f"campaign {name}: left out, its run records are of more than one sweep ({mixed[name]})")
+            continue
+        table = records_table(results)
+        run_dirs = {result["run_id"]: result["run_dir"] for result in results if result["run_dir"] is not None}
+        files = campaign_figures(table, Path(out_dir) / name, name, samples=samples, series=records_series(results),
+                                 run_dirs=run_dirs or None)
         _report_figures(name, table, files, Path(out_dir))
+    if any(mixed.values()):
+        raise DustError(f"{sum(map(bool, mixed.values()))} campaign(s) left out (above)", exit_code=1)
 
 
 def _report_figures(name, table, files, out_dir) -> None:
@@ -622,35 +585,6 @@ def _report_figures(name, table, files, out_dir) -> None:
     if fit_md is not None:
         for line in fit_md.read_text().splitlines()[2:]:
             click.echo(f"  {line}")
-
-
-def _figures_from_records(records_dir, out_dir, names, samples) -> None:
-    from .report.figures import campaign_figures
-    from .report.results import records_series, records_table
-    from .store.records import Records, campaign_records
-    from .store.settings import mixed_settings
-
-    records = Records(records_dir)
-    warn_misnamed(records_dir)
-    names = names or records.campaign_names()
-    if not names:
-        raise DustError(f"{records_dir}: no run records here (`campaign export STORE --to {records_dir}`)")
-    mixed = {}
-    for name in names:
-        loaded, skipped = campaign_records(records_dir, name)
-        warn_skipped(skipped, name)
-        if not loaded:
-            click.echo(f"{name}: no run records; skipped")
-            continue
-        mixed[name] = mixed_settings([record["spec"] for record in loaded])
-        if mixed[name]:
-            warn(f"campaign {name}: left out, its run records are of more than one sweep ({mixed[name]})")
-            continue
-        table = records_table(loaded)
-        files = campaign_figures(table, out_dir / name, name, samples=samples, series=records_series(loaded))
-        _report_figures(name, table, files, out_dir)
-    if any(mixed.values()):
-        raise DustError(f"{sum(map(bool, mixed.values()))} campaign(s) left out (above)", exit_code=1)
 
 
 @main.command("report")

@@ -7,18 +7,17 @@ scaling fit reads this table). A damaged run is left out of the table and report
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import pandas as pd
 
 from ..channels import WORK_CHANNELS
-from ..errors import DustError
 from ..io.atomic import atomic_path
 from ..model.materials import Material
 from ..model.pair import collision_energy, mean_separation_energy
-from ..store.store import SPEC_FILE, Store
+from ..store.source import store_results
+from ..store.store import Store
 from ..store.summaries import run_summary
 
 READING_COLUMNS = ["material", "youngs_modulus_factor", "friction_mode", "spring_reset"]
@@ -43,11 +42,6 @@ TABLE_COLUMNS = [
 ]
 TABLE1_COLUMNS = {**{c.table_column: c.key for c in WORK_CHANNELS},
                   "E_kin_J": "E_kin", "E_rot_J": "E_rot", "E_pot_J": "E_pot", "E_diss_J": "E_diss", "E_fin_J": "E_fin"}
-
-
-def table_row(store: Store, run_id: str, campaign: str | None = None) -> dict:
-    spec = json.loads((store.run_dir(run_id) / SPEC_FILE).read_text())["spec"]
-    return row_of(run_id, spec, run_summary(store, run_id), campaign)
 
 
 def row_of(run_id: str, spec: dict, summary: dict, campaign: str | None = None) -> dict:
@@ -108,32 +102,9 @@ def table_and_skipped(store: Store, run_ids: list[str] | None = None,
                       campaign: str | None = None) -> tuple[pd.DataFrame, dict[str, str]]:
     """(campaign_table, run id -> why it was left out, for each damaged run among `run_ids`). The
     campaign column is `campaign`, else the store's campaigns that hold the run ("+" between two)."""
-    ids = store.campaign_run_ids(campaign) if run_ids is None else run_ids
-    names = {run_id: campaign for run_id in ids} if campaign is not None else campaigns_of(store)
-    rows, skipped = [], {}
-    for run_id in dict.fromkeys(ids):
-        state = store.inspect(run_id)
-        if state.state == "damaged":
-            skipped[run_id] = state.reason
-        elif state.state == "done":
-            try:
-                rows.append(table_row(store, run_id, names.get(run_id)))
-            except DustError as exc:  # damaged since the look at its state, or unreadable by the analysis
-                skipped[run_id] = str(exc)
-    return table_of(rows), skipped
-
-
-def campaigns_of(store: Store) -> dict[str, str]:
-    """Run id -> the names of the store's readable campaigns that hold it, joined by "+"."""
-    held: dict[str, list[str]] = {}
-    for name in store.campaign_names():
-        try:
-            ids = store.campaign_run_ids(name)
-        except DustError:
-            continue
-        for run_id in ids:
-            held.setdefault(run_id, []).append(name)
-    return {run_id: "+".join(names) for run_id, names in held.items()}
+    found, skipped = store_results(store, campaign, run_ids)
+    return table_of([row_of(r["run_id"], r["spec"], r["summary"], campaign if campaign is not None else r["campaign"])
+                     for r in found]), skipped
 
 
 COUNT_COLUMNS = ("n_grains", "orientation_seed", "N1", "N2", "n_fragments")  # whole numbers, printed as such

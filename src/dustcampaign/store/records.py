@@ -45,7 +45,7 @@ from .frames import export_excerpt
 from .integrity import json_digest
 from .record_fields import record_problem
 from .settings import settings_difference
-from .store import RUN_FILE, SPEC_FILE, Store, campaign_name_problem, is_run_id, verify_run_dir
+from .store import RUN_FILE, SPEC_FILE, Store, campaign_name_problem, damage, is_run_id, verify_run_dir
 from .summaries import run_summary
 
 RECORD_FORMAT = "dustcampaign-run-record"
@@ -203,10 +203,14 @@ class RecordState:
 
 
 class Records:
-    """A directory of campaigns' records (RECORDS/<campaign>/runs/*.json.gz)."""
+    """A directory of campaigns' records (RECORDS/<campaign>/runs/*.json.gz); a run source (source.py) of
+    its campaigns."""
+
+    held = "run records"  # what a campaign without any has none of (`campaign figures`)
 
     def __init__(self, root: str | Path) -> None:
         self.root = Path(root)
+        self.where = str(root)  # as given: messages name it so
         self._states: dict[tuple[str, str | None], RecordState | None] = {}
         self._paths: dict[str, dict[str, Path]] = {}
 
@@ -296,6 +300,59 @@ class Records:
         self._states = {key: state for key, state in self._states.items() if key[0] != run_id}
         self._paths.clear()
 
+    # ---- as a run source (source.py) ------------------------------------------
+    @property
+    def tables_dir(self) -> Path:
+        return self.root / "tables"
+
+    def places(self) -> list[str]:
+        return [self.where]
+
+    def state(self, run_id: str) -> str:
+        """done with a valid record, damaged with only damaged ones, else pending (as `status` counts)."""
+        return "done" if self.is_done(run_id) else "damaged" if self.inspect(run_id) else "pending"
+
+    def export(self, name: str) -> None:
+        """Nothing: without a store there are no runs to write the records of."""
+
+    def check(self, need_campaigns: bool = False) -> None:
+        """DustError if no campaign has records here (whether or not `need_campaigns`)."""
+        if not self.campaign_names():
+            raise DustError(f"{self.where}: no run records here (`campaign export STORE --to {self.where}`)")
+
+    def check_found(self, results: list[dict], skipped: dict[str, str]) -> None:
+        """DustError (exit code 1) if none of the records read (`results`; `skipped` the damaged) is valid."""
+        if not results:
+            raise DustError(f"{self.where}: no valid run record here" + (f" ({len(skipped)} damaged)" if skipped else "")
+                            + f"; `campaign export STORE --to {self.where}` writes them", exit_code=1)
+
+    def warnings(self) -> list[str]:
+        """What a reading command says before it reads: the folders that look like a campaign's and cannot be."""
+        return [f"{self.root / name}: {problem}; its records are not read" for name, problem in self.misnamed().items()]
+
+    def notes(self) -> list[str]:
+        """What `campaign status` says of what it cannot count: misnamed folders, damaged records, damaged
+        manifests."""
+        return [*self.warnings(), *(f"record of {run_id}: {reason}" for run_id, reason in self.damaged().items()),
+                *(f"{problem}; only the runs it holds records of are counted"
+                  for problem in self.damaged_manifests().values())]
+
+    def status(self, run_ids: list[str] | None = None) -> dict[str, int]:
+        """Store.status counts from the records alone (module-level `status`)."""
+        return status(self.root, None, run_ids)
+
+    def damaged(self, run_ids: list[str] | None = None) -> dict[str, str]:
+        """Run id -> why, for every record here (default) or of `run_ids` that has no valid copy."""
+        if run_ids is None:
+            run_ids = [run_id for name in self.campaign_names() for run_id in self.paths(name)]
+        return damage(self.inspect(run_id) for run_id in run_ids)
+
+    def finished(self, name: str) -> tuple[list[dict], dict[str, str]]:
+        """(the valid records of campaign `name`, run id -> why, for each damaged one), as
+        source.ResultSource.finished gives them (run_dir None: no run directory here)."""
+        loaded, skipped = campaign_records(self.root, name)
+        return [{**record, "run_dir": None} for record in loaded], skipped
+
 
 # ---------------------------------------------------------------------------
 # export, status, table
@@ -382,18 +439,6 @@ def status(records_dir: Path, store: Store | None = None, run_ids: list[str] | N
     counts["total"] = len(run_ids)
     counts["running"] = store.running(run_ids) if store is not None else 0
     return counts
-
-
-def damaged_records(records_dir: Path) -> dict[str, str]:
-    """Run id -> why, for every record in records_dir that has no valid copy."""
-    records = Records(records_dir)
-    found = {}
-    for name in records.campaign_names():
-        for run_id in records.paths(name):
-            state = records.inspect(run_id)
-            if state.state == "damaged":
-                found[run_id] = state.reason
-    return found
 
 
 def campaign_records(records_dir: Path, name: str) -> tuple[list[dict], dict[str, str]]:

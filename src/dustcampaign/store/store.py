@@ -63,11 +63,18 @@ class RunState:
     reason: str = ""  # why a run is damaged
 
 
+def damage(states: Iterable) -> dict[str, str]:
+    """Run id -> why it is damaged, for each damaged one among `states` (a store's RunState, a record's
+    RecordState; None for a run with nothing to look at)."""
+    return {state.run_id: state.reason for state in states if state is not None and state.state == "damaged"}
+
+
 class Store:
-    """A directory of runs and cached aggregates."""
+    """A directory of runs and cached aggregates; a run source (source.py) of its campaigns."""
 
     def __init__(self, root: str | Path) -> None:
         self.root = Path(root)
+        self.where = str(root)  # as given: messages name it so
 
     @property
     def runs_dir(self) -> Path:
@@ -80,6 +87,7 @@ class Store:
     @property
     def campaigns_dir(self) -> Path:
         return self.root / "campaigns"
+
 
     def create(self) -> None:
         for d in (self.runs_dir, self.aggregates_dir, self.campaigns_dir):
@@ -259,14 +267,23 @@ class Store:
         counts["running"] = self.running(run_ids)
         return counts
 
-    def damaged(self, run_ids: Iterable[str]) -> dict[str, str]:
-        """Run id -> why it is damaged, for each damaged run among run_ids."""
-        found = {}
-        for run_id in dict.fromkeys(run_ids):
-            state = self.inspect(run_id)
-            if state.state == "damaged":
-                found[run_id] = state.reason
-        return found
+    def damaged(self, run_ids: Iterable[str] | None = None) -> dict[str, str]:
+        """Run id -> why it is damaged, for each damaged run among run_ids (default: of every readable
+        campaign; none without a store)."""
+        if run_ids is None:
+            run_ids = self.campaign_run_ids() if self.root.is_dir() else []
+        return damage(self.inspect(run_id) for run_id in dict.fromkeys(run_ids))
+
+    # ---- as a run source (source.py) ------------------------------------------
+    def places(self) -> list[str]:
+        return [self.where]
+
+    def export(self, name: str) -> None:
+        """Nothing: a store keeps its runs where they ran."""
+
+    def notes(self) -> list[str]:
+        """What `campaign status` cannot count: the campaigns whose manifest is unreadable."""
+        return [f"{problem}; its runs are not counted" for problem in self.damaged_campaigns().values()]
 
 
 def verify_run_dir(path: Path) -> None:

@@ -580,3 +580,10 @@ def dry_run(plan, retry_failed: bool, probe: bool | None = None, probe_seconds: 
         "engine_built": engine is not None,
         "engine": engine,
     }
+
+
+def done_where(report: dict, store, records_dir: str | Path | None = None) -> str:
+    """Where dry_run's `report` found the runs done: "N done in STORE", and with `records_dir` (the one
+    dry_run was given) ", M with a record in RECORDS (done)"."""
+    records = "" if records_dir is None else f", {report['in_records']} with a record in {records_dir} (done)"
+    return f"{report['in_store']} done in {store.root}{records}"
