@@ -19,7 +19,7 @@ from rich.console import Console
 
 from dustcampaign.assembly.cache import get_aggregate
 from dustcampaign.model.materials import SILICA
-from dustcampaign.workflow.campaign import run_campaign
+from dustcampaign.workflow.campaign import Settings, run_campaign
 
 SWEEP = """\
 name: scaling
@@ -41,7 +41,7 @@ def timed_campaign(root: Path, workers: int, n: int, duration: float) -> tuple[f
     sweep.write_text(SWEEP.format(n=n, duration=duration))
     store = root / f"store{workers}"
     start = time.perf_counter()
-    run_campaign(sweep, str(store), workers=workers, console=Console(quiet=True))
+    run_campaign(sweep, Settings(store=str(store), workers=workers), Console(quiet=True))
     wall = time.perf_counter() - start
     timings = [json.loads(p.read_text()) for p in sorted(store.glob("runs/*/timing.json"))]
     return wall, timings

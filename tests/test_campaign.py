@@ -480,3 +480,47 @@ def test_an_early_stop_between_frames_dumps_its_final_state(tmp_path):
     (run_id,) = Store(tmp_path / "store").done_runs()
     summary = json.loads(campaign("analyze", tmp_path / "store" / "runs" / run_id, "--json").stdout)
     assert summary["final_time"] == pytest.approx(0.75e-6, rel=1e-9) and summary["n_frames"] == 9
+
+
+def test_a_campaign_reads_its_sweep_file_once(tmp_path, monkeypatch):
+    """The plan reads the sweep file, once: a file edited while the campaign runs changes neither its runs nor
+    the sweep its manifest records (before, the file was read three times: to plan, for the cluster options
+    and for the manifest)."""
+    import builtins
+    import io
+
+    from rich.console import Console
+
+    from dustcampaign.workflow import campaign as campaign_module
+
+    path = write_sweep(tmp_path, repeats=1)
+    planned = path.read_text()
+    reads = []
+    real_open = builtins.open
+
+    def counting_open(file, mode="r", *args, **kwargs):
+        if isinstance(file, (str, os.PathLike)) and Path(file) == path and "r" in mode:
+            reads.append(mode)
+        return real_open(file, mode, *args, **kwargs)
+
+    real_plan = campaign_module.plan_campaign
+
+    def plan_then_edit(*args, **kwargs):
+        plan = real_plan(*args, **kwargs)
+        os.write(fd := os.open(path, os.O_WRONLY | os.O_TRUNC), planned.replace("[5.0]", "[7.0]").encode())
+        os.close(fd)
+        return plan
+
+    monkeypatch.setattr(builtins, "open", counting_open)
+    monkeypatch.setattr(io, "open", counting_open)  # Path.read_text's
+    monkeypatch.setattr(campaign_module, "plan_campaign", plan_then_edit)
+    console = Console(quiet=True)
+    plan, results = campaign_module.run_campaign(path, campaign_module.Settings(), console)
+    counts = campaign_module.conclude(plan, results, console)
+    assert reads == ["rb"]
+    assert "[7.0]" in path.read_text()
+    store = Store(tmp_path / "store")
+    assert store.manifest("t")["sweep"] == planned
+    assert (counts["done"], counts["total"]) == (1, 1)
+    (run_id,) = plan.run_ids
+    assert json.loads((store.run_dir(run_id) / "spec.json").read_text())["spec"]["velocity"] == 5.0

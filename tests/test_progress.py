@@ -22,15 +22,19 @@ def console() -> Console:
     return Console(file=io.StringIO(), width=400, force_terminal=False)
 
 
-def test_progress_lines_keep_brackets(tmp_path, monkeypatch):
+def test_progress_lines_keep_brackets(tmp_path):
     store = Store(tmp_path / "br[/x]" / "store")
     tasks = [RunTask("{}", run_id, str(store.root), "agg.h5", 1, {}) for run_id in RUN_IDS]
     results = {RUN_IDS[0]: RunResult(RUN_IDS[0], "failed", 0.0, 1.0, 1.0, ENGINE_ERROR),
                RUN_IDS[1]: RunResult(RUN_IDS[1], "done", 1e-6, 1.0, 1.0),
                RUN_IDS[2]: RunResult(RUN_IDS[2], "skipped", 0.0, 0.0, 0.0, "running in process [node1]:12")}
-    monkeypatch.setattr(campaign, "run_tasks", lambda func, tasks, *a, **k: ((t, results[t.run_id]) for t in tasks))
+
+    class Finished:  # an executor whose runs have these results
+        def run(self, func, tasks, on_start=None, on_wait=None):
+            return ((t, results[t.run_id]) for t in tasks)
+
     out = console()
-    campaign._execute(tasks, {r: f"N=12 [{r[:2]}]" for r in RUN_IDS}, store, "local", 1, None, True, out)
+    campaign._execute(tasks, {r: f"N=12 [{r[:2]}]" for r in RUN_IDS}, store, Finished(), True, out)
     text = out.file.getvalue()
     assert f"N=12 [ab] [{RUN_IDS[0]}]: FAILED: {ENGINE_ERROR}" in text
     assert f"[{RUN_IDS[1]}]: simulated 1.00 us" in text

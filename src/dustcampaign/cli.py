@@ -387,14 +387,20 @@ def snapshot_cmd(run_dir, out_dir, times, color, movie, renderer):
 def run_cmd(sweep, store_dir, executor, workers, scheduler, jobs, partition, walltime, memory, mpi_ranks,
             retry_failed, dry_run, probe, as_json, verbose, records_dir):
     """Expand SWEEP (YAML) into runs and carry out those not yet in the store (or in --records)."""
-    from .workflow.campaign import run_campaign
+    from rich.console import Console
+
+    from .workflow.campaign import Settings, conclude, export_records, run_campaign
 
     if dry_run:
         _dry_run(sweep, store_dir, records_dir, retry_failed, probe, as_json, executor, workers)
         return
-    status = run_campaign(sweep, store_dir, executor, workers, scheduler, mpi_ranks, retry_failed, verbose,
-                          cluster={"jobs": jobs, "partition": partition, "walltime": walltime, "memory": memory},
-                          records_dir=records_dir)
+    settings = Settings(store_dir, records_dir, executor, workers, scheduler, retry_failed=retry_failed, verbose=verbose,
+                        cluster={"mpi_ranks": mpi_ranks, "jobs": jobs, "partition": partition, "walltime": walltime,
+                                 "memory": memory})
+    console = Console(stderr=True)
+    plan, results = run_campaign(sweep, settings, console)
+    export_records(plan, console)  # with --records
+    status = conclude(plan, results, console)
     problems = []
     if status["failed"]:
         problems.append(f"{status['failed']} of {status['total']} runs failed, the first: {status['first_failure']} "

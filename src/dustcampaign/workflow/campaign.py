@@ -1,7 +1,9 @@
-"""Turn a sweep into runs in the store: expand, skip what is done, build aggregates, execute, report.
+"""Turn a sweep into runs in the store: plan (expand, skip what is done), prepare (record the campaign, build
+aggregates, make the tasks and the executor), execute, conclude (the counts, what failed).
 
 It decides which runs to do and shows progress; the physics of a run lives in `runner.py` and the
-scheduling in `executors.py`. The campaign's state is always read back from the store.
+scheduling in `executors.py`. The sweep file is read once, by the plan. The campaign's state is always
+read back from its run source: the store, or the store seen through a records folder (store/source.py).
 """
 
 from __future__ import annotations
@@ -9,6 +11,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from rich.console import Console
 from rich.progress import (
@@ -23,19 +26,23 @@ from rich.progress import (
 from ..engine.code_digest import run_code_digest
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
+from ..io.yamlfile import read_text
 from ..model.scene_limits import check_scene
 from ..model.timestep_limits import check_spring_timestep, check_timestep
+from ..store.source import RunSource, counting_source
 from ..store.store import Store
 from .cost import PROBE_SECONDS, estimate_cost, full_particle_steps
-from .executors import TaskLost, run_tasks
+from .executors import Executor, TaskLost, make_executor
 from .runner import RunResult, RunTask, deck_parameters, execute_run, record_lost_run
-from .sweep import RunSpec, cluster_options, expand, load_sweep, sweep_material
+from .sweep import RunSpec, Sweep, cluster_options, expand, parse_sweep, sweep_material
 
 SLURM_LOG_DIR = "slurm"  # in the store: the Slurm worker job's script and each job's output
 
 
 @dataclass
 class Plan:
+    """A sweep expanded into runs, with each run's state when it was planned."""
+
     sweep_path: Path
     name: str
     store: Store
@@ -43,7 +50,13 @@ class Plan:
     run_ids: list[str]
     versions: dict
     states: dict[str, str] = field(default_factory=dict)
-    recorded: set[str] = field(default_factory=set)  # runs with a valid record (plan_campaign's records_dir)
+    sweep: Sweep | None = None  # as parsed from sweep_text
+    sweep_text: str = ""  # the file's text as read, once: what the campaign's manifest records
+    source: RunSource | None = None  # where its runs' state is read: the store (the default), or records over it
+
+    def __post_init__(self) -> None:
+        if self.source is None:
+            self.source = self.store
 
     def todo(self, retry_failed: bool) -> list[tuple[RunSpec, str]]:
         wanted = {"pending", "damaged", "failed"} if retry_failed else {"pending", "damaged"}
@@ -65,7 +78,7 @@ def versions() -> dict:
 
 def store_for(sweep_path: Path, store_option: str | None, sweep_store: str | None) -> Store:
     if store_option:
-        return Store(store_option)
+        return Store(Path(store_option))
     if sweep_store:
         p = Path(sweep_store)
         return Store(p if p.is_absolute() else sweep_path.parent / p)
@@ -81,7 +94,10 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
     machine without the built engine) every run counts as pending and `versions["engine"]` says why.
     """
     sweep_path = Path(sweep_path)
-    sweep = load_sweep(sweep_path)
+    # the file read once: what is planned is what the manifest records, whatever the file says later (as
+    # Path.read_text gives it, with universal newlines)
+    text = read_text(sweep_path, "sweep").replace("\r\n", "\n").replace("\r", "\n")
+    sweep = parse_sweep(text, sweep_path)
     material = sweep_material(sweep, sweep_path)
     check_timestep(material, sweep.numerics.timestep, sweep.axes.velocity, sweep.numerics.neighbor_skin, sweep_path)
     num = sweep.numerics
@@ -98,15 +114,10 @@ def plan_campaign(sweep_path: str | Path, store_option: str | None = None, need_
             raise
         vers = {"code": run_code_digest(), "engine": None}
     store = store_for(sweep_path, store_option, sweep.store)
+    source = counting_source(store, records_dir if vers["engine"] else None)
     run_ids = [spec.run_id(vers) for spec in specs]
-    plan = Plan(sweep_path, sweep.name, store, specs, run_ids, vers)
-    plan.states = {run_id: store.state(run_id) if vers["engine"] else "pending" for run_id in run_ids}
-    if records_dir is not None and vers["engine"]:
-        from ..store.records import Records
-
-        records = Records(records_dir)
-        plan.recorded = {run_id for run_id in run_ids if records.is_done(run_id)}
-        plan.states.update(dict.fromkeys(plan.recorded, "done"))
+    plan = Plan(sweep_path, sweep.name, store, specs, run_ids, vers, sweep=sweep, sweep_text=text, source=source)
+    plan.states = {run_id: source.state(run_id) if vers["engine"] else "pending" for run_id in run_ids}
     return plan
 
 
@@ -165,79 +176,111 @@ def prepare_aggregates(specs: list[RunSpec], store: Store, console: Console) -> 
 # ---------------------------------------------------------------------------
 # running
 # ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Settings:
+    """How `campaign run` carries out a sweep, beyond what the sweep says: its command line's options."""
+
+    store: str | None = None  # the store (default: the sweep's `store:`, else store/ beside the sweep file)
+    records: str | Path | None = None  # a records folder: a run with a valid record there is done (export_records)
+    executor: str = "local"  # where the runs run: local, dask or slurm (executors.make_executor)
+    workers: int | None = None  # local processes (default: one a core)
+    scheduler: str | None = None  # the Dask scheduler, tcp://HOST:PORT
+    cluster: dict[str, Any] = field(default_factory=dict)  # over the sweep's `cluster:` block: mpi_ranks, jobs, ...
+    retry_failed: bool = False  # run the failed runs again
+    verbose: bool = False  # a line per finished run, even on a terminal
+
+
+@dataclass
+class Prepared:
+    """A campaign ready to execute: its tasks (the runs to do, in order), their labels, and the executor."""
+
+    plan: Plan
+    tasks: list[RunTask]
+    labels: dict[str, str]
+    executor: Executor
+
+
 def run_program_sweep(store_dir: str | Path, name: str, text: str, workers: int | None = None) -> tuple[list[str], dict]:
     """Run, quietly, a sweep that a program wrote (`text`, YAML, named `name`) into the store at `store_dir`;
-    return its run ids and run_campaign's counts. The file is kept beside the store (STORE/sweeps/NAME.yaml),
+    return its run ids and conclude's counts. The file is kept beside the store (STORE/sweeps/NAME.yaml),
     so that running it again finds the campaign recorded from the same file (the store refuses a second
     file of a recorded name)."""
     path = write_text_atomic(Path(store_dir) / "sweeps" / f"{name}.yaml", text)
-    status = run_campaign(path, str(store_dir), workers=workers, console=Console(quiet=True))
-    return Store(store_dir).manifest(name)["run_ids"], status
+    console = Console(quiet=True)
+    plan, results = run_campaign(path, Settings(store=str(store_dir), workers=workers), console)
+    return Store(store_dir).manifest(name)["run_ids"], conclude(plan, results, console)
 
 
-def run_campaign(
-    sweep_path: str | Path,
-    store_option: str | None = None,
-    executor: str = "local",
-    workers: int | None = None,
-    scheduler: str | None = None,
-    mpi_ranks: int | None = None,
-    retry_failed: bool = False,
-    verbose: bool = False,
-    console: Console | None = None,
-    cluster: dict | None = None,
-    records_dir: str | Path | None = None,
-) -> dict:
-    """Carry out the sweep's runs not yet in the store; return the store's counts of its runs and, as
-    `first_failure`, the first failed run's message (None when none failed), and as `not_done` the runs
-    left to another process (run id -> why), which are neither done nor failed at the end.
+def run_campaign(sweep_path: str | Path, settings: Settings = Settings(),
+                 console: Console | None = None) -> tuple[Plan, dict[str, RunResult]]:
+    """Carry out the sweep's runs not yet done (plan, prepare, execute); return the plan and each run's result.
 
-    `mpi_ranks` and `cluster` (jobs, partition, walltime, memory: the Slurm options) override the
-    sweep's `cluster:` block. Raises a DustError when runs the workers finished are not in the store.
-    With `records_dir`, a run with a valid record there is not run, and every done run of the campaign
-    without one gets its record (records.py) at the end; the counts then include the records.
+    What comes after is the caller's: export_records (with `settings.records`), then conclude (the counts).
     """
     console = console or Console(stderr=True)
-    plan = plan_campaign(sweep_path, store_option, records_dir=records_dir)
-    options = cluster_options(load_sweep(plan.sweep_path), mpi_ranks=mpi_ranks, **(cluster or {}))
+    plan = plan_campaign(sweep_path, settings.store, records_dir=settings.records)
+    prepared = prepare(plan, settings, console)
+    return plan, execute(prepared, settings.verbose, console)
+
+
+def prepare(plan: Plan, settings: Settings, console: Console) -> Prepared:
+    """Record the campaign in the store, say what is to run, build the aggregates of the runs to do, and
+    make their tasks and the executor (`settings`: its resources override the sweep's `cluster:` block)."""
+    options = cluster_options(plan.sweep, **settings.cluster)
     store = plan.store
     store.create()
     store.clean_stale_scratch()
-    store.record_campaign(plan.name, plan.run_ids, plan.sweep_path.read_text(), plan.sweep_path)
-    todo = plan.todo(retry_failed)
+    store.record_campaign(plan.name, plan.run_ids, plan.sweep_text, plan.sweep_path)
+    todo = plan.todo(settings.retry_failed)
     n_total = len(set(plan.run_ids))
     damaged = store.damaged(run_id for _, run_id in todo)
-    where = f"{store.root}" + (f" or {records_dir}" if records_dir is not None else "")
     say(console, f"campaign {plan.sweep_path.name}: {n_total} runs, {n_total - len(todo)} already in "
-                 f"{where}, {len(todo)} to run" + (f" ({len(damaged)} of them damaged)" if damaged else ""))
+                 f"{' or '.join(plan.source.places())}, {len(todo)} to run"
+                 + (f" ({len(damaged)} of them damaged)" if damaged else ""))
     for run_id, reason in damaged.items():
         say(console, f"  damaged {run_id}: {reason}; running it again")
-    results: dict[str, RunResult] = {}
-    if todo:
-        # orientation by orientation (a campaign stopped part-way is a balanced design: sweep.expand), and
-        # within one the longest runs first: the last run to start is then a short one, so workers finish together
-        todo.sort(key=lambda item: (item[0].orientation_seed, -full_particle_steps(item[0])))
-        agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
-        tasks = []
-        for spec, run_id in todo:  # absolute paths: workers may start in any directory
-            projectile = projectile_key(spec)
-            tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root.absolute()),
-                                 str(agg_paths[aggregate_key(spec)].absolute()), options.mpi_ranks, plan.versions,
-                                 plan.states[run_id],
-                                 None if projectile is None else str(agg_paths[projectile].absolute())))
-        labels = {run_id: spec.label() for spec, run_id in todo}
-        results = _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options)
-    if records_dir is not None:
-        from ..store.records import export_campaign
-        from ..store.records import status as records_status
+    # orientation by orientation (a campaign stopped part-way is a balanced design: sweep.expand), and
+    # within one the longest runs first: the last run to start is then a short one, so workers finish together
+    todo.sort(key=lambda item: (item[0].orientation_seed, -full_particle_steps(item[0])))
+    agg_paths = prepare_aggregates([s for s, _ in todo], store, console)
+    tasks = []
+    for spec, run_id in todo:  # absolute paths: workers may start in any directory
+        projectile = projectile_key(spec)
+        tasks.append(RunTask(spec.model_dump_json(), run_id, str(store.root.absolute()),
+                             str(agg_paths[aggregate_key(spec)].absolute()), options.mpi_ranks, plan.versions,
+                             plan.states[run_id], None if projectile is None else str(agg_paths[projectile].absolute())))
+    executor = make_executor(settings.executor, settings.workers, settings.scheduler, options,
+                             store.root.absolute() / SLURM_LOG_DIR)
+    return Prepared(plan, tasks, {run_id: spec.label() for spec, run_id in todo}, executor)
 
-        exported = export_campaign(store, plan.name, Path(records_dir))
-        say(console, f"records: {len(exported['written'])} written to {records_dir}, {len(exported['kept'])} kept")
-        for run_id, reason in exported["skipped"]:
-            say(console, f"  no record of {run_id}: {reason}")
-        status = records_status(Path(records_dir), store, plan.run_ids)
-    else:
-        status = store.status(plan.run_ids)
+
+def execute(prepared: Prepared, verbose: bool, console: Console) -> dict[str, RunResult]:
+    """Carry out the prepared tasks on their executor, showing progress; return each run's result."""
+    if not prepared.tasks:
+        return {}
+    return _execute(prepared.tasks, prepared.labels, prepared.plan.store, prepared.executor, verbose, console)
+
+
+def export_records(plan: Plan, console: Console | None = None) -> None:
+    """Write the record of every done run of the campaign without one to the records folder of its run
+    source (records.export_campaign), saying how many; a store alone keeps its runs where they ran."""
+    console = console or Console(stderr=True)
+    exported = plan.source.export(plan.name)
+    if exported is None:
+        return
+    say(console, f"records: {len(exported['written'])} written to {exported['to']}, {len(exported['kept'])} kept")
+    for run_id, reason in exported["skipped"]:
+        say(console, f"  no record of {run_id}: {reason}")
+
+
+def conclude(plan: Plan, results: dict[str, RunResult], console: Console | None = None) -> dict:
+    """Print the campaign's summary; return its run source's counts of its runs and, as `first_failure`, the
+    first failed run's message (None when none failed), and as `not_done` the runs left to another
+    process (run id -> why), which are neither done nor failed at the end. Raises a DustError when runs
+    the workers finished are not in the store."""
+    console = console or Console(stderr=True)
+    store = plan.store
+    status = plan.source.status(plan.run_ids)
     _print_summary(plan, status, console)
     unrecorded = [(run_id, result.message) for run_id, result in results.items()
                   if result.state != "skipped" and store.state(run_id) == "pending"]
@@ -247,8 +290,7 @@ def run_campaign(
                         f"{store.root.absolute()} (the first, {run_id}: {first_line(message) or 'done'}): the "
                         "workers must see the store at this path, on a shared file system with room to write",
                         exit_code=1)
-    failed = [run_id for run_id in dict.fromkeys(plan.run_ids)
-              if run_id not in plan.recorded and store.state(run_id) == "failed"]
+    failed = [run_id for run_id in dict.fromkeys(plan.run_ids) if plan.source.state(run_id) == "failed"]
     # a run another process held: not done by this campaign, and maybe not at all yet
     not_done = {run_id: first_line(result.message) for run_id, result in results.items()
                 if result.state == "skipped" and store.state(run_id) not in ("done", "failed")}
@@ -256,9 +298,9 @@ def run_campaign(
             "not_done": not_done}
 
 
-def _execute(tasks, labels, store, executor, workers, scheduler, verbose, console, options=None) -> dict[str, RunResult]:
-    """Carry out the tasks, showing progress (`options`: the jobs' resources, for Slurm); return each
-    run's result."""
+def _execute(tasks: list[RunTask], labels: dict[str, str], store: Store, executor: Executor, verbose: bool,
+             console: Console) -> dict[str, RunResult]:
+    """Carry out the tasks on `executor`, showing progress; return each run's result."""
     results: dict[str, RunResult] = {}
     counts = {"done": 0, "failed": 0, "skipped": 0, "running": 0}
     columns = [TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
@@ -277,9 +319,7 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
             progress.update(bar, **counts)
 
         unfinished = {task.run_id for task in tasks}
-        for task, result in run_tasks(execute_run, tasks, executor, workers, scheduler, on_start=started,
-                                      on_wait=look_at_store, slurm=options,
-                                      log_dir=store.root.absolute() / SLURM_LOG_DIR):
+        for task, result in executor.run(execute_run, tasks, on_start=started, on_wait=look_at_store):
             if isinstance(result, TaskLost):
                 result = record_lost_run(task, result.message)
             result: RunResult
@@ -302,7 +342,7 @@ def _execute(tasks, labels, store, executor, workers, scheduler, verbose, consol
 def _print_summary(plan: Plan, status: dict, console: Console) -> None:
     say(console, f"summary: {status_line(status)} (store: {plan.store.root})")
     for run_id in dict.fromkeys(plan.run_ids):
-        if run_id not in plan.recorded and plan.store.state(run_id) == "failed":
+        if plan.source.state(run_id) == "failed":
             failure = plan.store.failure(run_id)
             say(console, f"  failed {run_id}: {first_line(failure['message'])} "
                          f"(exit code {failure.get('exit_code')}; log in {plan.store.run_dir(run_id)})")
