@@ -61,6 +61,9 @@ def markdown(document: dict) -> str:
               "60 us) at the reading's timestep: the largest of 50, 25, 12.5 ps ... at which its static springs pass "
               "the sweep's check without error or warning at A_orig (benchmarks/identification_plan.py). The timestep "
               "study: N = 300, 7 m/s, A_orig, 16 orientations, 10 us without early stop, at that dt and at dt/2.", "",
+              *([f"The runs scored were made by the engine{'s' if len(document['engines']) > 1 else ''} "
+                 + ", ".join(document["engines"]) + " (run records in benchmarks/results/identification_records/ "
+                 "count for the spec they hold, whatever code made them).", ""] if document.get("engines") else []),
               "## The readings", "", "| reading | numerics keys | dt [ps] | note |", "|---|---|---|---|"]
     for name in order:
         r = readings[name]

@@ -56,10 +56,11 @@ from identification_table import dry_run_text, markdown  # noqa: E402
 
 from dustcampaign.errors import DustError  # noqa: E402
 from dustcampaign.model.materials import resolve_material  # noqa: E402
+from dustcampaign.store.records import campaign_records, export_campaign  # noqa: E402
 from dustcampaign.store.store import Store  # noqa: E402
 from dustcampaign.store.summaries import run_summary  # noqa: E402
 from dustcampaign.workflow.campaign import run_program_sweep, versions  # noqa: E402
-from dustcampaign.workflow.sweep import expand  # noqa: E402
+from dustcampaign.workflow.sweep import RunSpec, expand  # noqa: E402
 
 __doc__ += "\n" + RANKING_RULE + "\n"
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -68,11 +69,21 @@ STATEMENT_ORDER = ("table1", "timestep", "beta", "fig6", "section31")  # cheap f
 
 class Runs:
     """The store, and the runs of a run set as the identification reads them: run when asked, else only
-    what is done already (a killed identification resumes: done runs are never run again)."""
+    what is done already (a killed identification resumes: done runs are never run again).
 
-    def __init__(self, store_dir: Path, run: bool, workers: int | None, need_engine: bool = True):
-        self.store_dir, self.run, self.workers = store_dir, run, workers
+    With a records folder (`records_dir`), every identification campaign's done runs are written there as
+    run records once it has run, and a planned run the store does not hold counts as done when the folder
+    has a record of the same spec (RunSpec.identity: the same collision, whatever code or engine made it;
+    a record names its engine). So runs committed as records in one sitting are not run again in the next,
+    after the code's changes have given every run a new id: committed records stay valid as the record of
+    the engine they name."""
+
+    def __init__(self, store_dir: Path, run: bool, workers: int | None, need_engine: bool = True,
+                 records_dir: Path | None = None):
+        self.store_dir, self.run, self.workers, self.records_dir = store_dir, run, workers, records_dir
         self.store = Store(store_dir)
+        self._recorded: dict[str, dict] | None = None
+        self.engines: set[str] = set()  # the engines that made the runs read so far
         try:
             self.versions = versions()
         except DustError:
@@ -89,22 +100,64 @@ class Runs:
         return [(spec, spec.run_id(self.versions)) for spec in specs]
 
     def done(self, run_set: RunSet, candidate: str, execute: bool = True) -> list[dict]:
+        """The set's done runs: {"run_id", "spec", "summary" (with its series), "engine"}, from the store, else
+        from a record of the same spec."""
+        name = run_set.sweep_name(candidate)
         if self.run and execute:
-            _, status = run_program_sweep(self.store_dir, run_set.sweep_name(candidate), run_set.sweep_text(candidate),
-                                          self.workers)
+            _, status = run_program_sweep(self.store_dir, name, run_set.sweep_text(candidate), self.workers)
             if status.get("first_failure"):  # scored without it; `campaign run --retry-failed` of the sweep retries
-                print(f"  {run_set.sweep_name(candidate)}: a run failed: {status['first_failure']}", flush=True)
-        if self.versions["engine"] is None:
-            return []
+                print(f"  {name}: a run failed: {status['first_failure']}", flush=True)
+            self.export(name)
+        recorded = self.recorded()
         out = []
-        for _, run_id in self.planned(run_set, candidate):
-            if self.store.state(run_id) == "done":
-                spec = json.loads((self.store.run_dir(run_id) / "spec.json").read_text())["spec"]
-                out.append({"run_id": run_id, "spec": spec, "summary": run_summary(self.store, run_id)})
+        for spec, run_id in self.planned(run_set, candidate):
+            if self.versions["engine"] is not None and self.store.state(run_id) == "done":
+                committed = json.loads((self.store.run_dir(run_id) / "spec.json").read_text())
+                out.append({"run_id": run_id, "spec": committed["spec"], "summary": run_summary(self.store, run_id),
+                            "engine": committed["versions"]["engine"]})
+            elif (record := recorded.get(identity_key(spec))) is not None:
+                out.append({"run_id": record["run_id"], "spec": record["spec"],
+                            "summary": {**record["summary"], "series": record["series"]},
+                            "engine": record["versions"]["engine"]})
+        self.engines.update(r["engine"] for r in out)
         return out
+
+    def export(self, name: str) -> None:
+        """The records of campaign `name`'s done runs into the records folder (none without one)."""
+        if self.records_dir is None or self.store.manifest(name) is None:
+            return
+        out = export_campaign(self.store, name, self.records_dir)
+        for run_id, why in out["skipped"]:
+            print(f"  {name}: no record of {run_id}: {why}", flush=True)
+        if self._recorded is not None:
+            self._add_records(name)
+
+    def recorded(self) -> dict[str, dict]:
+        """Spec identity -> a valid record of it, from every campaign in the records folder (a run set's sweep
+        name changes with its protocol's text; the specs of its runs need not)."""
+        if self._recorded is None:
+            self._recorded = {}
+            if self.records_dir is not None and Path(self.records_dir).is_dir():
+                for folder in sorted(Path(self.records_dir).iterdir()):
+                    if folder.is_dir():
+                        self._add_records(folder.name)
+        return self._recorded
+
+    def _add_records(self, name: str) -> None:
+        for record in campaign_records(Path(self.records_dir), name)[0]:
+            self._recorded.setdefault(identity_key(RunSpec.model_validate(record["spec"])), record)
+
+    def is_done(self, spec: RunSpec, run_id: str) -> bool:
+        return ((self.versions["engine"] is not None and self.store.state(run_id) == "done")
+                or identity_key(spec) in self.recorded())
 
     def run_ids(self, run_sets: list[RunSet], candidate: str) -> list[str]:
         return [run_id for s in run_sets for _, run_id in self.planned(s, candidate)]
+
+
+def identity_key(spec: RunSpec) -> str:
+    """What makes two runs the same collision, as text (RunSpec.identity)."""
+    return json.dumps(spec.identity(), sort_keys=True)
 
 
 # ---------------------------------------------------------------------------
@@ -137,10 +190,11 @@ def stiffness_stage(runs: Runs, scale: str, execute: bool) -> dict:
 # one reading's cells
 # ---------------------------------------------------------------------------
 def beta_table(runs: Runs, run_set: RunSet, candidate: str):
-    from dustcampaign.report.results import campaign_table
+    """The campaign table of the set's done runs (the store's and the records'), for the exponent fits."""
+    from dustcampaign.report.results import records_table
 
-    ids = [run_id for _, run_id in runs.planned(run_set, candidate) if runs.store.state(run_id) == "done"]
-    return campaign_table(runs.store, ids) if ids else None
+    done = runs.done(run_set, candidate, execute=False)
+    return records_table(done) if done else None
 
 
 def reading_cells(runs: Runs, name: str, numerics: dict, dt: float, only: set[str], scale: str) -> list:
@@ -158,7 +212,7 @@ def reading_cells(runs: Runs, name: str, numerics: dict, dt: float, only: set[st
 
     table1 = complete(sets["table1"])
     coarse, fine = complete(sets["timestep"][:1]), complete(sets["timestep"][1:])
-    beta = (beta_table(runs, sets["beta"][0], name) if runs.versions["engine"] and complete(sets["beta"]) else None)
+    beta = beta_table(runs, sets["beta"][0], name) if complete(sets["beta"]) else None
     return (table1_cells(table1) + fig9_cells(table1) + fig10_cells(table1)
             + section31_cells(complete(sets["section31"]))
             + fig6_cells(complete(sets["fig6"])) + beta_cells(beta) + timestep_cells(coarse, fine, dt))
@@ -196,7 +250,7 @@ def dry_run(runs: Runs, names: list[str], only: set[str], scale: str, probe: boo
 
     def row(candidate: str, statement: str, dt: float, planned: list[tuple]) -> None:
         unique = dict((run_id, spec) for spec, run_id in planned)
-        in_store = {r for r in unique if runs.versions["engine"] and runs.store.state(r) == "done"}
+        in_store = {r for r, spec in unique.items() if runs.is_done(spec, r)}
         new = {r: s for r, s in unique.items() if r not in in_store and r not in counted}
         counted.update(unique)
         sizes = estimate_cost(list(new.values()), runs.store, runs.versions["engine"], None if probe else False,
@@ -239,6 +293,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--probe", action="store_true", help="with --dry-run: measure the engine's speed where nothing has")
     ap.add_argument("--store", default="store", help="the store to run into and reuse (default: store, as make's STORE)")
     ap.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+    ap.add_argument("--records", default=str(RESULTS / "identification_records"),
+                    help="run records: each campaign's done runs are written there, and a run with a record of its "
+                    "spec there counts as done (default: benchmarks/results/identification_records; 'none': no records)")
     ap.add_argument("--tiny", action="store_true", help="every scene at N = 40 and a few us (a check of the scoring, not a result)")
     ap.add_argument("--output", default=None, help="output path without suffix (default: benchmarks/results/"
                     "model_identification, or ..._tiny with --tiny)")
@@ -252,8 +309,9 @@ def main(argv: list[str] | None = None) -> None:
     scale = "tiny" if args.tiny else "paper"
     out = Path(args.output or RESULTS / ("model_identification_tiny" if args.tiny else "model_identification"))
 
+    records_dir = None if args.records == "none" or args.tiny else Path(args.records)
     runs = Runs(Path(args.store), run=not (args.dry_run or args.score_only), workers=args.workers,
-                need_engine=not args.dry_run)
+                need_engine=not (args.dry_run or args.score_only), records_dir=records_dir)
     if args.dry_run:
         print(dry_run_text(dry_run(runs, names, only, scale, args.probe)))
         return
@@ -274,15 +332,15 @@ def main(argv: list[str] | None = None) -> None:
         score = results[name]["score"]
         print(f"  {name} ({cand['timestep'] * 1e12:g} ps): {score['met']}/{score['scored']} cells met, "
               f"rms log ratio {score['rms_log_ratio']:.3f}", flush=True)
-        write(out, results, stage, scale, waiting)
-    write(out, results, stage, scale, waiting)
+        write(out, results, stage, scale, waiting, runs.engines)
+    write(out, results, stage, scale, waiting, runs.engines)
     print(out.with_suffix(".md").read_text())
 
 
-def write(out: Path, results: dict, stage: dict, scale: str, waiting: list[str]) -> None:
+def write(out: Path, results: dict, stage: dict, scale: str, waiting: list[str], engines: set[str]) -> None:
     ranking = rank({name: r["score"] for name, r in results.items()})
     document = {"rule": RANKING_RULE, "scale": scale, "ranking": ranking, "readings": results, "stiffness": stage,
-                "not_identified_yet": waiting}
+                "not_identified_yet": waiting, "engines": sorted(engines)}
     out.parent.mkdir(parents=True, exist_ok=True)
     out.with_suffix(".json").write_text(json.dumps(finite_or_none(document), indent=1))
     out.with_suffix(".md").write_text(markdown(document))

@@ -224,3 +224,43 @@ def test_a_statement_is_scored_only_on_all_its_runs():
     assert all(v is not None for v in by_statement["Table 1"])
     assert by_statement["Fig. 6"] and all(v is None for v in by_statement["Fig. 6"])
     assert all(v is None for v in by_statement["§3.1"])
+
+
+def test_a_record_of_the_same_spec_counts_as_done_whatever_code_made_it(tmp_path):
+    """A run committed as a record by earlier code (another run id) is read, with its summary and series, for
+    the planned run of the same spec; a record of another spec is not."""
+    import gzip
+
+    import model_identification
+
+    from dustcampaign.io.atomic import gzipped_json
+    from dustcampaign.store.integrity import json_digest
+    from dustcampaign.store.records import campaign_records
+
+    fixture = Path(__file__).resolve().parent / "data" / "records_two_sizes"
+    template = campaign_records(fixture, "tiny_two_sizes")[0][0]
+    runs = model_identification.Runs(tmp_path / "store", run=False, workers=None, need_engine=False,
+                                     records_dir=tmp_path / "records")
+    run_set = model_identification.run_sets({}, 50e-12, "tiny")["table1"][0]
+    planned = runs.planned(run_set, "default")
+    assert len(planned) >= 2
+
+    def write(run_id: str, spec) -> None:
+        record = {**json.loads(json.dumps(template)), "run_id": run_id, "campaign": "id-default-table1-olddigest",
+                  "spec": spec.model_dump(mode="json"), "versions": {"code": "0" * 16, "engine": "liggghts-dust-old"}}
+        data = {"format": "dustcampaign-run-record", "format_version": 1, "sha256": json_digest(record), "record": record}
+        path = tmp_path / "records" / record["campaign"] / "runs" / f"{run_id}.json.gz"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(gzipped_json(data))
+        assert gzip.decompress(path.read_bytes())
+
+    first_spec, first_id = planned[0]
+    write("0123456789abcdef", first_spec)
+    other = first_spec.model_copy(update={"velocity": first_spec.velocity + 1.0})
+    write("fedcba9876543210", other)
+    done = runs.done(run_set, "default", execute=False)
+    assert [r["run_id"] for r in done] == ["0123456789abcdef"] and first_id != "0123456789abcdef"
+    assert done[0]["engine"] == "liggghts-dust-old" and runs.engines == {"liggghts-dust-old"}
+    assert done[0]["summary"]["series"] == template["series"]
+    assert done[0]["summary"]["final_X"] == template["summary"]["final_X"]
+    assert runs.is_done(first_spec, first_id) and not runs.is_done(planned[1][0], planned[1][1])
