@@ -22,7 +22,7 @@ from dustcampaign.engine.code_digest import engine_source_digest
 from dustcampaign.engine.decks import render_deck
 from dustcampaign.engine.native import ENGINE_ENV, engine_dir
 from dustcampaign.errors import DustError
-from dustcampaign.model.contact_check import (
+from dustcampaign.engine.contact_check import (
     DAMPED_SPEED_FACTOR,
     SCENES,
     contact_check,

@@ -15,7 +15,7 @@ from dustcampaign.analysis.fragments import (
     outcome_class,
     size_distribution,
 )
-from dustcampaign.model import contact_graph
+from dustcampaign.engine import contact_graph
 from dustcampaign.testing import DELTA0, R, random_cluster, two_clusters
 
 NATIVE = contact_graph._NATIVE

@@ -101,4 +101,4 @@ def test_a_wheel_in_a_fresh_venv_builds_its_engine_and_runs_a_sweep_outside_the_
     assert json.loads((run_dir / "spec.json").read_text())["spec"]["material"]["name"] == "ice"
     summary = json.loads(run("campaign", "analyze", str(run_dir), "--json"))
     assert summary["n_atoms"] == 40 and summary["n_frames"] > 1
-    assert run("python", "-c", "import dustcampaign.model.contact_graph as g; print(g.BACKEND)").strip() == "native"
+    assert run("python", "-c", "import dustcampaign.engine.contact_graph as g; print(g.BACKEND)").strip() == "native"

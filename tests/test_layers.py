@@ -20,8 +20,10 @@ LAYERS: list[tuple[str, set[str]]] = [
     # exceptions, where files are, input bounds, the names of the energy channels
     ("foundation", {"errors", "paths", "limits", "channels"}),
     ("io", {"io"}),  # file formats: YAML, dumps, thermo, run.h5
-    ("engine", {"engine"}),  # build and launch liggghts-dust, render decks, code digests
-    ("model", {"model"}),  # materials, contact parameters, two-grain checks
+    ("model", {"model"}),  # materials and their derived quantities, contact parameters, timestep bounds
+    # build and launch liggghts-dust, render the model's parameters into decks, the contact graph of
+    # libdustgraph.so, the two-grain checks of the engine against the model, code digests
+    ("engine", {"engine"}),
     ("assembly", {"assembly"}),  # aggregates, relaxation, their cache, the collision scene, data files
     ("analysis", {"analysis"}),  # fragments, energy, density, per-run summary
     ("store", {"store"}),  # run store, integrity, locks, records, cached summaries

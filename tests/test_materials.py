@@ -183,7 +183,7 @@ def test_materials_says_which_youngs_modulus_and_follows_the_factor():
 
 
 def test_every_contact_check_scene_has_a_unit():
-    from dustcampaign.model.contact_check import SCENE_UNITS, SCENES, SceneResult
+    from dustcampaign.engine.contact_check import SCENE_UNITS, SCENES, SceneResult
 
     assert set(SCENE_UNITS) == set(SCENES)
     res = SceneResult("sliding_yield", 5.6e-6, 5.6e-6, 0.0, 1e-2, True)

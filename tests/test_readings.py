@@ -23,7 +23,7 @@ import math
 import numpy as np
 import pytest
 
-from dustcampaign.model.contact_check import _grain, _Runner
+from dustcampaign.engine.contact_check import _grain, _Runner
 from dustcampaign.model.contact_model import contact_params
 from dustcampaign.model.materials import SILICA
 

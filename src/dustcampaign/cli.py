@@ -667,7 +667,7 @@ def export_cmd(source, records_dir, names):
 @user_errors
 def contact_check_cmd(material_path, youngs_factor, mode, workdir, as_json):
     """Run the two-grain validation scenes through the engine; exit 0 only if all pass."""
-    from .model.contact_check import contact_check
+    from .engine.contact_check import contact_check
 
     material, factor_line = material_with_factor(material_path, youngs_factor)
     results = contact_check(material, mode, workdir=workdir)

@@ -2,6 +2,6 @@
 energy channels (`energy`), density maps (`density`), the early stop's rule (`settle`), which fragments
 have left for good (`departure`), and the per-run summary (`summary`).
 
-Compute only: no engine, no store, no writing. It may import the foundation modules, `io`, `engine`
-and `model` (the contact graph, model/contact_graph.py).
+Compute only: no engine, no store, no writing. It may import the foundation modules, `io`, `model`
+and `engine` (the contact graph, engine/contact_graph.py).
 """

@@ -2,7 +2,7 @@
 X (Eq. 16), N_s (Eq. 17), the size distribution and the outcome class. Arrays in, arrays out;
 it must not read files, loop over frames or know about the engine.
 
-The contact graph and its components come from model/contact_graph.py (libdustgraph.so, or scipy
+The contact graph and its components come from engine/contact_graph.py (libdustgraph.so, or scipy
 when that is not built), with its contact criterion |x_i - x_j| < (r_i + r_j)(1 + tol) and its
 default tolerance.
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..model.contact_graph import DEFAULT_TOL, components, contact_pairs, unsorted_pairs
+from ..engine.contact_graph import DEFAULT_TOL, components, contact_pairs, unsorted_pairs
 
 __all__ = [
     "DEFAULT_TOL",

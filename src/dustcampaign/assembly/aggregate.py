@@ -58,7 +58,7 @@ from scipy.spatial import cKDTree
 from ..engine.code_digest import run_code_digest
 from ..errors import DustError
 from ..io.atomic import atomic_path
-from ..model.contact_graph import components, contact_pairs
+from ..engine.contact_graph import components, contact_pairs
 from ..model.materials import SILICA, Material, material_from_dict
 
 BUILDER = "ringl2012"

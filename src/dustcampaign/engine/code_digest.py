@@ -32,11 +32,11 @@ RUN_MODULES = (
     "assembly.scene", "assembly.datafile", "workflow.runner",  # the collision set-up and the deck's numbers
     "analysis.settle",  # the early stop's tolerance in grains
     # deck rendering, contact parameters, derived quantities
-    "engine.decks", "model.contact_model", "model.materials", "model.contact_graph", "workflow.sweep",
+    "engine.decks", "model.contact_model", "model.materials", "engine.contact_graph", "workflow.sweep",
     "io.dumps", "io.runfile", "channels",  # engine output into run.h5, the names of its energy columns
 )
 ANALYSIS_MODULES = ("analysis.summary", "analysis.energy", "analysis.fragments", "analysis.mass_transfer",
-                    "model.contact_graph", "io.runfile", "io.dumps", "channels")
+                    "engine.contact_graph", "io.runfile", "io.dumps", "channels")
 PACKAGE = __name__.partition(".")[0]
 
 

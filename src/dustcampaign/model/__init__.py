@@ -1,7 +1,7 @@
 """The physics of grains and contacts: materials and their derived quantities (`materials`), the
-contact parameters a deck takes (`contact_model`), which grains touch (`contact_graph`: contact pairs
-and connected components), the timestep bounds (`timestep_limits`), and the two-grain checks of the
-contact law against the paper (`contact_check`, which runs the engine).
+contact parameters a deck takes (`contact_model`), two-body collision quantities (`pair`), and the
+timestep and scene bounds (`timestep_limits`, `scene_limits`).
 
-It may import the foundation modules, `io` and `engine`; it knows nothing of aggregates or runs.
+It may import the foundation modules and `io`; it renders no deck, runs no engine and knows nothing of
+aggregates or runs (the engine layer above checks the engine against it: engine/contact_check.py).
 """

@@ -24,7 +24,7 @@ from ..engine.launch import EngineTimeout, describe_exit, first_error, last_line
 from ..errors import DustError
 from ..io.atomic import write_json_atomic
 from ..io.runfile import write_run
-from ..model.contact_graph import DEFAULT_TOL
+from ..engine.contact_graph import DEFAULT_TOL
 from ..model.contact_model import contact_params
 from ..store.runlock import HOST, STALE_UNREADABLE_SECONDS
 from ..store.store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store

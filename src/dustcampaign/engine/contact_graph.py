@@ -23,8 +23,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from ..engine.native import GRAPH_LIBRARY, engine_dir
 from ..errors import DustError
+from .native import GRAPH_LIBRARY, engine_dir
 
 DEFAULT_TOL = 5e-4
 

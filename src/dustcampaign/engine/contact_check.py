@@ -17,12 +17,12 @@ from scipy.integrate import solve_ivp
 from scipy.special import beta
 
 from ..channels import BY_KEY
-from ..engine.decks import render_deck
-from ..engine.launch import first_error, run_deck
 from ..errors import DustError
 from ..io.dumps import read_thermo
-from .contact_model import WORK_CHANNELS, contact_params
-from .materials import Material
+from ..model.contact_model import WORK_CHANNELS, contact_params
+from ..model.materials import Material
+from .decks import render_deck
+from .launch import first_error, run_deck
 
 SCENES = (
     "pull_off_work",
