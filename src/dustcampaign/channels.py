@@ -1,9 +1,10 @@
 """The energy channels (paper Eqs. 20-21) and the engine's energy columns: one row each, every name in it.
 
 A work channel has one key (the paper's name, "f_n", which the analysis, Table 1 and the figures use),
-the engine's name of it (the fix dust_energy column and thermo variable, "w_fn": native/README.md,
-liggghts_templates/contact_model.j2), its 1-based column k of f_dust_energy[k], and its campaign-table
-column. Every other module takes these names from here; none builds one from another. Names only.
+the engine's name of it (the fix dust_energy column and thermo variable, "w_fn": native/README.md), its
+1-based column k of f_dust_energy[k], and its campaign-table column. Every other module takes these
+names from here, the decks of liggghts_templates/ included (engine/decks.py hands them to the
+templates); none builds one from another. Names only.
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ WORK_CHANNELS: tuple[Channel, ...] = (
 POTENTIAL = EnergyColumn("e_pot", 6)  # stored elastic + adhesive energy [J]
 SPRING = EnergyColumn("e_spring", 7)  # energy stored in the friction springs [J]
 ENERGY_COLUMNS: tuple[EnergyColumn, ...] = (*WORK_CHANNELS, POTENTIAL, SPRING)  # f_dust_energy[1..7]
+# the energy columns a collision deck dumps with every frame (the spring energy is in the thermo output only)
+FRAME_COLUMNS: tuple[EnergyColumn, ...] = (*WORK_CHANNELS, POTENTIAL)
 
 CHANNELS: tuple[str, ...] = tuple(c.key for c in WORK_CHANNELS)  # the keys: f_n f_s t_r t_s t_t
 BY_KEY: dict[str, Channel] = {c.key: c for c in WORK_CHANNELS}

@@ -2,6 +2,8 @@
 
 Only typed numbers, booleans and whitelisted words reach a deck: a string from a sweep
 file can never become a LIGGGHTS command (LIGGGHTS has `shell`). No engine runs here.
+The templates type no name of an energy column or optional keyword: every template sees the
+lists of DECK_VOCABULARY, taken from channels.py and model/contact_model.py.
 """
 
 from __future__ import annotations
@@ -14,13 +16,24 @@ from pathlib import Path
 
 import jinja2
 
+from .. import channels
 from ..errors import DustError
+from ..model.contact_model import KEYWORD_CHOICES, OPTIONAL_DEFAULTS, THERMO_VARIABLES
 from ..paths import TEMPLATE_DIR
 
 # Words a deck may contain that come from user input: enum values and file names we make.
 _SAFE_WORD = re.compile(r"^[A-Za-z0-9_.\-/]+$")
-ALLOWED_WORDS = frozenset({"static", "kinetic", "on", "off", "yes", "no", "total", "elastic", "history",
-                           "as_sliding", "cdt", "mindlin", "lubkin", "critical"})
+ALLOWED_WORDS = frozenset({"on", "off", "yes", "no"}.union(*KEYWORD_CHOICES.values()))
+
+# The names every template sees (Jinja globals), so that none types them:
+DECK_VOCABULARY = {
+    "energy_columns": channels.ENERGY_COLUMNS,  # fix dust_energy's columns in order: .engine, .per_atom
+    "work_channels": channels.WORK_CHANNELS,  # the work channels, whose sum e_total subtracts
+    "potential": channels.POTENTIAL,  # the stored elastic + adhesive energy
+    "frame_columns": channels.FRAME_COLUMNS,  # the energy columns a collision frame dumps
+    "thermo_variables": THERMO_VARIABLES,  # what cm.energy_thermo() prints, each as v_<name>
+    "optional_keywords": OPTIONAL_DEFAULTS,  # keyword -> the engine's default; cm.pair() writes it otherwise
+}
 
 
 def _check_value(key: str, value: object) -> None:
@@ -64,6 +77,7 @@ def _environment(template_dir: Path) -> jinja2.Environment:
         autoescape=False,
     )
     env.filters["g"] = lambda x: repr(float(x))  # full precision float in a deck
+    env.globals.update(DECK_VOCABULARY)
     return env
 
 

@@ -1,15 +1,12 @@
 """Typed parameters for the dust contact model, as liggghts_templates/contact_model.j2 expects them.
 
 Turns a Material plus the run's contact choices into a dict of numbers, booleans and enum
-words; it renders no deck and runs no engine.
+words, named as the engine's keywords; it renders no deck and runs no engine.
 """
 
 from __future__ import annotations
 
-import math
-
 from .. import channels
-from ..errors import DustError
 from .materials import Material
 
 FRICTION_MODES = ("static", "kinetic")
@@ -20,15 +17,17 @@ TORQUE_FRICTION_MODES = ("as_sliding", "static", "kinetic", "cdt")
 SPRING_RESETS = ("total", "elastic", "history")
 SLIDING_STIFFNESSES = ("mindlin", "critical")  # the static sliding spring: Mindlin's, or Wada et al.'s xi_crit
 TWISTING_STIFFNESSES = ("lubkin", "critical")  # the static twisting spring: Lubkin's, or 1/(16 pi) rad
+# the allowed words of each choice keyword, in the engine's order (tests/test_submodels.py)
+KEYWORD_CHOICES = {"friction": FRICTION_MODES, "rolling_twisting_friction": TORQUE_FRICTION_MODES,
+                   "spring_reset": SPRING_RESETS, "sliding_stiffness": SLIDING_STIFFNESSES,
+                   "twisting_stiffness": TWISTING_STIFFNESSES}
 # the keywords cm.pair() writes only when they differ from these (the engine's defaults), so that the
 # decks of runs that leave them alone stay as they were before the keywords existed
 OPTIONAL_DEFAULTS = {"rolling_twisting_friction": "as_sliding", "sliding_stiffness": "mindlin",
                      "sliding_stiffness_factor": 1.0, "twisting_stiffness": "lubkin", "twisting_stiffness_factor": 1.0}
-# The engine's names (channels.py) of the columns of the per-atom fix dust_energy, 1-based as a deck
-# writes f_dust_energy[k], and of the work channels (paper Eqs. 20-21, Table 1 order; negative = dissipated).
-ENERGY_COLUMNS = tuple(c.engine for c in channels.ENERGY_COLUMNS)
+# The engine's names (channels.py) of the work channels (paper Eqs. 20-21, Table 1 order; negative = dissipated).
 WORK_CHANNELS = tuple(c.engine for c in channels.WORK_CHANNELS)
-# Thermo variables cm.energy_thermo() prints, in order.
+# Thermo variables cm.energy_thermo() prints, in order (engine/decks.py hands them to the templates).
 THERMO_VARIABLES = ("e_kin", "e_rot", channels.POTENTIAL.engine, *WORK_CHANNELS, channels.SPRING.engine, "e_total")
 
 
@@ -52,34 +51,15 @@ def contact_params(
     twisting_stiffness_factor: float = 1.0,
     energy: bool = True,
 ) -> dict:
-    """The `contact` mapping for cm.pair(); damping_a defaults to the material's A_orig.
+    """The `contact` mapping for cm.pair(), one entry per keyword of the engine's table (`liggghts-dust
+    --dust-keywords`, tests/test_submodels.py); damping_a defaults to the material's A_orig.
 
-    `surface_energy` overrides the material's gamma (the elastic validation scenes use 0).
+    `surface_energy` overrides the material's gamma (the elastic validation scenes use 0). The values are
+    not checked here: a sweep's are checked by its schema (workflow/sweep.py) against the engine's ranges
+    (tests/test_submodels.py), and the engine checks every deck it reads.
     """
-    if friction not in FRICTION_MODES:
-        raise DustError(f"friction mode {friction!r} is not one of {list(FRICTION_MODES)}")
     damping = material.damping_a_orig if damping_a is None else float(damping_a)
     gamma = material.surface_energy if surface_energy is None else float(surface_energy)
-    for key, value in (("damping_a", damping), ("surface_energy", gamma)):
-        if not math.isfinite(value) or value < 0:
-            raise DustError(f"contact parameter '{key}' must be a finite number >= 0, got {value!r}")
-    if not math.isfinite(kinetic_reg) or kinetic_reg <= 0:  # the engine's range (liggghts-dust --dust-keywords)
-        raise DustError(f"contact parameter 'kinetic_reg' must be a finite number > 0, got {kinetic_reg!r}")
-    if spring_reset not in SPRING_RESETS:
-        raise DustError(f"spring reset {spring_reset!r} is not one of {list(SPRING_RESETS)}")
-    if not math.isfinite(tangential_youngs_factor) or tangential_youngs_factor <= 0:
-        raise DustError(f"contact parameter 'tangential_youngs_factor' must be > 0, got {tangential_youngs_factor!r}")
-    if spring_damping is not None and (not math.isfinite(spring_damping) or spring_damping < 0):
-        raise DustError(f"contact parameter 'spring_damping' must be >= 0, got {spring_damping!r}")
-    for key, value, allowed in (("rolling_twisting_friction", rolling_twisting_friction, TORQUE_FRICTION_MODES),
-                                ("sliding_stiffness", sliding_stiffness, SLIDING_STIFFNESSES),
-                                ("twisting_stiffness", twisting_stiffness, TWISTING_STIFFNESSES)):
-        if value not in allowed:
-            raise DustError(f"contact parameter '{key}' {value!r} is not one of {list(allowed)}")
-    for key, value in (("sliding_stiffness_factor", sliding_stiffness_factor),
-                       ("twisting_stiffness_factor", twisting_stiffness_factor)):
-        if not math.isfinite(value) or value <= 0:
-            raise DustError(f"contact parameter '{key}' must be > 0, got {value!r}")
     return {
         "youngs_modulus": float(material.youngs_modulus),
         "youngs_modulus_factor": float(material.youngs_modulus_factor),
