@@ -26,8 +26,8 @@ from dustcampaign.analysis.density import contact_midpoints, density_map
 from dustcampaign.analysis.fragments import contact_pairs, fragment_labels
 from dustcampaign.assembly.aggregate import build_aggregate
 from dustcampaign.assembly.scene import collision_setup
-from dustcampaign.io.dumps import read_binary_dump
 from dustcampaign.engine import contact_graph
+from dustcampaign.io.dumps import read_binary_dump
 from dustcampaign.testing import MASS, R, binary_frame, two_clusters, write_log
 
 HERE = Path(__file__).resolve().parent

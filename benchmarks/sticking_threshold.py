@@ -21,7 +21,12 @@ import math
 import tempfile
 from pathlib import Path
 
-from dustcampaign.engine.contact_check import _grain, _Runner, damped_restitution_reference, hertz_contact_time
+from dustcampaign.engine.contact_check import (
+    _grain,
+    _Runner,
+    damped_restitution_reference,
+    hertz_contact_time,
+)
 from dustcampaign.model.contact_model import contact_params
 from dustcampaign.model.materials import resolve_material
 

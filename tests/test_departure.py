@@ -136,9 +136,9 @@ numerics:
 def test_removing_departed_grains_keeps_the_outcome_and_the_energy_balance(tmp_path):
     from dustcampaign.analysis.fragments import fragment_labels
     from dustcampaign.analysis.summary import analyze_run
+    from dustcampaign.engine.contact_graph import DEFAULT_TOL
     from dustcampaign.io.dumps import read_thermo
     from dustcampaign.io.runfile import RunFile
-    from dustcampaign.engine.contact_graph import DEFAULT_TOL
     from dustcampaign.model.materials import resolve_material
 
     silica = resolve_material("silica")

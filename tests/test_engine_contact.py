@@ -19,9 +19,6 @@ from dustcampaign.cli import main
 from dustcampaign.engine import launch as engine
 from dustcampaign.engine import native as engine_build
 from dustcampaign.engine.code_digest import engine_source_digest
-from dustcampaign.engine.decks import render_deck
-from dustcampaign.engine.native import ENGINE_ENV, engine_dir
-from dustcampaign.errors import DustError
 from dustcampaign.engine.contact_check import (
     DAMPED_SPEED_FACTOR,
     SCENES,
@@ -30,6 +27,9 @@ from dustcampaign.engine.contact_check import (
     hertz_contact_time,
     sticking_velocity,
 )
+from dustcampaign.engine.decks import render_deck
+from dustcampaign.engine.native import ENGINE_ENV, engine_dir
+from dustcampaign.errors import DustError
 from dustcampaign.model.contact_model import contact_params
 from dustcampaign.model.materials import SILICA, load_material
 

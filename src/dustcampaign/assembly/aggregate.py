@@ -56,9 +56,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..engine.code_digest import run_code_digest
+from ..engine.contact_graph import components, contact_pairs
 from ..errors import DustError
 from ..io.atomic import atomic_path
-from ..engine.contact_graph import components, contact_pairs
 from ..model.materials import SILICA, Material, material_from_dict
 
 BUILDER = "ringl2012"
