@@ -46,9 +46,9 @@ CDT = {"rolling_twisting_friction": "cdt"}
 CRITICAL = {"sliding_stiffness": "critical", "twisting_stiffness": "critical"}
 FIXED_CANDIDATES: dict[str, dict] = {
     "default": {},  # static springs, elastic reset, spring damping A, Y x 0.5 everywhere
-    "kinetic": {"friction_mode": "kinetic"},  # the paper's equations as written, regularised
+    "kinetic": {"friction": "kinetic"},  # the paper's equations as written, regularised
     "cdt-static": CDT,  # reading 1: one kinetic torque along the relative spin, static sliding spring
-    "cdt-kinetic": {**CDT, "friction_mode": "kinetic"},  # reading 1 with the kinetic sliding law
+    "cdt-kinetic": {**CDT, "friction": "kinetic"},  # reading 1 with the kinetic sliding law
     "static-sliding-kinetic-torques": {"rolling_twisting_friction": "kinetic"},  # the torques' two laws, split
     "history": {"spring_reset": "history"},  # reading 2: LIGGGHTS' tangential_model_history
     "critical": CRITICAL,  # reading 3: Wada et al.'s critical displacements

@@ -51,7 +51,7 @@ from dustcampaign.store.store import Store
 from dustcampaign.workflow.campaign import run_program_sweep
 from dustcampaign.workflow.cost import core_seconds_of
 from dustcampaign.workflow.runner import TIMING_FILE
-from dustcampaign.workflow.sweep import Numerics
+from dustcampaign.workflow.sweep import Numerics, numerics_of_stored
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SIZES = (1250, 2500, 3750)
@@ -138,7 +138,7 @@ def table_rows(store: Store, run_ids: list[str]) -> list[dict]:
 def same_numerics(numerics: dict, wanted: dict) -> bool:
     """Whether a run's `numerics` (as its spec holds them: keys added since take their defaults) are `wanted`
     (Numerics.model_dump()), the early stop aside."""
-    full = Numerics(**{k: v for k, v in numerics.items() if k != "early_stop"}).model_dump()
+    full = Numerics(**{k: v for k, v in numerics_of_stored(numerics).items() if k != "early_stop"}).model_dump()
     return all(full.get(k) == v for k, v in wanted.items() if k != "early_stop")
 
 

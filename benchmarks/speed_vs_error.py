@@ -48,7 +48,7 @@ numerics:
   duration: {duration}
   thermo_interval: 10.0e-9
   dump_interval: 0.25e-6
-  friction_mode: {friction}
+  friction: {friction}
   neighbor_skin: {skin}
   channels: {{sliding: true, rolling: {rolling}, twisting: {rolling}}}
   early_stop: {{enabled: {early}, settle_time: 2.0e-6, check_interval: 0.25e-6, outcome_tolerance: 0.01,

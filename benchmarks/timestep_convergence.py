@@ -38,10 +38,10 @@ VARIANTS: dict[str, dict] = {
     "total-reset": {"spring_reset": "total"},
     "Y1-total-reset": {"youngs_modulus_factor": 1.0, "spring_reset": "total"},  # the defaults before this study
     "Y1-elastic-reset": {"youngs_modulus_factor": 1.0, "spring_reset": "elastic"},
-    "no-spring-damping": {"spring_damping": 0.0},
+    "no-spring-damping": {"spring_damping_ratio": 0.0},
     "sliding-only": SLIDING_ONLY,
     "sliding-only-total-reset": {**SLIDING_ONLY, "spring_reset": "total"},
-    "kinetic": {"friction_mode": "kinetic"},
+    "kinetic": {"friction": "kinetic"},
     "no-friction": {"channels": {"sliding": False, "rolling": False, "twisting": False}},
 }
 CHANNEL_COLUMNS = tuple(c.table_column for c in WORK_CHANNELS)  # W_f_n_J ... W_t_t_J

@@ -16,7 +16,7 @@ numerics:
   duration: 10.0e-6
   thermo_interval: 10.0e-9
   dump_interval: 0.25e-6
-  friction_mode: static
+  friction: static
   early_stop:
     enabled: true
     settle_time: 2.0e-6

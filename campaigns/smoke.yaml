@@ -14,7 +14,7 @@ numerics:
   duration: 4.0e-6
   thermo_interval: 10.0e-9
   dump_interval: 0.1e-6
-  friction_mode: static
+  friction: static
   remove_departed: true
   early_stop:
     enabled: true

@@ -16,4 +16,4 @@ numerics:
   duration: 2.5e-6
   thermo_interval: 10.0e-9
   dump_interval: 0.1e-6
-  friction_mode: static
+  friction: static

@@ -68,7 +68,7 @@ def test_throughput_measured_from_finished_runs(tmp_path, store):
     finish(store, spec, 10e-6, 0.5, seed=100)
     finish(store, spec, 20e-6, 2.0, seed=101, mpi_ranks=2)
     finish(store, spec, 20e-6, 99.0, seed=102, engine="an older engine")  # not this engine: left out
-    kinetic = spec.model_copy(update={"numerics": spec.numerics.model_copy(update={"friction_mode": "kinetic"})})
+    kinetic = spec.model_copy(update={"numerics": spec.numerics.model_copy(update={"friction": "kinetic"})})
     finish(store, kinetic, 20e-6, 99.0, seed=103)  # other force settings: left out
     (size,) = estimate_cost(specs, store, ENGINE, probe=False)
     rate = (8e6 + 16e6) / (0.5 + 4.0)

@@ -188,3 +188,29 @@ def test_every_contact_check_scene_has_a_unit():
     assert set(SCENE_UNITS) == set(SCENES)
     res = SceneResult("sliding_yield", 5.6e-6, 5.6e-6, 0.0, 1e-2, True)
     assert res.to_dict()["unit"] == "N" and "note" not in res.to_dict()
+
+
+def test_a_material_files_youngs_modulus_factor_warns_and_still_multiplies(tmp_path):
+    """The one factor on Y is the sweep's numerics.youngs_modulus_factor; a material file that still sets one
+    is read as before (the two multiply) with a warning naming the sweep's key."""
+    import warnings
+
+    import yaml
+
+    from dustcampaign.errors import DustWarning
+    from dustcampaign.workflow.sweep import expand, load_sweep, sweep_material
+
+    (tmp_path / "plain.yaml").write_text(yaml.safe_dump(GOOD))
+    (tmp_path / "factor.yaml").write_text(yaml.safe_dump({**GOOD, "youngs_modulus_factor": 0.8}))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert load_material(tmp_path / "plain.yaml").youngs_modulus_factor == 1.0
+    with pytest.warns(DustWarning, match=r"factor.yaml:line \d+: key 'youngs_modulus_factor' of a material file is set "
+                                         r"in the sweep now, as numerics.youngs_modulus_factor"):
+        assert load_material(tmp_path / "factor.yaml").youngs_modulus_factor == 0.8
+    sweep_path = tmp_path / "s.yaml"
+    sweep_path.write_text("name: s\nmaterial: factor.yaml\naxes: {n_grains: [100], velocity: [10.0]}\n")
+    sweep = load_sweep(sweep_path)
+    with pytest.warns(DustWarning):
+        (spec,) = expand(sweep, sweep_material(sweep, sweep_path))
+    assert Material(**spec.material).effective_youngs_modulus == pytest.approx(54e9 * 0.8 * 0.5)

@@ -24,7 +24,7 @@ numerics:
   duration: 1.5e-6
   thermo_interval: 10.0e-9
   dump_interval: 0.1e-6
-  friction_mode: {mode}
+  friction: {mode}
 """
 
 

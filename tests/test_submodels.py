@@ -4,7 +4,9 @@
   and its row, runs the kernel with it on a block of random contacts, and must reproduce the stock
   `off` reading exactly while leaving sliding and twisting as the default reading has them.
 - The energy columns have one order, in one header: the engine prints it (`--dust-channels`) and it
-  must be the order of `dustcampaign.channels`.
+  must be the order of `dustcampaign.channels`, which the decks take (tests/test_decks.py).
+- The deck's keywords are the engine's table (`--dust-keywords`): contact_params writes exactly them, and
+  the user's schemas (the sweep's, a material file's) take their choices, defaults and ranges.
 - The history layout is computed from the units' sizes: no hand-numbered slot enum and no literal
   channel count is left in native/.
 """
@@ -95,42 +97,88 @@ def test_contact_params_writes_exactly_the_engines_keywords():
     assert written == engine, f"engine only: {sorted(engine - written)}; Python only: {sorted(written - engine)}"
 
 
-@pytest.mark.engine
-def test_contact_params_defaults_choices_and_ranges_are_the_engines():
-    """Python's defaults, allowed names and accepted ranges of each keyword are the engine's: a value
-    on the boundary of the engine's range is refused by contact_params exactly when the engine refuses it."""
-    import inspect
+# The user's key of each engine keyword and the schema that checks it: the one check of a value before the
+# engine's own (contact_params checks nothing). A sweep's numerics, its axes (A = damping_ratio x A_orig) or
+# a material file; spring_damping [s] is spring_damping_ratio x A, so the two have one range.
+USER_KEYS = {
+    "youngs_modulus": ("material", "youngs_modulus"), "poisson_ratio": ("material", "poisson_ratio"),
+    "surface_energy": ("material", "surface_energy"), "rolling_yield_length": ("material", "rolling_yield_length"),
+    "damping_a": ("axes", "damping_ratio"), "youngs_modulus_factor": ("numerics", "youngs_modulus_factor"),
+    "spring_damping": ("numerics", "spring_damping_ratio"), "friction": ("numerics", "friction"),
+    **{name: ("numerics", name) for name in ("rolling_twisting_friction", "spring_reset", "sliding_stiffness",
+                                              "sliding_stiffness_factor", "twisting_stiffness",
+                                              "twisting_stiffness_factor", "tangential_youngs_factor", "kinetic_reg")},
+}
+# where the user's schema refuses a value the engine takes, and why
+STRICTER = {"surface_energy": "a dust material is adhesive (the elastic scenes of contact_check pass 0 to contact_params)"}
+# the sweep's defaults that are the paper's reading rather than the engine's default
+READING_DEFAULTS = {"youngs_modulus_factor": 0.5}
 
-    from dustcampaign.errors import DustError
-    from dustcampaign.model import contact_model
+
+def _accepted(schema: str, key: str, value) -> bool:
+    """Whether the user's schema takes `value` for `key` (the rest at silica's or the defaults)."""
+    from dataclasses import asdict
+
+    from pydantic import ValidationError
+
+    from dustcampaign.model.materials import SILICA, MaterialFile
+    from dustcampaign.workflow.sweep import Axes, Numerics
+
+    value = float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+    data = {"material": {**asdict(SILICA), key: value}, "axes": {"n_grains": [10], "velocity": [1.0], key: [value]},
+            "numerics": {key: value}}[schema]
+    model = {"material": MaterialFile, "axes": Axes, "numerics": Numerics}[schema]
+    try:
+        model.model_validate(data)
+    except ValidationError:
+        return False
+    return True
+
+
+def _user_default(schema: str, key: str):
     from dustcampaign.model.materials import SILICA
+    from dustcampaign.workflow.sweep import Axes, Numerics
 
-    keywords = engine_keywords()
+    if schema == "material":
+        return getattr(SILICA, key)
+    return (Numerics.model_fields[key].default if schema == "numerics" else Axes.model_fields[key].default[0])
+
+
+@pytest.mark.engine
+def test_user_schemas_take_the_engines_choices_defaults_and_ranges():
+    """The sweep schema and the material file take exactly the engine's choices, in its order, and refuse
+    a value at the boundary of the engine's range exactly when the engine does (STRICTER aside); the
+    defaults of contact_params and of the sweep are the engine's (READING_DEFAULTS aside)."""
+    import inspect
+    import typing
+
+    from dustcampaign.model import contact_model
+    from dustcampaign.workflow.sweep import Numerics
+
+    keywords = {name: k for name, k in engine_keywords().items()
+                if not k["sub_model"].startswith("diagnostics") and k["kind"] != "switch"}
+    assert set(keywords) == set(USER_KEYS), f"engine keywords without a user key: {sorted(set(keywords) - set(USER_KEYS))}"
     signature = inspect.signature(contact_model.contact_params).parameters
-    choices = {"friction": contact_model.FRICTION_MODES, "rolling_twisting_friction": contact_model.TORQUE_FRICTION_MODES,
-               "spring_reset": contact_model.SPRING_RESETS, "sliding_stiffness": contact_model.SLIDING_STIFFNESSES,
-               "twisting_stiffness": contact_model.TWISTING_STIFFNESSES}
-    for name, allowed in choices.items():
-        assert tuple(keywords[name]["choices"]) == allowed, name
-    for name, default in contact_model.OPTIONAL_DEFAULTS.items():  # what cm.pair() leaves out of a deck
-        assert keywords[name]["default"] == default, name
     checked = 0
     for name, k in keywords.items():
-        if name not in signature or k["required"]:
-            continue  # set from the material, not a parameter of contact_params
-        default = signature[name].default
+        schema, key = USER_KEYS[name]
+        if name in signature and k["default"] is not None:
+            assert signature[name].default == k["default"], f"{name}: contact_params default {signature[name].default!r}"
         if k["default"] is not None:
-            assert default == k["default"], f"{name}: Python default {default!r}, engine {k['default']!r}"
-        if k["kind"] != "number":
+            assert _user_default(schema, key) == READING_DEFAULTS.get(name, k["default"]), f"{key}: default"
+        if k["kind"] == "choice":
+            assert typing.get_args(Numerics.model_fields[key].annotation) == tuple(k["choices"]), key
+            assert contact_model.KEYWORD_CHOICES[name] == tuple(k["choices"]), name
+            assert not _accepted(schema, key, "sticky")
+            checked += 1
             continue
-        low, included = k["range"]["min"], k["range"]["min_included"]
-        refused_at_min = False
-        try:
-            contact_model.contact_params(SILICA, **{name: low})
-        except DustError:
-            refused_at_min = True
-        assert refused_at_min == (not included), f"{name} = {low}: Python refuses {refused_at_min}, engine {not included}"
-        with pytest.raises(DustError):
-            contact_model.contact_params(SILICA, **{name: low - 1.0})
+        bounds = k["range"]
+        assert _accepted(schema, key, _user_default(schema, key)), f"{key}: its default is refused"
+        for end, included, outside in (("min", bounds["min_included"], -1.0), ("max", bounds["max_included"], 1.0)):
+            if bounds[end] is None:
+                continue
+            expected = included and name not in STRICTER
+            assert _accepted(schema, key, bounds[end]) == expected, f"{key} = {bounds[end]}: schema {not expected}"
+            assert not _accepted(schema, key, bounds[end] + outside), f"{key} = {bounds[end] + outside} taken"
         checked += 1
-    assert checked >= 5  # kinetic_reg, spring_damping, the two stiffness factors, tangential_youngs_factor
+    assert checked == len(USER_KEYS) == 16

@@ -68,7 +68,7 @@ def test_paper_campaign_has_450_runs(repo_root):
         ("  repeats: 2", "  repeats: 2\n  colour: blue", "axes.colour", 7),
         ("  n_grains: [20, 40]", "  n_grains: []", "axes.n_grains", 3),
         ("  timestep: 50e-12", "  timestep: fast", "numerics.timestep", 8),
-        ("  duration: 1.0e-6", "  duration: 1.0e-6\n  friction_mode: sticky", "numerics.friction_mode", 10),
+        ("  duration: 1.0e-6", "  duration: 1.0e-6\n  friction: sticky", "numerics.friction", 10),
         ("name: test", "name: 'x; shell rm -rf /'", "name", 1),
     ],
 )
@@ -443,3 +443,66 @@ def test_the_committed_paper_records_are_the_expansion_of_its_sweep(repo_root):
     sweep = load_sweep(path)
     assert sorted(spec.run_id(versions) for spec in expand(sweep, sweep_material(sweep, path))) == sorted(committed)
     assert len(set(committed)) == 450
+
+
+# ---- renamed numerics keys: the old name is read as the new one, with a warning ----
+
+RENAMED = [("friction_mode", "friction", "kinetic", "friction kinetic sliding on &"),
+           ("spring_damping", "spring_damping_ratio", 0.5, "spring_damping 2.5e-10 &")]  # 0.5 x A = 0.5 x 5e-10 s
+
+
+@pytest.mark.parametrize(("old", "new", "value", "deck_line"), RENAMED)
+def test_an_old_numerics_name_gives_the_new_names_specs_and_decks(tmp_path, old, new, value, deck_line):
+    import warnings
+
+    from dustcampaign.errors import DustWarning
+
+    with pytest.warns(DustWarning, match=rf"sweep.yaml:line 10: key 'numerics.{old}' is now called 'numerics.{new}'"):
+        old_runs = expand(load_sweep(write(tmp_path, BASE + f"  {old}: {value}\n")), SILICA)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the new name: no warning
+        new_runs = expand(load_sweep(write(tmp_path, BASE + f"  {new}: {value}\n")), SILICA)
+    default = expand(load_sweep(write(tmp_path, BASE)), SILICA)
+    assert [r.model_dump() for r in old_runs] == [r.model_dump() for r in new_runs] != [r.model_dump() for r in default]
+    assert [r.run_id({}) for r in old_runs] == [r.run_id({}) for r in new_runs]
+    assert pair_block(old_runs[1]) == pair_block(new_runs[1])
+    assert f"                {deck_line}" in pair_block(new_runs[1]).splitlines()
+    assert getattr(new_runs[1].numerics, new) == value
+
+
+@pytest.mark.parametrize(("old", "new", "value", "deck_line"), RENAMED)
+def test_a_sweep_setting_both_names_is_refused(tmp_path, old, new, value, deck_line):
+    with pytest.raises(DustError, match=rf"key 'numerics.{old}' is the old name of 'numerics.{new}', which the file "
+                                        rf"sets too; keep 'numerics.{new}' only"):
+        load_sweep(write(tmp_path, BASE + f"  {old}: {value}\n  {new}: {value}\n"))
+
+
+def test_a_stored_spec_keeps_the_records_names_and_reads_back():
+    from dustcampaign.testing import run_spec
+    from dustcampaign.workflow.sweep import RunSpec
+
+    spec = run_spec()
+    spec = spec.model_copy(update={"numerics": spec.numerics.model_copy(update={"friction": "kinetic",
+                                                                                "spring_damping_ratio": 0.25})})
+    stored = spec.model_dump(mode="json")["numerics"]
+    assert (stored["friction_mode"], stored["spring_damping"]) == ("kinetic", 0.25)
+    assert "friction" not in stored and "spring_damping_ratio" not in stored
+    assert RunSpec.model_validate_json(spec.model_dump_json()) == spec
+
+
+@pytest.mark.parametrize("campaign", ["paper", "mass_ratio"])
+def test_committed_records_specs_give_their_run_ids(repo_root, campaign):
+    """A committed record's spec, read as a RunSpec, hashes to the record's own run id with its versions:
+    the committed records stay valid under the renamed numerics. (results/scaling/'s specs hold an early-stop
+    key of an older schema, early_stop.kinetic_tolerance, and are read as records only.)"""
+    import gzip
+    import json
+
+    from dustcampaign.workflow.sweep import RunSpec
+
+    paths = sorted((repo_root / "results" / campaign / "runs").glob("*.json.gz"))[:3]
+    assert len(paths) == 3
+    for path in paths:
+        record = json.loads(gzip.open(path).read())["record"]
+        spec = RunSpec.model_validate({**record["spec"], "sweep": record["campaign"]})
+        assert spec.run_id(record["versions"]) == record["run_id"] == path.name.split(".")[0]

@@ -90,5 +90,5 @@ def test_a_much_stiffer_sliding_spring_is_refused(tmp_path, factor, limit):
     path.write_text(SPRING_SWEEP + f"  sliding_stiffness_factor: {factor}\n")
     with pytest.raises(DustError, match=f"numerics.timestep.*the {limit} .*static sliding spring"):
         plan_campaign(path, need_engine=False)
-    path.write_text(SPRING_SWEEP + f"  sliding_stiffness_factor: {factor}\n  friction_mode: kinetic\n")
+    path.write_text(SPRING_SWEEP + f"  sliding_stiffness_factor: {factor}\n  friction: kinetic\n")
     plan_campaign(path, need_engine=False)  # the kinetic law keeps no spring

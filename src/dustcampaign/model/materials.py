@@ -7,6 +7,7 @@ this module computes numbers only: it runs no engine and reads no file but a mat
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Annotated
@@ -22,8 +23,8 @@ from pydantic import (
     field_validator,
 )
 
-from ..errors import DustError
-from ..io.yamlfile import read_yaml, validated
+from ..errors import DustError, DustWarning
+from ..io.yamlfile import key_lines, read_yaml, validated
 from ..limits import MAX_OVERLAP_FRACTION, MAX_YOUNGS_MODULUS
 from ..paths import MATERIALS_DIR
 
@@ -48,8 +49,9 @@ class Material:
     surface_energy: float = 0.05  # gamma [J/m^2]
     damping_a_orig: float = 0.5e-9  # A_orig [s], viscoelastic parameter of Eq. 6
     rolling_yield_length: float = 3.2e-9  # xi_yield [m], Eq. 11
-    # A factor on Y in the contact law; sweeps multiply it by their numerics.youngs_modulus_factor (default
-    # 0.5: the paper's implementation used half of Y, §2.2).
+    # The factor on Y in the contact law, as simulated: a sweep sets it, numerics.youngs_modulus_factor
+    # (default 0.5: the paper's implementation used half of Y, §2.2), and a run's spec holds the material
+    # with it (RunSpec.material). A material file gives the measured Y and no factor.
     youngs_modulus_factor: float = 1.0
 
     def __post_init__(self) -> None:
@@ -282,9 +284,15 @@ def material_from_dict(data: object, source: str = "material", node: yaml.Node |
 
 
 def load_material(path: str | Path) -> Material:
-    """Read a material YAML file (keys as in MaterialFile, SI units)."""
+    """Read a material YAML file (keys as in MaterialFile, SI units). Its Y is the measured one: a
+    `youngs_modulus_factor` in it is still read, with a DustWarning naming the sweep's key that sets it."""
     path = Path(path)
     node, data = read_yaml(path, "material")
+    if isinstance(data, dict) and "youngs_modulus_factor" in data:
+        warnings.warn(DustWarning(
+            f"{path}:line {key_lines(node).get(('youngs_modulus_factor',), '?')}: key 'youngs_modulus_factor' of a "
+            "material file is set in the sweep now, as numerics.youngs_modulus_factor (default 0.5); the file's "
+            "value still multiplies it: remove it from the file and set the product there"), stacklevel=2)
     return material_from_dict(data, str(path), node)
 
 

@@ -19,12 +19,12 @@ from ..analysis.settle import tolerance_grains
 from ..assembly.aggregate import load_aggregate
 from ..assembly.datafile import write_data_file
 from ..assembly.scene import collision_setup
+from ..engine.contact_graph import DEFAULT_TOL
 from ..engine.decks import render_deck
 from ..engine.launch import EngineTimeout, describe_exit, first_error, last_line, run_deck
 from ..errors import DustError
 from ..io.atomic import write_json_atomic
 from ..io.runfile import write_run
-from ..engine.contact_graph import DEFAULT_TOL
 from ..model.contact_model import contact_params
 from ..store.runlock import HOST, STALE_UNREADABLE_SECONDS
 from ..store.store import DECK_FILE, FAILURE_FILE, LOG_FILE, RUN_FILE, SPEC_FILE, Store
@@ -76,9 +76,9 @@ def deck_parameters(spec: RunSpec, n_atoms: int) -> dict:
     n_chunks, final_runs = run_plan(steps, check_every, dump_every)
     r = material.grain_radius
     skin = num.neighbor_skin * r
-    contact = contact_params(material, spec.damping_a, num.friction_mode, sliding=num.channels.sliding,
+    contact = contact_params(material, spec.damping_a, num.friction, sliding=num.channels.sliding,
                              rolling=num.channels.rolling, twisting=num.channels.twisting,
-                             spring_damping=num.spring_damping * spec.damping_a,
+                             spring_damping=num.spring_damping_ratio * spec.damping_a,
                              spring_reset=num.spring_reset, kinetic_reg=num.kinetic_reg,
                              tangential_youngs_factor=num.tangential_youngs_factor,
                              rolling_twisting_friction=num.rolling_twisting_friction,

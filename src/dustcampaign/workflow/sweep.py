@@ -11,6 +11,7 @@ import itertools
 import json
 import math
 import re
+import warnings
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -24,11 +25,18 @@ from pydantic import (
     model_validator,
 )
 
-from ..errors import DustError
+from ..errors import DustError, DustWarning
 from ..io.yamlfile import key_lines as _key_lines
 from ..io.yamlfile import parse_yaml, read_text, validated
 from ..limits import MAX_ENGINE_STEPS, MAX_GRAINS, MAX_REPEATS, MAX_RUNS
-from ..model.contact_model import OPTIONAL_DEFAULTS
+from ..model.contact_model import (
+    FRICTION_MODES,
+    OPTIONAL_DEFAULTS,
+    SLIDING_STIFFNESSES,
+    SPRING_RESETS,
+    TORQUE_FRICTION_MODES,
+    TWISTING_STIFFNESSES,
+)
 from ..model.materials import Material, resolve_material, shipped_material
 from ..store.store import campaign_name_problem
 
@@ -71,31 +79,33 @@ class Numerics(_Strict):
     duration: PositiveFloat = 60e-6  # [s] the paper: 1.2e6 steps of 50 ps
     thermo_interval: PositiveFloat = 10e-9  # [s] between thermo (energy channel) lines
     dump_interval: PositiveFloat = 0.1e-6  # [s] between binary snapshots
-    friction_mode: Literal["static", "kinetic"] = "static"
+    # the sliding law, named as the engine's keyword: static (springs capped at the yield values) or kinetic
+    friction: Literal[FRICTION_MODES] = "static"  # type: ignore[valid-type]
     channels: Channels = Channels()
     early_stop: EarlyStop = EarlyStop()
     neighbor_skin: PositiveFloat = 0.3  # in grain radii
     # grains that have left for good (compute dust/fragments) leave the integration between checks
     remove_departed: bool = False
     gap: NonNegativeFloat = 0.2  # initial surface gap between aggregates, in grain radii
-    # readings of the paper's model that it leaves open (README "Model"); the defaults are ours:
-    # the paper's implementation used half of Y (its §2.2): a factor on the material's Y in the
-    # contact law, aggregates included (E_sep is still quoted with the measured Y, as the paper does)
+    # readings of the paper's model that it leaves open (README "Model"); the defaults are ours.
+    # The one factor on the material's Y in the contact law, aggregates included: the paper's
+    # implementation used half of Y (its §2.2); E_sep is still quoted with the measured Y, as the paper does
     youngs_modulus_factor: PositiveFloat = 0.5
-    spring_damping: NonNegativeFloat = 1.0  # static springs' own viscoelastic time, in units of A
+    # the static springs' own viscoelastic time over A (the engine's spring_damping [s] is this times A)
+    spring_damping_ratio: NonNegativeFloat = 1.0
     # what a slipping static spring keeps; history: LIGGGHTS' tangential_model_history (the yield test on
     # the elastic force alone, no dashpot while slipping)
-    spring_reset: Literal["total", "elastic", "history"] = "elastic"
+    spring_reset: Literal[SPRING_RESETS] = "elastic"  # type: ignore[valid-type]
     tangential_youngs_factor: PositiveFloat = 1.0  # extra factor on Y in the yield values of Eqs. 9, 12
     kinetic_reg: PositiveFloat = 2.0  # kinetic friction only: regularisation speed / its stability bound
-    # the law of the rolling and twisting torques: that of friction_mode, or its own; cdt: one torque along
+    # the law of the rolling and twisting torques: that of `friction`, or its own; cdt: one torque along
     # the whole relative angular velocity (LIGGGHTS' rolling_model_cdt with torsionTorque on)
-    rolling_twisting_friction: Literal["as_sliding", "static", "kinetic", "cdt"] = "as_sliding"
+    rolling_twisting_friction: Literal[TORQUE_FRICTION_MODES] = "as_sliding"  # type: ignore[valid-type]
     # the static springs' stiffness: Mindlin's / Lubkin's, or "critical" (slip at the critical displacements
     # of Wada et al.: (2 - nu) a / (16 pi) sliding, 1/(16 pi) rad twisting), each times its factor
-    sliding_stiffness: Literal["mindlin", "critical"] = "mindlin"
+    sliding_stiffness: Literal[SLIDING_STIFFNESSES] = "mindlin"  # type: ignore[valid-type]
     sliding_stiffness_factor: PositiveFloat = 1.0
-    twisting_stiffness: Literal["lubkin", "critical"] = "lubkin"
+    twisting_stiffness: Literal[TWISTING_STIFFNESSES] = "lubkin"  # type: ignore[valid-type]
     twisting_stiffness_factor: PositiveFloat = 1.0
 
     @model_validator(mode="after")
@@ -126,6 +136,19 @@ def _nonempty(values: list) -> list:
     if len(set(values)) != len(values):
         raise ValueError("an axis lists a value twice")
     return values
+
+
+# numerics keys renamed, old name -> new: the friction law under the engine's keyword, the springs' damping
+# with its unit in its name. A sweep file may still use an old name: load_sweep reads it as the new one and
+# warns. The stored spec (spec.json, run records, run ids) keeps the old names, which the store's record
+# fields and the report read, until they take the new ones: RunSpec writes and reads them.
+RENAMED_NUMERICS = {"friction_mode": "friction", "spring_damping": "spring_damping_ratio"}
+_STORED_NAMES = {new: old for old, new in RENAMED_NUMERICS.items()}
+
+
+def numerics_of_stored(stored: dict) -> dict:
+    """A stored spec's numerics (the records' names) under Numerics' field names."""
+    return {RENAMED_NUMERICS.get(key, key): value for key, value in stored.items()}
 
 
 # numerics keys that a run's identity leaves out while they keep their defaults (RunSpec.identity): the
@@ -267,11 +290,22 @@ class RunSpec(BaseModel):
     # paper's collisions); left out of the spec's JSON when None, so that equal sizes keep their ids
     projectile_grains: int | None = None
 
+    @model_validator(mode="before")
+    @classmethod
+    def _read_stored_names(cls, data: object) -> object:
+        """A stored spec names its numerics as the records do (RENAMED_NUMERICS): read them as the fields."""
+        if isinstance(data, dict) and isinstance(data.get("numerics"), dict):
+            data = {**data, "numerics": numerics_of_stored(data["numerics"])}
+        return data
+
     @model_serializer(mode="wrap")
-    def _equal_sizes_as_before(self, handler) -> dict:
+    def _as_stored(self, handler) -> dict:
+        """The spec as it is stored: equal sizes without projectile_grains, so that they keep their ids, and
+        the numerics under the names of the records (RENAMED_NUMERICS)."""
         data = handler(self)
         if data.get("projectile_grains") is None:
             data.pop("projectile_grains", None)
+        data["numerics"] = {_STORED_NAMES.get(key, key): value for key, value in data["numerics"].items()}
         return data
 
     @property
@@ -331,11 +365,32 @@ def parse_sweep(text: str, path: str | Path) -> Sweep:
     node, data = parse_yaml(text, path, "sweep")
     if not isinstance(data, dict):
         raise DustError(f"{path}: a sweep file must be a mapping with keys 'name', 'axes', ...")
-    sweep = validated(Sweep, data, path, node)
+    sweep = validated(Sweep, with_current_names(data, path, node), path, node)
     if run_count(sweep) > MAX_RUNS:
         raise DustError(f"{path}:line {_key_lines(node)[('axes',)]}: key 'axes': the axes expand to "
                         f"{run_count(sweep)} runs, more than {MAX_RUNS}; split the sweep")
     return sweep
+
+
+def with_current_names(data: dict, path: Path, node) -> dict:
+    """The sweep file's mapping with each old numerics key (RENAMED_NUMERICS) under its new name, and a
+    DustWarning naming the file, the line and the new name for each; DustError if a file sets both."""
+    numerics = data.get("numerics")
+    if not isinstance(numerics, dict) or not set(numerics) & set(RENAMED_NUMERICS):
+        return data
+    lines = _key_lines(node)
+    current = dict(numerics)
+    for old, new in RENAMED_NUMERICS.items():
+        if old not in current:
+            continue
+        where = f"{path}:line {lines.get(('numerics', old), '?')}"
+        if new in current:
+            raise DustError(f"{where}: key 'numerics.{old}' is the old name of 'numerics.{new}', which the file "
+                            f"sets too; keep 'numerics.{new}' only")
+        warnings.warn(DustWarning(f"{where}: key 'numerics.{old}' is now called 'numerics.{new}' (the same "
+                                  f"setting); it was read as 'numerics.{new}': rename it"), stacklevel=3)
+        current[new] = current.pop(old)
+    return {**data, "numerics": current}
 
 
 def cluster_options(sweep: Sweep, **options) -> Cluster:
