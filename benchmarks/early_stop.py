@@ -4,7 +4,7 @@
 
 Every finished run in the STOREs without early stop whose frames are at most `check_interval` apart is
 replayed: its N1, N2 at each check (the analysis of its frames, the same contact criterion as the
-deck's compute dust/fragments) go through dustcampaign.settle.stop_index for each rule. A run that
+deck's compute dust/fragments) go through dustcampaign.analysis.settle.stop_index for each rule. A run that
 had stopped there would have been identical up to that step (the stop only ends the loop), so the
 replay is exact, and paired by orientation by construction. Per rule it prints the stop time, the
 fraction of the run's engine time spent before it (from the log's chunk times), and N_s, X at the

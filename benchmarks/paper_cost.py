@@ -65,7 +65,7 @@ STRATIFIED = [
     (1250, 20.0, 0.5), (2500, 25.0, 1.0), (3750, 30.0, 0.5),
     (1250, 30.0, 0.75), (2500, 10.0, 0.5), (3750, 15.0, 0.75),
 ]
-# the early stop of the default protocol (dustcampaign.settle), as chosen in benchmarks/early_stop.py
+# the early stop of the default protocol (dustcampaign.analysis.settle), as chosen in benchmarks/early_stop.py
 EARLY_STOP = {"settle_time": 1e-6, "check_interval": 0.25e-6, "outcome_tolerance": 0.01, "min_time": 3e-6,
               "internal_energy_limit": 2.0}
 # the protocols as sweep `numerics`; the levers of the study's cost (early stop, grains that leave the

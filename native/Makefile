@@ -1,6 +1,6 @@
 # Build liggghts-dust: the dust contact model (pair_gran_dust.cpp) and a driver, compiled
 # against Debian's libliggghts-dev headers and linked with -lliggghts (no patched LIGGGHTS);
-# and libdustgraph.so, the contact graph that dustcampaign.fragments loads (plain C ABI).
+# and libdustgraph.so, the contact graph that dustcampaign.engine.contact_graph loads (plain C ABI).
 # `make` rebuilds whenever a source or header here changes; `make clean` removes the build.
 # OUT=DIR builds into DIR instead of here (`campaign engine build` does, from an installed package).
 

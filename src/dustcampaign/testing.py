@@ -47,7 +47,7 @@ def two_clusters(n: int, seed: int = 0, gap: float = 0.2e-6) -> tuple[np.ndarray
 
 
 def binary_frame(timestep: int, data: np.ndarray, box=None, nchunks: int = 1, tilt=None) -> bytes:
-    """One frame in the LIGGGHTS 3.8 binary `dump custom` layout (see dustcampaign.dumps)."""
+    """One frame in the LIGGGHTS 3.8 binary `dump custom` layout (see dustcampaign.io.dumps)."""
     natoms, size_one = data.shape
     box = np.array([[-1e-4, 1e-4]] * 3) if box is None else np.asarray(box)
     out = [struct.pack("=qqi6i6d", timestep, natoms, 1 if tilt is not None else 0, 1, 1, 1, 1, 1, 1,

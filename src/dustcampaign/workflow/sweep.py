@@ -63,7 +63,7 @@ class Channels(_Strict):
 
 class EarlyStop(_Strict):
     """End a run once N_s and X have stayed within `outcome_tolerance` for `settle_time` and the largest two
-    fragments are cold (dustcampaign.settle)."""
+    fragments are cold (dustcampaign.analysis.settle)."""
 
     enabled: bool = False
     settle_time: PositiveFloat = 1e-6  # [s] the outcome unchanged (within the tolerance) this long
