@@ -19,6 +19,7 @@ import click
 from .channels import CHANNELS
 from .errors import DustError, DustWarning
 from .limits import MAX_GRAINS
+from .model.contact_model import FRICTION_MODES
 from .model.materials import derived_quantities, resolve_material
 
 
@@ -659,8 +660,8 @@ def export_cmd(source, records_dir, names):
 @main.command("contact-check")
 @material_option
 @youngs_factor_option
-@click.option("--mode", type=click.Choice(["static", "kinetic"]), default="static", show_default=True,
-              help="friction mode of the contact model")
+@click.option("--mode", type=click.Choice(FRICTION_MODES), default="static", show_default=True,
+              help="the friction law of the contact model (a sweep's numerics.friction)")
 @click.option("--workdir", type=click.Path(file_okay=False), default=None,
               help="keep the scenes' decks and logs here (default: a temporary directory)")
 @json_option("print the JSON list of scene results")

@@ -19,7 +19,7 @@ from scipy.special import beta
 from ..channels import BY_KEY
 from ..errors import DustError
 from ..io.dumps import read_thermo
-from ..model.contact_model import WORK_CHANNELS, contact_params
+from ..model.contact_model import FRICTION_MODES, WORK_CHANNELS, contact_params
 from ..model.materials import Material
 from .decks import render_deck
 from .launch import first_error, run_deck
@@ -498,8 +498,8 @@ _SCENE_FUNCS: tuple[Callable[[_Runner, str], SceneResult | list[SceneResult]], .
 def contact_check(material: Material, mode: str = "static", workdir: str | Path | None = None,
                   niceness: int = 0) -> list[SceneResult]:
     """Run every scene for `material` in friction `mode`; results in the order of SCENES."""
-    if mode not in ("static", "kinetic"):
-        raise DustError(f"--mode must be static or kinetic, got {mode!r}")
+    if mode not in FRICTION_MODES:
+        raise DustError(f"--mode must be one of {list(FRICTION_MODES)}, got {mode!r}")
     with tempfile.TemporaryDirectory(prefix="contact-check-") as tmp:
         base = Path(workdir) if workdir is not None else Path(tmp)
         runner = _Runner(material, base, niceness)
