@@ -64,8 +64,8 @@ def _resolve(target: str, names: list[str]) -> set[str]:
     """The dustcampaign modules `from target import names` loads: target.name where that is a module,
     else target itself."""
     hits = {f"{target}.{name}" for name in names if f"{target}.{name}" in MODULES}
-    if len(hits) < len(names) and target in MODULES:
-        hits.add(target)
+    if len(hits) < len(names):
+        hits.add(target)  # a module that does not exist is named, and imports_of refuses it
     return hits
 
 
@@ -134,3 +134,13 @@ def test_the_checker_sees_relative_imports_at_every_depth():
     assert "dustcampaign.assembly.aggregate" in GRAPH["dustcampaign.assembly.cache"]  # from .aggregate import
     assert "dustcampaign.workflow.poolworker" in GRAPH["dustcampaign.workflow.executors"]  # from . import x
     assert "dustcampaign.workflow.campaign" in GRAPH["dustcampaign.cli"]  # inside a function
+
+
+def test_the_checker_refuses_an_import_of_no_module(tmp_path, monkeypatch):
+    import pytest
+
+    path = tmp_path / "moved.py"
+    path.write_text("def f():\n    from .materials import SILICA\n")  # model/materials.py, seen from engine/
+    monkeypatch.setitem(MODULES, "dustcampaign.engine.moved", path)
+    with pytest.raises(AssertionError, match=r"imports \['dustcampaign.engine.materials'\], which do not exist"):
+        imports_of("dustcampaign.engine.moved")

@@ -321,6 +321,14 @@ def _digest(parts) -> str:
     return hashlib.sha256("".join(parts).encode()).hexdigest()[:16]
 
 
+def _as_before_relayout(deck: str) -> str:
+    """The deck with its one comment that names a module as it did before the modules moved (issue 26):
+    the digests below are of the decks before, and every other byte must be as it was."""
+    renamed = "# fragments: connected components of the grains closer than the cut-off (dustcampaign.analysis.fragments)"
+    assert deck.count(renamed) == 1
+    return deck.replace(renamed, renamed.replace("dustcampaign.analysis.fragments", "dustcampaign.fragments"))
+
+
 def _campaign_specs(repo_root, name):
     from dustcampaign.workflow.sweep import sweep_material
 
@@ -335,7 +343,8 @@ def test_equal_size_campaigns_keep_their_run_ids_and_decks(repo_root, name):
 
     specs = _campaign_specs(repo_root, name)
     ids = [spec.run_id(FIXED_VERSIONS) for spec in specs]
-    decks = [_digest([render_deck("collision.lmp.j2", deck_parameters(spec, spec.total_grains))]) for spec in specs]
+    decks = [_digest([_as_before_relayout(render_deck("collision.lmp.j2", deck_parameters(spec, spec.total_grains)))])
+             for spec in specs]
     assert {"ids": _digest(ids), "first": ids[:2], "decks": _digest(decks)} == BEFORE_TWO_SIZES[name]
     assert all(spec.projectile_grains is None and "projectile_grains" not in spec.model_dump() for spec in specs)
 

@@ -154,7 +154,7 @@ def damped_restitution_reference(material: Material, velocity: float,
 
 def campaign_timestep(material: Material) -> float:
     """The paper's 50 ps for silica, scaled by the Rayleigh time for other materials."""
-    from .materials import SILICA
+    from ..model.materials import SILICA
 
     return 50e-12 * material.rayleigh_time / SILICA.rayleigh_time
 
