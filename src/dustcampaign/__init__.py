@@ -14,8 +14,9 @@ For notebooks and scripts, the package exposes a small interface (`__all__`, doc
 These names are loaded on first use, so that `import dustcampaign` (and the `campaign` command) stays
 quick. The subpackages follow the data flow and import only downward, in this order
 (tests/test_layers.py checks it): the foundation modules (`errors`, `paths`, `limits`, and `channels`,
-the one table of the energy channels' names), then `io` (file formats), `engine` (building and launching
-liggghts-dust, rendering decks), `model` (materials, contact parameters, two-grain checks), `assembly`
+the one table of the energy channels' names), then `io` (file formats), `model` (materials, contact
+parameters, timestep bounds), `engine` (building and launching liggghts-dust, rendering decks, the
+contact graph, two-grain checks of the engine against the model), `assembly`
 (aggregates and the collision scene), `analysis` (fragments, energy, density of one run), `store` (the
 run store, its records and cached summaries), `workflow` (sweeps, campaigns, runs, executors), `report`
 (the campaign table, the scaling fit, figures), and at the top `cli`, `api` (this interface) and `testing`.
