@@ -4,7 +4,7 @@
    compute ID all dust/fragments cutoff D [departures_every N] [departure_energy E]
 
    Fragments are the connected components of the grains closer than D (the deck passes
-   (r_i + r_j)(1 + tol) with the tolerance of dustcampaign.fragments, so the engine and the analysis
+   (r_i + r_j)(1 + tol) with the tolerance of dustcampaign.engine.contact_graph.DEFAULT_TOL, so the engine and the analysis
    of a frame agree). Every rank gathers all positions and finds the components with
    contact_graph.cpp, the same routine libdustgraph.so gives the analysis.
 

@@ -1,4 +1,4 @@
-// Contact graph of one frame for dustcampaign.fragments (loaded with ctypes; no Python headers).
+// Contact graph of one frame for dustcampaign.engine.contact_graph (loaded with ctypes; no Python headers).
 // Pairs closer than a cut-off come from a cell list whose occupied cells live in a hash table, so
 // a frame whose fragments have flown far apart costs no more than a compact one; fragments are
 // the connected components of those pairs, by union-find (Stoddard 1978's clusters).

@@ -1,5 +1,5 @@
 /* The contact graph of a set of points: pairs closer than a cut-off, and connected components.
-   Implemented in contact_graph.cpp, which is both libdustgraph.so (dustcampaign.fragments loads it
+   Implemented in contact_graph.cpp, which is both libdustgraph.so (dustcampaign.engine.contact_graph loads it
    with ctypes) and part of liggghts-dust (compute dust/fragments). */
 
 #ifndef DUST_CONTACT_GRAPH_H

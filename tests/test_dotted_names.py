@@ -59,16 +59,11 @@ def test_the_resolver_tells_a_stale_name():
 
 # names that are not of a module: a file format's tag (assembly/aggregate.py FORMAT, in every aggregate file)
 NOT_MODULES = {"dustcampaign.aggregate": ["src/dustcampaign/assembly/aggregate.py"]}
-# stale names in the engine's C++ sources, which change with the engine's own work (and its version): each
-# file's comment names the module before the re-layout: the graph is dustcampaign.engine.contact_graph now
-ENGINE_SOURCES_PENDING = {"dustcampaign.fragments": ["native/compute_dust_fragments.h", "native/contact_graph.cpp",
-                                                     "native/contact_graph.h"]}
-
 
 def test_every_dotted_name_resolves():
     names = named_where()
     assert len(names) > 30  # the sources name many of their modules this way
-    for name, files in {**NOT_MODULES, **ENGINE_SOURCES_PENDING}.items():
+    for name, files in NOT_MODULES.items():
         names[name] = [f for f in names.get(name, []) if f not in files]
     stale = {name: files for name, files in names.items() if files and not resolves(name)}
     assert not stale, "names that do not resolve:\n" + "\n".join(f"{n}  ({', '.join(f)})" for n, f in sorted(stale.items()))
