@@ -35,7 +35,7 @@ from collections.abc import Callable
 import numpy as np
 from identification_score import Cell, relative
 
-from dustcampaign.report.figures import PAPER_TABLE1
+from dustcampaign.report.paper_values import PAPER_TABLE1
 
 A_ORIG, HALF = 1.0, 0.5
 DAMPING_LABEL = {A_ORIG: "A_orig", HALF: "0.5 A_orig", 0.75: "0.75 A_orig"}
@@ -252,7 +252,8 @@ def fig6_cells(runs: list[dict]) -> list[Cell]:
 def beta_cells(table, samples: int = 200) -> list[Cell]:
     """`table`: the campaign table (report.results.campaign_table) of the runs of N = 1250, or None."""
     from dustcampaign.errors import DustError
-    from dustcampaign.report.scaling import PAPER_ALPHA, fit_beta
+    from dustcampaign.report.paper_values import PAPER_ALPHA
+    from dustcampaign.report.scaling import fit_beta
 
     value = se = None
     if table is not None and len(table):

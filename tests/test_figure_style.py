@@ -11,8 +11,9 @@ from matplotlib.colors import to_rgba
 
 from dustcampaign.report import style
 from dustcampaign.report.figures import EARLY_STOP_NOTE, panels_figure, quality_figure, time_series_figure
+from dustcampaign.report.paper_values import PAPER_ALPHA, PAPER_BETA
 from dustcampaign.report.plots import new_figure
-from dustcampaign.report.scaling import PAPER_ALPHA, PAPER_BETA, fit_scaling
+from dustcampaign.report.scaling import fit_scaling
 from test_figures import full_table as _synthetic_table
 
 

@@ -9,15 +9,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dustcampaign.report.figures import (
-    PAPER_TABLE1,
-    _set_mean_series,
-    campaign_figures,
-    energy_balance_table,
-    paper_table1_comparison,
-)
+from dustcampaign.report.figures import campaign_figures, set_mean_series
+from dustcampaign.report.paper_values import PAPER_TABLE1
 from dustcampaign.report.results import TABLE1_COLUMNS, TABLE_COLUMNS
 from dustcampaign.report.scaling import fit_scaling
+from dustcampaign.report.table1 import energy_balance_table, paper_table1_comparison
 from test_scaling import synthetic_table
 
 
@@ -95,7 +91,7 @@ def test_set_mean_series_holds_an_early_stopped_runs_last_value():
     runs = pd.DataFrame({"run_id": ["a", "b"]})
     series = {"a": {"time": [0.0, 1.0, 2.0, 3.0], "E_kin": [4.0, 2.0, 1.0, 1.0]},
               "b": {"time": [0.0, 1.0], "E_kin": [4.0, 3.0]}}  # b stopped early at t = 1
-    t, mean = _set_mean_series(runs, series, "E_kin", np.array([4.0, 2.0]))
+    t, mean = set_mean_series(runs, series, "E_kin", np.array([4.0, 2.0]))
     assert t.tolist() == [0.0, 1.0, 2.0, 3.0]
     assert mean.tolist() == pytest.approx([(1.0 + 2.0) / 2, (0.5 + 1.5) / 2, (0.25 + 1.5) / 2, (0.25 + 1.5) / 2])
 

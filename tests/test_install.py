@@ -15,7 +15,7 @@ import pytest
 from dustcampaign.engine.native import ENGINE_NAME, GRAPH_LIBRARY
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-PACKAGED = ["pyproject.toml", "README.md", "src", "liggghts_templates", "materials", "native"]
+PACKAGED = ["pyproject.toml", "README.md", "src", "liggghts_templates", "materials", "campaigns", "native"]
 BUILT = shutil.ignore_patterns("__pycache__", "*.egg-info", "build", ENGINE_NAME, GRAPH_LIBRARY, "*.o")
 DEPENDENCIES = ["numpy", "scipy", "jinja2", "pandas", "h5py", "matplotlib", "click", "yaml", "pydantic", "rich"]
 

@@ -18,7 +18,7 @@ import identification_plan as plan  # noqa: E402
 import identification_statements as statements  # noqa: E402
 from identification_score import Cell, rank, reading_score, relative  # noqa: E402
 
-from dustcampaign.report.figures import PAPER_TABLE1  # noqa: E402
+from dustcampaign.report.paper_values import PAPER_TABLE1  # noqa: E402
 
 
 def _cell(value, paper=None, low=None, high=None, role="identify", **kw):

@@ -20,8 +20,8 @@ import pytest
 from matplotlib.image import imread
 from scipy.optimize import minimize_scalar
 
-from dustcampaign.report.figures import PAPER_TABLE1
 from dustcampaign.report.paper_report import build_report
+from dustcampaign.report.paper_values import PAPER_TABLE1
 from dustcampaign.store.integrity import json_digest
 
 RESULTS = Path(__file__).resolve().parent.parent / "results"
@@ -340,7 +340,7 @@ def test_committed_report_matches_its_records():
 def test_fig11_counts_the_kinetic_energy_of_the_deleted_grains():
     """Once the deck deletes departed grains (n_left > 0) the thermo's e_kin leaves them out (here 30 % of
     E_kin); Fig. 11 takes the frames' E_kin, which keeps them at their last state, from then on."""
-    from dustcampaign.report.paper_report import _kinetic_series
+    from dustcampaign.report.fig11 import _kinetic_series
 
     t = np.round(np.arange(0.0, 2.01e-6, 1e-7), 12)
     every_grain = 1e-12 * np.exp(-t / 1e-6)

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from conftest import run_sweep
-from dustcampaign.report.figures import PAPER_TABLE1
+from dustcampaign.report.paper_values import PAPER_TABLE1
 
 pytestmark = pytest.mark.engine
 

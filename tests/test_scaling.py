@@ -10,8 +10,8 @@ import pytest
 from dustcampaign.errors import DustError
 from dustcampaign.model.materials import resolve_material
 from dustcampaign.report import scaling
+from dustcampaign.report.paper_values import PAPER_ALPHA
 from dustcampaign.report.scaling import (
-    PAPER_ALPHA,
     collapse_quality,
     curve_points,
     fit_alpha,

@@ -17,7 +17,7 @@ from PIL import Image
 from dustcampaign.cli import main
 from dustcampaign.errors import DustError
 from dustcampaign.io.runfile import RunFile, write_run
-from dustcampaign.report import snapshot
+from dustcampaign.report import figs2_5, snapshot, snapshot_render, snapshot_scene
 from dustcampaign.report.plots import new_figure
 from dustcampaign.testing import MASS, R, write_binary_dump, write_log
 
@@ -70,10 +70,10 @@ def _write_run(work, frames, spec, name):
 def _shots(run_dir, times, color="speed"):
     with RunFile(run_dir / "run.h5") as rf:
         r = rf.atoms("radius")
-        shots = [snapshot._load_shot(rf, i, w, r, rf.atoms("home"), 0.0)
-                 for w, i in snapshot.select_frames(rf.times, times)]
-    key = snapshot.make_key(shots, color)
-    return shots, key, snapshot.make_view(shots, shots[0], None)
+        shots = [snapshot_scene.load_shot(rf, i, w, r, rf.atoms("home"), 0.0)
+                 for w, i in snapshot_scene.select_frames(rf.times, times)]
+    key = snapshot_scene.make_key(shots, color)
+    return shots, key, snapshot_scene.make_view(shots, shots[0], None)
 
 
 def _not_blank(path, min_colours=20):
@@ -87,17 +87,17 @@ def _not_blank(path, min_colours=20):
 
 def test_nearest_frame_and_its_time():
     t = np.array([0.0, 1e-7, 2e-7, 3e-7, 4e-7, 5e-7]) + 3e-6  # times after the first frame count
-    got = snapshot.select_frames(t, [0.0, 0.26e-6, 0.24e-6, 0.149e-6, 5.4e-7])
+    got = snapshot_scene.select_frames(t, [0.0, 0.26e-6, 0.24e-6, 0.149e-6, 5.4e-7])
     assert [i for _, i in got] == [0, 3, 2, 1, 5]
     rng = np.random.default_rng(1)
     wanted = rng.uniform(0, 5e-7, 50)
-    assert [i for _, i in snapshot.select_frames(t, wanted)] == [int(np.argmin(np.abs(t - 3e-6 - w))) for w in wanted]
+    assert [i for _, i in snapshot_scene.select_frames(t, wanted)] == [int(np.argmin(np.abs(t - 3e-6 - w))) for w in wanted]
     for bad in ([-1e-7], [6e-7], [5e-5]):
         with pytest.raises(DustError, match="outside the run"):
-            snapshot.select_frames(t, bad)
+            snapshot_scene.select_frames(t, bad)
     # Fig. 2's times in the run, and its end
-    assert snapshot.default_times(t) == [0.0, pytest.approx(5e-7)]
-    assert snapshot.default_times(np.arange(0, 60.05e-6, 0.1e-6)) == pytest.approx([0, 2e-6, 4e-6, 1e-5, 5e-5, 6e-5])
+    assert snapshot_scene.default_times(t) == [0.0, pytest.approx(5e-7)]
+    assert snapshot_scene.default_times(np.arange(0, 60.05e-6, 0.1e-6)) == pytest.approx([0, 2e-6, 4e-6, 1e-5, 5e-5, 6e-5])
 
 
 def test_panels_say_the_frame_time(run_dir, tmp_path):
@@ -117,12 +117,12 @@ def test_speed_colours_pixel_for_pixel(run_dir):
     shots, key, view = _shots(run_dir, [0.0])
     top = np.percentile(SPEEDS, 99)
     assert key.norm.vmin == 0 and key.norm.vmax == pytest.approx(top) and key.clipped
-    cmap = matplotlib.colormaps[snapshot.SPEED_CMAP]
+    cmap = matplotlib.colormaps[snapshot_scene.SPEED_CMAP]
     expected = cmap(np.clip(SPEEDS / top, 0, 1))
-    np.testing.assert_allclose(snapshot.grain_colors(shots[0], key), expected)
+    np.testing.assert_allclose(snapshot_scene.grain_colors(shots[0], key), expected)
     fig = new_figure(6, 4)
     ax = fig.subplots()
-    snapshot._draw(ax, shots[0], key, view, "matplotlib")
+    snapshot_render.draw_shot(ax, shots[0], key, view, "matplotlib")
     fig.canvas.draw()
     image = np.asarray(fig.canvas.buffer_rgba())[..., :3] / 255.0
     labels = [(text.get_bbox_patch() or text).get_window_extent() for text in ax.texts]  # time, slab width
@@ -139,26 +139,26 @@ def test_speed_colours_pixel_for_pixel(run_dir):
 
 def test_home_and_fragment_colours(run_dir):
     shots, key, _ = _shots(run_dir, [0.0, 5e-7], "home")
-    colours = snapshot.grain_colors(shots[1], key)
+    colours = snapshot_scene.grain_colors(shots[1], key)
     assert len(np.unique(colours[:20], axis=0)) == 1 and len(np.unique(colours[20:], axis=0)) == 1
     assert not np.allclose(colours[0], colours[20])
     shots, key, _ = _shots(run_dir, [0.0, 5e-7], "fragment")
     assert np.bincount(shots[0].labels).tolist() == [20, 20]
     assert np.bincount(shots[1].labels).tolist() == [20, 19, 1]
-    colours = snapshot.grain_colors(shots[1], key)
-    assert {tuple(c) for c in colours[:20]} == {matplotlib.colors.to_rgba(snapshot._PALETTE[0])}
-    assert {tuple(c) for c in colours[20:39]} == {matplotlib.colors.to_rgba(snapshot._PALETTE[1])}
-    assert tuple(colours[39]) == matplotlib.colors.to_rgba(snapshot._PALETTE[2])
+    colours = snapshot_scene.grain_colors(shots[1], key)
+    assert {tuple(c) for c in colours[:20]} == {matplotlib.colors.to_rgba(snapshot_scene.PALETTE[0])}
+    assert {tuple(c) for c in colours[20:39]} == {matplotlib.colors.to_rgba(snapshot_scene.PALETTE[1])}
+    assert tuple(colours[39]) == matplotlib.colors.to_rgba(snapshot_scene.PALETTE[2])
     assert [label for label, _ in key.entries] == ["largest fragment", "2nd fragment", "3rd fragment"]
 
 
 def test_fallback_when_ovito_is_absent(run_dir, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "ovito", None)  # `import ovito` raises ImportError
-    assert not snapshot.ovito_available()
-    used, note = snapshot.resolve_renderer("auto")
+    assert not snapshot_render.ovito_available()
+    used, note = snapshot_render.resolve_renderer("auto")
     assert used == "matplotlib" and "OVITO is not available" in note and "dustcampaign[snapshot]" in note
     with pytest.raises(DustError, match="OVITO is not available"):
-        snapshot.resolve_renderer("ovito")
+        snapshot_render.resolve_renderer("ovito")
     result = CliRunner().invoke(main, ["snapshot", str(run_dir), "-o", str(tmp_path / "o"), "--times", "3e-7"])
     assert result.exit_code == 0, result.output
     assert "warning: OVITO is not available" in result.output and "renderer matplotlib" in result.output
@@ -171,11 +171,11 @@ def test_fallback_when_ovito_is_absent(run_dir, tmp_path, monkeypatch):
 def test_ovito_renders_spheres(run_dir, tmp_path):
     pytest.importorskip("ovito")
     shots, key, view = _shots(run_dir, [0.0])
-    image = snapshot.ovito_image(shots[0], snapshot.grain_colors(shots[0], key), view, 400, quality=False)
+    image = snapshot_render.ovito_image(shots[0], snapshot_scene.grain_colors(shots[0], key), view, 400, quality=False)
     h, w = image.shape[:2]
     assert max(h, w) == 400 and image[0, 0, 3] == 0  # transparent background
     x0, x1, z0, z1 = view.extent
-    for x, rgba in zip(shots[0].positions, snapshot.grain_colors(shots[0], key), strict=True):
+    for x, rgba in zip(shots[0].positions, snapshot_scene.grain_colors(shots[0], key), strict=True):
         col, row = int((x[0] - x0) / (x1 - x0) * w), int((z1 - x[2]) / (z1 - z0) * h)
         pixel = image[row, col]
         assert pixel[3] == 255  # a sphere at each grain
@@ -215,17 +215,17 @@ def test_figure2_picks_the_papers_or_table1_set(run_dir, tmp_path, monkeypatch):
     run_dirs["d"] = run_dir  # the Table 1 set at A = A_orig, lowest orientation seed
     drawn = []
     real = snapshot.snapshot_run
-    monkeypatch.setattr(snapshot, "snapshot_run", lambda d, *a, **k: drawn.append(d) or real(d, *a, **k))
-    path = snapshot.figure2(table, run_dirs, tmp_path / "fig2.png", renderer="matplotlib")
+    monkeypatch.setattr(figs2_5, "snapshot_run", lambda d, *a, **k: drawn.append(d) or real(d, *a, **k))
+    path = figs2_5.figure2(table, run_dirs, tmp_path / "fig2.png", renderer="matplotlib")
     assert path == tmp_path / "fig2.png" and drawn == [run_dir]
     rows.append(("e", 3750, 10.0, 1.0, 5))  # the paper's own Fig. 2 collision wins
     run_dirs["e"] = run_dir / "."
-    monkeypatch.setattr(snapshot, "snapshot_run", lambda d, out, **k: drawn.append(d) or real(d, out, times=[0.0], **k))
-    snapshot.figure2(pd.DataFrame(rows, columns=table.columns), run_dirs, tmp_path / "fig2.png", renderer="matplotlib")
+    monkeypatch.setattr(figs2_5, "snapshot_run", lambda d, out, **k: drawn.append(d) or real(d, out, times=[0.0], **k))
+    figs2_5.figure2(pd.DataFrame(rows, columns=table.columns), run_dirs, tmp_path / "fig2.png", renderer="matplotlib")
     assert drawn[-1] == run_dir / "."
     _not_blank(path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig2.png"]
-    assert snapshot.figure2(table[table.n_grains == 400], run_dirs, tmp_path / "x.png") is None
+    assert figs2_5.figure2(table[table.n_grains == 400], run_dirs, tmp_path / "x.png") is None
 
 
 def test_a_second_call_leaves_only_its_own_panels(run_dir, tmp_path):
@@ -286,21 +286,21 @@ def test_an_off_centre_collision_shows_its_offset(off_centre_dir):
     """Seen along z with y up, the projectile's grains lie OFFSET above the target's, and each drawn
     grain's centre pixel has its aggregate's colour; the title names the material and b."""
     with RunFile(off_centre_dir / "run.h5") as rf:
-        assert snapshot.view_axis(rf.spec) == snapshot.OFF_CENTRE
+        assert snapshot_scene.view_axis(rf.spec) == snapshot_scene.OFF_CENTRE
         title = snapshot._describe(rf)
     assert "ice" in title and "impact parameter b = 0.5" in title
     with RunFile(off_centre_dir / "run.h5") as rf:
-        shot = snapshot._load_shot(rf, 0, 0.0, rf.atoms("radius"), rf.atoms("home"), 0.0)
-    key = snapshot.make_key([shot], "home")
-    view = snapshot.make_view([shot], shot, 8 * R, snapshot.OFF_CENTRE)  # a slab holding every grain
+        shot = snapshot_scene.load_shot(rf, 0, 0.0, rf.atoms("radius"), rf.atoms("home"), 0.0)
+    key = snapshot_scene.make_key([shot], "home")
+    view = snapshot_scene.make_view([shot], shot, 8 * R, snapshot_scene.OFF_CENTRE)  # a slab holding every grain
     assert view.vertical == 1 and view.depth == 2
     fig = new_figure(6, 5)
     ax = fig.subplots()
-    snapshot._draw(ax, shot, key, view, "matplotlib")
+    snapshot_render.draw_shot(ax, shot, key, view, "matplotlib")
     fig.canvas.draw()
     image = np.asarray(fig.canvas.buffer_rgba())[..., :3] / 255.0
     labels = [(text.get_bbox_patch() or text).get_window_extent() for text in ax.texts]
-    colours = snapshot.grain_colors(shot, key)
+    colours = snapshot_scene.grain_colors(shot, key)
     checked = 0
     for x, rgba in zip(shot.positions * 1e6, colours, strict=True):
         px, py = ax.transData.transform((x[0], x[1]))  # x right, y up
@@ -315,11 +315,11 @@ def test_an_off_centre_collision_shows_its_offset(off_centre_dir):
 def test_each_panel_counts_the_grains_it_does_not_show(off_centre_dir):
     with RunFile(off_centre_dir / "run.h5") as rf:
         r, home = rf.atoms("radius"), rf.atoms("home")
-        shots = [snapshot._load_shot(rf, i, w, r, home, 0.0) for w, i in snapshot.select_frames(rf.times, [0.0, 5e-7])]
-    view = snapshot.make_view(shots, shots[0], None, snapshot.OFF_CENTRE)
+        shots = [snapshot_scene.load_shot(rf, i, w, r, home, 0.0) for w, i in snapshot_scene.select_frames(rf.times, [0.0, 5e-7])]
+    view = snapshot_scene.make_view(shots, shots[0], None, snapshot_scene.OFF_CENTRE)
     assert [s.removed for s in shots] == [0, 2]
-    assert snapshot.hidden_grains(shots[0], view) == ""
-    assert snapshot.hidden_grains(shots[1], view) == "not shown: 2 grains removed as departed, 1 grain outside the picture"
+    assert snapshot_scene.hidden_grains(shots[0], view) == ""
+    assert snapshot_scene.hidden_grains(shots[1], view) == "not shown: 2 grains removed as departed, 1 grain outside the picture"
 
 
 def test_the_row_keeps_title_letters_legend_and_labels_apart(off_centre_dir, tmp_path, monkeypatch):

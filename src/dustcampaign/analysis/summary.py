@@ -31,7 +31,7 @@ from .fragments import DEFAULT_TOL, fragment_labels, fragment_sizes, fragment_su
 from .mass_transfer import outcome_class as transfer_class
 from .mass_transfer import target_fate
 
-__all__ = ["ChannelNames", "DEFAULT_CHANNEL_NAMES", "channel_names_from_options", "analyze_run"]
+__all__ = ["ChannelNames", "DEFAULT_CHANNEL_NAMES", "channel_names_from_options", "grain_constants", "analyze_run"]
 
 
 def _default_thermo() -> dict[str, str]:
@@ -84,7 +84,9 @@ def _clean(obj):
     return obj
 
 
-def _grain_constants(rf: RunFile, radius: float | None, mass: float | None) -> tuple[np.ndarray, np.ndarray]:
+def grain_constants(rf: RunFile, radius: float | None, mass: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Each grain's radius and mass [m, kg] of a run file: `radius` and `mass` when given, else the file's
+    columns, else the spec's material (grain_radius, density); DustError when neither has them."""
     n = len(rf.ids)
     r = rf.atoms("radius")
     m = rf.atoms("mass")
@@ -302,7 +304,7 @@ def analyze_run(
     that the file cannot provide are None, and `notes` says why."""
     notes: list[str] = []
     with RunFile(run_h5_path) as rf:
-        r, m = _grain_constants(rf, radius, mass)
+        r, m = grain_constants(rf, radius, mass)
         n_atoms = len(rf.ids)
         n_agg = float(n_per_aggregate) if n_per_aggregate is not None else n_atoms / 2.0
         times = rf.times

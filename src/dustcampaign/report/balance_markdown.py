@@ -1,4 +1,4 @@
-"""Table 1 per set (figures.energy_balance_table) as Markdown a reader can take in at a glance.
+"""Table 1 per set (table1.energy_balance_table) as Markdown a reader can take in at a glance.
 
 The balance has 31 columns: the set, the model reading, and each energy with its standard error. As one
 Markdown table that is a line no one reads, so it is written as two tables of at most 11 columns, each

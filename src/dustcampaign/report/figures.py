@@ -1,8 +1,8 @@
 """A campaign's figures and tables from its table: Figs. 2-5 of one run when its frames are given
-(snapshots and density maps), Figs. 6-8 (X and N_s against E/E_sep and the scaled
-energies), the collapse quality S(alpha) and S(beta), Table 1 (energy balance) and the fitted exponents;
-for a campaign of two sizes also the outcome map, the target's mass change and the collapse onto the
-equal sizes (mass_ratio.py).
+(snapshots and density maps, figs2_5), Figs. 6-8 (X and N_s against E/E_sep and the scaled
+energies), the collapse quality S(alpha) and S(beta), Figs. 9 and 11 of every set, Table 1 (energy balance,
+table1) and the fitted exponents; for a campaign of two sizes also the outcome map, the target's mass change
+and the collapse onto the equal sizes (mass_ratio_figures).
 It draws and writes what results and scaling compute; it must not run the engine or analyse runs itself.
 """
 
@@ -12,21 +12,21 @@ import json
 import math
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch, Rectangle
 
 from ..errors import DustError
 from ..io.atomic import write_text_atomic
-from ..io.runfile import RunFile
 from ..model.pair import SCALING_SIZES, ScalingSize
 from .balance_markdown import balance_markdown
-from .mass_ratio import collapse_onto_equal, collapse_table, has_two_sizes, mass_change, outcome_map
-from .plots import PAPER_DENSITY_TIMES, density_figure, new_figure, resolve_run_file, save_figure
-from .results import READING_COLUMNS, TABLE1_COLUMNS, write_table
-from .scaling import PAPER_ALPHA, PAPER_BETA, ExponentFit, curve_points, fit_scaling, scaling_variable
+from .figs2_5 import figures_2_to_5
+from .mass_ratio import has_two_sizes
+from .mass_ratio_figures import two_size_files
+from .paper_values import PAPER_ALPHA, PAPER_BETA
+from .plots import new_figure, save_figure
+from .results import write_table
+from .scaling import ExponentFit, curve_points, fit_scaling, scaling_variable
 from .style import (
     colour_and_style_handles,
     damping_style,
@@ -35,19 +35,14 @@ from .style import (
     ordered_colors,
     outside_legend,
 )
+from .table1 import energy_balance_table, paper_table1_comparison
+from .text import frame_table
 
-__all__ = ["campaign_figures", "collapse_figure", "energy_balance_table", "paper_table1_comparison"]
+__all__ = ["campaign_figures", "collapse_figure", "panels_figure", "quality_figure", "set_mean_series", "EARLY_STOP_NOTE",
+           "mark_early_ends", "time_series_figure"]
 
 _QUANTITIES = (("final_X", "X (Eq. 16)"), ("final_Ns", "$N_s$ (Eq. 17)"))
 _PJ = 1e12
-# Table 1 of the paper [pJ]: N = 1250, v = 20 m/s, at 2 us, per A / A_orig (mean of its collisions)
-PAPER_TABLE1_SET = {"n_grains": 1250, "velocity": 20.0}
-PAPER_TABLE1 = {
-    1.0: {"W_f_n_pJ": -192.83, "W_f_s_pJ": -190.28, "W_t_r_pJ": -4.03, "W_t_s_pJ": 28.63, "W_t_t_pJ": -20.48,
-          "collision_energy_pJ": 459.69, "E_kin_pJ": 78.67, "E_rot_pJ": 3.20, "E_diss_pJ": 378.99, "E_fin_pJ": 460.86},
-    0.5: {"W_f_n_pJ": -147.11, "W_f_s_pJ": -215.04, "W_t_r_pJ": -2.22, "W_t_s_pJ": 25.60, "W_t_t_pJ": -18.64,
-          "collision_energy_pJ": 459.69, "E_kin_pJ": 98.76, "E_rot_pJ": 4.04, "E_diss_pJ": 357.40, "E_fin_pJ": 460.20},
-}
 
 
 def _sizes(table: pd.DataFrame) -> list[tuple[int, int]]:
@@ -198,7 +193,7 @@ def _quality_plot(fits: dict[str, ExponentFit], paper: dict[str, float], path: P
     return save_figure(quality_figure(fits, paper), path)
 
 
-def _set_mean_series(runs: pd.DataFrame, series: dict, key: str, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def set_mean_series(runs: pd.DataFrame, series: dict, key: str, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Mean over a set's runs of series[key] / scale at every time any of them has (their cadences may
     differ); a run that stopped early (its fragments and kinetic energy had settled) keeps its last value."""
     traces = [(np.asarray(series[r]["time"]), np.asarray(series[r][key], dtype=float) / e)
@@ -239,7 +234,7 @@ def time_series_figure(table: pd.DataFrame, series: dict, key: str, ylabel: str,
                 if runs.empty or not any(r in series for r in runs["run_id"]):
                     continue
                 scale = runs["collision_energy_J"].to_numpy() if relative else np.ones(len(runs))
-                t, y = _set_mean_series(runs, series, key, scale)
+                t, y = set_mean_series(runs, series, key, scale)
                 ax.plot(t * 1e6, y, color=colors[v], lw=1.2, linestyle=damping_style(j)["linestyle"])
                 ends[p].append((float(t[-1] * 1e6), float(y[-1]), colors[v]))
         label_panel(ax, p, _size_label(size))
@@ -274,52 +269,6 @@ def _time_series_plot(table: pd.DataFrame, series: dict, key: str, ylabel: str, 
     return save_figure(time_series_figure(table, series, key, ylabel, relative, title), path)
 
 
-def energy_balance_table(table: pd.DataFrame) -> pd.DataFrame:
-    """Table 1 per set (N, v, A) and model reading: the mean over orientations of the energies [pJ] and
-    its standard error (`<quantity>_se`), with E and the relative closure error."""
-    columns = ["collision_energy_J", *TABLE1_COLUMNS, "closure_error"]
-    sizes = ["n_grains", "projectile_grains"] if has_two_sizes(table) else ["n_grains"]
-    sets = table.groupby([*sizes, "velocity", "damping_ratio", *READING_COLUMNS], sort=True)
-    out = sets[columns].mean()
-    errors = sets[list(TABLE1_COLUMNS)].sem()
-    for column in TABLE1_COLUMNS:
-        out[f"{column}_se"] = errors[column]
-    out.insert(0, "runs", sets.size())
-    for column in ["collision_energy_J", *TABLE1_COLUMNS, *(f"{c}_se" for c in TABLE1_COLUMNS)]:
-        out[column] = out[column] * _PJ
-    out = out.rename(columns={c: c.replace("_J", "_pJ") for c in out.columns})
-    out.insert(1, "time_us", sets["table1_time_s"].first() * 1e6)
-    return out.reset_index()
-
-
-def paper_table1_comparison(balance: pd.DataFrame) -> pd.DataFrame:
-    """Our Table 1 next to the paper's for the sets the paper reports (N = 1250, v = 20 m/s): one row
-    per (A, model reading, quantity) with ours and its standard error, the paper's, and ours / paper.
-    Empty if the campaign has no such set."""
-    rows = []
-    for a, paper in PAPER_TABLE1.items():
-        match = balance[(balance.n_grains == PAPER_TABLE1_SET["n_grains"])
-                        & np.isclose(balance.velocity, PAPER_TABLE1_SET["velocity"])
-                        & np.isclose(balance.damping_ratio, a)]
-        for _, ours in match.iterrows():
-            reading = {c: ours[c] for c in READING_COLUMNS if c in ours}
-            for quantity, value in paper.items():
-                se = ours.get(quantity.replace("_pJ", "_pJ_se"), np.nan)
-                rows.append({"damping_ratio": a, **reading, "runs": int(ours["runs"]), "quantity": quantity,
-                             "ours_pJ": ours[quantity], "ours_se_pJ": se, "paper_pJ": value,
-                             "ours_over_paper": ours[quantity] / value})
-    return pd.DataFrame(rows, columns=["damping_ratio", *READING_COLUMNS, "runs", "quantity", "ours_pJ",
-                                       "ours_se_pJ", "paper_pJ", "ours_over_paper"])
-
-
-def _markdown(frame: pd.DataFrame, digits: int = 4) -> str:
-    head = "| " + " | ".join(frame.columns) + " |"
-    rule = "|" + "---|" * len(frame.columns)
-    rows = ["| " + " | ".join(f"{v:.{digits}g}" if isinstance(v, float) else str(v) for v in row) + " |"
-            for row in frame.itertuples(index=False)]
-    return "\n".join([head, rule, *rows]) + "\n"
-
-
 def _fit_summary(fits: dict, runs: int, samples: int) -> tuple[dict, str]:
     data = {"runs": runs, "bootstrap_samples": samples, "paper": {"alpha": PAPER_ALPHA, "beta": PAPER_BETA}}
     lines = [f"# Scaling fit ({runs} runs, {samples} bootstrap resamples of the orientations)", ""]
@@ -332,115 +281,12 @@ def _fit_summary(fits: dict, runs: int, samples: int) -> tuple[dict, str]:
     return data, "\n".join(lines) + "\n"
 
 
-def _figures_2_to_5(table: pd.DataFrame, run_dirs: dict[str, Path], out_dir: Path) -> dict[str, Path]:
-    """Fig. 2 (snapshot.figure2) and Figs. 3-5 (plots.density_figure at the paper's times within the
-    run) of the figure run, with the density maps' numbers in fig3_5_densities.json; {} without one."""
-    from .snapshot import figure2, figure_run_of
-
-    run_id = figure_run_of(table, run_dirs)
-    if run_id is None:
-        return {}
-    files = {"fig2": figure2(table, run_dirs, out_dir / "fig2_snapshots.png")}
-    with RunFile(resolve_run_file(run_dirs[run_id])) as rf:
-        t = rf.times - rf.times[0]
-    half = 0.5 * float(np.min(np.diff(t))) if len(t) > 1 else 0.0
-    times = [w for w in PAPER_DENSITY_TIMES if w <= t[-1] + half]
-    files["fig3_5"], facts = density_figure(run_dirs[run_id], out_dir / "fig3_5_densities.png", times)
-    files["fig3_5_json"] = write_text_atomic(out_dir / "fig3_5_densities.json",
-                                             json.dumps({"run_id": run_id, **facts}, indent=1))
-    return files
-
-
-CLASS_COLORS = {"sticking": "#1b9e77", "bouncing": "#7570b3", "mass transfer": "#66a61e", "erosion": "#e6ab02",
-                 "fragmentation": "#d95f02"}
-
-
-def _panel_keys(frame: pd.DataFrame) -> list[tuple[int, float]]:
-    return sorted({(int(n), float(a)) for n, a in zip(frame["n_grains"], frame["damping_ratio"], strict=True)})
-
-
-def outcome_map_figure(cells: pd.DataFrame, title: str, path: Path) -> Path:
-    """The outcome map (mass_ratio.outcome_map): velocity against mass ratio N_p/N_t, each cell coloured by its
-    majority class with its share (and runs) written in it; one panel per target N and damping."""
-    panels = _panel_keys(cells)
-    ratios = sorted(cells["mass_ratio"].unique())
-    velocities = sorted(cells["velocity"].unique())
-    fig = new_figure(max(4.5, 1.25 * len(ratios) + 2.2) * len(panels), 0.75 * len(velocities) + 2.2)
-    axes = fig.subplots(1, len(panels), squeeze=False)[0]
-    for ax, (n, a) in zip(axes, panels, strict=True):
-        part = cells[(cells.n_grains == n) & (cells.damping_ratio == a)]
-        for _, cell in part.iterrows():
-            x, y = ratios.index(cell["mass_ratio"]), velocities.index(cell["velocity"])
-            ax.add_patch(Rectangle((x - 0.5, y - 0.5), 1, 1, color=CLASS_COLORS[cell["majority"]],
-                                                      alpha=0.35 + 0.65 * float(cell["share"])))
-            ax.text(x, y, f"{cell['majority']}\n{100 * cell['share']:.0f} % of {int(cell['runs'])}", ha="center",
-                    va="center", fontsize=7)
-        ax.set_xlim(-0.5, len(ratios) - 0.5)
-        ax.set_ylim(-0.5, len(velocities) - 0.5)
-        ax.set_xticks(range(len(ratios)), [f"{r:.3g}" for r in ratios])
-        ax.set_yticks(range(len(velocities)), [f"{v:g}" for v in velocities])
-        ax.set_xlabel("mass ratio $N_p / N_t$")
-        ax.set_ylabel("v [m/s]")
-        ax.set_title(f"target N = {n}, A = {a:g} $A_{{orig}}$", fontsize=10)
-    handles = [Patch(color=color, label=cls) for cls, color in CLASS_COLORS.items()]
-    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
-    fig.suptitle(title, fontsize=11)
-    return save_figure(fig, path)
-
-
-def mass_change_figure(change: pd.DataFrame, title: str, path: Path) -> Path:
-    """The target's mass change G / M_t (mass_ratio.mass_change) against velocity, a line per mass ratio, with
-    the standard error over orientations; one panel per target N and damping."""
-    panels = _panel_keys(change)
-    fig = new_figure(5.0 * len(panels), 3.9)
-    axes = fig.subplots(1, len(panels), squeeze=False)[0]
-    cmap = matplotlib.colormaps["viridis"]
-    ratios = sorted(change["mass_ratio"].unique())
-    for ax, (n, a) in zip(axes, panels, strict=True):
-        for k, ratio in enumerate(ratios):
-            line = change[(change.n_grains == n) & (change.damping_ratio == a) & (change.mass_ratio == ratio)]
-            line = line.sort_values("velocity")
-            ax.errorbar(line["velocity"], line["mass_change"], yerr=line["mass_change_se"].fillna(0.0), fmt="o-",
-                        ms=4, lw=1, capsize=2, color=cmap(k / max(len(ratios) - 1, 1)),
-                        label=f"$N_p/N_t$ = {ratio:.3g}")
-        ax.axhline(0.0, color="k", lw=0.6)
-        ax.set_xscale("log")
-        log_ticks(ax.xaxis)
-        ax.set_xlabel("v [m/s]")
-        ax.set_ylabel("target's mass change $(M_L - M_t) / M_t$")
-        ax.set_title(f"target N = {n}, A = {a:g} $A_{{orig}}$", fontsize=10)
-        ax.legend(fontsize=7)
-    fig.suptitle(title, fontsize=11)
-    return save_figure(fig, path)
-
-
-def _two_size_files(table: pd.DataFrame, out_dir: Path, name: str, samples: int) -> dict[str, Path]:
-    """The outcome map, the target's mass change and the collapse onto the equal sizes of a two-size campaign."""
-    files: dict[str, Path] = {}
-    cells = outcome_map(table)
-    files["outcome_map_csv"] = write_table(cells, out_dir / "outcome_map.csv")
-    files["outcome_map"] = outcome_map_figure(cells, f"{name}: outcome map (majority class, its share)",
-                                              out_dir / "outcome_map.png")
-    change = mass_change(table)
-    files["mass_change_csv"] = write_table(change, out_dir / "target_mass_change.csv")
-    files["mass_change"] = mass_change_figure(change, f"{name}: the target's mass gain or loss",
-                                              out_dir / "target_mass_change.png")
-    if (table["projectile_grains"] == table["n_grains"]).any():
-        fits = [collapse_onto_equal(table, size=size, samples=samples) for size in ("total", "smaller")]
-        files["collapse_md"] = write_text_atomic(out_dir / "collapse_onto_equal.md",
-                                                 "# N_s against E / (E_sep N^alpha): unequal sizes onto the equal "
-                                                 f"ones\n\n{_markdown(collapse_table(fits))}")
-        files["collapse_json"] = write_text_atomic(out_dir / "collapse_onto_equal.json",
-                                                   json.dumps([f.as_dict() for f in fits], indent=1))
-    return files
-
-
 def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int = 200,
                      series: dict[str, dict] | None = None, run_dirs: dict[str, Path] | None = None) -> dict[str, Path]:
     """Every figure and table of one campaign's table into out_dir; returns name -> path. With the
     runs' time series (results.run_series), also N_s(t) and E_kin(t)/E (Figs. 9 and 11); with the runs'
     directories (or run files, such as a records folder's frame excerpt), Figs. 2-5 of one run of the
-    paper's or Table 1's set (_figures_2_to_5)."""
+    paper's or Table 1's set (figs2_5.figures_2_to_5)."""
     if table.empty:
         raise DustError(f"campaign {name!r}: no finished runs in the store yet (run `campaign run` first)")
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -453,7 +299,7 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
     if not versus.empty:
         files["table1_paper"] = write_text_atomic(out_dir / "table1_vs_paper.md",
                                                   "# Table 1 against the paper (N = 1250, v = 20 m/s, 2 us) [pJ]\n\n"
-                                                  f"{_markdown(versus)}")
+                                                  f"{frame_table(versus)}")
 
     if series:
         files["fig9"] = _time_series_plot(table, series, "Ns", "$N_s$", False,
@@ -463,9 +309,9 @@ def campaign_figures(table: pd.DataFrame, out_dir: Path, name: str, samples: int
                                            f"{name}: Fig. 11, $E_{{kin}}(t)/E$ of every set, mean over orientations",
                                            out_dir / "fig11_Ekin_vs_time.png")
     if run_dirs:
-        files.update(_figures_2_to_5(table, run_dirs, out_dir))
+        files.update(figures_2_to_5(table, run_dirs, out_dir))
     if has_two_sizes(table):
-        files.update(_two_size_files(table, out_dir, name, samples))
+        files.update(two_size_files(table, out_dir, name, samples))
     files["fig6"] = _panels(table, [(0.0, 0.0, "against $E/E_{sep}$")], f"{name}: Fig. 6",
                             out_dir / "fig6_vs_E_over_Esep.png")
     try:

@@ -18,15 +18,8 @@ import pandas as pd
 from ..analysis.mass_transfer import CLASSES
 from ..errors import DustError
 from ..model.pair import SCALING_SIZES, ScalingSize
-from .scaling import (
-    PAPER_ALPHA,
-    ExponentFit,
-    alpha_only,
-    collapse_quality,
-    curve_points,
-    fit_alpha,
-    jackknife_scaling,
-)
+from .paper_values import PAPER_ALPHA
+from .scaling import ExponentFit, alpha_only, collapse_quality, curve_points, fit_alpha, jackknife_scaling
 
 __all__ = ["has_two_sizes", "outcome_map", "mass_change", "CollapseFit", "collapse_onto_equal", "collapse_table"]
 

@@ -261,7 +261,7 @@ def _collapse(sec, table: pd.DataFrame, companions: pd.DataFrame, entered: str, 
 
 def mass_ratio_section(sec, table: pd.DataFrame, specs: list[dict], files: dict, records_dir: Path,
                        samples: int, equal_campaign: str) -> None:
-    """The mass-ratio section of a campaign of two sizes into `sec` (paper_report's _Section: add, figure,
+    """The mass-ratio section of a campaign of two sizes into `sec` (section.Section: add, figure,
     data): the outcome map (figure and table), the target's mass change (figure and table) and the collapse."""
     cells = outcome_map(table)
     change = mass_change(table)

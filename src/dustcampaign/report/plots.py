@@ -21,17 +21,16 @@ from ..analysis.energy import (
     smoothed_power,
 )
 from ..analysis.fragments import DEFAULT_TOL, contact_pairs
-from ..analysis.summary import DEFAULT_CHANNEL_NAMES, ChannelNames, _grain_constants, analyze_run
+from ..analysis.summary import DEFAULT_CHANNEL_NAMES, ChannelNames, analyze_run, grain_constants
 from ..channels import BY_KEY
 from ..errors import DustError
 from ..io.atomic import atomic_path
 from ..io.runfile import RunFile
 
-__all__ = ["CHANNEL_COLORS", "DEFAULT_TIMES", "PAPER_DENSITY_TIMES", "FIGURES", "parse_times", "resolve_run_file", "plot_run",
-           "density_figure", "new_figure", "save_figure"]
+__all__ = ["CHANNEL_COLORS", "DEFAULT_TIMES", "FIGURES", "parse_times", "resolve_run_file", "plot_run",
+           "density_figure", "frame_indices", "new_figure", "save_figure"]
 
 DEFAULT_TIMES = (0.0, 1e-6, 2e-6, 3e-6)  # the times of the paper's Figs. 3-5 (a-d) [s]
-PAPER_DENSITY_TIMES = (0.0, 1e-6, 2e-6, 3e-6, 10e-6)  # Figs. 3 and 4 a-e (Fig. 5: 1, 2, 3 us) [s]
 FIGURES = ("fragments", "energy", "density")
 RUN_FILE = "run.h5"
 
@@ -101,7 +100,7 @@ def save_figure(fig: Figure, path: Path) -> Path:
     return path
 
 
-def _frame_indices(times: np.ndarray, wanted: Sequence[float] | None) -> list[int]:
+def frame_indices(times: np.ndarray, wanted: Sequence[float] | None) -> list[int]:
     """Frame nearest to each requested time (seconds after the first frame); DustError outside the run."""
     t = times - times[0]
     end = float(t[-1])
@@ -330,8 +329,8 @@ def density_figure(run_file: str | Path, path: str | Path, times: Sequence[float
     "density")."""
     run_h5 = resolve_run_file(run_file)
     with RunFile(run_h5) as rf:
-        indices = _frame_indices(rf.times, times)
-        r, m = _grain_constants(rf, None, None)
+        indices = frame_indices(rf.times, times)
+        r, m = grain_constants(rf, None, None)
         title = _run_label(run_h5, rf.spec, len(r) / 2)
         return _plot_density(rf, indices, r, m, tol, title, Path(path), max_pixels)
 
@@ -365,7 +364,7 @@ def plot_run(
         frame_times = rf.times
         if len(frame_times) == 0:
             raise DustError(f"{run_h5}: run.h5 holds no frame")
-        indices = _frame_indices(frame_times, times)
+        indices = frame_indices(frame_times, times)
     summary = analyze_run(run_h5, names=names, tol=tol, series=True)  # streams every frame once
     series = summary["series"]
     files: dict[str, Path] = {}
@@ -374,7 +373,7 @@ def plot_run(
                    "n_fragments_end": summary["n_fragments"], "final_time_s": summary["final_time"]}
     with RunFile(run_h5) as rf:
         title = _run_label(run_h5, rf.spec, summary["N"])
-        r, m = _grain_constants(rf, None, None)
+        r, m = grain_constants(rf, None, None)
         files["fragments"] = _plot_fragments(series, title, out / "fragments.png")
         files["energy"], facts["energy"] = _plot_energy(rf, names, series, float(frame_times[0]), title,
                                                         out / "energy.png")

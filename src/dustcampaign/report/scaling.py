@@ -39,10 +39,9 @@ from scipy.optimize import minimize_scalar
 
 from ..errors import DustError
 from ..model.pair import ScalingSize, scaling_grains
+from .paper_values import PAPER_ALPHA
 
 __all__ = [
-    "PAPER_ALPHA",
-    "PAPER_BETA",
     "ExponentFit",
     "scaling_variable",
     "curve_points",
@@ -55,8 +54,6 @@ __all__ = [
     "jackknife_scaling",
 ]
 
-PAPER_ALPHA = 2.0 / 3.0  # Sect. 3.2: "the best results were achieved with alpha in the range 0.6-0.7"
-PAPER_BETA = 0.8  # Fig. 8
 SET_KEYS = ["n_grains", "velocity", "damping_ratio"]  # one point of a curve: the orientations averaged
 PROJECTILE = "projectile_grains"  # a table of two sizes: its sets are (N_t, N_p, v, A)
 ORIENTATION = "orientation_seed"  # the bootstrap's and the jackknife's unit

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["fmt", "plus_minus", "md_table"]
+__all__ = ["fmt", "plus_minus", "md_table", "frame_table"]
 
 
 def fmt(value, digits: int = 3) -> str:
@@ -27,3 +27,13 @@ def md_table(header: list[str], rows: list[list]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return "\n".join(lines) + "\n"
+
+
+def frame_table(frame, digits: int = 4) -> str:
+    """A Markdown table of a DataFrame's columns and rows, a float to `digits` significant figures."""
+    head = "| " + " | ".join(frame.columns) + " |"
+    rule = "|" + "---|" * len(frame.columns)
+    rows = ["| " + " | ".join(f"{v:.{digits}g}" if isinstance(v, float) else str(v) for v in row) + " |"
+            for row in frame.itertuples(index=False)]
+    return "\n".join([head, rule, *rows]) + "\n"
+
