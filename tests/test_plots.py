@@ -12,6 +12,7 @@ from click.testing import CliRunner
 
 from dustcampaign.cli import main
 from dustcampaign.errors import DustError
+from dustcampaign.io.runfile import RunFile
 from dustcampaign.report.plots import FIGURES, parse_times, plot_run
 from dustcampaign.testing import R, write_collision_run
 
@@ -64,6 +65,22 @@ def test_plot_run_default_times_and_facts(tmp_path):
     assert facts["density"]["times_s"] == pytest.approx([0.0, 1e-6, 2e-6])
     assert facts["energy"]["closure_max_rel"] < 1e-9  # the synthetic balance closes by construction
     assert facts["final_Ns"] > 0.4  # one cluster scattered into single grains
+
+
+def test_plot_run_opens_the_run_file_once(tmp_path, monkeypatch):
+    """The summary and the three figures read one open run.h5 (the summary, analyze_run, is given it)."""
+    run_dir = _run(tmp_path)
+    opened = []
+    real_init = RunFile.__init__
+
+    def counting_init(self, *args, **kwargs):
+        opened.append(args[0] if args else kwargs)
+        real_init(self, *args, **kwargs)
+
+    monkeypatch.setattr(RunFile, "__init__", counting_init)
+    res = plot_run(run_dir, tmp_path / "out")
+    assert opened == [run_dir / "run.h5"]
+    assert sorted(res["files"]) == sorted(FIGURES)
 
 
 def test_the_closure_counts_the_energy_the_deleted_grains_took(tmp_path):

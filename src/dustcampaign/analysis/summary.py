@@ -12,6 +12,7 @@ summed over atoms.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -288,8 +289,14 @@ def _outcome(frames: _FrameSeries, m: np.ndarray, home: np.ndarray | None, n_per
     return outcome, fate
 
 
+def _opened(run: str | Path | RunFile) -> AbstractContextManager[RunFile]:
+    """`run` itself when it is an open RunFile (whoever opened it closes it), else its path opened here and
+    closed after."""
+    return nullcontext(run) if isinstance(run, RunFile) else RunFile(run)
+
+
 def analyze_run(
-    run_h5_path: str | Path,
+    run_h5_path: str | Path | RunFile,
     time: float = 2e-6,
     *,
     names: ChannelNames = DEFAULT_CHANNEL_NAMES,
@@ -301,9 +308,10 @@ def analyze_run(
 ) -> dict:
     """Summarise one run. `time` is the Table 1 time after the first frame [s] (clamped to the run's
     end, with a note). N defaults to (atoms in the first frame) / 2. Values are SI (J, s); quantities
-    that the file cannot provide are None, and `notes` says why."""
+    that the file cannot provide are None, and `notes` says why. `run_h5_path` may be a RunFile already
+    open (plots.plot_run's), which is read and left open."""
     notes: list[str] = []
-    with RunFile(run_h5_path) as rf:
+    with _opened(run_h5_path) as rf:
         r, m = grain_constants(rf, radius, mass)
         n_atoms = len(rf.ids)
         n_agg = float(n_per_aggregate) if n_per_aggregate is not None else n_atoms / 2.0

@@ -360,18 +360,17 @@ def plot_run(
     (no pyplot). Returns {"files": {name: path}, "facts": numbers shown in the figures, SI units}."""
     run_h5 = resolve_run_file(run_dir)
     out = Path(out_dir) if out_dir is not None else run_h5.parent / "figures"
-    with RunFile(run_h5) as rf:  # check the user's input before the slow part
+    with RunFile(run_h5) as rf:  # opened once, for the summary and every figure
         frame_times = rf.times
-        if len(frame_times) == 0:
+        if len(frame_times) == 0:  # check the user's input before the slow part
             raise DustError(f"{run_h5}: run.h5 holds no frame")
         indices = frame_indices(frame_times, times)
-    summary = analyze_run(run_h5, names=names, tol=tol, series=True)  # streams every frame once
-    series = summary["series"]
-    files: dict[str, Path] = {}
-    facts: dict = {"final_Ns": summary["final_Ns"], "final_X": summary["final_X"],
-                   "max_Ns": float(np.nanmax(np.asarray(series["Ns"], dtype=float))),
-                   "n_fragments_end": summary["n_fragments"], "final_time_s": summary["final_time"]}
-    with RunFile(run_h5) as rf:
+        summary = analyze_run(rf, names=names, tol=tol, series=True)  # streams every frame once
+        series = summary["series"]
+        files: dict[str, Path] = {}
+        facts: dict = {"final_Ns": summary["final_Ns"], "final_X": summary["final_X"],
+                       "max_Ns": float(np.nanmax(np.asarray(series["Ns"], dtype=float))),
+                       "n_fragments_end": summary["n_fragments"], "final_time_s": summary["final_time"]}
         title = _run_label(run_h5, rf.spec, summary["N"])
         r, m = grain_constants(rf, None, None)
         files["fragments"] = _plot_fragments(series, title, out / "fragments.png")
