@@ -1,10 +1,12 @@
 """Fig. 10, the power of each dissipation channel in the paper's two sets, and its four statements: forces
 dominate torques, f_n and f_s of similar order, the sliding torque's work positive, dissipation over about 2 us.
-Compute (mean_power, dissipation_time) -> draw -> Markdown and verdict lines."""
+Compute (fig10_panels, through mean_power and dissipation_time) -> draw (draw_fig10) -> Markdown and verdict
+lines (add_fig10)."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -18,7 +20,7 @@ from .section import (
     Section,
     channel_columns,
     empty_panel,
-    panel_axes,
+    paper_set,
     select_runs,
     set_label,
     thermo_of,
@@ -26,7 +28,7 @@ from .section import (
 from .style import outside_legend
 from .text import md_table as _md_table
 
-__all__ = ["DISSIPATION_FRACTION", "dissipation_time", "mean_power", "add_fig10"]
+__all__ = ["DISSIPATION_FRACTION", "dissipation_time", "mean_power", "fig10_panels", "draw_fig10", "add_fig10"]
 
 DISSIPATION_FRACTION = 0.9  # the dissipation time: E_diss reaches this fraction of its value at the end
 _US, _UW, _PJ = 1e6, 1e6, 1e12
@@ -65,35 +67,22 @@ def _ratio(numerator: float, denominator: float, decimals: int) -> str:
     return f"{numerator / denominator:.{decimals}f}" if denominator else "n/a"
 
 
-def add_fig10(sec: Section, table: pd.DataFrame, by_id: dict) -> None:
-    sec.add("### Fig. 10: power per channel", "",
-            "> Paper (N = 1250, 20 m/s): \"energy dissipation by forces (P_f) is dominant over energy dissipation by "
-            "torques (P_t). [...] normal-force dissipation (P_fn) and sliding-force dissipation (P_fs) is of similar "
-            "order of magnitude\"; the sliding torque P_ts is positive; \"the time scale for energy dissipation is "
-            "around 2 us\".", "")
-    fig = new_figure(11.0, 4.4)
-    rows, found = [], {}
-    for ax, (panel, n, v, a), chosen, exact in panel_axes(fig, table, FIG10_SETS):
+def fig10_panels(table: pd.DataFrame, by_id: dict) -> list[dict]:
+    """Each panel of FIG10_SETS: {"panel", "wanted": its (N, v, A), "chosen": the set of `table` that is it or
+    stands in for it (None when there is none, or it has no runs), "exact"}, and for a chosen set also the mean
+    power per channel over its runs ("t", "power") and its numbers ("info": peaks, work by 2 us, dissipation
+    time)."""
+    panels = []
+    for panel, n, v, a in FIG10_SETS:
+        chosen, exact = paper_set(table, n_grains=n, velocity=v, damping_ratio=a)
         runs = select_runs(table, **chosen) if chosen else table.iloc[:0]
-        if chosen is None or runs.empty:
-            sec.add(f"- ({panel}) {set_label(n, v, a)}: not in this campaign"
-                    + ("" if sec.name == PAPER_CAMPAIGN else f", nor a set of N within {100 * STAND_IN_N:.0f} % of it at "
-                       "that v and A: not compared"))
-            empty_panel(ax, f"({panel}) {set_label(n, v, a)}\nnot in this campaign")
-            sec.statements.not_compared(f"Fig. 10{panel}", f"the power per channel of {set_label(n, v, a)}", "",
-                                        "no such set in this campaign")
+        entry = {"panel": panel, "wanted": (n, v, a), "chosen": chosen if not runs.empty else None, "exact": exact}
+        panels.append(entry)
+        if entry["chosen"] is None:
             continue
         label = set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"])
         recs = [by_id[r] for r in runs["run_id"]]
         t, power = mean_power(recs, 6e-6)
-        for c in CHANNELS:
-            ax.plot(t * _US, power[c] * _UW, lw=1.4, color=CHANNEL_COLORS[c],
-                    label=f"$P_{{\\mathrm{{{BY_KEY[c].subscript}}}}}$ {BY_KEY[c].label}")
-        ax.axhline(0, color="0.6", lw=0.6)
-        ax.set_title(f"({panel}) {label}" + ("" if exact else " (stands in)"), fontsize=8, loc="left")
-        ax.set_xlabel("t [µs]")
-        ax.set_ylabel("power [µW] (< 0: dissipated)")
-        ax.grid(alpha=0.25)
         t_diss = [d for d in (dissipation_time(r) for r in recs) if d is not None]
         info = {"set": label, "exact": exact, "runs": len(runs), "dissipation_time_us": float(np.mean(t_diss) * _US)}
         for c in CHANNELS:
@@ -101,17 +90,62 @@ def add_fig10(sec: Section, table: pd.DataFrame, by_id: dict) -> None:
             info[f"peak_{c}_uW"] = float(power[c][k] * _UW)
             info[f"peak_{c}_t_us"] = float(t[k] * _US)
             info[f"W_{c}_2us_pJ"] = float(runs[f"W_{c}_J"].mean() * _PJ)
+        entry.update(label=label, t=t, power=power, info=info)
+    return panels
+
+
+def draw_fig10(name: str, panels: list[dict], path: Path) -> Path:
+    """Fig. 10 of `panels` (fig10_panels): the mean power of each channel against time, one panel per set."""
+    fig = new_figure(11.0, 4.4)
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    for ax, entry in zip(axes, panels, strict=True):
+        panel = entry["panel"]
+        if entry["chosen"] is None:
+            empty_panel(ax, f"({panel}) {set_label(*entry['wanted'])}\nnot in this campaign")
+            continue
+        t, power = entry["t"], entry["power"]
+        for c in CHANNELS:
+            ax.plot(t * _US, power[c] * _UW, lw=1.4, color=CHANNEL_COLORS[c],
+                    label=f"$P_{{\\mathrm{{{BY_KEY[c].subscript}}}}}$ {BY_KEY[c].label}")
+        ax.axhline(0, color="0.6", lw=0.6)
+        ax.set_title(f"({panel}) {entry['label']}" + ("" if entry["exact"] else " (stands in)"), fontsize=8,
+                     loc="left")
+        ax.set_xlabel("t [µs]")
+        ax.set_ylabel("power [µW] (< 0: dissipated)")
+        ax.grid(alpha=0.25)
+    if any(entry["chosen"] is not None for entry in panels):
+        outside_legend(fig, fig.axes[0].get_legend_handles_labels()[0] or fig.axes[-1].get_legend_handles_labels()[0],
+                       where="bottom", ncol=len(CHANNELS))
+    fig.suptitle(f"{name}: Fig. 10, power per channel, Gaussian {POWER_SMOOTHING_S * 1e9:g} ns, mean over "
+                 "orientations", fontsize=10)
+    return save_figure(fig, path)
+
+
+def add_fig10(sec: Section, table: pd.DataFrame, by_id: dict) -> None:
+    """Fig. 10 into the campaign's section: the paper's words, the figure, its numbers and the verdict lines."""
+    sec.add("### Fig. 10: power per channel", "",
+            "> Paper (N = 1250, 20 m/s): \"energy dissipation by forces (P_f) is dominant over energy dissipation by "
+            "torques (P_t). [...] normal-force dissipation (P_fn) and sliding-force dissipation (P_fs) is of similar "
+            "order of magnitude\"; the sliding torque P_ts is positive; \"the time scale for energy dissipation is "
+            "around 2 us\".", "")
+    panels = fig10_panels(table, by_id)
+    rows, found = [], {}
+    for entry in panels:
+        panel, (n, v, a) = entry["panel"], entry["wanted"]
+        if entry["chosen"] is None:
+            sec.add(f"- ({panel}) {set_label(n, v, a)}: not in this campaign"
+                    + ("" if sec.name == PAPER_CAMPAIGN else f", nor a set of N within {100 * STAND_IN_N:.0f} % of it at "
+                       "that v and A: not compared"))
+            sec.statements.not_compared(f"Fig. 10{panel}", f"the power per channel of {set_label(n, v, a)}", "",
+                                        "no such set in this campaign")
+            continue
+        label, info = entry["label"], entry["info"]
         found[panel] = info
         for c in CHANNELS:
             rows.append([panel if c == "f_n" else "", label if c == "f_n" else "", c,
                          f"{info[f'peak_{c}_uW']:.4g}", f"{info[f'peak_{c}_t_us']:.3f}", f"{info[f'W_{c}_2us_pJ']:.4g}"])
-    if found:
-        outside_legend(fig, fig.axes[0].get_legend_handles_labels()[0] or fig.axes[-1].get_legend_handles_labels()[0],
-                       where="bottom", ncol=len(CHANNELS))
-    fig.suptitle(f"{sec.name}: Fig. 10, power per channel, Gaussian {POWER_SMOOTHING_S * 1e9:g} ns, mean over "
-                 "orientations", fontsize=10)
     sec.data["fig10"] = found
-    sec.figure(save_figure(fig, sec.fig_dir / "fig10_power.png"), f"{sec.name}: Fig. 10")
+    sec.figure(draw_fig10(sec.name, panels, sec.fig_dir / "fig10_power.png"), f"{sec.name}: Fig. 10")
     if rows:
         sec.add(_md_table(["panel", "set", "channel", "peak power [uW]", "at t [us]", "work by 2 us [pJ]"], rows))
         for panel, info in found.items():

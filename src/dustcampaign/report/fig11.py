@@ -1,10 +1,11 @@
 """Fig. 11, E_kin(t)/E in the paper's three panels (velocity, size and damping varied), and its statements as
-orderings of the lines' ends and of the times to E_kin = E/2. Compute (_kinetic_series, the means) -> draw ->
-Markdown and verdict lines."""
+orderings of the lines' ends and of the times to E_kin = E/2. Compute (fig11_panels, through
+_kinetic_series) -> draw (draw_fig11) -> Markdown and verdict lines (add_fig11)."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -25,7 +26,7 @@ from .section import (
 from .style import log_ticks, ordered_colors
 from .text import md_table as _md_table
 
-__all__ = ["add_fig11"]
+__all__ = ["fig11_panels", "draw_fig11", "add_fig11"]
 
 _US = 1e6
 
@@ -52,57 +53,63 @@ def _kinetic_series(records: list[dict]) -> dict[str, dict]:
     return out
 
 
-def add_fig11(sec: Section, table: pd.DataFrame, records: list[dict]) -> None:
-    sec.add("### Fig. 11: E_kin(t)/E", "",
-            "> Paper: (a) N = 2500, 0.75 A_orig: \"for higher collision velocities, energy will initially be "
-            "dissipated faster [...] but collisions at lower velocities dissipate energy for a longer time and [...] "
-            "at the end of the simulation have dissipated a higher fraction\"; (b) 20 m/s, A_orig: \"large-cluster "
-            "collisions lead to longer-lasting energy dissipation\"; (c) N = 2500, 20 m/s: \"only negligibly "
-            "affected by the dissipation constant A [...] affects the collision time scale only negligibly. However, "
-            "energy dissipation proceeds for longer time scales for large values of A\".", "")
+def fig11_panels(table: pd.DataFrame, records: list[dict]) -> list[dict]:
+    """Each panel of FIG11_PANELS: {"panel", "vary", "fixed", "chosen": the set of `table` (its fixed values) that
+    is it or stands in for it (None when there is none), "exact"}, and for a chosen set also its "title", the
+    values of `vary` it has ("values"), per value with runs its mean E_kin(t)/E ("curves": colour index, t, y)
+    and its numbers ("lines")."""
     thermo = _kinetic_series(records)
-    fig = new_figure(12.6, 4.4)
-    axes = fig.subplots(1, 3, squeeze=False, sharey=True)[0]
-    rows, found = [], {}
-    t_max, ends, early = 0.0, {}, False
-    for ax, (panel, vary, fixed) in zip(axes, FIG11_PANELS, strict=True):
+    panels = []
+    for panel, vary, fixed in FIG11_PANELS:
         chosen, exact = paper_set(table, **fixed)
         sub = select_runs(table, **chosen) if chosen else table.iloc[:0]
+        entry = {"panel": panel, "vary": vary, "fixed": fixed, "chosen": None if sub.empty else chosen,
+                 "exact": exact}
+        panels.append(entry)
         if sub.empty:
-            text = ", ".join(f"{AXIS_SYMBOLS[k]} = {v:g}{AXIS_UNITS[k]}" for k, v in fixed.items())
-            sec.add(f"- ({panel}) {text}: not in this campaign"
-                    + ("" if sec.name == PAPER_CAMPAIGN or "n_grains" not in fixed else
-                       f", nor N within {100 * STAND_IN_N:.0f} % of it: not compared"))
-            sec.statements.not_compared(f"Fig. 11{panel}", f"E_kin(t)/E at {text}", "", "no such set in this campaign")
-            empty_panel(ax, f"({panel}) {text}\nnot in this campaign")
             continue
-        title = ", ".join(f"{AXIS_SYMBOLS[k]} = {v:g}{AXIS_UNITS[k]}" for k, v in chosen.items())
         values = sorted(sub[vary].unique())
-        colors = ordered_colors(len(values))
-        found[panel] = {"fixed": chosen, "exact": exact, "lines": []}
-        ends[panel] = (ax, [])
+        entry.update(title=", ".join(f"{AXIS_SYMBOLS[k]} = {v:g}{AXIS_UNITS[k]}" for k, v in chosen.items()),
+                     values=values, curves=[], lines=[])
         for i, value in enumerate(values):
             runs = select_runs(sub, **{vary: value})
             runs = runs[runs["run_id"].isin(thermo)]
             if runs.empty:
                 continue
             t, y = set_mean_series(runs, thermo, "E_kin", runs["collision_energy_J"].to_numpy())
+            half = float(t[int(np.argmax(y <= 0.5 * y[0]))]) if (y <= 0.5 * y[0]).any() else float("nan")
+            entry["curves"].append((i, t, y))
+            entry["lines"].append({vary: float(value), "runs": len(runs), "Ekin_over_E_2us": float(np.interp(2e-6, t, y)),
+                                   "Ekin_over_E_end": float(y[-1]), "t_end_us": float(t[-1] * _US),
+                                   "t_half_us": half * _US})
+    return panels
+
+
+def draw_fig11(name: str, panels: list[dict], path: Path) -> Path:
+    """Fig. 11 of `panels` (fig11_panels): E_kin(t)/E on a shared logarithmic scale, a line per value of what
+    varies, one time axis for all panels and a dot where a line ends early."""
+    fig = new_figure(12.6, 4.4)
+    axes = fig.subplots(1, 3, squeeze=False, sharey=True)[0]
+    t_max, ends, early = 0.0, {}, False
+    for ax, entry in zip(axes, panels, strict=True):
+        panel, vary = entry["panel"], entry["vary"]
+        if entry["chosen"] is None:
+            text = ", ".join(f"{AXIS_SYMBOLS[k]} = {v:g}{AXIS_UNITS[k]}" for k, v in entry["fixed"].items())
+            empty_panel(ax, f"({panel}) {text}\nnot in this campaign")
+            continue
+        colors = ordered_colors(len(entry["values"]))
+        ends[panel] = (ax, [])
+        for i, t, y in entry["curves"]:
+            value = entry["values"][i]
             ax.plot(t * _US, y, color=colors[i], lw=1.5, label=f"{AXIS_SYMBOLS[vary]} = {value:g}{AXIS_UNITS[vary]}")
             ends[panel][1].append((float(t[-1] * _US), float(y[-1]), colors[i]))
             t_max = max(t_max, float(t[-1] * _US))
-            at2 = float(np.interp(2e-6, t, y))
-            half = float(t[int(np.argmax(y <= 0.5 * y[0]))]) if (y <= 0.5 * y[0]).any() else float("nan")
-            line = {vary: float(value), "runs": len(runs), "Ekin_over_E_2us": at2, "Ekin_over_E_end": float(y[-1]),
-                    "t_end_us": float(t[-1] * _US), "t_half_us": half * _US}
-            found[panel]["lines"].append(line)
-            rows.append([panel, title + ("" if exact else " (stands in)"), f"{AXIS_SYMBOLS[vary]} = {value:g}", len(runs),
-                         f"{half * _US:.3f}" if math.isfinite(half) else "not within the run", f"{at2:.4f}",
-                         f"{line['Ekin_over_E_end']:.4f} at {line['t_end_us']:.3g}"])
         ax.set_yscale("log")
-        ax.set_title(f"({panel}) {title}" + ("" if exact else " (stands in)"), fontsize=8, loc="left")
+        ax.set_title(f"({panel}) {entry['title']}" + ("" if entry["exact"] else " (stands in)"), fontsize=8,
+                     loc="left")
         ax.set_xlabel("t [µs]")
         ax.grid(alpha=0.25)
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=min(len(values), 3),
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=min(len(entry["values"]), 3),
                   frameon=False)
     for ax, lines in ends.values():  # one time axis for all panels: the longest line's end
         ax.set_xlim(0, t_max)
@@ -112,10 +119,41 @@ def add_fig11(sec: Section, table: pd.DataFrame, records: list[dict]) -> None:
         first.set_ylabel("$E_{kin}/E$")
         first.yaxis.set_tick_params(labelleft=True)
         log_ticks(first.yaxis)
-    fig.suptitle(f"{sec.name}: Fig. 11, $E_{{kin}}(t)/E$ of every grain (the departed at their state when deleted), "
+    fig.suptitle(f"{name}: Fig. 11, $E_{{kin}}(t)/E$ of every grain (the departed at their state when deleted), "
                  "mean over orientations" + (f"\n{EARLY_STOP_NOTE}" if early else ""), fontsize=10)
+    return save_figure(fig, path)
+
+
+def add_fig11(sec: Section, table: pd.DataFrame, records: list[dict]) -> None:
+    """Fig. 11 into the campaign's section: the paper's words, the figure, its lines' numbers and the verdict
+    lines."""
+    sec.add("### Fig. 11: E_kin(t)/E", "",
+            "> Paper: (a) N = 2500, 0.75 A_orig: \"for higher collision velocities, energy will initially be "
+            "dissipated faster [...] but collisions at lower velocities dissipate energy for a longer time and [...] "
+            "at the end of the simulation have dissipated a higher fraction\"; (b) 20 m/s, A_orig: \"large-cluster "
+            "collisions lead to longer-lasting energy dissipation\"; (c) N = 2500, 20 m/s: \"only negligibly "
+            "affected by the dissipation constant A [...] affects the collision time scale only negligibly. However, "
+            "energy dissipation proceeds for longer time scales for large values of A\".", "")
+    panels = fig11_panels(table, records)
+    rows, found = [], {}
+    for entry in panels:
+        panel, vary, fixed = entry["panel"], entry["vary"], entry["fixed"]
+        if entry["chosen"] is None:
+            text = ", ".join(f"{AXIS_SYMBOLS[k]} = {v:g}{AXIS_UNITS[k]}" for k, v in fixed.items())
+            sec.add(f"- ({panel}) {text}: not in this campaign"
+                    + ("" if sec.name == PAPER_CAMPAIGN or "n_grains" not in fixed else
+                       f", nor N within {100 * STAND_IN_N:.0f} % of it: not compared"))
+            sec.statements.not_compared(f"Fig. 11{panel}", f"E_kin(t)/E at {text}", "", "no such set in this campaign")
+            continue
+        found[panel] = {"fixed": entry["chosen"], "exact": entry["exact"], "lines": entry["lines"]}
+        for line in entry["lines"]:
+            half = line["t_half_us"]
+            rows.append([panel, entry["title"] + ("" if entry["exact"] else " (stands in)"),
+                         f"{AXIS_SYMBOLS[vary]} = {line[vary]:g}", line["runs"],
+                         f"{half:.3f}" if math.isfinite(half) else "not within the run",
+                         f"{line['Ekin_over_E_2us']:.4f}", f"{line['Ekin_over_E_end']:.4f} at {line['t_end_us']:.3g}"])
     sec.data["fig11"] = found
-    sec.figure(save_figure(fig, sec.fig_dir / "fig11_paper_panels.png"), f"{sec.name}: Fig. 11")
+    sec.figure(draw_fig11(sec.name, panels, sec.fig_dir / "fig11_paper_panels.png"), f"{sec.name}: Fig. 11")
     if rows:
         sec.add(_md_table(["panel", "fixed", "line", "runs", "E_kin = E/2 at t [us]", "E_kin/E at 2 us",
                            "E_kin/E at the end, t [us]"], rows))

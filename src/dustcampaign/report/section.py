@@ -1,7 +1,7 @@
 """One campaign's section of the report (`Section`: its Markdown lines, its numbers for report.json, its verdict
 lines) and what every claim's unit reads the run records with: a set's label and keys, the paper's set or the
-one that stands in for it, a run's thermo columns by time and its frame series at a time, the row of panels of
-a figure of the paper's sets.
+one that stands in for it, a run's thermo columns by time and its frame series at a time, and the panel
+of a figure for a set the campaign lacks.
 
 It computes no physics; it selects and reads.
 """
@@ -23,8 +23,7 @@ from .statements import Statements, number_verdict
 from .text import plus_minus as _pm
 
 __all__ = ["Section", "STAND_IN_N", "SNAPSHOT_TIMES_US", "AXIS_SYMBOLS", "AXIS_UNITS", "set_label", "set_keys",
-           "equal_sizes", "paper_set", "select_runs", "thermo_of", "channel_columns", "series_at", "panel_axes",
-           "empty_panel"]
+           "equal_sizes", "paper_set", "select_runs", "thermo_of", "channel_columns", "series_at", "empty_panel"]
 
 STAND_IN_N = 0.1  # a set of the paper's v and A, and N within this fraction of the paper's N, stands in for its set
 # when the paper's snapshots suggest its Sect. 3.1 numbers are read: Figs. 3-5 end at 3 us, where "the collision is
@@ -131,17 +130,6 @@ def series_at(series: dict, key: str, t_us: float) -> float:
     t = (np.asarray(series["time"], dtype=float) - series["time"][0]) * _US
     k = min(int(np.searchsorted(t, t_us - 1e-6)), len(t) - 1)
     return float(series[key][k])
-
-
-def panel_axes(fig, table: pd.DataFrame, sets):
-    """One axes per (panel, N, v, A) of `sets` in a row of `fig`, each with the set of `table` that is it or
-    stands in for it (paper_set) and whether it is that set exactly: (ax, its entry of `sets`, chosen set or
-    None, exact)."""
-    axes = fig.subplots(1, len(sets), squeeze=False)[0]
-    for ax, entry in zip(axes, sets, strict=True):
-        _, n, v, a = entry
-        chosen, exact = paper_set(table, n_grains=n, velocity=v, damping_ratio=a)
-        yield ax, entry, chosen, exact
 
 
 def empty_panel(ax, text: str) -> None:
