@@ -8,25 +8,8 @@ Dunder names (`__version__`) are public; a module's own private names, and other
 from __future__ import annotations
 
 import ast
-from pathlib import Path
 
-from dustcampaign.paths import PACKAGE_DIR
-
-PACKAGE = "dustcampaign"
-
-
-def _modules() -> dict[str, Path]:
-    """Dotted name (dustcampaign.x.y; a package by its own name) -> source file."""
-    found = {}
-    for path in sorted(PACKAGE_DIR.rglob("*.py")):
-        parts = [PACKAGE, *path.relative_to(PACKAGE_DIR).with_suffix("").parts]
-        if parts[-1] == "__init__" and len(parts) > 1:
-            parts = parts[:-1]
-        found[".".join(parts)] = path
-    return found
-
-
-MODULES = _modules()
+from test_layers import MODULES, PACKAGE  # dotted name -> source file, of every module of the package
 
 
 def _private(name: str) -> bool:
@@ -36,7 +19,9 @@ def _private(name: str) -> bool:
 def _target(module: str, node: ast.ImportFrom) -> str | None:
     """The dustcampaign module or package `node` imports from, or None for another package's."""
     if node.level:
-        package = module.split(".") if MODULES[module].name == "__init__.py" else module.split(".")[:-1]
+        # a package's __init__ is named by the package (dustcampaign.x), the top one's as dustcampaign.__init__
+        is_package = MODULES[module].name == "__init__.py"
+        package = module.removesuffix(".__init__").split(".") if is_package else module.split(".")[:-1]
         base = package[: len(package) - node.level + 1]
         return ".".join([*base, *([node.module] if node.module else [])])
     return node.module if (node.module or "").split(".")[0] == PACKAGE else None

@@ -15,16 +15,7 @@ from ..analysis.energy import CHANNELS, POWER_SMOOTHING_S, smoothed_power
 from ..channels import BY_KEY
 from .paper_values import FIG10_SETS, PAPER_CAMPAIGN
 from .plots import CHANNEL_COLORS, new_figure, save_figure
-from .section import (
-    STAND_IN_N,
-    Section,
-    channel_columns,
-    empty_panel,
-    paper_set,
-    select_runs,
-    set_label,
-    thermo_of,
-)
+from .section import STAND_IN_N, Section, channel_columns, empty_panel, paper_panels, set_label, thermo_of
 from .style import outside_legend
 from .text import md_table as _md_table
 
@@ -68,29 +59,26 @@ def _ratio(numerator: float, denominator: float, decimals: int) -> str:
 
 
 def fig10_panels(table: pd.DataFrame, by_id: dict) -> list[dict]:
-    """Each panel of FIG10_SETS: {"panel", "wanted": its (N, v, A), "chosen": the set of `table` that is it or
-    stands in for it (None when there is none, or it has no runs), "exact"}, and for a chosen set also the mean
-    power per channel over its runs ("t", "power") and its numbers ("info": peaks, work by 2 us, dissipation
-    time)."""
+    """Each panel of FIG10_SETS (section.paper_panels: "panel", "wanted", "chosen", "exact", "label"), and for a
+    chosen set also the mean power per channel over its runs ("t", "power") and its numbers ("info": peaks,
+    work by 2 us, dissipation time)."""
     panels = []
-    for panel, n, v, a in FIG10_SETS:
-        chosen, exact = paper_set(table, n_grains=n, velocity=v, damping_ratio=a)
-        runs = select_runs(table, **chosen) if chosen else table.iloc[:0]
-        entry = {"panel": panel, "wanted": (n, v, a), "chosen": chosen if not runs.empty else None, "exact": exact}
+    for entry, runs in paper_panels(table, FIG10_SETS):
         panels.append(entry)
         if entry["chosen"] is None:
             continue
-        label = set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"])
+        label = entry["label"]
         recs = [by_id[r] for r in runs["run_id"]]
         t, power = mean_power(recs, 6e-6)
         t_diss = [d for d in (dissipation_time(r) for r in recs) if d is not None]
-        info = {"set": label, "exact": exact, "runs": len(runs), "dissipation_time_us": float(np.mean(t_diss) * _US)}
+        info = {"set": label, "exact": entry["exact"], "runs": len(runs),
+                "dissipation_time_us": float(np.mean(t_diss) * _US)}
         for c in CHANNELS:
             k = int(np.argmax(np.abs(power[c])))
             info[f"peak_{c}_uW"] = float(power[c][k] * _UW)
             info[f"peak_{c}_t_us"] = float(t[k] * _US)
             info[f"W_{c}_2us_pJ"] = float(runs[f"W_{c}_J"].mean() * _PJ)
-        entry.update(label=label, t=t, power=power, info=info)
+        entry.update(t=t, power=power, info=info)
     return panels
 
 

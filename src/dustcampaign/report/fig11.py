@@ -79,9 +79,9 @@ def fig11_panels(table: pd.DataFrame, records: list[dict]) -> list[dict]:
             t, y = set_mean_series(runs, thermo, "E_kin", runs["collision_energy_J"].to_numpy())
             half = float(t[int(np.argmax(y <= 0.5 * y[0]))]) if (y <= 0.5 * y[0]).any() else float("nan")
             entry["curves"].append((i, t, y))
-            entry["lines"].append({vary: float(value), "runs": len(runs), "Ekin_over_E_2us": float(np.interp(2e-6, t, y)),
-                                   "Ekin_over_E_end": float(y[-1]), "t_end_us": float(t[-1] * _US),
-                                   "t_half_us": half * _US})
+            entry["lines"].append({vary: float(value), "runs": len(runs),
+                                   "Ekin_over_E_2us": float(np.interp(2e-6, t, y)), "Ekin_over_E_end": float(y[-1]),
+                                   "t_end_us": float(t[-1] * _US), "t_half_us": half * _US})
     return panels
 
 

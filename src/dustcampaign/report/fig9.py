@@ -13,7 +13,7 @@ import pandas as pd
 from .figures import mark_early_ends, set_mean_series
 from .paper_values import FIG9_SETS, PAPER_CAMPAIGN
 from .plots import new_figure, save_figure
-from .section import STAND_IN_N, Section, empty_panel, paper_set, select_runs, set_label
+from .section import STAND_IN_N, Section, empty_panel, paper_panels, set_label
 from .text import md_table as _md_table
 
 __all__ = ["fig9_panels", "draw_fig9", "add_fig9"]
@@ -22,24 +22,21 @@ _US = 1e6
 
 
 def fig9_panels(table: pd.DataFrame, series: dict) -> list[dict]:
-    """Each panel of FIG9_SETS: {"panel", "wanted": its (N, v, A), "chosen": the set of `table` that is it or stands
-    in for it (paper_set; None when there is none, or it has no runs), "exact"}, and for a chosen set also its
-    "runs", the mean N_s(t) over them ("t", "y"), the index "k" of the mean's maximum and the "peak" numbers."""
+    """Each panel of FIG9_SETS (section.paper_panels: "panel", "wanted", "chosen", "exact", "label"), and for a
+    chosen set also its "runs", the mean N_s(t) over them ("t", "y"), the index "k" of the mean's maximum and
+    the "peak" numbers."""
     panels = []
-    for panel, n, v, a in FIG9_SETS:
-        chosen, exact = paper_set(table, n_grains=n, velocity=v, damping_ratio=a)
-        runs = select_runs(table, **chosen) if chosen else table.iloc[:0]
-        entry = {"panel": panel, "wanted": (n, v, a), "chosen": chosen if not runs.empty else None, "exact": exact}
+    for entry, runs in paper_panels(table, FIG9_SETS):
         panels.append(entry)
         if entry["chosen"] is None:
             continue
-        label = set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"])
+        label = entry["label"]
         t, y = set_mean_series(runs, series, "Ns", np.ones(len(runs)))
         k = int(np.nanargmax(y))
         each = [(float(np.asarray(series[r]["time"])[int(np.nanargmax(np.asarray(series[r]["Ns"], dtype=float)))]),
                  float(np.nanmax(np.asarray(series[r]["Ns"], dtype=float)))) for r in runs["run_id"] if r in series]
-        entry.update(label=label, runs=runs, t=t, y=y, k=k,
-                     peak={"set": label, "exact": exact, "runs": len(runs), "t_max_us": float(t[k] * _US),
+        entry.update(runs=runs, t=t, y=y, k=k,
+                     peak={"set": label, "exact": entry["exact"], "runs": len(runs), "t_max_us": float(t[k] * _US),
                            "Ns_max": float(y[k]), "Ns_end": float(y[-1]), "t_end_us": float(t[-1] * _US),
                            "each_t_max_us": float(np.mean([e[0] for e in each]) * _US),
                            "each_Ns_max": float(np.mean([e[1] for e in each])),

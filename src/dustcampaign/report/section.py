@@ -23,7 +23,8 @@ from .statements import Statements, number_verdict
 from .text import plus_minus as _pm
 
 __all__ = ["Section", "STAND_IN_N", "SNAPSHOT_TIMES_US", "AXIS_SYMBOLS", "AXIS_UNITS", "set_label", "set_keys",
-           "equal_sizes", "paper_set", "select_runs", "thermo_of", "channel_columns", "series_at", "empty_panel"]
+           "equal_sizes", "paper_set", "select_runs", "thermo_of", "channel_columns", "series_at", "paper_panels",
+           "empty_panel"]
 
 STAND_IN_N = 0.1  # a set of the paper's v and A, and N within this fraction of the paper's N, stands in for its set
 # when the paper's snapshots suggest its Sect. 3.1 numbers are read: Figs. 3-5 end at 3 us, where "the collision is
@@ -130,6 +131,21 @@ def series_at(series: dict, key: str, t_us: float) -> float:
     t = (np.asarray(series["time"], dtype=float) - series["time"][0]) * _US
     k = min(int(np.searchsorted(t, t_us - 1e-6)), len(t) - 1)
     return float(series[key][k])
+
+
+def paper_panels(table: pd.DataFrame, sets) -> list[tuple[dict, pd.DataFrame]]:
+    """For each (panel, N, v, A) of `sets` (a figure's panels of the paper's sets): ({"panel", "wanted": its
+    (N, v, A), "chosen": the set of `table` that is it or stands in for it (paper_set; None when there is none,
+    or it has no runs), "exact": whether it is that set, "label": the chosen set's}, the chosen set's runs)."""
+    out = []
+    for panel, n, v, a in sets:
+        chosen, exact = paper_set(table, n_grains=n, velocity=v, damping_ratio=a)
+        runs = select_runs(table, **chosen) if chosen else table.iloc[:0]
+        entry = {"panel": panel, "wanted": (n, v, a), "chosen": chosen if not runs.empty else None, "exact": exact}
+        if entry["chosen"] is not None:
+            entry["label"] = set_label(chosen["n_grains"], chosen["velocity"], chosen["damping_ratio"])
+        out.append((entry, runs))
+    return out
 
 
 def empty_panel(ax, text: str) -> None:

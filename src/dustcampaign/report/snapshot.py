@@ -19,9 +19,10 @@ Each panel says how many grains it does not show: those removed from the run as 
 the frame) and those outside the picture's window (see make_view).
 
 ``auto`` takes OVITO when it can be imported and the fallback otherwise (snapshot_render). The colours are
-computed once, for both renderers alike (snapshot_scene): ``speed`` |v| [m/s] on one scale for every panel (0 to the 99th percentile
-of the panels' speeds), ``home`` the aggregate a grain came from, ``fragment`` the fragment it belongs
-to in that frame (0 = the largest; fragments.fragment_labels); the panel carries a colour bar or a legend.
+computed once, for both renderers alike (snapshot_scene): ``speed`` |v| [m/s] on one scale for every panel
+(0 to the 99th percentile of the panels' speeds), ``home`` the aggregate a grain came from, ``fragment`` the
+fragment it belongs to in that frame (0 = the largest; fragments.fragment_labels); the panel carries a colour
+bar or a legend.
 """
 
 from __future__ import annotations
