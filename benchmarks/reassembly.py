@@ -117,7 +117,7 @@ def summarise(runs: dict[str, dict[tuple, dict]]) -> dict:
         for key in sorted(sets):
             rows = sets[key]
             mean = {q: float(np.mean([r[q] for r in rows])) for q in QUANTITIES}
-            dx, dns = zip(*(reassembly(r) for r in rows))
+            dx, dns = zip(*(reassembly(r) for r in rows), strict=True)
             per_set[f"{key[0]:g} m/s, {key[1]:g} A_orig"] = {**mean, "dX": float(np.mean(dx)),
                                                            "dNs": float(np.mean(dns)), "runs": len(rows)}
         pairs = [key for key in by_run if key in default]
@@ -213,7 +213,7 @@ def figure(campaigns, path: Path) -> None:
 
     sets = [(10.0, 0.5), (10.0, 1.0), (15.0, 0.5), (15.0, 1.0)]
     fig, axes = plt.subplots(2, 2, figsize=(9, 6.5), sharex=True, sharey=True)
-    for ax, (v, a) in zip(axes.flat, sets):
+    for ax, (v, a) in zip(axes.flat, sets, strict=True):
         for variant, what in VARIANTS.items():
             name = f"reassembly_{variant}"
             if name not in campaigns.names:
