@@ -46,19 +46,20 @@ VARIANTS = {
     "half_adhesion": "half the surface energy",
 }
 # a run's values, from its frame series: at the read-out time and at the end
-QUANTITIES = ("X_read", "X_end", "Ns_read", "Ns_end", "fragments_read", "fragments_end", "end_time")
+QUANTITIES = ("X_read", "X_end", "Ns_read", "Ns_end", "fragments_read", "fragments_end", "end_time", "Ekin_read")
 
 
 def run_values(run) -> dict:
     """A run's largest-fragment share X, small-fragment share N_s and fragment count at READ_TIME (the
-    nearest frame) and at its end, and its end time [s]."""
+    nearest frame) and at its end, its end time [s], and the grains' kinetic energy at READ_TIME as a share
+    of the collision's (what is left to carry fragments apart, or to dissipate when they meet again)."""
     series = run.series
     time = series["time"].to_numpy()
     k = int(np.argmin(np.abs(time - READ_TIME)))
     return {"X_read": float(series["X"].iloc[k]), "X_end": float(series["X"].iloc[-1]),
             "Ns_read": float(series["N_s"].iloc[k]), "Ns_end": float(series["N_s"].iloc[-1]),
             "fragments_read": float(series["fragments"].iloc[k]), "fragments_end": float(series["fragments"].iloc[-1]),
-            "end_time": float(time[-1])}
+            "end_time": float(time[-1]), "Ekin_read": float(series["E_kin"].iloc[k] / series["E_kin"].iloc[0])}
 
 
 def reassembly(values: dict) -> tuple[float, float]:
@@ -125,7 +126,7 @@ def summarise(runs: dict[str, dict[tuple, dict]]) -> dict:
         for name, index in (("dX", 0), ("dNs", 1)):
             diffs = [reassembly(by_run[k])[index] - reassembly(default[k])[index] for k in pairs]
             paired[name] = mean_and_error(diffs)
-        for q in ("X_read", "Ns_read", "X_end"):
+        for q in ("X_read", "Ns_read", "X_end", "Ekin_read"):
             paired[q] = mean_and_error([by_run[k][q] - default[k][q] for k in pairs])
         all_runs = list(by_run.values())
         out[variant] = {"sets": per_set, "runs": len(all_runs), "pairs": len(pairs),
@@ -151,19 +152,19 @@ def markdown(summary: dict, check: dict | None) -> str:
              f"Read-out at {READ_TIME * 1e6:g} us and at the end of each run. Re-assembly: ΔX = X(end) - X(3 us), "
              "ΔN_s = N_s(3 us) - N_s(end); positive when fragments gathered again.", "",
              "## Per variant, over the four sets, paired with the default run of the same aggregates and orientation", "",
-             "| variant | runs | X(3 us) | X(end) | ΔX | ΔN_s | ΔX − default's | ΔN_s − default's | X(3 us) − default's |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| variant | runs | X(3 us) | X(end) | ΔX | ΔN_s | E_kin(3 us) / E | ΔX − default's | ΔN_s − default's | "
+             "X(3 us) − default's | E_kin(3 us) / E − default's |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for variant, what in VARIANTS.items():
         if variant not in summary:
-            lines.append(f"| {what} | not run | | | | | | | |")
+            lines.append(f"| {what} | not run | | | | | | | | | |")
             continue
         s = summary[variant]
         m, p = s["mean"], s["paired"]
-        paired = ["-", "-", "-"] if variant == "default" else [
-            fmt(p["dX"]["mean"], p["dX"]["stderr"]), fmt(p["dNs"]["mean"], p["dNs"]["stderr"]),
-            fmt(p["X_read"]["mean"], p["X_read"]["stderr"])]
+        paired = ["-"] * 4 if variant == "default" else [
+            fmt(p[q]["mean"], p[q]["stderr"]) for q in ("dX", "dNs", "X_read", "Ekin_read")]
         lines.append(f"| {what} | {s['runs']} | {m['X_read']:.3f} | {m['X_end']:.3f} | {m['dX']:.3f} | {m['dNs']:.3f} | "
-                     + " | ".join(paired) + " |")
+                     f"{m['Ekin_read']:.3f} | " + " | ".join(paired) + " |")
     lines += ["", "## Per set (mean of the two orientations)", "",
               "| variant | set | X(3 us) | X(end) | ΔX | N_s(3 us) | N_s(end) | fragments 3 us / end | end [us] |",
               "|---|---|---|---|---|---|---|---|---|"]

@@ -18,7 +18,7 @@ def study(repo_root):
 
 def values(x_read, x_end, ns_read, ns_end):
     return {"X_read": x_read, "X_end": x_end, "Ns_read": ns_read, "Ns_end": ns_end, "fragments_read": 100.0,
-            "fragments_end": 50.0, "end_time": 1e-5}
+            "fragments_end": 50.0, "end_time": 1e-5, "Ekin_read": 0.2}
 
 
 def test_reassembly_is_growth_of_the_largest_fragment_and_loss_of_small_ones(study):
