@@ -43,6 +43,8 @@ VARIANTS = {
     "no_twisting": "no twisting resistance (Eq. 12)",
     "no_sliding": "no sliding resistance (Eqs. 9-10)",
     "kinetic": "kinetic friction law",
+    "kinetic_torques": "static sliding, kinetic torques",
+    "cdt_torques": "static sliding, cdt torques (reading 1)",
     "half_adhesion": "half the surface energy",
 }
 # a run's values, from its frame series: at the read-out time and at the end

@@ -67,6 +67,8 @@ def test_the_study_sweeps_differ_from_the_default_in_one_part_only(repo_root, st
         material_changed = {key for key in specs[0].material if specs[0].material[key] != default[0].material[key]}
         expected = {"default": (set(), set()), "no_rolling": ({"channels"}, set()), "no_twisting": ({"channels"}, set()),
                     "no_sliding": ({"channels"}, set()), "kinetic": ({"friction_mode"}, set()),
+                    "kinetic_torques": ({"rolling_twisting_friction"}, set()),
+                    "cdt_torques": ({"rolling_twisting_friction"}, set()),
                     "half_adhesion": (set(), {"name", "surface_energy"})}[variant]
         assert (changed, material_changed) == expected, variant
     half = load_sweep(folder / "half_adhesion.yaml")

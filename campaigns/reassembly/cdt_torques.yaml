@@ -1,0 +1,26 @@
+# The late re-assembly study (benchmarks/reassembly.py): the static sliding spring with one kinetic torque along the relative spin for rolling and twisting (reading 1, LIGGGHTS' rolling_model_cdt).
+# Everything else is campaigns/paper.yaml's protocol, on the sets where the paper's runs re-assemble most
+# after 3 us (N = 1250 at 10 and 15 m/s), at both ends of the damping range, orientations 0 and 1.
+name: reassembly_cdt_torques
+description: late re-assembly, static sliding with cdt torques (reading 1)
+material: silica
+axes:
+  n_grains: [1250]
+  filling_factor: [0.28]
+  velocity: [10.0, 15.0]
+  damping_ratio: [0.5, 1.0]
+  repeats: 2
+numerics:
+  timestep: 100.0e-12
+  remove_departed: true
+  duration: 60.0e-6
+  thermo_interval: 10.0e-9
+  dump_interval: 0.25e-6
+  rolling_twisting_friction: cdt
+  early_stop:
+    enabled: true
+    settle_time: 1.0e-6
+    check_interval: 0.25e-6
+    outcome_tolerance: 0.01
+    internal_energy_limit: 2.0
+    min_time: 3.0e-6
