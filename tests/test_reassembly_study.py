@@ -66,7 +66,7 @@ def test_the_study_sweeps_differ_from_the_default_in_one_part_only(repo_root, st
         changed = {key for key in numerics if numerics[key] != default_numerics[key]}
         material_changed = {key for key in specs[0].material if specs[0].material[key] != default[0].material[key]}
         expected = {"default": (set(), set()), "no_rolling": ({"channels"}, set()), "no_twisting": ({"channels"}, set()),
-                    "no_sliding": ({"channels"}, set()), "kinetic": ({"friction_mode"}, set()),
+                    "no_sliding": ({"channels"}, set()), "kinetic": ({"friction"}, set()),
                     "kinetic_torques": ({"rolling_twisting_friction"}, set()),
                     "cdt_torques": ({"rolling_twisting_friction"}, set()),
                     "half_adhesion": (set(), {"name", "surface_energy"})}[variant]

@@ -16,7 +16,7 @@ numerics:
   duration: 60.0e-6
   thermo_interval: 10.0e-9
   dump_interval: 0.25e-6
-  friction_mode: kinetic
+  friction: kinetic
   early_stop:
     enabled: true
     settle_time: 1.0e-6

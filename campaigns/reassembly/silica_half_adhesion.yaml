@@ -7,4 +7,3 @@ poisson_ratio: 0.17            # nu
 surface_energy: 0.025          # gamma [J/m^2]: half of silica's
 damping_a_orig: 0.5e-9         # A_orig [s]
 rolling_yield_length: 3.2e-9   # xi_yield [m]
-youngs_modulus_factor: 1.0     # on top of a sweep's numerics.youngs_modulus_factor (default 0.5: the paper's implementation used half of Y)
