@@ -166,3 +166,12 @@ def test_counts_stay_integers_when_a_run_has_none():
     assert table["n_grains"].dtype == "int64" and str(table["N1"].dtype) == "Int64"
     assert table[["n_grains", "N1"]].to_string(index=False).split() == ["n_grains", "N1", "200", "1474", "200", "<NA>"]
     assert [r["N1"] for r in table_records(table)] == [1474, None]
+
+
+def test_engine_info_exits_1_without_a_usable_engine(tmp_path, monkeypatch):
+    """`campaign engine info` says where it looked; with no engine there it exits 1, so a script can test for one."""
+    monkeypatch.setenv("DUSTCAMPAIGN_ENGINE", str(tmp_path / "empty"))
+    (tmp_path / "empty").mkdir()
+    result = campaign("engine", "info")
+    assert result.exit_code == 1, result.output
+    assert f"engine directory: {tmp_path / 'empty'}" in result.output and "engine: not usable" in result.output

@@ -708,7 +708,8 @@ def engine_build_cmd():
 @engine_group.command("info")
 @user_errors
 def engine_info_cmd():
-    """Print where the engine is looked for, its sources, and its version once built."""
+    """Print where the engine is looked for, its sources, and its version once built; exit 1 when there is
+    no usable engine (so that a script can test for one)."""
     from .engine.launch import engine_path, engine_version
     from .engine.native import engine_dir
     from .paths import NATIVE_SOURCE_DIR
@@ -719,6 +720,7 @@ def engine_info_cmd():
         click.echo(f"engine: {engine_version(engine_path())}")
     except DustError as exc:
         click.echo(f"engine: not usable ({exc})")
+        raise SystemExit(1) from None
 
 
 if __name__ == "__main__":
