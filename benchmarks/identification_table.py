@@ -51,6 +51,13 @@ def markdown(document: dict) -> str:
     if document.get("scale") == "tiny":
         lines += ["**--tiny: every scene at N = 40 and a few us; a check of the scoring on real runs, not a result.**",
                   ""]
+    not_run = sum(1 for r in readings.values() for c in r["cells"] if c.get("scored", True) and c["value"] is None)
+    if not_run or document.get("not_identified_yet"):
+        lines += [f"**Partial: {not_run} cells are not run yet"
+                  + (f" and {len(document['not_identified_yet'])} readings wait for reading 4's grid"
+                     if document.get("not_identified_yet") else "")
+                  + ".** A statement is scored only once all its runs are done; until every reading has run, the "
+                  "ranking below orders incomplete columns and says nothing about which reading is the paper's.", ""]
     lines += ["## Ranking rule (fixed before the runs)", "", document["rule"], "",
               "Roles: " + "; ".join(f"**{role}**: {text}" for role, text in ROLES.items()) + ". Table 1, Fig. 9 and "
               "Fig. 10 identify; §3.1, Fig. 6 and beta only validate; the timestep study is numerics. Fig. 6 is read "

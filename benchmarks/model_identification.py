@@ -103,7 +103,8 @@ class Runs:
         """The set's done runs: {"run_id", "spec", "summary" (with its series), "engine"}, from the store, else
         from a record of the same spec."""
         name = run_set.sweep_name(candidate)
-        if self.run and execute:
+        # a set whose every run the store or the records hold is not run again (the sweep runs as a whole)
+        if self.run and execute and not all(self.is_done(spec, run_id) for spec, run_id in self.planned(run_set, candidate)):
             _, status = run_program_sweep(self.store_dir, name, run_set.sweep_text(candidate), self.workers)
             if status.get("first_failure"):  # scored without it; `campaign run --retry-failed` of the sweep retries
                 print(f"  {name}: a run failed: {status['first_failure']}", flush=True)
@@ -124,9 +125,13 @@ class Runs:
 
     def export(self, name: str) -> None:
         """The records of campaign `name`'s done runs into the records folder (none without one)."""
-        if self.records_dir is None or self.store.manifest(name) is None:
+        if self.records_dir is None:
             return
-        out = export_campaign(self.store, name, self.records_dir)
+        try:
+            out = export_campaign(self.store, name, self.records_dir, frames=False)
+        except DustError as exc:  # the campaign did not get as far as the store (its runs are scored without it)
+            print(f"  {name}: no records written: {exc}", flush=True)
+            return
         for run_id, why in out["skipped"]:
             print(f"  {name}: no record of {run_id}: {why}", flush=True)
         if self._recorded is not None:

@@ -226,7 +226,7 @@ def test_a_statement_is_scored_only_on_all_its_runs():
     assert all(v is None for v in by_statement["§3.1"])
 
 
-def test_a_record_of_the_same_spec_counts_as_done_whatever_code_made_it(tmp_path):
+def test_a_record_of_the_same_spec_counts_as_done_whatever_code_made_it(tmp_path, monkeypatch):
     """A run committed as a record by earlier code (another run id) is read, with its summary and series, for
     the planned run of the same spec; a record of another spec is not."""
     import gzip
@@ -264,3 +264,14 @@ def test_a_record_of_the_same_spec_counts_as_done_whatever_code_made_it(tmp_path
     assert done[0]["summary"]["series"] == template["series"]
     assert done[0]["summary"]["final_X"] == template["summary"]["final_X"]
     assert runs.is_done(first_spec, first_id) and not runs.is_done(planned[1][0], planned[1][1])
+
+    # running: a set with a run that nothing holds runs (as a whole); once records hold every run, it is not run
+    calls = []
+    monkeypatch.setattr(model_identification, "run_program_sweep", lambda *a, **k: (calls.append(a[1]), ([], {}))[1])
+    runs.run = True
+    runs.done(run_set, "default")
+    assert calls == [run_set.sweep_name("default")]
+    for k, (spec, _) in enumerate(planned[1:], start=1):
+        write(f"{k:016x}", spec)
+    runs._recorded = None  # read the folder again
+    assert len(runs.done(run_set, "default")) == len(planned) and len(calls) == 1

@@ -357,11 +357,11 @@ class Records:
 # ---------------------------------------------------------------------------
 # export, status, table
 # ---------------------------------------------------------------------------
-def export_campaign(store: Store, name: str, records_dir: Path) -> dict:
+def export_campaign(store: Store, name: str, records_dir: Path, frames: bool = True) -> dict:
     """Write the record of every done run of campaign `name` that has no valid record in the campaign's
     own folder yet (RECORDS/<name>/runs/: from the store, else a copy of the valid record another campaign
     there holds of it, as campaigns share runs of one spec), the campaign's manifest, and the frame excerpt
-    of its figure run (frames.py). DustError, before anything is written, if that folder holds runs of
+    of its figure run (frames.py; not with `frames` False). DustError, before anything is written, if that folder holds runs of
     another sweep (other settings: settings.py) than the store's campaign. Returns {"written", "kept",
     "skipped": [(run id, why)], "frames": the excerpt's path or None}."""
     records = Records(records_dir)
@@ -388,7 +388,7 @@ def export_campaign(store: Store, name: str, records_dir: Path) -> dict:
             out["written"].append(run_id)
         except DustError as exc:
             out["skipped"].append((run_id, str(exc)))
-    out["frames"] = export_excerpt(store, name, run_ids, records_dir)
+    out["frames"] = export_excerpt(store, name, run_ids, records_dir) if frames else None
     return out
 
 
