@@ -41,7 +41,7 @@ def serve(sender: Connection, parent_pid: int, func: Callable[[Any], Any], task:
     """A worker process's life: `func(task)`, its result sent back as ("result", value), or what it
     raised as ("raised", "Type: message"); nothing is sent if the process dies first."""
     die_with_parent(parent_pid)
-    sys.unraisablehook = _one_line
+    ignored_exceptions_as_one_line()
     try:
         report = ("result", call(func, task))
     except Exception as exc:
@@ -50,11 +50,34 @@ def serve(sender: Connection, parent_pid: int, func: Callable[[Any], Any], task:
     sender.close()
 
 
+_last_ignored: str | None = None
+
+
+def ignored_exceptions_as_one_line() -> None:
+    """In this process, an exception that can only be ignored or printed is one line on stderr."""
+    sys.unraisablehook = _one_line
+    sys.excepthook = _one_line_printed
+
+
 def _one_line(unraisable) -> None:
     """An exception Python can only ignore (h5py closing a file on a full disk) as one line on stderr, not
     a traceback amid the campaign's progress."""
-    print(f"warning: {unraisable.exc_type.__name__} ignored ({' '.join(str(unraisable.exc_value).split())})",
-          file=sys.stderr)
+    _say_ignored(unraisable.exc_type, unraisable.exc_value)
+
+
+def _one_line_printed(exc_type, exc_value, traceback) -> None:
+    """The same for an exception printed rather than raised: a Cython __dealloc__ (h5py's ObjectID) prints
+    its full traceback through sys.excepthook and then hands the same exception to sys.unraisablehook, so
+    the two say it once between them."""
+    _say_ignored(exc_type, exc_value)
+
+
+def _say_ignored(exc_type, exc_value) -> None:
+    global _last_ignored
+    line = f"warning: {exc_type.__name__} ignored ({' '.join(str(exc_value).split())})"
+    if line != _last_ignored:
+        print(line, file=sys.stderr)
+    _last_ignored = line
 
 
 def call(func: Callable[[Any], Any], task: Any) -> Any:
