@@ -380,3 +380,10 @@ def test_committed_fig11_ends_are_the_kinetic_energy_of_every_grain():
         mine = ends[(fixed["n_grains"], line["velocity"], fixed["damping_ratio"])]
         assert line["runs"] == len(mine)
         assert line["Ekin_over_E_end"] == pytest.approx(np.mean(mine), rel=2e-5)
+
+
+def test_core_hours_of_a_small_campaign_are_not_zero():
+    from dustcampaign.report.design import core_hours_text
+
+    assert core_hours_text(23.531) == "23.53" and core_hours_text(0.15) == "0.15"
+    assert core_hours_text(0.0012) == "0.0012" and core_hours_text(0.049) == "0.049"

@@ -147,14 +147,14 @@ def add_reading(sec: Section, records: list[dict], table: pd.DataFrame) -> None:
     for field, label in timing_labels.items():
         seconds = [(r.get("timing") or {}).get(field) for r in records]
         if any(seconds):
-            rows.append([f"{label}, all runs [core-h]", f"{sum(s for s in seconds if s) / 3600:.2f}"])
+            rows.append([f"{label}, all runs [core-h]", core_hours_text(sum(s for s in seconds if s) / 3600)])
     # the cost of each part: engine CPU time where every record has it, else the run's wall time
     field = "engine_cpu_time" if all((r.get("timing") or {}).get("engine_cpu_time") for r in records) else "wall_time"
     label = timing_labels[field]
     per_seed = _core_hours_by(records, "orientation_seed", field)
     runs_of_n = table.groupby("n_grains").size()
     rows.append([f"{label} per orientation [core-h]",
-                 ", ".join(f"{int(seed)}: {hours:.2f}" for seed, hours in per_seed.items())])
+                 ", ".join(f"{int(seed)}: {core_hours_text(hours)}" for seed, hours in per_seed.items())])
     rows.append([f"{label} per run, by N [core-min]",
                  ", ".join(f"N = {int(n)}: {60 * hours / runs_of_n[n]:.2f}"
                            for n, hours in _core_hours_by(records, "n_grains", field).items())])
@@ -186,6 +186,11 @@ def add_reading(sec: Section, records: list[dict], table: pd.DataFrame) -> None:
 DEFAULT_READING = {"friction_mode": ["static"], "youngs_modulus_factor": [0.5], "spring_reset": ["elastic"],
                    "spring_damping": [1.0], "tangential_youngs_factor": [1.0],
                    **{key: [value] for key, value in OPTIONAL_DEFAULTS.items()}}
+
+
+def core_hours_text(hours: float) -> str:
+    """Core-hours to two decimals, and a small campaign's (below 0.1) to two significant figures, not 0.00."""
+    return f"{hours:.2f}" if hours >= 0.1 else f"{hours:.2g}"
 
 
 def _default_reading(reading: dict) -> bool:
