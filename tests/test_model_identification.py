@@ -275,3 +275,29 @@ def test_a_record_of_the_same_spec_counts_as_done_whatever_code_made_it(tmp_path
         write(f"{k:016x}", spec)
     runs._recorded = None  # read the folder again
     assert len(runs.done(run_set, "default")) == len(planned) and len(calls) == 1
+
+
+def test_every_committed_identification_record_is_a_planned_run(tmp_path):
+    """The records in benchmarks/results/identification_records/ count only for a run the identification still
+    plans (same spec): a change to the plan or the protocol that orphans them fails here, not silently."""
+    import model_identification
+
+    from dustcampaign.store.records import campaign_records
+
+    folder = BENCHMARKS / "results" / "identification_records"
+    if not folder.is_dir():
+        pytest.skip("no committed identification records")
+    runs = model_identification.Runs(tmp_path / "store", run=False, workers=None, need_engine=False,
+                                     records_dir=folder)
+    stage = model_identification.stiffness_stage(runs, "paper", execute=False)
+    planned = set()
+    for name, cand in model_identification.resolve_candidates(list(plan.FIXED_CANDIDATES), stage).items():
+        for run_sets in model_identification.run_sets(cand["numerics"], cand["timestep"], "paper").values():
+            for run_set in run_sets:
+                planned.update(model_identification.identity_key(spec) for spec, _ in runs.planned(run_set, name))
+    recorded = runs.recorded()
+    assert recorded, "the folder holds records"
+    orphans = [r["run_id"] for key, r in recorded.items() if key not in planned]
+    assert not orphans, f"records of no planned run: {orphans}"
+    damaged = {name: why for d in folder.iterdir() if d.is_dir() for name, why in campaign_records(folder, d.name)[1].items()}
+    assert not damaged, damaged
