@@ -30,6 +30,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from model_identification import finite_or_none  # a NaN (one pair's standard error) as null
 
 import dustcampaign as dc
 
@@ -198,15 +199,6 @@ def records_check(default: dict, paper: dict) -> dict | None:
     return out
 
 
-def finite(value):
-    """`value` with every NaN (a standard error of one pair) as None, for strict JSON."""
-    if isinstance(value, dict):
-        return {k: finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [finite(v) for v in value]
-    return None if isinstance(value, float) and math.isnan(value) else value
-
-
 def figure(campaigns, path: Path) -> None:
     """X(t) of every variant, one panel per set, the two orientations' mean on a common time grid."""
     import matplotlib
@@ -257,7 +249,7 @@ def main() -> None:
     text = markdown(summary, check)
     args.output.write_text(text)
     numbers = {"read_time": READ_TIME, "variants": summary, "records_check": check}
-    args.output.with_suffix(".json").write_text(json.dumps(finite(numbers), indent=1, allow_nan=False) + "\n")
+    args.output.with_suffix(".json").write_text(json.dumps(finite_or_none(numbers), indent=1, allow_nan=False) + "\n")
     figure(campaigns, args.output.with_suffix(".png"))
     print(text)
 

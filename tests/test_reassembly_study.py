@@ -48,7 +48,7 @@ def test_the_paired_difference_and_its_error_are_those_of_the_pairs(study):
 def test_one_pair_has_no_standard_error_and_the_json_says_none(study):
     mean, error = study.mean_and_error([0.2])
     assert mean == 0.2 and math.isnan(error)
-    assert study.finite({"a": [math.nan, 1.0], "b": {"c": math.nan}}) == {"a": [None, 1.0], "b": {"c": None}}
+    assert study.finite_or_none({"a": [math.nan, 1.0], "b": {"c": math.nan}}) == {"a": [None, 1.0], "b": {"c": None}}
 
 
 def test_the_study_sweeps_differ_from_the_default_in_one_part_only(repo_root, study):
