@@ -103,15 +103,16 @@ class Runs:
         """The set's done runs: {"run_id", "spec", "summary" (with its series), "engine"}, from the store, else
         from a record of the same spec."""
         name = run_set.sweep_name(candidate)
+        planned = self.planned(run_set, candidate)
         # a set whose every run the store or the records hold is not run again (the sweep runs as a whole)
-        if self.run and execute and not all(self.is_done(spec, run_id) for spec, run_id in self.planned(run_set, candidate)):
+        if self.run and execute and not all(self.is_done(spec, run_id) for spec, run_id in planned):
             _, status = run_program_sweep(self.store_dir, name, run_set.sweep_text(candidate), self.workers)
             if status.get("first_failure"):  # scored without it; `campaign run --retry-failed` of the sweep retries
                 print(f"  {name}: a run failed: {status['first_failure']}", flush=True)
             self.export(name)
         recorded = self.recorded()
         out = []
-        for spec, run_id in self.planned(run_set, candidate):
+        for spec, run_id in planned:
             if self.versions["engine"] is not None and self.store.state(run_id) == "done":
                 committed = json.loads((self.store.run_dir(run_id) / "spec.json").read_text())
                 out.append({"run_id": run_id, "spec": committed["spec"], "summary": run_summary(self.store, run_id),
