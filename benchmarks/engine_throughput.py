@@ -13,6 +13,8 @@ the loop time over the touching pairs at the end, which hardly change in this wi
 `--compare ENGINE` also runs the three dust variants with another liggghts-dust binary (e.g. one built
 from an earlier commit with `make -C native OUT=DIR`), interleaved with the rest, and prints this
 engine's rate over that one's per variant: an engine change measured before and after in one invocation.
+The dust decks integrate with fix nve/sphere/dust (LIGGGHTS's nve/sphere, bit for bit, vectorised); an
+engine from before it runs them with nve/sphere, as does the built-in model's stock binary.
 """
 
 from __future__ import annotations
@@ -71,7 +73,10 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
         contact = contact_params(SILICA)
     params = {"data_file": data, "skin": skin, "dt": 50e-12, "steps": steps, "thermo_every": steps,
               "dump_file": None, "contact": contact, "builtin": builtin}
-    run = run_deck(render_deck("cluster_scene.j2", params), workdir / variant, engine=binary)
+    deck = render_deck("cluster_scene.j2", params)
+    if builtin is None and not knows_dust_integrator(binary):  # an engine from before fix nve/sphere/dust
+        deck = deck.replace("nve/sphere/dust", "nve/sphere")
+    run = run_deck(deck, workdir / variant, engine=binary)
     text = run.log_path.read_text()
     loops = LOOP.findall(text)
     if run.returncode != 0 or not loops:
@@ -82,6 +87,11 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
     contacts = last_thermo_value(text)
     ns_per_contact = pair_share / 100 * float(seconds) / (contacts * int(nsteps)) * 1e9
     return int(nsteps) * int(natoms) / float(seconds), pair_share, contacts, ns_per_contact
+
+
+def knows_dust_integrator(binary: Path) -> bool:
+    """Whether the liggghts-dust `binary` registers fix nve/sphere/dust (its style name is in the binary)."""
+    return b"nve/sphere/dust" in Path(binary).read_bytes()
 
 
 def last_thermo_value(text: str) -> float:

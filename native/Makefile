@@ -17,8 +17,8 @@ DUST_FLAGS := -std=c++11 -fopenmp-simd -Wall -Wno-unused-parameter -ffp-contract
 LDLIBS := -lliggghts
 
 OUT ?= .
-SOURCES := main.cpp pair_gran_dust.cpp fix_dust_history.cpp compute_dust_fragments.cpp contact_graph.cpp
-HEADERS := pair_gran_dust.h fix_dust_history.h dust_contact.h dust_submodels.h dust_channels.h compute_dust_fragments.h contact_graph.h
+SOURCES := main.cpp pair_gran_dust.cpp fix_dust_history.cpp fix_dust_nve_sphere.cpp compute_dust_fragments.cpp contact_graph.cpp
+HEADERS := pair_gran_dust.h fix_dust_history.h fix_dust_nve_sphere.h dust_contact.h dust_submodels.h dust_channels.h compute_dust_fragments.h contact_graph.h
 BUILD := $(OUT)/build
 OBJECTS := $(SOURCES:%.cpp=$(BUILD)/%.o)
 # the engine version string: a digest of the sources that make up the contact model

@@ -4,8 +4,8 @@
    deck is read, the dust pair style is registered under the name "gran" in Force::pair_map
    (this LIGGGHTS's fix contacthistory looks its pair style up by that exact name), so in
    this binary `pair_style gran` means `pair_style gran model dust ...`; and compute
-   dust/fragments (the fragment count and the two largest fragments) and fix dust/history (which the
-   pair style creates itself) are registered.
+   dust/fragments (the fragment count and the two largest fragments), fix dust/history (which the
+   pair style creates itself) and fix nve/sphere/dust (nve/sphere, vectorised) are registered.
    `liggghts-dust --dust-version` prints the engine version string and exits; `liggghts-dust
    --dust-channels` prints the columns of fix dust_energy, in order, as a JSON list (dust_channels.h);
    `liggghts-dust --dust-keywords` prints the pair style's table of sub-models and their deck keywords
@@ -20,6 +20,7 @@
 #include "compute_dust_fragments.h"
 #include "dust_channels.h"
 #include "fix_dust_history.h"
+#include "fix_dust_nve_sphere.h"
 #include "input.h"
 #include "lammps.h"
 #include "modify.h"
@@ -39,6 +40,7 @@ class Info {
   static void register_dust_styles(Modify *modify) {
     (*modify->compute_map)["dust/fragments"] = &ComputeDustFragments::creator;
     (*modify->fix_map)["dust/history"] = &FixDustHistory::creator;
+    (*modify->fix_map)["nve/sphere/dust"] = &FixDustNVESphere::creator;
   }
 };
 }  // namespace LAMMPS_NS

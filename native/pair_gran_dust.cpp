@@ -516,7 +516,7 @@ bool PairGranDust::state_columns_needed()
 {
   const bigint step = update->ntimestep;
   if (step == output->next || step == update->laststep) return true;
-  static const char *quiet[] = {"nve/sphere", "nve/noforce", "nve", "viscous", "property/global",
+  static const char *quiet[] = {"nve/sphere", "nve/sphere/dust", "nve/noforce", "nve", "viscous", "property/global",
                                 "property/atom", "contacthistory", "gravity", "dust/history"};
   for (int k = 0; k < modify->nfix; k++) {
     const char *style = modify->fix[k]->style;
