@@ -623,8 +623,9 @@ void PairGranDust::for_each_pair_history(Visit visit)
 /* After a neighbour-list build, and in every run's setup (Neighbor::init restarts the count of builds,
    so a count alone cannot tell a new list; LIGGGHTS's history is current there, store_history wrote it
    at the end of the last run): one slot per pair whose LIGGGHTS history is open (its flag set), in
-   neighbour-list order, holding that history; no work is pending (store_history paid it). At most one
-   slot per neighbour pair, so the arrays never grow until the next build. */
+   neighbour-list order, holding that history; every other pair is a candidate. No work is pending
+   (store_history paid it). At most one slot per neighbour pair, so the arrays never grow until the
+   next build. */
 void PairGranDust::load_contacts()
 {
   int npairs = 0;
@@ -635,11 +636,15 @@ void PairGranDust::load_contacts()
   slot_of_pair_.assign(npairs, int(UNUSED));
   hist_.assign(size_t(dust::history::COUNT) * capacity_, 0.0);
   pending_.assign(size_t(dust::N_WORK_CHANNELS) * capacity_, 0.0);
-  geo_.assign(size_t(N_GEOMETRY) * capacity_, 0.0);
   free_slots_.clear();
+  candidates_.clear();
+  freed_.clear();
   nslots_ = 0;
   for_each_pair_history([this](int i, int j, int pair, int &flag, double *h) {
-    if (!flag) return;
+    if (!flag) {
+      candidates_.push_back(Candidate{pair, i, j});
+      return;
+    }
     const int s = new_slot(i, j, pair);
     for (int k = 0; k < dust::history::COUNT; k++) hist_[size_t(k) * capacity_ + s] = h[k];
   });
@@ -665,74 +670,66 @@ int PairGranDust::new_slot(int i, int j, int pair)
   return s;  // its history and pending work are zero: store_history and scatter leave freed slots so
 }
 
-/* Which pairs touch this step (delta > 0, Eq. 1): a pair with a slot is still touching or broke
-   this step; a touching pair without one is a new contact and gets a slot. The walk keeps each
-   slot's x_i - x_j, r^2 and radii (geo_), so that gather need not look them up again. */
+/* Which pairs without a slot touch this step (delta > 0, Eq. 1): each is a new contact and gets a
+   slot, in neighbour-list order (so that the slots, and with them the order in which the forces
+   are summed, are those of a walk over every pair). The pairs whose contact broke last step join
+   the candidates first, in that order too. */
 void PairGranDust::walk()
 {
+  if (!freed_.empty()) {
+    const auto by_pair = [](const Candidate &a, const Candidate &b) { return a.pair < b.pair; };
+    std::sort(freed_.begin(), freed_.end(), by_pair);
+    merged_.resize(candidates_.size() + freed_.size());
+    std::merge(candidates_.begin(), candidates_.end(), freed_.begin(), freed_.end(), merged_.begin(), by_pair);
+    candidates_.swap(merged_);
+    freed_.clear();
+  }
   const double *x = atom->x[0];  // LIGGGHTS's per-atom arrays are contiguous: atom i at 3 i
   const double *radius = atom->radius;
-  const int inum = list->inum;
-  int *ilist = list->ilist;
-  int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-  int *slot_of_pair = slot_of_pair_.data();
-  int *state = slot_state_.data();
-  double *geo[N_GEOMETRY];
-  for (int k = 0; k < N_GEOMETRY; k++) geo[k] = &geo_[size_t(k) * capacity_];
-  int pair = 0;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    const double radi = radius[i];
-    const double xi[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
-    for (int jj = 0; jj < jnum; jj++, pair++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double del[3] = {xi[0] - x[3 * j], xi[1] - x[3 * j + 1], xi[2] - x[3 * j + 2]};
-      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      const double radj = radius[j];
-      const double radsum = radi + radj;
-      const bool touching = rsq < radsum * radsum;
-      int s = slot_of_pair[pair];
-      if (s >= 0) state[s] = touching ? TOUCHING : BROKEN;
-      else if (touching) s = new_slot(i, j, pair);
-      else continue;
-      geo[DEL_X][s] = del[0];
-      geo[DEL_Y][s] = del[1];
-      geo[DEL_Z][s] = del[2];
-      geo[RSQ][s] = rsq;
-      geo[RAD_I][s] = radi;
-      geo[RAD_J][s] = radj;
-    }
+  Candidate *candidate = candidates_.data();
+  const int n = int(candidates_.size());
+  int kept = 0;
+  for (int k = 0; k < n; k++) {
+    const Candidate c = candidate[k];
+    const double *xi = x + 3 * c.i, *xj = x + 3 * c.j;
+    const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+    const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+    const double radsum = radius[c.i] + radius[c.j];
+    if (rsq < radsum * radsum) new_slot(c.i, c.j, c.pair);
+    else candidate[kept++] = c;
   }
+  candidates_.resize(kept);
 }
 
-// slots first .. first + count - 1 into block_: the walk's geometry, the grains' velocities (masses
-// for the kinetic law), and pointers to their history and pending work
+/* slots first .. first + count - 1 into block_: each contact's x_i - x_j, r^2, radii and the grains'
+   velocities (masses for the kinetic law), and pointers to their history and pending work. A contact
+   whose grains no longer touch (delta <= 0) broke this step: it owes its last work, then is freed
+   (scatter). */
 void PairGranDust::gather(int first, int count, bool kinetic)
 {
-  const double *v = atom->v[0], *omega = atom->omega[0];  // contiguous: atom i at 3 i
-  const double *rmass = atom->rmass;
+  const double *x = atom->x[0], *v = atom->v[0], *omega = atom->omega[0];  // contiguous: atom i at 3 i
+  const double *radius = atom->radius, *rmass = atom->rmass;
   dust::ContactBlock &b = block_;
   const ContactSlot *slot = &slots_[first];
-  const int *state = &slot_state_[first];
+  int *state = &slot_state_[first];
   b.count = count;
   b.nbroken = 0;
   for (int k = 0; k < dust::history::COUNT; k++) b.hist[k] = &hist_[size_t(k) * capacity_ + first];
   for (int ch = 0; ch < dust::N_WORK_CHANNELS; ch++) b.pending[ch] = &pending_[size_t(ch) * capacity_ + first];
-  // an unused slot keeps its last pair's geometry and grains: finite numbers, whose results nothing uses
-  const size_t bytes = sizeof(double) * count;
-  memcpy(b.del.x, &geo_[size_t(DEL_X) * capacity_ + first], bytes);
-  memcpy(b.del.y, &geo_[size_t(DEL_Y) * capacity_ + first], bytes);
-  memcpy(b.del.z, &geo_[size_t(DEL_Z) * capacity_ + first], bytes);
-  memcpy(b.rsq, &geo_[size_t(RSQ) * capacity_ + first], bytes);
-  memcpy(b.rad_i, &geo_[size_t(RAD_I) * capacity_ + first], bytes);
-  memcpy(b.rad_j, &geo_[size_t(RAD_J) * capacity_ + first], bytes);
+  // an unused slot keeps its last pair's grains: finite numbers, whose results nothing uses
   for (int c = 0; c < count; c++) {
     const int i = slot[c].i, j = slot[c].j;
-    const double radi = b.rad_i[c], radj = b.rad_j[c];
+    const double *xi = x + 3 * i, *xj = x + 3 * j;
+    const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+    const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+    const double radi = radius[i], radj = radius[j];
+    const double radsum = radi + radj;
+    if (state[c] == TOUCHING && !(rsq < radsum * radsum)) state[c] = BROKEN;
     const double *vi = v + 3 * i, *vj = v + 3 * j, *wi = omega + 3 * i, *wj = omega + 3 * j;
+    b.del.put(c, dust::Vec3{del[0], del[1], del[2]});
+    b.rsq[c] = rsq;
+    b.rad_i[c] = radi;
+    b.rad_j[c] = radj;
     b.touching[c] = state[c] == TOUCHING;
     b.active[c] = state[c] != UNUSED;
     b.nbroken += state[c] != TOUCHING;
@@ -776,6 +773,7 @@ void PairGranDust::scatter(int first, bool state)
         slot_state_[s] = UNUSED;
         slot_of_pair_[slots_[s].pair] = UNUSED;
         free_slots_.push_back(s);
+        freed_.push_back(Candidate{slots_[s].pair, i, j});  // a candidate again from the next walk
       }
       continue;
     }

@@ -71,7 +71,7 @@ class PairGranDust : public PairGran {
   bool state_columns_needed();  // E_POT, E_SPRING read on this step (compute_force)
   void register_history();      // add_history_value for every unit's slots (settings)
   void load_contacts();         // after a neighbour-list build: LIGGGHTS's history into the slots
-  void walk();                  // this step's touching pairs: contacts kept, new, broken
+  void walk();                  // this step's new contacts, among the pairs without a slot
   int new_slot(int i, int j, int pair);
   template <class Visit>
   void for_each_pair_history(Visit visit);  // each neighbour pair's LIGGGHTS flag and history
@@ -99,8 +99,13 @@ class PairGranDust : public PairGran {
   std::vector<int> slot_of_pair_;  // per neighbour pair (neighbour-list order): its slot, or UNUSED
   std::vector<double> hist_;       // dust::history::COUNT arrays of capacity_ elements
   std::vector<double> pending_;    // dust::N_WORK_CHANNELS arrays of capacity_ elements
-  enum { DEL_X = 0, DEL_Y, DEL_Z, RSQ, RAD_I, RAD_J, N_GEOMETRY };
-  std::vector<double> geo_;        // per slot, from this step's walk: x_i - x_j, r^2, r_i, r_j (N_GEOMETRY arrays)
+  /* The neighbour pairs without a slot, in neighbour-list order: the only pairs the walk looks at
+     (a pair with a slot is measured by the gather, which finds it touching or broken). A pair whose
+     contact broke joins them at the next walk (freed_), one that starts to touch leaves them. */
+  struct Candidate {
+    int pair, i, j;
+  };
+  std::vector<Candidate> candidates_, freed_, merged_;
   int nslots_, capacity_;
   bigint loaded_calls_, loaded_lastcall_;  // neighbor->ncalls and ->lastcall when the slots were loaded
   bool dirty_;                     // the slots hold what LIGGGHTS's history does not
