@@ -30,7 +30,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from engine_throughput import last_thermo_value
+from engine_throughput import knows_dust_integrator, last_thermo_value
 
 from dustcampaign.assembly.aggregate import build_aggregate
 from dustcampaign.assembly.datafile import write_data_file
@@ -54,7 +54,7 @@ PARTS = (
     ("energy channels", ("work_pass",)),
     ("scatter", ("PairGranDust::scatter",)),
     ("contact bookkeeping", ("PairGranDust::",)),  # loading and storing the history at neighbour-list builds
-    ("integration", ("FixNVESphere",)),
+    ("integration", ("FixNVESphere", "FixDustNVESphere")),
     ("neighbour lists and history", ("Neighbor::", "NeighList", "FixContactHistory", "PairGran::")),
     ("clearing forces", ("memset",)),
 )
@@ -71,10 +71,13 @@ def build(native: Path, out: Path) -> Path:
     return out / "liggghts-dust"
 
 
-def scene_deck(data: Path, steps: int) -> str:
+def scene_deck(data: Path, steps: int, engine: Path) -> str:
     params = {"data_file": data, "skin": 0.3 * SILICA.grain_radius, "dt": 50e-12, "steps": steps,
               "thermo_every": steps, "dump_file": None, "contact": contact_params(SILICA), "builtin": None}
-    return render_deck("cluster_scene.j2", params)
+    deck = render_deck("cluster_scene.j2", params)
+    if not knows_dust_integrator(engine):  # sources from before fix nve/sphere/dust
+        deck = deck.replace("nve/sphere/dust", "nve/sphere")
+    return deck
 
 
 def count(engine: Path, deck: Path, workdir: Path) -> tuple[dict[str, int], float]:
@@ -116,7 +119,7 @@ def measure(native: Path, data: Path, steps: int, workdir: Path) -> dict:
     runs = []
     for n in (steps, 2 * steps):
         deck = workdir / f"scene-{n}.in"
-        deck.write_text(scene_deck(data, n))
+        deck.write_text(scene_deck(data, n, engine))
         runs.append(count(engine, deck, workdir))
     return {"engine": version[1] if len(version) > 1 else "?", "parts": per_contact_step(runs[0], runs[1], steps),
             "contacts": 0.5 * (runs[0][1] + runs[1][1])}
