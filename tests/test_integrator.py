@@ -51,5 +51,5 @@ def test_nve_sphere_dust_equals_nve_sphere_bit_for_bit(tmp_path, group):
     assert len(ours) == len(reference) == 192
     assert ours == reference
     initial = final_state(tmp_path / "none", "nve/noforce", "id <= 0")  # nobody moves: the start
-    moved = [a != b for a, b in zip(ours, initial)]
+    moved = [a != b for a, b in zip(ours, initial, strict=True)]
     assert sum(moved) == (192 if group is None else 96)  # the grains of the group moved, the others not
