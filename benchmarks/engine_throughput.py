@@ -6,7 +6,8 @@ run for `--steps` steps with (1) pair_style gran model dust (static friction, en
 `gran model hertz tangential history cohesion sjkr rolling_friction cdt` with the stock `liggghts`
 binary, and (b) the floor: the dust style with forces off (neighbour lists and integration only).
 Each variant runs `--repeat` times (default 5), interleaved, best time kept; prints M particle-steps/s and
-the ratios. On a shared virtual machine a single run's time varies by up to 1.5x, so compare the ratios
+the ratios of the best rates, and beside each the median and range of the same ratio taken round by round
+(the runs of one round follow each other, so their ratio suffers less from the machine's changing load). On a shared virtual machine a single run's time varies by up to 1.5x, so compare the ratios
 of one invocation, never absolute rates from different ones.
 Each dust variant's pair style is also given in ns per contact per step (the pair section's share of
 the loop time over the touching pairs at the end, which hardly change in this window).
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 import math
 import re
+import statistics
 import tempfile
 from pathlib import Path
 
@@ -89,6 +91,13 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
     return int(nsteps) * int(natoms) / float(seconds), pair_share, contacts, ns_per_contact
 
 
+def round_ratios(rounds: list[dict[str, float]], variant: str, reference: str) -> str:
+    """The median and range of one ratio of rates taken within each round (its runs follow each other, so
+    they share the machine's state of the moment): 'median 2.41, 2.10-2.63'."""
+    ratios = sorted(r[variant] / r[reference] for r in rounds)
+    return f"median {statistics.median(ratios):.2f}, {ratios[0]:.2f}-{ratios[-1]:.2f}"
+
+
 def knows_dust_integrator(binary: Path) -> bool:
     """Whether the liggghts-dust `binary` registers fix nve/sphere/dust (its style name is in the binary)."""
     return b"nve/sphere/dust" in Path(binary).read_bytes()
@@ -117,13 +126,16 @@ def main() -> None:
     if args.compare:
         variants += tuple(f"compared-{v}" for v in DUST_VARIANTS)
     best: dict[str, tuple[float, float, float, float]] = {}
+    rounds: list[dict[str, float]] = []  # each round's rates, variant by variant
     with tempfile.TemporaryDirectory(prefix="engine-bench-") as tmp:
         tmp = Path(tmp)
         data = write_data_file(tmp / "collision.data", scene.positions, SILICA.grain_radius, SILICA.density,
                                velocities=scene.velocities)
         for _ in range(args.repeat):
+            rounds.append({})
             for variant in variants:
                 result = measure(tmp, data, variant, args.steps, args.skin * SILICA.grain_radius, args.compare)
+                rounds[-1][variant] = result[0]
                 if variant not in best or result[0] > best[variant][0]:
                     best[variant] = result
     print(f"two N=1250 aggregates at {args.velocity:g} m/s, dt 50 ps, {args.steps} steps, "
@@ -136,14 +148,16 @@ def main() -> None:
     ref, floor = best["builtin"][0], best["floor"][0]
     for variant in DUST_VARIANTS:
         print(f"ratio {variant + ' / built-in':<26s} {best[variant][0] / ref:6.2f}   "
-              f"{variant} / floor {best[variant][0] / floor:5.2f}")
+              f"{variant} / floor {best[variant][0] / floor:5.2f}   "
+              f"(rounds: {round_ratios(rounds, variant, 'builtin')}; {round_ratios(rounds, variant, 'floor')})")
     print(f"ratio {'floor / built-in':<26s} {floor / ref:6.2f}")
     if args.compare:
         print(f"compared: {args.compare}")
         for variant in DUST_VARIANTS:
             other = best[f"compared-{variant}"][0]
             print(f"ratio {variant + ' / compared':<26s} {best[variant][0] / other:6.2f}   (this engine over that one; "
-                  f"that one: {other / ref:.2f} x built-in, {other / floor:.2f} x floor)")
+                  f"that one: {other / ref:.2f} x built-in, {other / floor:.2f} x floor; "
+                  f"rounds: {round_ratios(rounds, variant, f'compared-{variant}')})")
 
 
 if __name__ == "__main__":
