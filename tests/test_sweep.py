@@ -322,11 +322,15 @@ def _digest(parts) -> str:
 
 
 def _as_before_relayout(deck: str) -> str:
-    """The deck with its one comment that names a module as it did before the modules moved (issue 26):
+    """The deck with its one comment that names a module as it did before the modules moved (issue 26), and
+    its integrator as it was before fix nve/sphere/dust (the same step, bit for bit: tests/test_integrator.py):
     the digests below are of the decks before, and every other byte must be as it was."""
     renamed = "# fragments: connected components of the grains closer than the cut-off (dustcampaign.analysis.fragments)"
     assert deck.count(renamed) == 1
-    return deck.replace(renamed, renamed.replace("dustcampaign.analysis.fragments", "dustcampaign.fragments"))
+    integrator = "fix             integrate all nve/sphere/dust\n"
+    assert deck.count(integrator) == 1
+    return deck.replace(renamed, renamed.replace("dustcampaign.analysis.fragments", "dustcampaign.fragments")).replace(
+        integrator, "fix             integrate all nve/sphere\n")
 
 
 def _campaign_specs(repo_root, name):
