@@ -43,9 +43,16 @@ def jackknife_choices(points: dict[tuple[float, float], list[dict]]) -> list[tup
     return choices
 
 
+TORQUES = ("t_s", "t_t")  # the Table 1 channels the springs' stiffness moves most
+
+
 def point_summary(runs: list[dict]) -> dict:
+    """A grid point's runs, identifying cells met, their rms log ratio, and ours over the paper's for the
+    torque channels of Table 1 (key "t_s, A_orig [pJ]" and so on; None where not run)."""
     key = identification_key(identifying_cells(runs))
-    return {"runs": len(runs), "identify_met": -key[0], "identify_rms_log_ratio": key[1]}
+    torques = {cell.name: (cell.value / cell.paper if cell.value is not None else None)
+               for cell in table1_cells(runs) if cell.name.split(",")[0] in TORQUES}
+    return {"runs": len(runs), "identify_met": -key[0], "identify_rms_log_ratio": key[1], "torques_over_paper": torques}
 
 
 def identify(coarse: dict[tuple[float, float], list[dict]],

@@ -22,18 +22,29 @@ def _row(cells: list[str]) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
+def _torque_ratios(summary: dict, channel: str) -> str:
+    """'0.96 / 0.88': a torque channel of Table 1, ours over the paper's, at A_orig and at 0.5 A_orig."""
+    ratios = [value for name, value in summary.get("torques_over_paper", {}).items() if name.startswith(channel + ",")]
+    if not summary["runs"] or any(r is None for r in ratios):
+        return ""
+    return " / ".join(f"{r:.2f}" for r in ratios)
+
+
 def _stiffness_section(stage: dict) -> list[str]:
     lines = ["## Reading 4: the stiffness factors (identified on Table 1, Fig. 9 and Fig. 10)", "",
              "Points are sliding factor / twisting factor; each at its own timestep; identifying cells met and the rms "
-             "of log(ours/paper) over them.", "",
-             "| stage | point | dt [ps] | runs | identifying cells met | rms log |", "|---|---|---|---|---|---|"]
+             "of log(ours/paper) over them; Table 1's torque channels t_s and t_t as ours over the paper's, at A_orig "
+             "/ 0.5 A_orig.", "",
+             "| stage | point | dt [ps] | runs | identifying cells met | rms log | t_s / paper | t_t / paper |",
+             "|---|---|---|---|---|---|---|---|"]
     for stage_name in ("coarse", "refined"):
         for point, summary in stage.get(stage_name, {}).items():
             dt = stage.get("timesteps", {}).get(point)
             rms = summary["identify_rms_log_ratio"]
             lines.append(_row([stage_name, point, f"{dt * 1e12:g}" if dt else "", str(summary["runs"]),
                                str(summary["identify_met"]) if summary["runs"] else "",
-                               f"{rms:.3f}" if summary["runs"] and math.isfinite(rms) else ""]))
+                               f"{rms:.3f}" if summary["runs"] and math.isfinite(rms) else "",
+                               _torque_ratios(summary, "t_s"), _torque_ratios(summary, "t_t")]))
     identified = stage.get("identified")
     if identified:
         choices = ", ".join(f"{s:g}/{t:g}" for s, t in stage.get("jackknife_choices", []))

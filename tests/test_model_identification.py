@@ -295,6 +295,12 @@ def test_every_committed_identification_record_is_a_planned_run(tmp_path):
         for run_sets in model_identification.run_sets(cand["numerics"], cand["timestep"], "paper").values():
             for run_set in run_sets:
                 planned.update(model_identification.identity_key(spec) for spec, _ in runs.planned(run_set, name))
+    grid = [(plan.coarse_grid(), model_identification.GRID_ORIENTATIONS)]  # reading 4's grid, both stages
+    if stage.get("coarse_best"):
+        grid.append((plan.refined_grid(stage["coarse_best"]), model_identification.TABLE1_ORIENTATIONS))
+    for points, orientations in grid:
+        for name, run_set, _ in model_identification.grid_sets(points, orientations, "paper").values():
+            planned.update(model_identification.identity_key(spec) for spec, _ in runs.planned(run_set, name))
     recorded = runs.recorded()
     assert recorded, "the folder holds records"
     orphans = [r["run_id"] for key, r in recorded.items() if key not in planned]
