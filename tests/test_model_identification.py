@@ -291,7 +291,7 @@ def test_every_committed_identification_record_is_a_planned_run(tmp_path):
                                      records_dir=folder)
     stage = model_identification.stiffness_stage(runs, "paper", execute=False)
     planned = set()
-    for name, cand in model_identification.resolve_candidates(list(plan.FIXED_CANDIDATES), stage).items():
+    for name, cand in model_identification.resolve_candidates(list(plan.ALL_CANDIDATES), stage).items():
         for run_sets in model_identification.run_sets(cand["numerics"], cand["timestep"], "paper").values():
             for run_set in run_sets:
                 planned.update(model_identification.identity_key(spec) for spec, _ in runs.planned(run_set, name))
