@@ -30,7 +30,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from engine_throughput import knows_dust_integrator, last_thermo_value
+from engine_throughput import deck_for_engine, last_thermo_value
 
 from dustcampaign.assembly.aggregate import build_aggregate
 from dustcampaign.assembly.datafile import write_data_file
@@ -74,10 +74,7 @@ def build(native: Path, out: Path) -> Path:
 def scene_deck(data: Path, steps: int, engine: Path) -> str:
     params = {"data_file": data, "skin": 0.3 * SILICA.grain_radius, "dt": 50e-12, "steps": steps,
               "thermo_every": steps, "dump_file": None, "contact": contact_params(SILICA), "builtin": None}
-    deck = render_deck("cluster_scene.j2", params)
-    if not knows_dust_integrator(engine):  # sources from before fix nve/sphere/dust
-        deck = deck.replace("nve/sphere/dust", "nve/sphere")
-    return deck
+    return deck_for_engine(render_deck("cluster_scene.j2", params), engine)
 
 
 def count(engine: Path, deck: Path, workdir: Path) -> tuple[dict[str, int], float]:

@@ -27,7 +27,7 @@ import re
 import tempfile
 from pathlib import Path
 
-from engine_throughput import LOOP, knows_dust_integrator, last_thermo_value
+from engine_throughput import LOOP, deck_for_engine, last_thermo_value
 
 from dustcampaign.assembly.aggregate import build_aggregate
 from dustcampaign.assembly.datafile import write_data_file
@@ -56,9 +56,7 @@ def run_variant(workdir: Path, data: Path, engine: Path, keywords: dict, steps: 
     contact = contact_params(SILICA, **keywords)
     params = {"data_file": data, "skin": 0.3 * SILICA.grain_radius, "dt": 50e-12, "steps": steps,
               "thermo_every": steps, "dump_file": None, "contact": contact, "builtin": None}
-    deck = render_deck("cluster_scene.j2", params)
-    if not knows_dust_integrator(engine):  # an engine from before fix nve/sphere/dust
-        deck = deck.replace("nve/sphere/dust", "nve/sphere")
+    deck = deck_for_engine(render_deck("cluster_scene.j2", params), engine)
     if profile:
         deck = deck.replace("\npair_coeff", " profile on\npair_coeff", 1)
     run = run_deck(deck, workdir, engine=engine)

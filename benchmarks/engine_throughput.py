@@ -76,9 +76,7 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
     params = {"data_file": data, "skin": skin, "dt": 50e-12, "steps": steps, "thermo_every": steps,
               "dump_file": None, "contact": contact, "builtin": builtin}
     deck = render_deck("cluster_scene.j2", params)
-    if builtin is None and not knows_dust_integrator(binary):  # an engine from before fix nve/sphere/dust
-        deck = deck.replace("nve/sphere/dust", "nve/sphere")
-    run = run_deck(deck, workdir / variant, engine=binary)
+    run = run_deck(deck_for_engine(deck, binary), workdir / variant, engine=binary)
     text = run.log_path.read_text()
     loops = LOOP.findall(text)
     if run.returncode != 0 or not loops:
@@ -98,9 +96,12 @@ def round_ratios(rounds: list[dict[str, float]], variant: str, reference: str) -
     return f"median {statistics.median(ratios):.2f}, {ratios[0]:.2f}-{ratios[-1]:.2f}"
 
 
-def knows_dust_integrator(binary: Path) -> bool:
-    """Whether the liggghts-dust `binary` registers fix nve/sphere/dust (its style name is in the binary)."""
-    return b"nve/sphere/dust" in Path(binary).read_bytes()
+def deck_for_engine(deck: str, binary: Path) -> str:
+    """The deck as `binary` can run it: an engine from before fix nve/sphere/dust (its style name is not in
+    the binary) integrates with nve/sphere, the same step bit for bit."""
+    if b"nve/sphere/dust" in Path(binary).read_bytes():
+        return deck
+    return deck.replace("nve/sphere/dust", "nve/sphere")
 
 
 def last_thermo_value(text: str) -> float:
