@@ -147,12 +147,15 @@ _STORED_NAMES = {new: old for old, new in RENAMED_NUMERICS.items()}
 
 
 def numerics_of_stored(stored: dict) -> dict:
-    """A stored spec's numerics (the records' names) under Numerics' field names."""
-    return {RENAMED_NUMERICS.get(key, key): value for key, value in stored.items()}
+    """A stored spec's numerics (the records' names) under Numerics' field names, with each key its identity
+    leaves out (IDENTITY_OPTIONAL) at the value it means there: absent from a stored spec, such a key held
+    that value when the run was made, whatever Numerics' default is now."""
+    return {**IDENTITY_OPTIONAL, **{RENAMED_NUMERICS.get(key, key): value for key, value in stored.items()}}
 
 
-# numerics keys that a run's identity leaves out while they keep their defaults (RunSpec.identity): the
-# contact keywords a deck leaves out then (model.contact_model)
+# numerics keys that a run's identity leaves out while they keep these values (RunSpec.identity): the
+# contact keywords a deck leaves out then (model.contact_model), the engine's defaults. A stored spec without
+# one of them was made with this value (numerics_of_stored), even where Numerics' default is another.
 IDENTITY_OPTIONAL = OPTIONAL_DEFAULTS
 
 
