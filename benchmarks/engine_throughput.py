@@ -4,7 +4,9 @@ A head-on collision of two N = 1250 aggregates (phi = 0.28, paper §2.3) at 20 m
 run for `--steps` steps with (1) pair_style gran model dust (static friction, energy channels on),
 (2) the same in kinetic mode, (3) the dust model with energy channels off, (a) LIGGGHTS's built-in
 `gran model hertz tangential history cohesion sjkr rolling_friction cdt` with the stock `liggghts`
-binary, and (b) the floor: the dust style with forces off (neighbour lists and integration only).
+binary, and (b) the floor: the dust style with forces off (neighbour lists and integration only), also with
+LIGGGHTS's nve/sphere in place of fix nve/sphere/dust (floor-nve/sphere: the floor as it was before that fix,
+the one the dust / floor target of the engine's issue was set against).
 Each variant runs `--repeat` times (default 5), interleaved, best time kept; prints M particle-steps/s and
 the ratios of the best rates, and beside each the median and range of the same ratio taken round by round
 (the runs of one round follow each other, so their ratio suffers less from the machine's changing load). On a shared virtual machine a single run's time varies by up to 1.5x, so compare the ratios
@@ -65,7 +67,7 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
     if variant == "builtin":
         builtin, binary = BUILTIN, stock_engine_path()
         contact = contact_params(SILICA)
-    elif variant == "floor":
+    elif variant in ("floor", "floor-nve/sphere"):
         contact = dict(contact_params(SILICA), forces=False)
     elif variant == "dust-kinetic":
         contact = contact_params(SILICA, friction="kinetic")
@@ -76,7 +78,9 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
     params = {"data_file": data, "skin": skin, "dt": 50e-12, "steps": steps, "thermo_every": steps,
               "dump_file": None, "contact": contact, "builtin": builtin}
     deck = render_deck("cluster_scene.j2", params)
-    run = run_deck(deck_for_engine(deck, binary), workdir / variant, engine=binary)
+    if variant == "floor-nve/sphere":
+        deck = deck.replace("nve/sphere/dust", "nve/sphere")
+    run = run_deck(deck_for_engine(deck, binary), workdir / variant.replace("/", "-"), engine=binary)
     text = run.log_path.read_text()
     loops = LOOP.findall(text)
     if run.returncode != 0 or not loops:
@@ -123,7 +127,7 @@ def main() -> None:
 
     agg = build_aggregate(1250, 0.28, seed=1)
     scene = collision_setup(agg, args.velocity, seed=2)
-    variants = DUST_VARIANTS + ("builtin", "floor")
+    variants = DUST_VARIANTS + ("builtin", "floor", "floor-nve/sphere")
     if args.compare:
         variants += tuple(f"compared-{v}" for v in DUST_VARIANTS)
     best: dict[str, tuple[float, float, float, float]] = {}
@@ -143,7 +147,7 @@ def main() -> None:
           f"skin {args.skin:g} r, one core, best of {args.repeat}")
     for variant in variants:
         rate, pair, contacts, ns = best[variant]
-        per_contact = f", {ns:.1f} ns per contact-step" if variant != "floor" else ""
+        per_contact = f", {ns:.1f} ns per contact-step" if not variant.startswith("floor") else ""
         print(f"  {variant:<24s} {rate / 1e6:8.3f} M particle-steps/s   (pair {pair:.3g}% of the loop{per_contact}, "
               f"{contacts:.0f} contacts at the end)")
     ref, floor = best["builtin"][0], best["floor"][0]
@@ -152,6 +156,10 @@ def main() -> None:
               f"{variant} / floor {best[variant][0] / floor:5.2f}   "
               f"(rounds: {round_ratios(rounds, variant, 'builtin')}; {round_ratios(rounds, variant, 'floor')})")
     print(f"ratio {'floor / built-in':<26s} {floor / ref:6.2f}")
+    old_floor = best["floor-nve/sphere"][0]
+    for variant in DUST_VARIANTS:
+        print(f"ratio {variant + ' / floor-nve/sphere':<26s} {best[variant][0] / old_floor:6.2f}   (against the floor that "
+              f"integrates with nve/sphere; rounds: {round_ratios(rounds, variant, 'floor-nve/sphere')})")
     if args.compare:
         print(f"compared: {args.compare}")
         for variant in DUST_VARIANTS:
