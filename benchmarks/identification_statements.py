@@ -220,11 +220,20 @@ def section31_cells(runs: list[dict]) -> list[Cell]:
 # ---------------------------------------------------------------------------
 # Fig. 6: the share of fragmenting sets per damping
 # ---------------------------------------------------------------------------
-def fragmenting_share(runs: list[dict], damping: float, seeds: set[int]) -> float:
-    """Of the sets (N, v) at `damping`, the share whose mean final X over `seeds` is below FRAGMENTING_X."""
+def x_at(run: dict, t_us: float | None) -> float:
+    """X at `t_us` (interpolated; a run that ended sooner keeps its last value), or at the end (None)."""
+    if t_us is None:
+        return float(run["summary"]["final_X"])
+    series = run["summary"]["series"]
+    return float(np.interp(t_us, np.asarray(series["time"], dtype=float) * 1e6, np.asarray(series["X"], dtype=float)))
+
+
+def fragmenting_share(runs: list[dict], damping: float, seeds: set[int], t_us: float | None = None) -> float:
+    """Of the sets (N, v) at `damping`, the share whose mean X over `seeds` (at the end, or at `t_us`) is below
+    FRAGMENTING_X."""
     sets: dict[tuple, list[float]] = {}
     for r in select(runs, damping=damping, seeds=seeds):
-        sets.setdefault((r["spec"]["n_grains"], r["spec"]["velocity"]), []).append(r["summary"]["final_X"])
+        sets.setdefault((r["spec"]["n_grains"], r["spec"]["velocity"]), []).append(x_at(r, t_us))
     if not sets:
         return math.nan
     return float(np.mean([np.mean(x) < FRAGMENTING_X for x in sets.values()]))
@@ -243,6 +252,13 @@ def fig6_cells(runs: list[dict]) -> list[Cell]:
                  if runs else (None, None))
     cells.append(Cell("Fig. 6", "share at 0.5 A_orig minus share at A_orig", "validate", value, se, None, 0.0, None,
                       "> 0", low_open=True))
+    # shown, not scored: the same shares read at the time of §3.1's reading (the paper's snapshots), so that
+    # the table says whether a reading meets Fig. 6 and §3.1 at one read-out time
+    for damping in dampings:
+        value, se = (jackknife(seeds, lambda s, a=damping: fragmenting_share(runs, a, s, SECTION31_READ_US))
+                     if runs else (None, None))
+        cells.append(Cell("Fig. 6", f"share of sets at X < {FRAGMENTING_X:g} at {SECTION31_READ_US:g} us, "
+                          f"{DAMPING_LABEL.get(damping, damping)}", "validate", value, se, None))
     return cells
 
 

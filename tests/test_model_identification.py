@@ -76,11 +76,11 @@ def test_jackknife_of_a_mean_is_its_standard_error():
 
 def _run(seed: int, damping: float, scale: float, velocity: float = 20.0, final_x: float = 0.5) -> dict:
     """A made-up run of Table 1's scene: the paper's Table 1 (pJ) times `scale`, a N_s series with its
-    maximum 0.95 at 2 us and 0.6 at the end."""
+    maximum 0.95 at 2 us and 0.6 at the end, and an X series at 0.1 at 3 us that ends at `final_x`."""
     table1 = {key: PAPER_TABLE1[damping][f"{q}_pJ"] * 1e-12 * scale
               for q, key in statements.TABLE1_SUMMARY_KEY.items()}
     series = {"time": [0.0, 1e-6, 2e-6, 3e-6, 6e-6], "Ns": [0.0, 0.5, 0.95, 0.8, 0.6],
-              "N1": [2500, 1500, 100, 200, 300]}
+              "N1": [2500, 1500, 100, 200, 300], "X": [0.0, 0.05, 0.05, 0.1, final_x]}
     return {"spec": {"orientation_seed": seed, "damping_ratio": damping, "velocity": velocity, "n_grains": 1250},
             "summary": {"table1": table1, "series": series, "final_X": final_x}}
 
@@ -118,6 +118,9 @@ def test_section31_and_fig6_cells_of_made_up_runs():
     assert shares["share of sets at X < 0.15, 0.5 A_orig"].value == 1.0
     assert shares["share of sets at X < 0.15, A_orig"].value == 0.5
     assert shares["share at 0.5 A_orig minus share at A_orig"].value == 0.5
+    # read at 3 us every set is at X = 0.1: all fragment, at either damping (shown, not scored)
+    at_3us = [shares[f"share of sets at X < 0.15 at 3 us, {a}"] for a in ("0.5 A_orig", "A_orig")]
+    assert [c.value for c in at_3us] == [1.0, 1.0] and not any(c.scored for c in at_3us)
 
 
 def test_each_reading_runs_at_the_largest_timestep_its_springs_allow():
