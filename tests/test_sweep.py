@@ -418,6 +418,7 @@ def test_mass_ratio_campaign(repo_root):
 # them: a change of a default (or of what enters a run's identity) moves these, and the committed campaigns
 # would then no longer find their runs. (sha256 of the ids joined by spaces, first 16 hex digits; run count.)
 PINNED_CAMPAIGN_IDS = {
+    "identified": (180, "475d4f87a4908b00"),
     "mass_ratio": (80, "e95f416052438504"),
     "paper": (450, "09ede77c919d9897"),
     "reduced": (135, "9e456071fea18082"),
