@@ -79,7 +79,7 @@ def measure(workdir: Path, data: Path, variant: str, steps: int, skin: float,
               "dump_file": None, "contact": contact, "builtin": builtin}
     deck = render_deck("cluster_scene.j2", params)
     if variant == "floor-nve/sphere":
-        deck = deck.replace("nve/sphere/dust", "nve/sphere")
+        deck = with_nve_sphere(deck)
     run = run_deck(deck_for_engine(deck, binary), workdir / variant.replace("/", "-"), engine=binary)
     text = run.log_path.read_text()
     loops = LOOP.findall(text)
@@ -100,12 +100,15 @@ def round_ratios(rounds: list[dict[str, float]], variant: str, reference: str) -
     return f"median {statistics.median(ratios):.2f}, {ratios[0]:.2f}-{ratios[-1]:.2f}"
 
 
+def with_nve_sphere(deck: str) -> str:
+    """The deck integrating with LIGGGHTS's nve/sphere instead of fix nve/sphere/dust (the same step, bit for bit)."""
+    return deck.replace("nve/sphere/dust", "nve/sphere")
+
+
 def deck_for_engine(deck: str, binary: Path) -> str:
     """The deck as `binary` can run it: an engine from before fix nve/sphere/dust (its style name is not in
-    the binary) integrates with nve/sphere, the same step bit for bit."""
-    if b"nve/sphere/dust" in Path(binary).read_bytes():
-        return deck
-    return deck.replace("nve/sphere/dust", "nve/sphere")
+    the binary) integrates with nve/sphere."""
+    return deck if b"nve/sphere/dust" in Path(binary).read_bytes() else with_nve_sphere(deck)
 
 
 def last_thermo_value(text: str) -> float:

@@ -196,12 +196,16 @@ def fig10_cells(runs: list[dict]) -> list[Cell]:
 # ---------------------------------------------------------------------------
 # §3.1: the runs of its scene (N = 3750 at 10 and 30 m/s, A_orig)
 # ---------------------------------------------------------------------------
-def largest_fraction(run: dict, t_us: float | None) -> float:
-    """N_1 / 2N at `t_us` (interpolated; a run that ended sooner keeps its last value), or at the end (None)."""
+def series_at(run: dict, name: str, t_us: float) -> float:
+    """The run's frame series `name` at `t_us` (interpolated; a run that ended sooner keeps its last value)."""
     series = run["summary"]["series"]
-    t = np.asarray(series["time"], dtype=float) * 1e6
-    largest = np.asarray(series["N1"], dtype=float) / (2.0 * run["spec"]["n_grains"])
-    return float(largest[-1]) if t_us is None else float(np.interp(t_us, t, largest))
+    return float(np.interp(t_us, np.asarray(series["time"], dtype=float) * 1e6, np.asarray(series[name], dtype=float)))
+
+
+def largest_fraction(run: dict, t_us: float | None) -> float:
+    """N_1 / 2N at `t_us` (series_at), or at the end (None)."""
+    n1 = run["summary"]["series"]["N1"][-1] if t_us is None else series_at(run, "N1", t_us)
+    return float(n1) / (2.0 * run["spec"]["n_grains"])
 
 
 def section31_cells(runs: list[dict]) -> list[Cell]:
@@ -221,11 +225,8 @@ def section31_cells(runs: list[dict]) -> list[Cell]:
 # Fig. 6: the share of fragmenting sets per damping
 # ---------------------------------------------------------------------------
 def x_at(run: dict, t_us: float | None) -> float:
-    """X at `t_us` (interpolated; a run that ended sooner keeps its last value), or at the end (None)."""
-    if t_us is None:
-        return float(run["summary"]["final_X"])
-    series = run["summary"]["series"]
-    return float(np.interp(t_us, np.asarray(series["time"], dtype=float) * 1e6, np.asarray(series["X"], dtype=float)))
+    """X at `t_us` (series_at), or at the end (None)."""
+    return float(run["summary"]["final_X"]) if t_us is None else series_at(run, "X", t_us)
 
 
 def fragmenting_share(runs: list[dict], damping: float, seeds: set[int], t_us: float | None = None) -> float:
